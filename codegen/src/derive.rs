@@ -1,0 +1,256 @@
+//! The Lagrangian derivation of MODEL.md, done symbolically: kinematics (eqs. 1–5), kinetic
+//! and strain energy (eqs. 6–14) with the spatial integrals replaced by modal constants, and
+//! the Euler–Lagrange terms `M(Q)`, `h = Ṁ Q̇ − ∂T/∂Q`, `f`, `g` (eq. 27), plus the tip
+//! kinematics.
+//!
+//! The link kinematics are written in frame 1 (the frame that turns with θ1): the kinetic
+//! energy is invariant under the rotation `A(θ1)`, so θ1 drops out of `T` exactly and only
+//! `cos θ2`, `sin θ2` remain. A velocity of a point `w` given in frame 1 is `ẇ + θ̇1 S w`
+//! with `S = [[0, −1], [1, 0]]`. The joint angles enter through the symbols `c_i = cos θ_i`
+//! and `s_i = sin θ_i`; a derivative by θ_i is taken by the chain rule
+//! `∂/∂θ_i = −s_i ∂/∂c_i + c_i ∂/∂s_i`, and `s_2² = 1 − c_2²` is used to keep `T` small.
+
+use crate::symbols::Symbols;
+use symbolica::prelude::*;
+
+type Vec2 = [Atom; 2];
+type Mat2 = [[Atom; 2]; 2];
+
+fn num(n: i64) -> Atom {
+    Atom::num(n)
+}
+
+fn mat_vec(m: &Mat2, v: &Vec2) -> Vec2 {
+    [&(&m[0][0] * &v[0]) + &(&m[0][1] * &v[1]), &(&m[1][0] * &v[0]) + &(&m[1][1] * &v[1])]
+}
+
+fn mat_mat(a: &Mat2, b: &Mat2) -> Mat2 {
+    let entry = |i: usize, j: usize| &(&a[i][0] * &b[0][j]) + &(&a[i][1] * &b[1][j]);
+    [[entry(0, 0), entry(0, 1)], [entry(1, 0), entry(1, 1)]]
+}
+
+fn add2(a: &Vec2, b: &Vec2) -> Vec2 {
+    [&a[0] + &b[0], &a[1] + &b[1]]
+}
+
+fn norm2(v: &Vec2) -> Atom {
+    &(&v[0] * &v[0]) + &(&v[1] * &v[1])
+}
+
+fn rotation(c: Symbol, s: Symbol) -> Mat2 {
+    let (c, s) = (Atom::var(c), Atom::var(s));
+    [[c.clone(), -&s], [s, c]]
+}
+
+/// The symbolic model: energies and Euler–Lagrange terms, all expanded.
+pub struct Derivation {
+    /// Kinetic energy `T(Q, Q̇)`.
+    pub kinetic_energy: Atom,
+    /// Strain energy `U(q)`.
+    pub potential_energy: Atom,
+    /// Mass matrix `M(Q)`, row-major upper triangle used (symmetric).
+    pub mass_matrix: Vec<Vec<Atom>>,
+    /// `f(θ, θ̇)`: `h` at `q = q̇ = 0`.
+    pub rigid_velocity_terms: Vec<Atom>,
+    /// `g = h − f`.
+    pub coupling_terms: Vec<Atom>,
+    /// Inertial `p_2`, `p_3` as `[[x, y], [x, y]]`.
+    pub tip_positions: Vec<Vec2>,
+    /// `∂p_i/∂Q_k`: `[tip][axis][k]`.
+    pub tip_jacobians: Vec<Vec<Vec<Atom>>>,
+    /// `J̇ Q̇` for `p_2`, `p_3`.
+    pub tip_velocity_products: Vec<Vec2>,
+    /// `T_i e_y` for link 1 and link 2 (not normalised).
+    pub normal_directions: Vec<Vec2>,
+}
+
+impl Derivation {
+    pub fn new(s: &Symbols) -> Derivation {
+        let n = s.n;
+        let dof = s.dof();
+        let x = Atom::var(s.x);
+        let q = |i: usize, j: usize| Atom::var(s.q[s.modal_index(i, j)]);
+        let qd = |i: usize, j: usize| Atom::var(s.qd[s.modal_index(i, j)]);
+        let sum = |terms: Vec<Atom>| terms.iter().fold(num(0), |acc, t| &acc + t);
+        let dth1 = Atom::var(s.qd[0]);
+        let dth2 = Atom::var(s.qd[1]);
+
+        // Time derivative of a frame-1 expression in the coordinates (θ2 through c2, s2).
+        let time_derivative = |e: &Atom| -> Atom {
+            let mut out = num(0);
+            for k in 2..dof {
+                out = &out + &(&e.derivative(s.q[k]) * &Atom::var(s.qd[k]));
+            }
+            out = &out + &(&theta_derivative(e, s.c2, s.s2) * &dth2);
+            out = &out + &(&theta_derivative(e, s.c1, s.s1) * &dth1);
+            out
+        };
+        // Inertial velocity of a frame-1 point: ẇ + θ̇1 S w.
+        let frame1_velocity = |w: &Vec2| -> Vec2 {
+            let wd = [time_derivative(&w[0]), time_derivative(&w[1])];
+            [&wd[0] - &(&dth1 * &w[1]), &wd[1] + &(&dth1 * &w[0])]
+        };
+
+        // Deflections: v_i(x) = Σ φ_ij(x) q_ij; tip values through modal constants.
+        let deflection = |i: usize| sum((1..=n).map(|j| &Atom::var(s.shape[i - 1][j - 1]) * &q(i, j)).collect());
+        let tip_deflection = |i: usize| sum((1..=n).map(|j| &s.p(&format!("tip{i}{j}")) * &q(i, j)).collect());
+        let tip_slope = |i: usize| sum((1..=n).map(|j| &s.p(&format!("slope{i}{j}")) * &q(i, j)).collect());
+        let tip_slope_rate = |i: usize| sum((1..=n).map(|j| &s.p(&format!("slope{i}{j}")) * &qd(i, j)).collect());
+
+        // Link 1 (frame 1): w = [x, v1(x)].
+        let link1 = [x.clone(), deflection(1)];
+        let t_link1 = integrate_link(s, 1, &(&norm2(&frame1_velocity(&link1)) / &num(2)));
+
+        // E1 = [[1, −v1'(l1)], [v1'(l1), 1]], R = E1 A(θ2) is T_2 in frame 1.
+        let a = tip_slope(1);
+        let e1: Mat2 = [[num(1), -&a], [a.clone(), num(1)]];
+        let r = mat_mat(&e1, &rotation(s.c2, s.s2));
+        let p2 = [s.p("l1"), tip_deflection(1)];
+        let link2 = add2(&p2, &mat_vec(&r, &[x.clone(), deflection(2)]));
+        let t_link2 = integrate_link(s, 2, &(&norm2(&frame1_velocity(&link2)) / &num(2)));
+        let p3 = add2(&p2, &mat_vec(&r, &[s.p("l2"), tip_deflection(2)]));
+
+        let omega2 = &(&dth1 + &tip_slope_rate(1)) + &dth2;
+        let omega3 = &omega2 + &tip_slope_rate(2);
+        let half = |e: Atom| &e / &num(2);
+        let t_hubs = &(&half(&(&s.p("jh1") * &dth1) * &dth1) + &half(&s.p("mh2") * &norm2(&frame1_velocity(&p2)))) + &half(&(&s.p("jh2") * &omega2) * &omega2);
+        let t_payload = &half(&s.p("mp") * &norm2(&frame1_velocity(&p3))) + &half(&(&s.p("jp") * &omega3) * &omega3);
+        let kinetic_energy = reduce_trig(s, &(&(&t_link1 + &t_link2) + &(&t_hubs + &t_payload)));
+
+        let mut potential_energy = num(0);
+        for i in 1..=2 {
+            for j in 1..=n {
+                for k in 1..=n {
+                    let (lo, hi) = (j.min(k), j.max(k));
+                    potential_energy = &potential_energy + &(&(&s.p(&format!("k{i}{lo}{hi}")) * &q(i, j)) * &q(i, k));
+                }
+            }
+        }
+        let potential_energy = (&potential_energy / &num(2)).expand();
+
+        // M_ab = ∂²T/∂Q̇_a∂Q̇_b; h_a = Σ_k ∂(∂T/∂Q̇_a)/∂Q_k Q̇_k − ∂T/∂Q_a (eq. 26 less M Q̈).
+        let momenta: Vec<Atom> = (0..dof).map(|a| kinetic_energy.derivative(s.qd[a]).expand()).collect();
+        let mass_matrix: Vec<Vec<Atom>> = (0..dof)
+            .map(|a| (0..dof).map(|b| momenta[a].derivative(s.qd[b]).expand()).collect())
+            .collect();
+        let coordinate_derivative = |e: &Atom, k: usize| -> Atom {
+            match k {
+                0 => theta_derivative(e, s.c1, s.s1),
+                1 => theta_derivative(e, s.c2, s.s2),
+                _ => e.derivative(s.q[k]),
+            }
+        };
+        let bias: Vec<Atom> = (0..dof)
+            .map(|a| {
+                let mut h = num(0);
+                for k in 0..dof {
+                    h = &h + &(&coordinate_derivative(&momenta[a], k) * &Atom::var(s.qd[k]));
+                }
+                reduce_trig(s, &(&h - &coordinate_derivative(&kinetic_energy, a)))
+            })
+            .collect();
+        let rigid: Vec<Atom> = bias
+            .iter()
+            .map(|h| {
+                let mut f = h.clone();
+                for k in 2..dof {
+                    f = f.replace(Atom::var(s.q[k]).to_pattern()).with(num(0).to_pattern());
+                    f = f.replace(Atom::var(s.qd[k]).to_pattern()).with(num(0).to_pattern());
+                }
+                f.expand()
+            })
+            .collect();
+        let coupling: Vec<Atom> = bias.iter().zip(&rigid).map(|(h, f)| (h - f).expand()).collect();
+
+        // Tip kinematics in the inertial frame: P = A(θ1) p.
+        let a1 = rotation(s.c1, s.s1);
+        let tips: Vec<Vec2> = [p2, p3].iter().map(|p| mat_vec(&a1, p).map(|e| e.expand())).collect();
+        let jacobians: Vec<Vec<Vec<Atom>>> = tips
+            .iter()
+            .map(|p| p.iter().map(|e| (0..dof).map(|k| coordinate_derivative(e, k).expand()).collect()).collect())
+            .collect();
+        let velocity_products: Vec<Vec2> = jacobians
+            .iter()
+            .map(|jac| {
+                [0, 1].map(|axis| {
+                    let velocity = sum((0..dof).map(|k| &jac[axis][k] * &Atom::var(s.qd[k])).collect());
+                    sum((0..dof).map(|k| &coordinate_derivative(&velocity, k) * &Atom::var(s.qd[k])).collect()).expand()
+                })
+            })
+            .collect();
+        let ey = [num(0), num(1)];
+        let n1 = mat_vec(&a1, &ey).map(|e| e.expand());
+        let n2 = mat_vec(&a1, &mat_vec(&r, &ey)).map(|e| e.expand());
+
+        Derivation {
+            kinetic_energy,
+            potential_energy,
+            mass_matrix,
+            rigid_velocity_terms: rigid,
+            coupling_terms: coupling,
+            tip_positions: tips,
+            tip_jacobians: jacobians,
+            tip_velocity_products: velocity_products,
+            normal_directions: vec![n1, n2],
+        }
+    }
+}
+
+/// `∂e/∂θ = −sin θ ∂e/∂c + cos θ ∂e/∂s` for an expression in `c = cos θ`, `s = sin θ`.
+fn theta_derivative(e: &Atom, c: Symbol, s: Symbol) -> Atom {
+    &(&e.derivative(s) * &Atom::var(c)) - &(&e.derivative(c) * &Atom::var(s))
+}
+
+/// Expands and applies `sin²θ_i = 1 − cos²θ_i` until no `s_i^k` with `k ≥ 2` is left.
+fn reduce_trig(s: &Symbols, e: &Atom) -> Atom {
+    let mut out = e.expand();
+    for (c, sn) in [(s.c1, s.s1), (s.c2, s.s2)] {
+        let pattern = Atom::var(sn).pow(num(2));
+        let identity = &num(1) - &Atom::var(c).pow(num(2));
+        // Degree in (c, s) is at most 4 here, so two passes reach s^0 or s^1.
+        for _ in 0..3 {
+            out = out.replace(pattern.to_pattern()).with(identity.to_pattern()).expand();
+        }
+    }
+    out
+}
+
+/// `∫₀^l ρ_i (integrand) dx` for an integrand that is a polynomial in `x` and the mode-shape
+/// values `φ_ij(x)`: each spatial monomial becomes its modal constant
+/// (1 → m_i, x → ∫ρx, x² → ∫ρx², φ_j → ∫ρφ_j, xφ_j → ∫ρxφ_j, φ_jφ_k → ∫ρφ_jφ_k).
+fn integrate_link(s: &Symbols, link: usize, integrand: &Atom) -> Atom {
+    let n = s.n;
+    let mut spatial: Vec<Atom> = vec![Atom::var(s.x)];
+    spatial.extend(s.shape[link - 1].iter().map(|&p| Atom::var(p)));
+    let expanded = integrand.expand();
+    let mut total = num(0);
+    let x = Atom::var(s.x);
+    for (monomial, coefficient) in expanded.coefficient_list::<u8>(&spatial) {
+        let mut constant = None;
+        let one = num(1);
+        if monomial == one {
+            constant = Some(s.p(&format!("m{link}")));
+        } else if monomial == x {
+            constant = Some(s.p(&format!("sx{link}")));
+        } else if monomial == x.pow(num(2)) {
+            constant = Some(s.p(&format!("sxx{link}")));
+        }
+        for j in 1..=n {
+            let pj = Atom::var(s.shape[link - 1][j - 1]);
+            if monomial == pj {
+                constant = Some(s.p(&format!("a{link}{j}")));
+            } else if monomial == &x * &pj {
+                constant = Some(s.p(&format!("b{link}{j}")));
+            }
+            for k in j..=n {
+                let pk = Atom::var(s.shape[link - 1][k - 1]);
+                if monomial == &pj * &pk {
+                    constant = Some(s.p(&format!("e{link}{j}{k}")));
+                }
+            }
+        }
+        let constant = constant.unwrap_or_else(|| panic!("link {link}: spatial monomial {monomial} has no modal constant"));
+        total = &total + &(&coefficient * &constant);
+    }
+    total.expand()
+}

@@ -1,0 +1,120 @@
+//! `codegen`: derives the closed-form model of MODEL.md with Symbolica and writes the
+//! `generated` crate (`generated/src/lib.rs` and one `modesN.rs` per mode count).
+//!
+//! Usage: `cargo codegen [--check] [--modes 1,2,3] [--out DIR]`. With `--check` nothing is
+//! written: the output is compared with the files on disk, a diff is printed and the exit
+//! code is 1 when they differ. Everything runs on one thread (Symbolica's restricted mode).
+
+mod derive;
+mod emit;
+mod render;
+mod symbols;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+struct Options {
+    check: bool,
+    modes: Vec<usize>,
+    out: PathBuf,
+    timings: bool,
+}
+
+fn parse_args() -> Result<Options, String> {
+    let mut options = Options {
+        check: false,
+        modes: vec![1, 2, 3],
+        out: PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../generated/src"),
+        timings: false,
+    };
+    let mut args = std::env::args().skip(1);
+    while let Some(arg) = args.next() {
+        match arg.as_str() {
+            "--check" => options.check = true,
+            "--timings" => options.timings = true,
+            "--modes" => {
+                let list = args.next().ok_or("--modes needs a list such as 1,2,3")?;
+                options.modes = list
+                    .split(',')
+                    .map(|m| match m.trim().parse::<usize>() {
+                        Ok(n) if (1..=4).contains(&n) => Ok(n),
+                        _ => Err(format!("--modes: `{m}` is not a mode count in 1..=4")),
+                    })
+                    .collect::<Result<_, _>>()?;
+            }
+            "--out" => options.out = PathBuf::from(args.next().ok_or("--out needs a directory")?),
+            "-h" | "--help" => {
+                println!("usage: codegen [--check] [--modes 1,2,3] [--out DIR] [--timings]");
+                std::process::exit(0);
+            }
+            other => return Err(format!("unknown argument `{other}` (try --help)")),
+        }
+    }
+    Ok(options)
+}
+
+fn main() -> ExitCode {
+    let options = match parse_args() {
+        Ok(o) => o,
+        Err(message) => {
+            eprintln!("error: {message}");
+            return ExitCode::from(2);
+        }
+    };
+    let mut files = vec![("lib.rs".to_string(), render::library(&options.modes))];
+    for &n in &options.modes {
+        let start = Instant::now();
+        let text = render::module(n);
+        if options.timings {
+            eprintln!("modes_per_link = {n}: derived and emitted in {:.2} s", start.elapsed().as_secs_f64());
+        }
+        files.push((format!("modes{n}.rs"), text));
+    }
+    let mut stale = false;
+    for (name, text) in &files {
+        let path = options.out.join(name);
+        if options.check {
+            let current = std::fs::read_to_string(&path).unwrap_or_default();
+            if &current != text {
+                stale = true;
+                eprintln!("stale: {} differs from the generator's output", path.display());
+                print_diff(&current, text);
+            }
+        } else if let Err(e) = std::fs::write(&path, text) {
+            eprintln!("error: cannot write {}: {e}", path.display());
+            return ExitCode::from(2);
+        } else {
+            eprintln!("wrote {}", path.display());
+        }
+    }
+    if stale {
+        eprintln!("generated code is stale: run `cargo codegen` and commit the result");
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    }
+}
+
+/// A short line diff: the first differing lines of the committed and the fresh text.
+fn print_diff(old: &str, new: &str) {
+    let old: Vec<&str> = old.lines().collect();
+    let new: Vec<&str> = new.lines().collect();
+    let mut shown = 0;
+    for i in 0..old.len().max(new.len()) {
+        let (a, b) = (old.get(i), new.get(i));
+        if a != b {
+            if let Some(a) = a {
+                eprintln!("{:>6} - {a}", i + 1);
+            }
+            if let Some(b) = b {
+                eprintln!("{:>6} + {b}", i + 1);
+            }
+            shown += 1;
+            if shown >= 20 {
+                eprintln!("       … (more differences)");
+                break;
+            }
+        }
+    }
+}

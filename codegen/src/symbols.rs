@@ -1,0 +1,134 @@
+//! The symbols of the derivation: generalised coordinates and velocities, the joint-angle
+//! trigonometric values, and every runtime parameter of the closed form with its meaning.
+//!
+//! One [`Parameter`] list is the single source of truth for the generated `Params` struct:
+//! its field name, its Symbolica symbol, its doc line and the `generated::Constant` it is
+//! filled from.
+
+use symbolica::prelude::*;
+
+/// A runtime input of the closed form (a field of the generated `Params`).
+#[derive(Clone, Debug)]
+pub struct Parameter {
+    /// Field name in the generated `Params` struct (also the Symbolica symbol name).
+    pub field: String,
+    /// Doc line: meaning and units.
+    pub doc: String,
+    /// Rust expression of the `generated::Constant` that supplies the value.
+    pub constant: String,
+    /// Symbolica symbol.
+    pub symbol: Symbol,
+}
+
+/// All symbols of a model with `n` assumed modes per link.
+pub struct Symbols {
+    /// Assumed modes per link.
+    pub n: usize,
+    /// Generalised coordinates `Q = [θ1, θ2, q11…q1n, q21…q2n]` (θ's only for naming:
+    /// the angles enter through their cosines and sines).
+    pub q: Vec<Symbol>,
+    /// Generalised velocities `Q̇`.
+    pub qd: Vec<Symbol>,
+    /// `cos θ1, sin θ1, cos θ2, sin θ2`.
+    pub c1: Symbol,
+    pub s1: Symbol,
+    pub c2: Symbol,
+    pub s2: Symbol,
+    /// Spatial coordinate along a link, and the mode-shape values `φ_ij(x)` as plain symbols
+    /// of the integrand (replaced by modal constants after expansion).
+    pub x: Symbol,
+    pub shape: [Vec<Symbol>; 2],
+    /// Every runtime parameter, in `Params` field order.
+    pub params: Vec<Parameter>,
+}
+
+impl Symbols {
+    pub fn new(n: usize) -> Symbols {
+        let mut q = vec![symbol!("th1"), symbol!("th2")];
+        let mut qd = vec![symbol!("dth1"), symbol!("dth2")];
+        for i in 1..=2 {
+            for j in 1..=n {
+                q.push(sym(&format!("q{i}{j}")));
+                qd.push(sym(&format!("dq{i}{j}")));
+            }
+        }
+        let shape = [1, 2].map(|i| {
+            (1..=n)
+                .map(|j| sym(&format!("phi{i}{j}")))
+                .collect::<Vec<_>>()
+        });
+        let mut params = Vec::new();
+        let mut add = |field: String, doc: String, constant: String| {
+            let symbol = sym(&field);
+            params.push(Parameter { field, doc, constant, symbol });
+        };
+        for i in 1..=2 {
+            let li = i - 1;
+            add(format!("l{i}"), format!("Length of link {i}, `l_{i}`, m."), format!("Constant::Length {{ link: {li} }}"));
+            add(format!("m{i}"), format!("Mass of link {i}, `m_{i} = ∫ρ_{i} dx`, kg."), format!("Constant::LinkMass {{ link: {li} }}"));
+            add(format!("sx{i}"), format!("First mass moment of link {i} about its base, `∫ρ_{i} x dx`, kg m."), format!("Constant::LinkFirstMoment {{ link: {li} }}"));
+            add(format!("sxx{i}"), format!("Second mass moment of link {i} about its base, `∫ρ_{i} x² dx`, kg m²."), format!("Constant::LinkSecondMoment {{ link: {li} }}"));
+            for j in 1..=n {
+                let mj = j - 1;
+                add(format!("a{i}{j}"), format!("`∫ρ_{i} φ_{i}{j} dx`, kg."), format!("Constant::ModalFirstMoment {{ link: {li}, mode: {mj} }}"));
+                add(format!("b{i}{j}"), format!("`∫ρ_{i} x φ_{i}{j} dx`, kg m."), format!("Constant::ModalSecondMoment {{ link: {li}, mode: {mj} }}"));
+            }
+            for j in 1..=n {
+                for k in j..=n {
+                    add(format!("e{i}{j}{k}"), format!("`∫ρ_{i} φ_{i}{j} φ_{i}{k} dx` (link only, no tip terms), kg."), format!("Constant::ModalMass {{ link: {li}, row: {}, col: {} }}", j - 1, k - 1));
+                }
+            }
+            for j in 1..=n {
+                for k in j..=n {
+                    add(format!("k{i}{j}{k}"), format!("Modal stiffness `K_{i},{j}{k} = ∫EI_{i} φ_{i}{j}'' φ_{i}{k}'' dx`, N/m."), format!("Constant::ModalStiffness {{ link: {li}, row: {}, col: {} }}", j - 1, k - 1));
+                }
+            }
+            for j in 1..=n {
+                let mj = j - 1;
+                add(format!("d{i}{j}"), format!("Structural damping of mode {j} of link {i}, `d_{i}{j}`, N s/m."), format!("Constant::ModalDamping {{ link: {li}, mode: {mj} }}"));
+                add(format!("tip{i}{j}"), format!("Tip deflection `φ_{i}{j}(l_{i})`, dimensionless."), format!("Constant::TipDeflection {{ link: {li}, mode: {mj} }}"));
+                add(format!("slope{i}{j}"), format!("Tip slope `φ_{i}{j}'(l_{i})`, 1/m."), format!("Constant::TipSlope {{ link: {li}, mode: {mj} }}"));
+            }
+        }
+        add("jh1".into(), "Hub inertia at joint 1, `J_h1`, kg m².".into(), "Constant::HubInertia { joint: 0 }".into());
+        add("jh2".into(), "Hub inertia at joint 2, `J_h2`, kg m².".into(), "Constant::HubInertia { joint: 1 }".into());
+        add("g1".into(), "Gear ratio of motor 1, `G_1`, dimensionless.".into(), "Constant::GearRatio { joint: 0 }".into());
+        add("g2".into(), "Gear ratio of motor 2, `G_2`, dimensionless.".into(), "Constant::GearRatio { joint: 1 }".into());
+        add("mh2".into(), "Mass of motor 2 at joint 2, `M_h2`, kg.".into(), "Constant::Motor2Mass".into());
+        add("mp".into(), "Payload mass at the tip of link 2, `M_p`, kg.".into(), "Constant::PayloadMass".into());
+        add("jp".into(), "Payload rotary inertia, `J_p`, kg m².".into(), "Constant::PayloadInertia".into());
+        Symbols {
+            n,
+            q,
+            qd,
+            c1: symbol!("c1"),
+            s1: symbol!("s1"),
+            c2: symbol!("c2"),
+            s2: symbol!("s2"),
+            x: symbol!("x"),
+            shape,
+            params,
+        }
+    }
+
+    /// The parameter symbol with the given field name.
+    pub fn p(&self, field: &str) -> Atom {
+        let found = self.params.iter().find(|p| p.field == field);
+        Atom::var(found.unwrap_or_else(|| panic!("no parameter {field}")).symbol)
+    }
+
+    /// Number of generalised coordinates.
+    pub fn dof(&self) -> usize {
+        2 + 2 * self.n
+    }
+
+    /// Index of modal coordinate `q_ij` (1-based link and mode) in `Q`.
+    pub fn modal_index(&self, link: usize, mode: usize) -> usize {
+        2 + (link - 1) * self.n + (mode - 1)
+    }
+}
+
+/// The Symbolica symbol of the given name (in this crate's namespace).
+pub fn sym(name: &str) -> Symbol {
+    symbol!(name)
+}

@@ -1,0 +1,26 @@
+//! Model specification of the planar two-link flexible arm (`shared/MODEL.md`): spec and
+//! experiment files, clamped–mass mode shapes, and the constant modal integrals of the
+//! closed-form model, supplied to the generated code through [`generated::ConstantSource`].
+//!
+//! - [`spec`]: the TOML spec (Table I by default) and the tip-load presets;
+//! - [`experiment`]: the TOML experiment (torque input, RK4 step, payload sweep);
+//! - [`frequency`]: the frequency equation and a root search that cannot skip a root;
+//! - [`modes`]: the normalised mode shapes, accurate for all six modes;
+//! - [`quadrature`]: Gauss–Legendre rules;
+//! - [`model`]: the modal constants and [`ModalModel`].
+
+pub mod experiment;
+pub mod frequency;
+pub mod model;
+pub mod modes;
+pub mod quadrature;
+pub mod spec;
+
+pub use experiment::{Experiment, TorqueProfile};
+pub use model::{LinkConstants, ModalModel, ModelError};
+pub use modes::{clamped_mass_modes, LinkModes, ModeError, ModeShape};
+pub use quadrature::{gauss_legendre, GaussLegendre};
+pub use spec::{
+    DampingSpec, HubSpec, LinkSpec, PayloadSpec, Spec, SpecError, TipLoad, TipLoadPreset,
+    MAX_MODES_PER_LINK,
+};

@@ -1,0 +1,200 @@
+//! The modal model of the arm: both links' clamped–mass modes with the spec's tip loads, and
+//! the constant integrals of the closed form (MODEL.md "Energies"), by composite
+//! Gauss–Legendre quadrature exact to round-off; supplies them as [`generated::Constant`]s.
+
+use generated::{Constant, ConstantSource};
+use serde::Serialize;
+
+use crate::modes::{clamped_mass_modes, LinkModes, ModeError};
+use crate::quadrature::GaussLegendre;
+use crate::spec::{Spec, SpecError};
+
+/// Why a modal model could not be built.
+#[derive(Debug, thiserror::Error)]
+pub enum ModelError {
+    /// The spec breaks a rule (the message names the field).
+    #[error(transparent)]
+    Spec(#[from] SpecError),
+    /// The modes of a link could not be computed.
+    #[error("link {link}: {source}")]
+    Mode {
+        /// Link number, 1 (base) or 2 (tip).
+        link: usize,
+        /// The reason.
+        #[source]
+        source: ModeError,
+    },
+    /// A [`Constant`] index outside the model (link or joint > 1, mode ≥ `modes_per_link`).
+    #[error("constant {constant:?} is outside a model with {modes_per_link} modes per link")]
+    ConstantOutOfRange {
+        /// The constant asked for.
+        constant: Constant,
+        /// The model's number of modes per link.
+        modes_per_link: usize,
+    },
+}
+
+/// The constant integrals of one link (no tip terms in `modal_mass`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LinkConstants {
+    /// `m_i = ∫ρ dx`, kg.
+    pub mass: f64,
+    /// `∫ρ x dx`, kg m.
+    pub first_moment: f64,
+    /// `∫ρ x² dx`, kg m².
+    pub second_moment: f64,
+    /// `∫ρ φ_j dx` per mode, kg.
+    pub int_phi: Vec<f64>,
+    /// `∫ρ x φ_j dx` per mode, kg m.
+    pub int_x_phi: Vec<f64>,
+    /// `∫ρ φ_j φ_k dx`, kg (the link's own part; the tip loads are not included).
+    pub modal_mass: Vec<Vec<f64>>,
+    /// `K_jk = ∫EI φ_j'' φ_k'' dx`, N/m (`= ω_j² m_i δ_jk` to round-off).
+    pub stiffness: Vec<Vec<f64>>,
+    /// `d_j = c √K_jj`, N s/m.
+    pub damping: Vec<f64>,
+    /// `φ_j(l)`, dimensionless.
+    pub phi_tip: Vec<f64>,
+    /// `φ_j'(l)`, 1/m.
+    pub dphi_tip: Vec<f64>,
+}
+
+impl LinkConstants {
+    /// The integrals of `modes` by `rule` over `[0, l]`, with damping factor
+    /// `sqrt_stiffness_factor` (`c` of `d_j = c √K_jj`).
+    pub fn from_modes(modes: &LinkModes, sqrt_stiffness_factor: f64, rule: &GaussLegendre) -> LinkConstants {
+        let link = &modes.link;
+        let l = link.length;
+        let n = modes.modes.len();
+        let mut constants = LinkConstants {
+            mass: 0.0,
+            first_moment: 0.0,
+            second_moment: 0.0,
+            int_phi: vec![0.0; n],
+            int_x_phi: vec![0.0; n],
+            modal_mass: vec![vec![0.0; n]; n],
+            stiffness: vec![vec![0.0; n]; n],
+            damping: vec![0.0; n],
+            phi_tip: vec![0.0; n],
+            dphi_tip: vec![0.0; n],
+        };
+        let mut phi = vec![0.0; n];
+        let mut curvature = vec![0.0; n];
+        for (x, w) in rule.points_on(0.0, l) {
+            for (j, mode) in modes.modes.iter().enumerate() {
+                let d = mode.derivatives(x);
+                phi[j] = d[0];
+                curvature[j] = d[2];
+            }
+            let rho_w = link.rho * w;
+            constants.mass += rho_w;
+            constants.first_moment += rho_w * x;
+            constants.second_moment += rho_w * x * x;
+            for j in 0..n {
+                constants.int_phi[j] += rho_w * phi[j];
+                constants.int_x_phi[j] += rho_w * x * phi[j];
+                for k in j..n {
+                    constants.modal_mass[j][k] += rho_w * phi[j] * phi[k];
+                    constants.stiffness[j][k] += link.ei * w * curvature[j] * curvature[k];
+                }
+            }
+        }
+        for j in 0..n {
+            for k in 0..j {
+                constants.modal_mass[j][k] = constants.modal_mass[k][j];
+                constants.stiffness[j][k] = constants.stiffness[k][j];
+            }
+            constants.damping[j] = sqrt_stiffness_factor * constants.stiffness[j][j].sqrt();
+            let tip = modes.modes[j].derivatives(l);
+            constants.phi_tip[j] = tip[0];
+            constants.dphi_tip[j] = tip[1];
+        }
+        constants
+    }
+}
+
+/// The modal model of a spec: modes and constant integrals of both links.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModalModel {
+    /// The (validated) spec.
+    pub spec: Spec,
+    /// Modes of link 1 (index 0) and link 2 (index 1) with `spec.tip_loads()`.
+    pub links: [LinkModes; 2],
+    /// Their constant integrals.
+    pub constants: [LinkConstants; 2],
+}
+
+impl ModalModel {
+    /// Validates `spec`, builds both links' `spec.modes_per_link` modes with
+    /// `spec.tip_loads()`, and integrates the constants with [`GaussLegendre::modal`].
+    pub fn new(spec: &Spec) -> Result<ModalModel, ModelError> {
+        spec.validate()?;
+        let tips = spec.tip_loads();
+        let rule = GaussLegendre::modal();
+        let build = |index: usize| -> Result<(LinkModes, LinkConstants), ModelError> {
+            let modes = clamped_mass_modes(&spec.links[index], tips[index], spec.modes_per_link)
+                .map_err(|source| ModelError::Mode {
+                    link: index + 1,
+                    source,
+                })?;
+            let constants = LinkConstants::from_modes(&modes, spec.damping.sqrt_stiffness_factor, &rule);
+            Ok((modes, constants))
+        };
+        let (modes1, constants1) = build(0)?;
+        let (modes2, constants2) = build(1)?;
+        Ok(ModalModel {
+            spec: spec.clone(),
+            links: [modes1, modes2],
+            constants: [constants1, constants2],
+        })
+    }
+
+    /// Number of modes per link.
+    pub fn modes_per_link(&self) -> usize {
+        self.spec.modes_per_link
+    }
+
+    /// The value of `constant`, or an error if its link, joint or mode index is outside this
+    /// model (indices are 0-based, as in [`Constant`]).
+    pub fn try_constant(&self, constant: Constant) -> Result<f64, ModelError> {
+        let out_of_range = || ModelError::ConstantOutOfRange {
+            constant,
+            modes_per_link: self.spec.modes_per_link,
+        };
+        let link = |i: usize| self.constants.get(i).ok_or_else(out_of_range);
+        let entry = |values: &[f64], j: usize| values.get(j).copied().ok_or_else(out_of_range);
+        let matrix = |values: &[Vec<f64>], j: usize, k: usize| {
+            values.get(j).and_then(|row| row.get(k)).copied().ok_or_else(out_of_range)
+        };
+        let joint = |values: &[f64; 2], i: usize| values.get(i).copied().ok_or_else(out_of_range);
+        match constant {
+            Constant::Length { link: i } => {
+                self.spec.links.get(i).map(|l| l.length).ok_or_else(out_of_range)
+            }
+            Constant::LinkMass { link: i } => Ok(link(i)?.mass),
+            Constant::LinkFirstMoment { link: i } => Ok(link(i)?.first_moment),
+            Constant::LinkSecondMoment { link: i } => Ok(link(i)?.second_moment),
+            Constant::ModalFirstMoment { link: i, mode } => entry(&link(i)?.int_phi, mode),
+            Constant::ModalSecondMoment { link: i, mode } => entry(&link(i)?.int_x_phi, mode),
+            Constant::ModalMass { link: i, row, col } => matrix(&link(i)?.modal_mass, row, col),
+            Constant::ModalStiffness { link: i, row, col } => matrix(&link(i)?.stiffness, row, col),
+            Constant::ModalDamping { link: i, mode } => entry(&link(i)?.damping, mode),
+            Constant::TipDeflection { link: i, mode } => entry(&link(i)?.phi_tip, mode),
+            Constant::TipSlope { link: i, mode } => entry(&link(i)?.dphi_tip, mode),
+            Constant::HubInertia { joint: i } => joint(&self.spec.hub.inertia, i),
+            Constant::GearRatio { joint: i } => joint(&self.spec.hub.gear_ratio, i),
+            Constant::Motor2Mass => Ok(self.spec.hub.motor2_mass),
+            Constant::PayloadMass => Ok(self.spec.payload.mass),
+            Constant::PayloadInertia => Ok(self.spec.payload.inertia),
+        }
+    }
+}
+
+impl ConstantSource for ModalModel {
+    /// The value of `constant` in SI units. An index outside the model (e.g. mode 2 of a
+    /// two-mode model) gives NaN, which poisons every result that uses it; callers that can
+    /// hold a mismatched generated module should check with [`ModalModel::try_constant`].
+    fn constant(&self, constant: Constant) -> f64 {
+        self.try_constant(constant).unwrap_or(f64::NAN)
+    }
+}

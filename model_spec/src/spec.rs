@@ -1,0 +1,538 @@
+//! Model specification files: the physical parameters of the arm (links, hubs, payload,
+//! damping) read from TOML into typed structs, validated field by field, and the tip loads
+//! `M_Ei`, `I_Ei` of each link's clamped–mass mode shapes by preset (MODEL.md "Tip loads").
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+/// The largest number of assumed modes per link the crate supports.
+pub const MAX_MODES_PER_LINK: usize = 6;
+
+/// Number of modes per link when a spec file does not say (the paper's case).
+pub const DEFAULT_MODES_PER_LINK: usize = 2;
+
+/// Damping factor when a spec file has no `[damping]` table: `d_ij = 0.1 √K_ij` (paper).
+pub const DEFAULT_SQRT_STIFFNESS_FACTOR: f64 = 0.1;
+
+/// The embedded Table I spec (`model_spec/specs/paper.toml`).
+pub const PAPER_SPEC_TOML: &str = include_str!("../specs/paper.toml");
+
+/// Which effective tip loads the mode shapes of each link use (MODEL.md "Tip loads").
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum TipLoadPreset {
+    /// De Luca & Siciliano's choice (default): link 1 carries motor 2, all of link 2 and the
+    /// payload; link 2 carries the payload.
+    #[default]
+    Physical,
+    /// Eqs. 24–25 of the paper literally: no `M_h2` on link 1, and `M_p l_2²` in `I_E2`.
+    AsPrinted,
+}
+
+impl TipLoadPreset {
+    /// The name used in spec files: `"physical"` or `"as_printed"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            TipLoadPreset::Physical => "physical",
+            TipLoadPreset::AsPrinted => "as_printed",
+        }
+    }
+
+    /// Parses a spec-file name; the error names the field `tip_loads`.
+    pub fn from_name(name: &str) -> Result<TipLoadPreset, SpecError> {
+        match name {
+            "physical" => Ok(TipLoadPreset::Physical),
+            "as_printed" => Ok(TipLoadPreset::AsPrinted),
+            other => Err(SpecError::invalid(
+                "tip_loads",
+                "unknown preset; must be \"physical\" or \"as_printed\"",
+                format!("{other:?}"),
+            )),
+        }
+    }
+}
+
+impl std::fmt::Display for TipLoadPreset {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// One uniform Euler–Bernoulli link.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinkSpec {
+    /// Linear mass density `ρ_i`, kg/m (> 0).
+    pub rho: f64,
+    /// Flexural rigidity `EI_i`, N m² (> 0).
+    pub ei: f64,
+    /// Length `l_i`, m (> 0).
+    pub length: f64,
+}
+
+impl LinkSpec {
+    /// Link mass `m_i = ρ_i l_i`, kg.
+    pub fn mass(&self) -> f64 {
+        self.rho * self.length
+    }
+}
+
+/// The two motors and hubs.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HubSpec {
+    /// Hub inertias `[J_h1, J_h2]` seen at the joints, kg m² (≥ 0).
+    pub inertia: [f64; 2],
+    /// Gear ratios `[G_1, G_2]` from motor torque to joint torque, dimensionless (> 0);
+    /// `[1, 1]` when omitted.
+    #[serde(default = "unit_gear_ratio")]
+    pub gear_ratio: [f64; 2],
+    /// Mass of motor 2 at joint 2, `M_h2`, kg (≥ 0).
+    pub motor2_mass: f64,
+}
+
+fn unit_gear_ratio() -> [f64; 2] {
+    [1.0, 1.0]
+}
+
+/// The payload at link 2's tip (a point mass with rotary inertia).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct PayloadSpec {
+    /// Payload mass `M_p`, kg (≥ 0); 0 when omitted.
+    #[serde(default)]
+    pub mass: f64,
+    /// Payload rotary inertia about its centre `J_p`, kg m² (≥ 0); 0 when omitted (the
+    /// paper does not give it).
+    #[serde(default)]
+    pub inertia: f64,
+}
+
+/// Structural damping law of the modes.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DampingSpec {
+    /// `c` in `d_ij = c √K_i,jj`, √(kg) (N s/m per √(N/m)), ≥ 0; the paper uses 0.1.
+    pub sqrt_stiffness_factor: f64,
+}
+
+impl Default for DampingSpec {
+    fn default() -> DampingSpec {
+        DampingSpec {
+            sqrt_stiffness_factor: DEFAULT_SQRT_STIFFNESS_FACTOR,
+        }
+    }
+}
+
+/// Constant effective load at a link's tip used by its clamped–mass mode shapes.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Default)]
+pub struct TipLoad {
+    /// Tip mass `M_Ei`, kg.
+    pub mass: f64,
+    /// Tip rotary inertia `I_Ei`, kg m².
+    pub inertia: f64,
+}
+
+/// A complete, validated model specification.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Spec {
+    /// Human-readable name of the configuration.
+    pub name: String,
+    /// Number of assumed modes per link, `1..=6`.
+    pub modes_per_link: usize,
+    /// Which tip loads the mode shapes use.
+    pub tip_loads: TipLoadPreset,
+    /// The links, base (index 0, "link 1") to tip (index 1, "link 2").
+    pub links: [LinkSpec; 2],
+    /// Motors and hubs.
+    pub hub: HubSpec,
+    /// Payload at link 2's tip.
+    pub payload: PayloadSpec,
+    /// Structural damping law.
+    pub damping: DampingSpec,
+}
+
+/// Everything that can be wrong with a spec or experiment file.
+#[derive(Debug, thiserror::Error)]
+pub enum SpecError {
+    /// The file could not be read.
+    #[error("cannot read `{}`: {source}", path.display())]
+    Io {
+        /// The path as given.
+        path: PathBuf,
+        /// The operating system's reason.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The text is not valid TOML or does not fit the schema (unknown key, missing field,
+    /// wrong type); `message` is toml's, with line and column.
+    #[error("{message}")]
+    Parse {
+        /// toml's message, including `line N, column M` and the offending line.
+        message: String,
+    },
+    /// A field has a value outside its rule, e.g. `link[2].length: must be > 0, got -0.5`.
+    #[error("{field}: {rule}, got {got}")]
+    Invalid {
+        /// Dotted path of the field; array entries and links are numbered from 1.
+        field: String,
+        /// The rule the value breaks.
+        rule: String,
+        /// The offending value as written.
+        got: String,
+    },
+    /// An error inside a named file.
+    #[error("{}: {source}", path.display())]
+    InFile {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong in it.
+        #[source]
+        source: Box<SpecError>,
+    },
+}
+
+impl SpecError {
+    /// A field-rule violation.
+    pub fn invalid(field: impl Into<String>, rule: impl Into<String>, got: impl Into<String>) -> SpecError {
+        SpecError::Invalid {
+            field: field.into(),
+            rule: rule.into(),
+            got: got.into(),
+        }
+    }
+
+    /// The offending field, for [`SpecError::Invalid`] (also inside [`SpecError::InFile`]).
+    pub fn field(&self) -> Option<&str> {
+        match self {
+            SpecError::Invalid { field, .. } => Some(field),
+            SpecError::InFile { source, .. } => source.field(),
+            _ => None,
+        }
+    }
+
+    /// Attaches the file name to an error found in its contents.
+    pub(crate) fn in_file(self, path: &Path) -> SpecError {
+        SpecError::InFile {
+            path: path.to_path_buf(),
+            source: Box::new(self),
+        }
+    }
+
+    pub(crate) fn parse(error: toml::de::Error) -> SpecError {
+        SpecError::Parse {
+            message: error.to_string().trim_end().to_string(),
+        }
+    }
+}
+
+/// Checks `value` is a finite number; the first rule of every real field.
+pub(crate) fn check_finite(field: &str, value: f64) -> Result<(), SpecError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(SpecError::invalid(field, "must be a finite number", format!("{value}")))
+    }
+}
+
+/// Checks `value` is finite and `> 0`.
+pub(crate) fn check_positive(field: &str, value: f64) -> Result<(), SpecError> {
+    check_finite(field, value)?;
+    if value > 0.0 {
+        Ok(())
+    } else {
+        Err(SpecError::invalid(field, "must be > 0", format!("{value}")))
+    }
+}
+
+/// Checks `value` is finite and `≥ 0`.
+pub(crate) fn check_non_negative(field: &str, value: f64) -> Result<(), SpecError> {
+    check_finite(field, value)?;
+    if value >= 0.0 {
+        Ok(())
+    } else {
+        Err(SpecError::invalid(field, "must be >= 0", format!("{value}")))
+    }
+}
+
+/// The spec file as written, before the checks that serde cannot express.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SpecFile {
+    name: String,
+    #[serde(default = "default_modes_per_link")]
+    modes_per_link: i64,
+    #[serde(default = "default_tip_loads")]
+    tip_loads: String,
+    link: Vec<LinkSpec>,
+    hub: HubSpec,
+    #[serde(default)]
+    payload: PayloadSpec,
+    #[serde(default)]
+    damping: DampingSpec,
+}
+
+fn default_modes_per_link() -> i64 {
+    DEFAULT_MODES_PER_LINK as i64
+}
+
+fn default_tip_loads() -> String {
+    TipLoadPreset::Physical.as_str().to_string()
+}
+
+fn check_modes_per_link(n: i64) -> Result<usize, SpecError> {
+    match usize::try_from(n) {
+        Ok(n) if (1..=MAX_MODES_PER_LINK).contains(&n) => Ok(n),
+        _ => Err(SpecError::invalid(
+            "modes_per_link",
+            format!("must be in 1..={MAX_MODES_PER_LINK}"),
+            n.to_string(),
+        )),
+    }
+}
+
+/// A float as a TOML literal that reads back to the same value.
+fn toml_float(value: f64) -> String {
+    if value.is_nan() {
+        "nan".to_string()
+    } else if value.is_infinite() {
+        if value > 0.0 { "inf" } else { "-inf" }.to_string()
+    } else {
+        format!("{value:?}")
+    }
+}
+
+impl Spec {
+    /// Parses and validates a spec from TOML text. Parse errors keep toml's line/column
+    /// message; rule violations name the field (`link[2].length: must be > 0, got -0.5`).
+    pub fn from_toml_str(text: &str) -> Result<Spec, SpecError> {
+        let file: SpecFile = toml::from_str(text).map_err(SpecError::parse)?;
+        let modes_per_link = check_modes_per_link(file.modes_per_link)?;
+        let tip_loads = TipLoadPreset::from_name(&file.tip_loads)?;
+        let links: [LinkSpec; 2] = match file.link.as_slice() {
+            [first, second] => [*first, *second],
+            other => {
+                return Err(SpecError::invalid(
+                    "link",
+                    "must be exactly 2 [[link]] tables (base to tip)",
+                    format!("{} tables", other.len()),
+                ))
+            }
+        };
+        let spec = Spec {
+            name: file.name,
+            modes_per_link,
+            tip_loads,
+            links,
+            hub: file.hub,
+            payload: file.payload,
+            damping: file.damping,
+        };
+        spec.validate()?;
+        Ok(spec)
+    }
+
+    /// Reads, parses and validates a spec file; every error names the path.
+    pub fn from_path(path: &Path) -> Result<Spec, SpecError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SpecError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Spec::from_toml_str(&text).map_err(|e| e.in_file(path))
+    }
+
+    /// Table I of the paper with no payload (the embedded `specs/paper.toml`).
+    pub fn paper() -> Spec {
+        // The embedded file is checked by the test `embedded_paper_spec_is_table_one`.
+        Spec::from_toml_str(PAPER_SPEC_TOML).expect("the embedded specs/paper.toml is a valid spec")
+    }
+
+    /// Checks every field against its rule; the error names the first offending field.
+    pub fn validate(&self) -> Result<(), SpecError> {
+        if !(1..=MAX_MODES_PER_LINK).contains(&self.modes_per_link) {
+            return Err(SpecError::invalid(
+                "modes_per_link",
+                format!("must be in 1..={MAX_MODES_PER_LINK}"),
+                self.modes_per_link.to_string(),
+            ));
+        }
+        for (index, link) in self.links.iter().enumerate() {
+            let number = index + 1;
+            check_positive(&format!("link[{number}].rho"), link.rho)?;
+            check_positive(&format!("link[{number}].ei"), link.ei)?;
+            check_positive(&format!("link[{number}].length"), link.length)?;
+        }
+        for joint in 0..2 {
+            let number = joint + 1;
+            check_non_negative(&format!("hub.inertia[{number}]"), self.hub.inertia[joint])?;
+            check_positive(&format!("hub.gear_ratio[{number}]"), self.hub.gear_ratio[joint])?;
+        }
+        check_non_negative("hub.motor2_mass", self.hub.motor2_mass)?;
+        check_non_negative("payload.mass", self.payload.mass)?;
+        check_non_negative("payload.inertia", self.payload.inertia)?;
+        check_non_negative(
+            "damping.sqrt_stiffness_factor",
+            self.damping.sqrt_stiffness_factor,
+        )?;
+        Ok(())
+    }
+
+    /// The same spec with payload mass `M_p = kg`, validated.
+    pub fn with_payload_mass(&self, kg: f64) -> Result<Spec, SpecError> {
+        let mut spec = self.clone();
+        spec.payload.mass = kg;
+        spec.validate()?;
+        Ok(spec)
+    }
+
+    /// The same spec with `n` modes per link, validated.
+    pub fn with_modes_per_link(&self, n: usize) -> Result<Spec, SpecError> {
+        let mut spec = self.clone();
+        spec.modes_per_link = n;
+        spec.validate()?;
+        Ok(spec)
+    }
+
+    /// The same spec with another tip-load preset.
+    pub fn with_tip_loads(&self, preset: TipLoadPreset) -> Spec {
+        let mut spec = self.clone();
+        spec.tip_loads = preset;
+        spec
+    }
+
+    /// The constant tip loads `[(M_E1, I_E1), (M_E2, I_E2)]` of the mode shapes (MODEL.md):
+    /// - `physical`: `M_E1 = M_h2 + m_2 + M_p`, `I_E1 = J_h2 + m_2 l_2²/3 + J_p + M_p l_2²`,
+    ///   `M_E2 = M_p`, `I_E2 = J_p`;
+    /// - `as_printed` (eqs. 24–25): `M_E1 = m_2 + M_p`, `I_E1 = m_2 l_2²/3 + J_h2 + J_p +
+    ///   M_p l_2²`, `M_E2 = M_p`, `I_E2 = J_p + M_p l_2²`.
+    ///
+    /// `m_2 l_2²/3` is link 2's inertia about joint 2 (uniform rod); the configuration-
+    /// dependent `M_DE` terms are left out, as eq. 23 does.
+    pub fn tip_loads(&self) -> [TipLoad; 2] {
+        let link2 = &self.links[1];
+        let m2 = link2.mass();
+        let l2_squared = link2.length * link2.length;
+        let payload = &self.payload;
+        let rod_inertia = m2 * l2_squared / 3.0;
+        let payload_inertia_at_joint2 = payload.inertia + payload.mass * l2_squared;
+        match self.tip_loads {
+            TipLoadPreset::Physical => [
+                TipLoad {
+                    mass: self.hub.motor2_mass + m2 + payload.mass,
+                    inertia: self.hub.inertia[1] + rod_inertia + payload_inertia_at_joint2,
+                },
+                TipLoad {
+                    mass: payload.mass,
+                    inertia: payload.inertia,
+                },
+            ],
+            TipLoadPreset::AsPrinted => [
+                TipLoad {
+                    mass: m2 + payload.mass,
+                    inertia: rod_inertia + self.hub.inertia[1] + payload_inertia_at_joint2,
+                },
+                TipLoad {
+                    mass: payload.mass,
+                    inertia: payload_inertia_at_joint2,
+                },
+            ],
+        }
+    }
+
+    /// The spec as TOML text that [`Spec::from_toml_str`] reads back to an equal spec
+    /// (non-finite values are written as TOML's `nan` / `inf`, so an invalid spec's text is
+    /// rejected with the same message).
+    pub fn to_toml(&self) -> String {
+        let mut out = String::new();
+        // Writing to a String cannot fail.
+        let _ = writeln!(out, "name = {:?}", self.name);
+        let _ = writeln!(out, "modes_per_link = {}", self.modes_per_link);
+        let _ = writeln!(out, "tip_loads = \"{}\"", self.tip_loads.as_str());
+        for link in &self.links {
+            let _ = writeln!(out, "\n[[link]]");
+            let _ = writeln!(out, "rho = {}", toml_float(link.rho));
+            let _ = writeln!(out, "ei = {}", toml_float(link.ei));
+            let _ = writeln!(out, "length = {}", toml_float(link.length));
+        }
+        let _ = writeln!(out, "\n[hub]");
+        let _ = writeln!(
+            out,
+            "inertia = [{}, {}]",
+            toml_float(self.hub.inertia[0]),
+            toml_float(self.hub.inertia[1])
+        );
+        let _ = writeln!(
+            out,
+            "gear_ratio = [{}, {}]",
+            toml_float(self.hub.gear_ratio[0]),
+            toml_float(self.hub.gear_ratio[1])
+        );
+        let _ = writeln!(out, "motor2_mass = {}", toml_float(self.hub.motor2_mass));
+        let _ = writeln!(out, "\n[payload]");
+        let _ = writeln!(out, "mass = {}", toml_float(self.payload.mass));
+        let _ = writeln!(out, "inertia = {}", toml_float(self.payload.inertia));
+        let _ = writeln!(out, "\n[damping]");
+        let _ = writeln!(
+            out,
+            "sqrt_stiffness_factor = {}",
+            toml_float(self.damping.sqrt_stiffness_factor)
+        );
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn embedded_paper_spec_is_table_one() {
+        let spec = Spec::paper();
+        for link in &spec.links {
+            assert_eq!(*link, LinkSpec { rho: 0.2, ei: 1.0, length: 0.5 });
+        }
+        assert_eq!(spec.hub.inertia, [0.02, 0.02]);
+        assert_eq!(spec.hub.gear_ratio, [1.0, 1.0]);
+        assert_eq!(spec.hub.motor2_mass, 1.0);
+        assert_eq!(spec.payload, PayloadSpec { mass: 0.0, inertia: 0.0 });
+        assert_eq!(spec.damping.sqrt_stiffness_factor, 0.1);
+        assert_eq!(spec.modes_per_link, 2);
+        assert_eq!(spec.tip_loads, TipLoadPreset::Physical);
+    }
+
+    #[test]
+    fn physical_tip_loads_of_table_one_with_100_g_payload() {
+        let spec = Spec::paper().with_payload_mass(0.1).unwrap();
+        let [first, second] = spec.tip_loads();
+        // M_E1 = 1 + 0.1 + 0.1; I_E1 = 0.02 + 0.1·0.25/3 + 0 + 0.1·0.25.
+        assert!((first.mass - 1.2).abs() < 1e-15);
+        assert!((first.inertia - (0.02 + 0.025 / 3.0 + 0.025)).abs() < 1e-15);
+        assert_eq!(second, TipLoad { mass: 0.1, inertia: 0.0 });
+    }
+
+    #[test]
+    fn as_printed_tip_loads_of_table_one_with_100_g_payload() {
+        let spec = Spec::paper()
+            .with_payload_mass(0.1)
+            .unwrap()
+            .with_tip_loads(TipLoadPreset::AsPrinted);
+        let [first, second] = spec.tip_loads();
+        assert!((first.mass - 0.2).abs() < 1e-15);
+        assert!((first.inertia - (0.025 / 3.0 + 0.02 + 0.025)).abs() < 1e-15);
+        assert!((second.mass - 0.1).abs() < 1e-15);
+        assert!((second.inertia - 0.025).abs() < 1e-15);
+    }
+
+    #[test]
+    fn to_toml_round_trips() {
+        let spec = Spec::paper()
+            .with_payload_mass(0.06)
+            .unwrap()
+            .with_modes_per_link(5)
+            .unwrap()
+            .with_tip_loads(TipLoadPreset::AsPrinted);
+        assert_eq!(Spec::from_toml_str(&spec.to_toml()).unwrap(), spec);
+    }
+}

@@ -1,0 +1,312 @@
+//! Every rule of the spec and experiment files has an error that names the field; bad files
+//! are errors, never panics.
+
+use std::path::Path;
+
+use model_spec::{Experiment, Spec, SpecError, TipLoadPreset, TorqueProfile};
+
+const PAPER: &str = include_str!("../specs/paper.toml");
+const SWEEP: &str = include_str!("../experiments/paper_payload_sweep.toml");
+
+/// The paper spec with the first line that starts with `key` (after `skip` earlier matches)
+/// replaced by `replacement`.
+fn edited(text: &str, key: &str, skip: usize, replacement: &str) -> String {
+    let mut seen = 0;
+    let mut done = false;
+    let lines: Vec<String> = text
+        .lines()
+        .map(|line| {
+            if !done && line.trim_start().starts_with(key) {
+                if seen == skip {
+                    done = true;
+                    return replacement.to_string();
+                }
+                seen += 1;
+            }
+            line.to_string()
+        })
+        .collect();
+    assert!(done, "no line {key} #{skip}");
+    lines.join("\n")
+}
+
+fn spec_error(text: &str) -> String {
+    match Spec::from_toml_str(text) {
+        Ok(spec) => panic!("accepted an invalid spec: {spec:?}"),
+        Err(error) => error.to_string(),
+    }
+}
+
+fn experiment_error(text: &str) -> String {
+    match Experiment::from_toml_str(text) {
+        Ok(experiment) => panic!("accepted an invalid experiment: {experiment:?}"),
+        Err(error) => error.to_string(),
+    }
+}
+
+#[test]
+fn shipped_files_parse() {
+    assert_eq!(Spec::from_toml_str(PAPER).unwrap(), Spec::paper());
+    assert_eq!(Experiment::from_toml_str(SWEEP).unwrap(), Experiment::paper());
+    let from_disk = Spec::from_path(Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/paper.toml").as_path());
+    assert_eq!(from_disk.unwrap(), Spec::paper());
+}
+
+#[test]
+fn negative_length_names_the_link_and_field() {
+    let text = edited(PAPER, "length", 1, "length = -0.5");
+    assert_eq!(spec_error(&text), "link[2].length: must be > 0, got -0.5");
+}
+
+#[test]
+fn zero_or_negative_link_parameters_are_rejected() {
+    for (key, skip, field) in [
+        ("rho", 0, "link[1].rho"),
+        ("ei", 0, "link[1].ei"),
+        ("length", 0, "link[1].length"),
+        ("rho", 1, "link[2].rho"),
+        ("ei", 1, "link[2].ei"),
+    ] {
+        for value in ["0.0", "-1.0"] {
+            let text = edited(PAPER, key, skip, &format!("{key} = {value}"));
+            let message = spec_error(&text);
+            assert!(message.starts_with(&format!("{field}: must be > 0")), "{message}");
+        }
+    }
+}
+
+#[test]
+fn negative_masses_and_inertias_are_rejected() {
+    for (line, field) in [
+        ("inertia = [-0.02, 0.02]", "hub.inertia[1]"),
+        ("inertia = [0.02, -0.02]", "hub.inertia[2]"),
+        ("motor2_mass = -1.0", "hub.motor2_mass"),
+    ] {
+        let key = line.split(' ').next().unwrap();
+        let message = spec_error(&edited(PAPER, key, 0, line));
+        assert!(message.starts_with(&format!("{field}: must be >= 0, got -")), "{message}");
+    }
+    let message = spec_error(&edited(PAPER, "mass = 0.0", 0, "mass = -0.1"));
+    assert_eq!(message, "payload.mass: must be >= 0, got -0.1");
+    let message = spec_error(&edited(PAPER, "inertia = 0.0", 0, "inertia = -0.001"));
+    assert_eq!(message, "payload.inertia: must be >= 0, got -0.001");
+    let message = spec_error(&edited(PAPER, "sqrt_stiffness_factor", 0, "sqrt_stiffness_factor = -0.1"));
+    assert_eq!(message, "damping.sqrt_stiffness_factor: must be >= 0, got -0.1");
+}
+
+#[test]
+fn gear_ratio_must_be_positive() {
+    let message = spec_error(&edited(PAPER, "gear_ratio", 0, "gear_ratio = [1.0, 0.0]"));
+    assert_eq!(message, "hub.gear_ratio[2]: must be > 0, got 0");
+}
+
+#[test]
+fn nan_and_infinite_values_are_rejected() {
+    for literal in ["nan", "inf", "-inf", "+nan"] {
+        let message = spec_error(&edited(PAPER, "ei", 0, &format!("ei = {literal}")));
+        assert!(message.starts_with("link[1].ei: must be a finite number, got "), "{message}");
+        let message = spec_error(&edited(PAPER, "mass = 0.0", 0, &format!("mass = {literal}")));
+        assert!(message.starts_with("payload.mass: must be a finite number"), "{message}");
+    }
+}
+
+#[test]
+fn modes_per_link_outside_one_to_six_is_rejected() {
+    for value in ["0", "7", "-1", "100000000000"] {
+        let message = spec_error(&edited(PAPER, "modes_per_link", 0, &format!("modes_per_link = {value}")));
+        assert_eq!(message, format!("modes_per_link: must be in 1..=6, got {value}"));
+    }
+    let message = spec_error(&edited(PAPER, "modes_per_link", 0, "modes_per_link = 2.5"));
+    assert!(message.contains("modes_per_link") && message.contains("line"), "{message}");
+}
+
+#[test]
+fn unknown_preset_is_rejected() {
+    let message = spec_error(&edited(PAPER, "tip_loads", 0, "tip_loads = \"heavy\""));
+    assert_eq!(
+        message,
+        "tip_loads: unknown preset; must be \"physical\" or \"as_printed\", got \"heavy\""
+    );
+}
+
+#[test]
+fn presets_parse() {
+    let text = edited(PAPER, "tip_loads", 0, "tip_loads = \"as_printed\"");
+    assert_eq!(Spec::from_toml_str(&text).unwrap().tip_loads, TipLoadPreset::AsPrinted);
+}
+
+#[test]
+fn wrong_number_of_links_is_rejected() {
+    let one_link = PAPER.replacen("[[link]]\nrho = 0.2\nei = 1.0\nlength = 0.5\n\n", "", 1);
+    assert_ne!(one_link, PAPER);
+    assert_eq!(
+        spec_error(&one_link),
+        "link: must be exactly 2 [[link]] tables (base to tip), got 1 tables"
+    );
+    let three_links = PAPER.replacen("[hub]", "[[link]]\nrho = 0.2\nei = 1.0\nlength = 0.5\n\n[hub]", 1);
+    assert!(spec_error(&three_links).starts_with("link: must be exactly 2"));
+}
+
+#[test]
+fn unknown_keys_are_rejected_with_their_name_and_line() {
+    for (key, text) in [
+        ("colour", format!("colour = \"red\"\n{PAPER}")),
+        ("youngs_modulus", edited(PAPER, "ei", 1, "youngs_modulus = 1.0\nei = 1.0")),
+        ("torque", edited(PAPER, "motor2_mass", 0, "motor2_mass = 1.0\ntorque = 0.1")),
+        ("stiffness", format!("{PAPER}\n[stiffness]\nk = 1.0\n")),
+    ] {
+        let message = spec_error(&text);
+        assert!(message.contains(&format!("unknown field `{key}`")), "{message}");
+        assert!(message.contains("line"), "{message}");
+    }
+}
+
+#[test]
+fn missing_fields_are_named() {
+    let message = spec_error(&edited(PAPER, "ei", 0, ""));
+    assert!(message.contains("missing field `ei`"), "{message}");
+    let message = spec_error(&edited(PAPER, "name", 0, ""));
+    assert!(message.contains("missing field `name`"), "{message}");
+}
+
+#[test]
+fn syntax_errors_keep_tomls_line_and_column() {
+    let line = PAPER
+        .lines()
+        .enumerate()
+        .filter(|(_, text)| text.starts_with("rho"))
+        .nth(1)
+        .map(|(index, _)| index + 1)
+        .unwrap();
+    let message = spec_error(&edited(PAPER, "rho", 1, "rho = = 0.2"));
+    assert!(message.contains(&format!("line {line}, column 7")), "{message}");
+}
+
+#[test]
+fn missing_file_names_the_path() {
+    let path = Path::new("no/such/dir/spec.toml");
+    let error = Spec::from_path(path).unwrap_err();
+    assert!(matches!(error, SpecError::Io { .. }));
+    assert!(error.to_string().contains("no/such/dir/spec.toml"), "{error}");
+    let error = Experiment::from_path(path).unwrap_err();
+    assert!(error.to_string().contains("no/such/dir/spec.toml"), "{error}");
+}
+
+#[test]
+fn errors_in_a_file_name_the_file_and_the_field() {
+    let path = std::env::temp_dir().join(format!("model_spec_bad_{}.toml", std::process::id()));
+    std::fs::write(&path, edited(PAPER, "length", 1, "length = -0.5")).unwrap();
+    let error = Spec::from_path(&path).unwrap_err();
+    std::fs::remove_file(&path).unwrap();
+    assert_eq!(error.field(), Some("link[2].length"));
+    let message = error.to_string();
+    assert!(message.contains(path.to_str().unwrap()), "{message}");
+    assert!(message.ends_with("link[2].length: must be > 0, got -0.5"), "{message}");
+}
+
+#[test]
+fn optional_tables_take_their_documented_defaults() {
+    let minimal = "name = \"minimal\"\n\
+        [[link]]\nrho = 0.2\nei = 1.0\nlength = 0.5\n\
+        [[link]]\nrho = 0.2\nei = 1.0\nlength = 0.5\n\
+        [hub]\ninertia = [0.02, 0.02]\nmotor2_mass = 1.0\n";
+    let spec = Spec::from_toml_str(minimal).unwrap();
+    let paper = Spec::paper();
+    assert_eq!(spec.modes_per_link, 2);
+    assert_eq!(spec.tip_loads, TipLoadPreset::Physical);
+    assert_eq!(spec.hub, paper.hub);
+    assert_eq!(spec.payload, paper.payload);
+    assert_eq!(spec.damping, paper.damping);
+}
+
+#[test]
+fn builder_methods_validate() {
+    let paper = Spec::paper();
+    assert_eq!(
+        paper.with_payload_mass(-0.1).unwrap_err().to_string(),
+        "payload.mass: must be >= 0, got -0.1"
+    );
+    assert_eq!(paper.with_payload_mass(f64::NAN).unwrap_err().field(), Some("payload.mass"));
+    assert_eq!(
+        paper.with_modes_per_link(0).unwrap_err().to_string(),
+        "modes_per_link: must be in 1..=6, got 0"
+    );
+    assert_eq!(paper.with_payload_mass(0.08).unwrap().payload.mass, 0.08);
+}
+
+#[test]
+fn experiment_rules_name_their_fields() {
+    let cases = [
+        ("step", "step = 0.0", "step: must be > 0, got 0"),
+        ("step", "step = -0.001", "step: must be > 0, got -0.001"),
+        ("step", "step = 10.0", "step: must be <= duration (5 s), got 10"),
+        ("step", "step = nan", "step: must be a finite number, got NaN"),
+        ("duration", "duration = 0.0", "duration: must be > 0, got 0"),
+        ("duration", "duration = inf", "duration: must be a finite number, got inf"),
+        ("payloads_kg", "payloads_kg = []", "payloads_kg: must list at least one payload, got an empty list"),
+        ("payloads_kg", "payloads_kg = [0.0, -0.02]", "payloads_kg[2]: must be >= 0, got -0.02"),
+        ("width", "width = 0.0", "torque.width: must be > 0, got 0"),
+        ("width", "", "torque.width: is required for kind \"bang_bang\", got nothing"),
+        ("amplitude", "amplitude = [0.2]", "torque.amplitude: must have 2 entries [motor 1, motor 2], got 1 entries"),
+        ("amplitude", "amplitude = [0.2, nan]", "torque.amplitude[2]: must be a finite number, got NaN"),
+        (
+            "kind",
+            "kind = \"ramp\"",
+            "torque.kind: unknown kind; must be \"bang_bang\", \"step\", \"zero\" or \"samples\", got \"ramp\"",
+        ),
+    ];
+    for (key, line, expected) in cases {
+        assert_eq!(experiment_error(&edited(SWEEP, key, 0, line)), expected);
+    }
+    let message = experiment_error(&edited(SWEEP, "width", 0, "width = 1.0\nperiod = 2.0"));
+    assert!(message.contains("unknown field `period`"), "{message}");
+    let message = experiment_error(&format!("seed = 3\n{SWEEP}"));
+    assert!(message.contains("unknown field `seed`"), "{message}");
+}
+
+#[test]
+fn experiment_kinds_parse_and_reject_keys_they_do_not_use() {
+    let torque_at = SWEEP.find("[torque]").unwrap();
+    let head = &SWEEP[..torque_at];
+    let with = |table: &str| format!("{head}[torque]\n{table}\n");
+    assert_eq!(
+        Experiment::from_toml_str(&with("kind = \"step\"\namplitude = [0.1, -0.1]")).unwrap().torque,
+        TorqueProfile::Step { amplitude: [0.1, -0.1] }
+    );
+    assert_eq!(Experiment::from_toml_str(&with("kind = \"zero\"")).unwrap().torque, TorqueProfile::Zero);
+    assert_eq!(
+        Experiment::from_toml_str(&with("kind = \"samples\"\npath = \"tau.csv\"")).unwrap().torque,
+        TorqueProfile::Samples { path: "tau.csv".into() }
+    );
+    assert_eq!(
+        experiment_error(&with("kind = \"zero\"\namplitude = [0.1, 0.1]")),
+        "torque.amplitude: is not used by kind \"zero\", got a value"
+    );
+    assert_eq!(
+        experiment_error(&with("kind = \"step\"\namplitude = [0.1, 0.1]\nwidth = 1.0")),
+        "torque.width: is not used by kind \"step\", got a value"
+    );
+    assert_eq!(
+        experiment_error(&with("kind = \"samples\"")),
+        "torque.path: is required for kind \"samples\", got nothing"
+    );
+    assert_eq!(
+        experiment_error(&with("kind = \"samples\"\npath = \"\"")),
+        "torque.path: must not be empty, got \"\""
+    );
+}
+
+#[test]
+fn relative_sample_paths_are_relative_to_the_experiment_file() {
+    let directory = std::env::temp_dir().join(format!("model_spec_exp_{}", std::process::id()));
+    std::fs::create_dir_all(&directory).unwrap();
+    let file = directory.join("samples.toml");
+    let torque_at = SWEEP.find("[torque]").unwrap();
+    std::fs::write(&file, format!("{}[torque]\nkind = \"samples\"\npath = \"tau.csv\"\n", &SWEEP[..torque_at])).unwrap();
+    let experiment = Experiment::from_path(&file);
+    std::fs::remove_dir_all(&directory).unwrap();
+    assert_eq!(
+        experiment.unwrap().torque,
+        TorqueProfile::Samples { path: directory.join("tau.csv") }
+    );
+}

@@ -1,0 +1,323 @@
+//! Backends of the equations of motion: the generated closed form (`generated::modes1/2/3`)
+//! behind [`Dynamics`], the run-time choice of module by modes per link ([`with_model!`]), and
+//! the constant matrices of eq. 27 (`K`, `D`, `G`) built from a [`ModalModel`].
+
+use model_spec::ModalModel;
+
+use crate::dynamics::{Dynamics, ModelMatrices};
+
+/// Modes per link for which a generated closed-form module exists.
+pub const SUPPORTED_MODES_PER_LINK: [usize; 3] = [1, 2, 3];
+
+/// Why a backend cannot be built for a modal model.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum BackendError {
+    /// The backend's number of coordinates does not match the model's modes per link.
+    #[error(
+        "the model has {modes_per_link} modes per link, i.e. {expected} generalised coordinates, \
+         but the backend was instantiated for {dof}"
+    )]
+    DofMismatch {
+        /// `spec.modes_per_link` of the model.
+        modes_per_link: usize,
+        /// `2 + 2 · modes_per_link`.
+        expected: usize,
+        /// The backend's `D`.
+        dof: usize,
+    },
+    /// No generated module exists for this number of modes per link.
+    #[error(
+        "no generated closed-form module for {modes_per_link} modes per link \
+         (`modes_per_link` must be 1, 2 or 3)"
+    )]
+    UnsupportedModesPerLink {
+        /// The requested `spec.modes_per_link`.
+        modes_per_link: usize,
+    },
+    /// A link of the modal model carries a different number of modes (or modal constants)
+    /// than `spec.modes_per_link` says.
+    #[error(
+        "link {link} has {found} modes (or modal constants) but spec.modes_per_link is {expected}"
+    )]
+    ModeCountMismatch {
+        /// 0-based link index.
+        link: usize,
+        /// Number found in the model.
+        found: usize,
+        /// `spec.modes_per_link`.
+        expected: usize,
+    },
+    /// The numeric quadrature needs at least one point.
+    #[error("the quadrature needs at least one point per link, got {points}")]
+    TooFewQuadraturePoints {
+        /// Requested number of Gauss–Legendre points.
+        points: usize,
+    },
+}
+
+/// `2 + 2 · modes_per_link` if it equals `dof`.
+fn check_dof(modes_per_link: usize, dof: usize) -> Result<(), BackendError> {
+    let expected = 2 + 2 * modes_per_link;
+    if expected == dof {
+        Ok(())
+    } else {
+        Err(BackendError::DofMismatch {
+            modes_per_link,
+            expected,
+            dof,
+        })
+    }
+}
+
+impl<const D: usize> ModelMatrices<D> {
+    /// `K` (`K_i,jk = ∫EI_i φ_ij'' φ_ik''`, the modal constants of `model_spec`), `D`
+    /// (`diag d_ij`) in the modal block and the gear ratios `G_1`, `G_2` of the spec.
+    ///
+    /// # Errors
+    /// [`BackendError::DofMismatch`] if `D ≠ 2 + 2 · modes_per_link`,
+    /// [`BackendError::ModeCountMismatch`] if a link's constants have another size.
+    pub fn from_modal(model: &ModalModel) -> Result<Self, BackendError> {
+        let modes = model.spec.modes_per_link;
+        check_dof(modes, D)?;
+        let mut stiffness = [[0.0; D]; D];
+        let mut damping = [[0.0; D]; D];
+        for (link, constants) in model.constants.iter().enumerate() {
+            let mismatch = |found: usize| BackendError::ModeCountMismatch {
+                link,
+                found,
+                expected: modes,
+            };
+            if constants.stiffness.len() != modes {
+                return Err(mismatch(constants.stiffness.len()));
+            }
+            if constants.damping.len() != modes {
+                return Err(mismatch(constants.damping.len()));
+            }
+            let offset = 2 + link * modes;
+            for (j, row) in constants.stiffness.iter().enumerate() {
+                if row.len() != modes {
+                    return Err(mismatch(row.len()));
+                }
+                for (k, &value) in row.iter().enumerate() {
+                    stiffness[offset + j][offset + k] = value;
+                }
+                damping[offset + j][offset + j] = constants.damping[j];
+            }
+        }
+        Ok(Self {
+            stiffness,
+            damping,
+            gear_ratio: model.spec.hub.gear_ratio,
+        })
+    }
+}
+
+/// The number of generalised coordinates `2 + 2 n` of the generated module for `n` modes per
+/// link.
+///
+/// # Errors
+/// [`BackendError::UnsupportedModesPerLink`] unless `n` is 1, 2 or 3.
+pub fn generated_dof(modes_per_link: usize) -> Result<usize, BackendError> {
+    if SUPPORTED_MODES_PER_LINK.contains(&modes_per_link) {
+        Ok(2 + 2 * modes_per_link)
+    } else {
+        Err(BackendError::UnsupportedModesPerLink { modes_per_link })
+    }
+}
+
+/// Cosines and sines of the joint angles `θ1 = Q[0]`, `θ2 = Q[1]`, which the `no_std`
+/// generated code takes as input.
+fn joint_trig(q: &[f64]) -> generated::JointTrig {
+    generated::JointTrig::from_angles(q[0], q[1])
+}
+
+/// Writes the [`Dynamics`] wrapper of one generated module.
+macro_rules! generated_backend {
+    ($name:ident, $module:ident, $modes:literal) => {
+        #[doc = concat!(
+                            "The generated closed form `generated::", stringify!($module), "` (",
+                            stringify!($modes), " mode(s) per link) behind [`Dynamics`]."
+                        )]
+        #[derive(Clone, Debug)]
+        pub struct $name {
+            /// The module's runtime constants, taken from the modal model.
+            params: generated::$module::Params,
+        }
+
+        impl $name {
+            /// Modes per link of this module.
+            pub const MODES_PER_LINK: usize = generated::$module::N_MODES;
+            /// Generalised coordinates of this module, `2 + 2 n`.
+            pub const DOF: usize = generated::$module::DOF;
+
+            /// The closed form with the constants of `model`.
+            ///
+            /// # Errors
+            /// [`BackendError::DofMismatch`] if `model.spec.modes_per_link` is not this
+            /// module's.
+            pub fn new(model: &ModalModel) -> Result<Self, BackendError> {
+                check_dof(model.spec.modes_per_link, Self::DOF)?;
+                Ok(Self {
+                    params: generated::$module::Params::from_source(model),
+                })
+            }
+
+            /// The module's runtime constants.
+            pub fn params(&self) -> &generated::$module::Params {
+                &self.params
+            }
+        }
+
+        impl Dynamics<{ generated::$module::DOF }> for $name {
+            fn mass_matrix(
+                &self,
+                q: &[f64; generated::$module::DOF],
+            ) -> [[f64; generated::$module::DOF]; generated::$module::DOF] {
+                let mut mass = [[0.0; generated::$module::DOF]; generated::$module::DOF];
+                generated::$module::mass_matrix(&self.params, q, &joint_trig(q), &mut mass);
+                mass
+            }
+
+            fn velocity_terms(
+                &self,
+                q: &[f64; generated::$module::DOF],
+                qd: &[f64; generated::$module::DOF],
+            ) -> (
+                [f64; generated::$module::DOF],
+                [f64; generated::$module::DOF],
+            ) {
+                let trig = joint_trig(q);
+                let mut rigid = [0.0; generated::$module::DOF];
+                let mut coupling = [0.0; generated::$module::DOF];
+                generated::$module::rigid_velocity_terms(&self.params, q, qd, &trig, &mut rigid);
+                generated::$module::coupling_terms(&self.params, q, qd, &trig, &mut coupling);
+                (rigid, coupling)
+            }
+
+            /// One call of the generated `mass_matrix_and_bias`, which shares the common
+            /// subexpressions of `M` and `h`.
+            fn mass_matrix_and_bias(
+                &self,
+                q: &[f64; generated::$module::DOF],
+                qd: &[f64; generated::$module::DOF],
+            ) -> (
+                [[f64; generated::$module::DOF]; generated::$module::DOF],
+                [f64; generated::$module::DOF],
+            ) {
+                let mut mass = [[0.0; generated::$module::DOF]; generated::$module::DOF];
+                let mut bias = [0.0; generated::$module::DOF];
+                generated::$module::mass_matrix_and_bias(
+                    &self.params,
+                    q,
+                    qd,
+                    &joint_trig(q),
+                    &mut mass,
+                    &mut bias,
+                );
+                (mass, bias)
+            }
+
+            fn kinetic_energy(
+                &self,
+                q: &[f64; generated::$module::DOF],
+                qd: &[f64; generated::$module::DOF],
+            ) -> f64 {
+                generated::$module::kinetic_energy(&self.params, q, qd, &joint_trig(q))
+            }
+
+            fn potential_energy(&self, q: &[f64; generated::$module::DOF]) -> f64 {
+                generated::$module::potential_energy(&self.params, q, &joint_trig(q))
+            }
+
+            fn tip_positions(&self, q: &[f64; generated::$module::DOF]) -> [[f64; 2]; 2] {
+                let mut positions = [[0.0; 2]; 2];
+                generated::$module::tip_positions(&self.params, q, &joint_trig(q), &mut positions);
+                positions
+            }
+
+            /// `p̈ = J Q̈ + J̇ Q̇` from `tip_jacobians` and `tip_velocity_products`.
+            fn tip_accelerations(
+                &self,
+                q: &[f64; generated::$module::DOF],
+                qd: &[f64; generated::$module::DOF],
+                qdd: &[f64; generated::$module::DOF],
+            ) -> [[f64; 2]; 2] {
+                let trig = joint_trig(q);
+                let mut jacobians = [[[0.0; generated::$module::DOF]; 2]; 2];
+                let mut velocity_products = [[0.0; 2]; 2];
+                generated::$module::tip_jacobians(&self.params, q, &trig, &mut jacobians);
+                generated::$module::tip_velocity_products(
+                    &self.params,
+                    q,
+                    qd,
+                    &trig,
+                    &mut velocity_products,
+                );
+                std::array::from_fn(|point| {
+                    std::array::from_fn(|axis| {
+                        let jacobian_term: f64 = jacobians[point][axis]
+                            .iter()
+                            .zip(qdd)
+                            .map(|(j, a)| j * a)
+                            .sum();
+                        jacobian_term + velocity_products[point][axis]
+                    })
+                })
+            }
+
+            fn link_normals(&self, q: &[f64; generated::$module::DOF]) -> [[f64; 2]; 2] {
+                let mut normals = [[0.0; 2]; 2];
+                generated::$module::link_normals(&self.params, q, &joint_trig(q), &mut normals);
+                normals
+            }
+        }
+    };
+}
+
+generated_backend!(GeneratedModes1, modes1, 1);
+generated_backend!(GeneratedModes2, modes2, 2);
+generated_backend!(GeneratedModes3, modes3, 3);
+
+/// Runs an expression with the generated backend and the constant matrices that fit a modal
+/// model's `modes_per_link`, picked at run time; the expression is compiled once per module.
+///
+/// `with_model!(model, D, |dynamics, matrices| body)` binds the constant `D` (the number of
+/// generalised coordinates), `dynamics` (a `GeneratedModes1/2/3`, which implements
+/// `Dynamics<D>`) and `matrices` (`ModelMatrices<D>`), and evaluates to
+/// `Result<_, BackendError>`: `Ok(body)`, or
+/// [`BackendError::UnsupportedModesPerLink`] unless the model has 1, 2 or 3 modes per link.
+///
+/// ```ignore
+/// let energy = validate::with_model!(&modal_model, D, |arm, _matrices| {
+///     arm.kinetic_energy(&[0.0; D], &[1.0; D])
+/// })?;
+/// ```
+#[macro_export]
+macro_rules! with_model {
+    ($model:expr, $dof:ident, |$dynamics:ident, $matrices:ident| $body:expr) => {{
+        let modal_model = $model;
+        match modal_model.spec.modes_per_link {
+            1 => $crate::with_model!(@arm modal_model, GeneratedModes1, $dof, $dynamics, $matrices, $body),
+            2 => $crate::with_model!(@arm modal_model, GeneratedModes2, $dof, $dynamics, $matrices, $body),
+            3 => $crate::with_model!(@arm modal_model, GeneratedModes3, $dof, $dynamics, $matrices, $body),
+            other => ::core::result::Result::Err($crate::backend::BackendError::UnsupportedModesPerLink {
+                modes_per_link: other,
+            }),
+        }
+    }};
+    (@arm $model:ident, $backend:ident, $dof:ident, $dynamics:ident, $matrices:ident, $body:expr) => {{
+        #[allow(non_upper_case_globals, reason = "the caller names the constant")]
+        const $dof: usize = $crate::backend::$backend::DOF;
+        match (
+            $crate::backend::$backend::new($model),
+            $crate::dynamics::ModelMatrices::<$dof>::from_modal($model),
+        ) {
+            (::core::result::Result::Ok($dynamics), ::core::result::Result::Ok($matrices)) => {
+                ::core::result::Result::Ok($body)
+            }
+            (::core::result::Result::Err(error), _) | (_, ::core::result::Result::Err(error)) => {
+                ::core::result::Result::Err(error)
+            }
+        }
+    }};
+}

@@ -1,0 +1,1175 @@
+//! Forward dynamics `Q̈ = M⁻¹ (B τ − f − g − D Q̇ − K Q)` (MODEL.md eq. 27, `B τ =
+//! [G_1 τ_1, G_2 τ_2, 0, …]`) integrated by classical fourth-order Runge–Kutta at a fixed
+//! step, with the torque sampled at the start of each step and held over it (all four
+//! stages use `τ(t_k)`), as in the paper's experiment.
+//!
+//! `M` is factorised by Cholesky on the stack (nalgebra `SMatrix`) at every stage; the loop
+//! allocates nothing, since all output is preallocated before it. A run stops with a
+//! [`SimulationError`] on a non-finite value, a state beyond
+//! [`SimulationOptions::divergence_bound`] or a mass matrix that is not positive definite,
+//! naming the time and the cause. Before running, [`max_stable_step`] checks the step
+//! against RK4's stability region for the eigenvalues of the linearised state matrix at
+//! `Q = 0`.
+
+use crate::dynamics::{Dynamics, ModelMatrices};
+use crate::modal::{ComplexEigenvalue, LinearisedModel, ModalError};
+use crate::torque::{Torque, TorqueError};
+use nalgebra::{SMatrix, SVector};
+
+/// Default bound on every `|Q_i|` and `|Q̇_i|` (rad, rad/s, modal units) beyond which a run
+/// is declared divergent. Physical motions of the arm stay many orders of magnitude below it;
+/// a numerically unstable RK4 run passes it within a few dozen steps of leaving the
+/// stability region.
+pub const DEFAULT_DIVERGENCE_BOUND: f64 = 1e6;
+
+/// Largest number of samples (steps + 1) a run may store: about 1.4 GB for `D = 6`.
+/// Guards against an absurd step/duration pair exhausting memory.
+pub const MAX_SAMPLES: usize = 10_000_000;
+
+/// Relative slack when checking that the duration is a whole number of steps, so that
+/// decimal inputs like 5 s / 1 ms (not exact in binary) are accepted.
+const WHOLE_STEPS_TOLERANCE: f64 = 1e-9;
+
+/// Integration settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimulationOptions {
+    /// Fixed RK4 step `h`, s (> 0).
+    pub step: f64,
+    /// Length of the run, s (> 0, a whole number of steps within 1e-9 relative).
+    pub duration: f64,
+    /// Bound on every `|Q_i|`, `|Q̇_i|` (rad, rad/s, modal units) beyond which the run stops
+    /// as divergent; default [`DEFAULT_DIVERGENCE_BOUND`].
+    pub divergence_bound: f64,
+    /// Refuse a step outside RK4's stability region for the linearisation at `Q = 0`
+    /// (see [`max_stable_step`]); default `true`.
+    pub check_stability: bool,
+}
+
+impl SimulationOptions {
+    /// Options with the given step and duration (s) and the default bound and check.
+    pub fn new(step: f64, duration: f64) -> SimulationOptions {
+        SimulationOptions {
+            step,
+            duration,
+            divergence_bound: DEFAULT_DIVERGENCE_BOUND,
+            check_stability: true,
+        }
+    }
+
+    /// The paper's run: `h = 1 ms` for 5 s.
+    pub fn paper() -> SimulationOptions {
+        SimulationOptions::new(1e-3, 5.0)
+    }
+
+    /// Number of steps `duration / step`, after validating both.
+    pub fn step_count(&self) -> Result<usize, SimulationError> {
+        for (field, value) in [("step", self.step), ("duration", self.duration)] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(SimulationError::InvalidOption {
+                    field,
+                    value,
+                    reason: "must be a positive finite number of seconds",
+                });
+            }
+        }
+        if self.divergence_bound.is_nan() || self.divergence_bound <= 0.0 {
+            return Err(SimulationError::InvalidOption {
+                field: "divergence_bound",
+                value: self.divergence_bound,
+                reason: "must be positive",
+            });
+        }
+        let ratio = self.duration / self.step;
+        let steps = ratio.round();
+        if (ratio - steps).abs() > WHOLE_STEPS_TOLERANCE * ratio.max(1.0) || steps < 1.0 {
+            return Err(SimulationError::DurationNotWholeSteps {
+                duration: self.duration,
+                step: self.step,
+            });
+        }
+        if steps >= MAX_SAMPLES as f64 {
+            return Err(SimulationError::TooManySteps {
+                steps,
+                limit: MAX_SAMPLES - 1,
+            });
+        }
+        Ok(steps as usize)
+    }
+}
+
+impl Default for SimulationOptions {
+    /// [`SimulationOptions::paper`].
+    fn default() -> Self {
+        SimulationOptions::paper()
+    }
+}
+
+/// A simulated run, one entry per sample `t_k = k h`, `k = 0 … N` (including `t = 0`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trajectory<const D: usize> {
+    /// The step `h`, s.
+    pub step: f64,
+    /// Sample times `t_k = k h`, s.
+    pub time: Vec<f64>,
+    /// Generalised coordinates `Q(t_k)` (rad for θ1, θ2; modal units for q).
+    pub q: Vec<[f64; D]>,
+    /// Velocities `Q̇(t_k)`.
+    pub qd: Vec<[f64; D]>,
+    /// Motor torques `[τ_1, τ_2]`, N m, sampled at `t_k` and held over `[t_k, t_k + h)`.
+    pub torque: Vec<[f64; 2]>,
+    /// End-point transverse accelerations `[a_1, a_2]`, `a_i = n_iᵀ p̈_{i+1}`, m/s², with the
+    /// `Q̈` of the state at `t_k` under the held torque.
+    pub tip_acceleration: Vec<[f64; 2]>,
+    /// Total energy `T + U`, J.
+    pub energy: Vec<f64>,
+}
+
+impl<const D: usize> Trajectory<D> {
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.time.len()
+    }
+
+    /// Whether there are no samples (never the case for a finished run).
+    pub fn is_empty(&self) -> bool {
+        self.time.is_empty()
+    }
+
+    /// The history of coordinate `index` of `Q` (e.g. 0 for θ1), or `None` if out of range.
+    pub fn coordinate(&self, index: usize) -> Option<Vec<f64>> {
+        (index < D).then(|| self.q.iter().map(|q| q[index]).collect())
+    }
+
+    /// The history of `a_i` for link `link` (0 or 1), m/s², or `None` if out of range.
+    pub fn tip_acceleration_of(&self, link: usize) -> Option<Vec<f64>> {
+        (link < 2).then(|| self.tip_acceleration.iter().map(|a| a[link]).collect())
+    }
+}
+
+/// The RK4 stability limit of the linearised arm.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StabilityLimit {
+    /// Largest step `h` for which `h λ` stays in RK4's stability region for every decaying
+    /// eigenvalue `λ`, s; `f64::INFINITY` if no eigenvalue limits the step.
+    pub max_step: f64,
+    /// The eigenvalue that sets [`StabilityLimit::max_step`], 1/s.
+    pub limiting_eigenvalue: Option<ComplexEigenvalue>,
+}
+
+/// Why a simulation did not run or stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum SimulationError {
+    /// An option is out of range.
+    #[error("simulation option `{field}` = {value}: {reason}")]
+    InvalidOption {
+        /// Option name.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+        /// What is required.
+        reason: &'static str,
+    },
+    /// The duration is not a whole number of steps.
+    #[error("duration {duration} s is not a whole number of steps of {step} s")]
+    DurationNotWholeSteps {
+        /// Requested duration, s.
+        duration: f64,
+        /// Requested step, s.
+        step: f64,
+    },
+    /// The run would store more than [`MAX_SAMPLES`] samples.
+    #[error("{steps} steps exceed the limit of {limit}")]
+    TooManySteps {
+        /// Requested number of steps.
+        steps: f64,
+        /// Largest allowed number of steps.
+        limit: usize,
+    },
+    /// The torque definition is invalid.
+    #[error(transparent)]
+    Torque(#[from] TorqueError),
+    /// The initial state has a NaN or infinite entry.
+    #[error("initial {which}[{index}] is not finite ({value})")]
+    InitialStateNotFinite {
+        /// `q0` or `qd0`.
+        which: &'static str,
+        /// Coordinate index.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// The step lies outside RK4's stability region for the linearised arm.
+    #[error(
+        "step {step} s cannot be stable: RK4 needs h ≤ {max_stable_step:.6e} s for the \
+         linearised eigenvalue λ = {eigenvalue_re:.6e} ± {eigenvalue_im_abs:.6e}i 1/s at Q = 0; \
+         use a step of at most {max_stable_step:.6e} s"
+    )]
+    UnstableStep {
+        /// Requested step, s.
+        step: f64,
+        /// Largest stable step, s.
+        max_stable_step: f64,
+        /// Real part of the limiting eigenvalue, 1/s.
+        eigenvalue_re: f64,
+        /// `|Im λ|` of the limiting eigenvalue, rad/s.
+        eigenvalue_im_abs: f64,
+    },
+    /// The linearisation for the stability check failed.
+    #[error("stability check: {0}")]
+    Stability(#[from] ModalError),
+    /// `M(Q)` has no Cholesky factor.
+    #[error("mass matrix not positive definite at t = {time} s")]
+    MassNotPositiveDefinite {
+        /// Stage time, s.
+        time: f64,
+    },
+    /// A NaN or infinity appeared.
+    #[error("{quantity} is not finite at t = {time} s (entry {index}); the run stopped")]
+    NotFinite {
+        /// Stage or sample time, s.
+        time: f64,
+        /// `mass matrix`, `velocity terms`, `acceleration`, `position` or `velocity`.
+        quantity: &'static str,
+        /// Entry index (row-major for the mass matrix).
+        index: usize,
+    },
+    /// The state passed the divergence bound.
+    #[error("the run diverged at t = {time} s: |{quantity}[{index}]| = {value:e} exceeds {bound:e}")]
+    Diverged {
+        /// Sample time, s.
+        time: f64,
+        /// `position` or `velocity`.
+        quantity: &'static str,
+        /// Coordinate index.
+        index: usize,
+        /// The value.
+        value: f64,
+        /// The bound, [`SimulationOptions::divergence_bound`].
+        bound: f64,
+    },
+}
+
+/// `|R(z)|` for RK4's stability function `R(z) = 1 + z + z²/2 + z³/6 + z⁴/24`, `z = x + iy`.
+fn rk4_amplification(x: f64, y: f64) -> f64 {
+    // Horner in complex arithmetic: R = 1 + z(1 + z(1/2 + z(1/6 + z/24))).
+    let mut re = 1.0 / 6.0 + x / 24.0;
+    let mut im = y / 24.0;
+    for coefficient in [0.5, 1.0, 1.0] {
+        let (r, i) = (re * x - im * y, re * y + im * x);
+        re = r + coefficient;
+        im = i;
+    }
+    re.hypot(im)
+}
+
+/// The largest `h` such that `h' λ` lies in RK4's stability region `|R(h' λ)| ≤ 1` for every
+/// `0 < h' ≤ h`, s. This is the exact region test, not the real-axis rule `h |λ| < 2.785`
+/// (the boundary is at `h|λ| = 2.785` for real `λ` and `2√2 ≈ 2.828` for imaginary `λ`).
+///
+/// Found by scanning `s = h |λ|` in steps of 0.01 up to 4 (the region lies inside
+/// `|z| < 2.9`) for the first exit, then bisecting to full precision. Returns infinity for
+/// `λ = 0` (RK4 is exact there) and for growing modes `Re λ > 10⁻⁹ |λ|`, whose growth is the
+/// model's, not the integrator's. A round-off positive real part below that is treated as 0.
+pub fn rk4_step_limit(lambda: ComplexEigenvalue) -> f64 {
+    let modulus = lambda.modulus();
+    if modulus == 0.0 || !modulus.is_finite() || lambda.re > 1e-9 * modulus {
+        return f64::INFINITY;
+    }
+    let direction = (lambda.re.min(0.0) / modulus, lambda.im / modulus);
+    // A 1e-12 slack keeps the undamped (imaginary-axis) case, where |R| = 1 − O(s⁶) near 0,
+    // from being misjudged by round-off.
+    let inside = |s: f64| rk4_amplification(s * direction.0, s * direction.1) <= 1.0 + 1e-12;
+    let mut stable = 0.0;
+    let mut unstable = f64::NAN;
+    for k in 1..=400 {
+        let s = 0.01 * f64::from(k);
+        if inside(s) {
+            stable = s;
+        } else {
+            unstable = s;
+            break;
+        }
+    }
+    if unstable.is_nan() {
+        return f64::INFINITY;
+    }
+    for _ in 0..60 {
+        let middle = 0.5 * (stable + unstable);
+        if inside(middle) {
+            stable = middle;
+        } else {
+            unstable = middle;
+        }
+    }
+    stable / modulus
+}
+
+/// RK4 stability limit for the arm linearised at rest at `Q = 0`: the state matrix
+/// `[[0, I], [−M⁻¹K, −M⁻¹D]]` with `M = M(0)` (velocity terms are quadratic in `Q̇` and drop
+/// out). Away from `Q = 0`, `M(Q)` and hence the eigenvalues change somewhat, so a step
+/// close to the limit may still misbehave; the divergence check catches that.
+pub fn max_stable_step<const D: usize, B: Dynamics<D>>(
+    backend: &B,
+    matrices: &ModelMatrices<D>,
+) -> Result<StabilityLimit, SimulationError> {
+    let linearised = LinearisedModel::of_backend(backend, matrices, &[0.0; D]);
+    let eigenvalues = linearised.state_matrix_eigenvalues()?;
+    Ok(stability_limit_of(&eigenvalues))
+}
+
+/// The smallest [`rk4_step_limit`] over `eigenvalues`.
+pub fn stability_limit_of(eigenvalues: &[ComplexEigenvalue]) -> StabilityLimit {
+    let mut limit = StabilityLimit {
+        max_step: f64::INFINITY,
+        limiting_eigenvalue: None,
+    };
+    for &lambda in eigenvalues {
+        let step = rk4_step_limit(lambda);
+        if step < limit.max_step {
+            limit = StabilityLimit {
+                max_step: step,
+                limiting_eigenvalue: Some(lambda),
+            };
+        }
+    }
+    limit
+}
+
+/// Integrate the arm from `Q(0) = q0`, `Q̇(0) = qd0` under `torque` (see the module doc).
+pub fn simulate<const D: usize, B: Dynamics<D>>(
+    backend: &B,
+    matrices: &ModelMatrices<D>,
+    torque: &Torque,
+    q0: [f64; D],
+    qd0: [f64; D],
+    options: &SimulationOptions,
+) -> Result<Trajectory<D>, SimulationError> {
+    let steps = options.step_count()?;
+    torque.validate()?;
+    for (which, state) in [("q0", &q0), ("qd0", &qd0)] {
+        if let Some((index, &value)) = state.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(SimulationError::InitialStateNotFinite {
+                which,
+                index,
+                value,
+            });
+        }
+    }
+    let h = options.step;
+    if options.check_stability {
+        let limit = max_stable_step(backend, matrices)?;
+        if h > limit.max_step {
+            let lambda = limit
+                .limiting_eigenvalue
+                .unwrap_or(ComplexEigenvalue { re: 0.0, im: 0.0 });
+            return Err(SimulationError::UnstableStep {
+                step: h,
+                max_stable_step: limit.max_step,
+                eigenvalue_re: lambda.re,
+                eigenvalue_im_abs: lambda.im.abs(),
+            });
+        }
+    }
+
+    let samples = steps + 1;
+    let mut trajectory = Trajectory {
+        step: h,
+        time: Vec::with_capacity(samples),
+        q: Vec::with_capacity(samples),
+        qd: Vec::with_capacity(samples),
+        torque: Vec::with_capacity(samples),
+        tip_acceleration: Vec::with_capacity(samples),
+        energy: Vec::with_capacity(samples),
+    };
+    let rhs = ForwardDynamics { backend, matrices };
+    let mut q = q0;
+    let mut qd = qd0;
+    for k in 0..=steps {
+        // k·h rather than a running sum, so times do not accumulate round-off.
+        let t = k as f64 * h;
+        let held_torque = torque.held_over_step(t, h);
+        let force = generalised_force::<D>(held_torque, matrices.gear_ratio);
+        let qdd = rhs.acceleration(&q, &qd, &force, t)?;
+        trajectory.time.push(t);
+        trajectory.q.push(q);
+        trajectory.qd.push(qd);
+        trajectory.torque.push(held_torque);
+        trajectory
+            .tip_acceleration
+            .push(transverse_tip_acceleration(backend, &q, &qd, &qdd));
+        trajectory
+            .energy
+            .push(backend.kinetic_energy(&q, &qd) + backend.potential_energy(&q));
+        if k == steps {
+            break;
+        }
+
+        // Classical RK4 on x = (Q, Q̇), x' = (Q̇, Q̈(Q, Q̇, τ_k)); the first stage is `qdd`.
+        let half = 0.5 * h;
+        let (q2, qd2) = (axpy(&q, half, &qd), axpy(&qd, half, &qdd));
+        let qdd2 = rhs.acceleration(&q2, &qd2, &force, t + half)?;
+        let (q3, qd3) = (axpy(&q, half, &qd2), axpy(&qd, half, &qdd2));
+        let qdd3 = rhs.acceleration(&q3, &qd3, &force, t + half)?;
+        let (q4, qd4) = (axpy(&q, h, &qd3), axpy(&qd, h, &qdd3));
+        let qdd4 = rhs.acceleration(&q4, &qd4, &force, t + h)?;
+        let sixth = h / 6.0;
+        for i in 0..D {
+            q[i] += sixth * (qd[i] + 2.0 * qd2[i] + 2.0 * qd3[i] + qd4[i]);
+            qd[i] += sixth * (qdd[i] + 2.0 * qdd2[i] + 2.0 * qdd3[i] + qdd4[i]);
+        }
+        check_state(&q, &qd, (k + 1) as f64 * h, options.divergence_bound)?;
+    }
+    Ok(trajectory)
+}
+
+/// `B τ = [G_1 τ_1, G_2 τ_2, 0, …]`.
+fn generalised_force<const D: usize>(torque: [f64; 2], gear_ratio: [f64; 2]) -> [f64; D] {
+    let mut force = [0.0; D];
+    for (joint, slot) in force.iter_mut().enumerate().take(2) {
+        *slot = gear_ratio[joint] * torque[joint];
+    }
+    force
+}
+
+/// `x + a y`.
+fn axpy<const D: usize>(x: &[f64; D], a: f64, y: &[f64; D]) -> [f64; D] {
+    let mut out = *x;
+    for i in 0..D {
+        out[i] += a * y[i];
+    }
+    out
+}
+
+/// `[n_1ᵀ p̈_2, n_2ᵀ p̈_3]`.
+fn transverse_tip_acceleration<const D: usize, B: Dynamics<D>>(
+    backend: &B,
+    q: &[f64; D],
+    qd: &[f64; D],
+    qdd: &[f64; D],
+) -> [f64; 2] {
+    let accelerations = backend.tip_accelerations(q, qd, qdd);
+    let normals = backend.link_normals(q);
+    [0, 1].map(|link| {
+        normals[link][0] * accelerations[link][0] + normals[link][1] * accelerations[link][1]
+    })
+}
+
+fn check_state<const D: usize>(
+    q: &[f64; D],
+    qd: &[f64; D],
+    time: f64,
+    bound: f64,
+) -> Result<(), SimulationError> {
+    for (quantity, values) in [("position", q), ("velocity", qd)] {
+        for (index, &value) in values.iter().enumerate() {
+            if !value.is_finite() {
+                return Err(SimulationError::NotFinite {
+                    time,
+                    quantity,
+                    index,
+                });
+            }
+            if value.abs() > bound {
+                return Err(SimulationError::Diverged {
+                    time,
+                    quantity,
+                    index,
+                    value,
+                    bound,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The right-hand side of eq. 27 solved for `Q̈`.
+struct ForwardDynamics<'a, const D: usize, B> {
+    backend: &'a B,
+    matrices: &'a ModelMatrices<D>,
+}
+
+impl<const D: usize, B: Dynamics<D>> ForwardDynamics<'_, D, B> {
+    /// `Q̈ = M⁻¹ (B τ − h − D Q̇ − K Q)` with `h = f + g`, at stage time `time` (for errors).
+    fn acceleration(
+        &self,
+        q: &[f64; D],
+        qd: &[f64; D],
+        force: &[f64; D],
+        time: f64,
+    ) -> Result<[f64; D], SimulationError> {
+        let (mass, bias) = self.backend.mass_matrix_and_bias(q, qd);
+        for (row, entries) in mass.iter().enumerate() {
+            if let Some(col) = entries.iter().position(|v| !v.is_finite()) {
+                return Err(SimulationError::NotFinite {
+                    time,
+                    quantity: "mass matrix",
+                    index: row * D + col,
+                });
+            }
+        }
+        if let Some(index) = bias.iter().position(|v| !v.is_finite()) {
+            return Err(SimulationError::NotFinite {
+                time,
+                quantity: "velocity terms",
+                index,
+            });
+        }
+        let stiffness = &self.matrices.stiffness;
+        let damping = &self.matrices.damping;
+        let rhs = SVector::<f64, D>::from_fn(|i, _| {
+            let mut value = force[i] - bias[i];
+            for j in 0..D {
+                value -= damping[i][j] * qd[j] + stiffness[i][j] * q[j];
+            }
+            value
+        });
+        let cholesky = SMatrix::<f64, D, D>::from_fn(|i, j| mass[i][j])
+            .cholesky()
+            .ok_or(SimulationError::MassNotPositiveDefinite { time })?;
+        let solution = cholesky.solve(&rhs);
+        let mut qdd = [0.0; D];
+        for (i, slot) in qdd.iter_mut().enumerate() {
+            *slot = solution[i];
+            if !slot.is_finite() {
+                return Err(SimulationError::NotFinite {
+                    time,
+                    quantity: "acceleration",
+                    index: i,
+                });
+            }
+        }
+        Ok(qdd)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A constant-mass linear system `M Q̈ + D Q̇ + K Q = B τ` (no velocity terms). Tip stubs:
+    /// `p_2 = [Q_0, 0]`, `p_3 = [Q_{D−1}, 0]`, normals `e_x`, so `a_1 = Q̈_0`, `a_2 = Q̈_{D−1}`.
+    struct LinearSystem<const D: usize> {
+        mass: [[f64; D]; D],
+        stiffness: [[f64; D]; D],
+    }
+
+    impl<const D: usize> Dynamics<D> for LinearSystem<D> {
+        fn mass_matrix(&self, _q: &[f64; D]) -> [[f64; D]; D] {
+            self.mass
+        }
+        fn velocity_terms(&self, _q: &[f64; D], _qd: &[f64; D]) -> ([f64; D], [f64; D]) {
+            ([0.0; D], [0.0; D])
+        }
+        fn kinetic_energy(&self, _q: &[f64; D], qd: &[f64; D]) -> f64 {
+            quadratic_form(&self.mass, qd)
+        }
+        fn potential_energy(&self, q: &[f64; D]) -> f64 {
+            quadratic_form(&self.stiffness, q)
+        }
+        fn tip_positions(&self, q: &[f64; D]) -> [[f64; 2]; 2] {
+            [[q[0], 0.0], [q[D - 1], 0.0]]
+        }
+        fn tip_accelerations(&self, _q: &[f64; D], _qd: &[f64; D], qdd: &[f64; D]) -> [[f64; 2]; 2] {
+            [[qdd[0], 0.0], [qdd[D - 1], 0.0]]
+        }
+        fn link_normals(&self, _q: &[f64; D]) -> [[f64; 2]; 2] {
+            [[1.0, 0.0], [1.0, 0.0]]
+        }
+    }
+
+    fn quadratic_form<const D: usize>(matrix: &[[f64; D]; D], x: &[f64; D]) -> f64 {
+        let mut sum = 0.0;
+        for i in 0..D {
+            for j in 0..D {
+                sum += x[i] * matrix[i][j] * x[j];
+            }
+        }
+        0.5 * sum
+    }
+
+    /// A rigid two-link arm (textbook `M(θ2)`, Coriolis/centrifugal `h`) with `N` extra
+    /// "modal" spring-mass coordinates coupled to the joints by a constant inertia block `C`:
+    /// `M = [[M_r(θ2), C], [Cᵀ, m I]]`, `U = ½ k Σ q²`. Only `M_r` depends on `Q`, so `h` is
+    /// the rigid arm's: `h = [−b s2 (2 θ̇1 θ̇2 + θ̇2²), b s2 θ̇1², 0, …]`.
+    struct CoupledArm<const D: usize> {
+        /// `a = I1 + I2 + m1 lc1² + m2 (l1² + lc2²)`, kg m².
+        a: f64,
+        /// `b = m2 l1 lc2`, kg m².
+        b: f64,
+        /// `c = I2 + m2 lc2²`, kg m².
+        c: f64,
+        /// Link lengths, m.
+        lengths: [f64; 2],
+        /// Joint–mode inertia coupling rows `C[joint][mode]`.
+        coupling: [[f64; 2]; 2],
+        /// Modal mass, kg.
+        modal_mass: f64,
+        /// Modal stiffness, N/m.
+        modal_stiffness: f64,
+    }
+
+    impl<const D: usize> CoupledArm<D> {
+        fn new(coupling: [[f64; 2]; 2], modal_stiffness: f64) -> CoupledArm<D> {
+            let (m1, m2, l1, l2) = (1.0, 0.8, 0.5, 0.4);
+            let (lc1, lc2) = (0.25, 0.2);
+            let (i1, i2) = (m1 * l1 * l1 / 12.0, m2 * l2 * l2 / 12.0);
+            CoupledArm {
+                a: i1 + i2 + m1 * lc1 * lc1 + m2 * (l1 * l1 + lc2 * lc2),
+                b: m2 * l1 * lc2,
+                c: i2 + m2 * lc2 * lc2,
+                lengths: [l1, l2],
+                coupling,
+                modal_mass: 0.1,
+                modal_stiffness,
+            }
+        }
+
+        fn matrices(&self, damping: f64) -> ModelMatrices<D> {
+            let mut stiffness = [[0.0; D]; D];
+            let mut damping_matrix = [[0.0; D]; D];
+            for i in 2..D {
+                stiffness[i][i] = self.modal_stiffness;
+                damping_matrix[i][i] = damping;
+            }
+            ModelMatrices {
+                stiffness,
+                damping: damping_matrix,
+                gear_ratio: [1.0, 1.0],
+            }
+        }
+    }
+
+    impl<const D: usize> Dynamics<D> for CoupledArm<D> {
+        fn mass_matrix(&self, q: &[f64; D]) -> [[f64; D]; D] {
+            let cos2 = q[1].cos();
+            let mut m = [[0.0; D]; D];
+            m[0][0] = self.a + 2.0 * self.b * cos2;
+            m[0][1] = self.c + self.b * cos2;
+            m[1][0] = m[0][1];
+            m[1][1] = self.c;
+            for mode in 2..D {
+                m[mode][mode] = self.modal_mass;
+                for joint in 0..2 {
+                    let value = self.coupling[joint][(mode - 2) % 2];
+                    m[joint][mode] = value;
+                    m[mode][joint] = value;
+                }
+            }
+            m
+        }
+        fn velocity_terms(&self, q: &[f64; D], qd: &[f64; D]) -> ([f64; D], [f64; D]) {
+            let sin2 = q[1].sin();
+            let mut f = [0.0; D];
+            f[0] = -self.b * sin2 * (2.0 * qd[0] * qd[1] + qd[1] * qd[1]);
+            f[1] = self.b * sin2 * qd[0] * qd[0];
+            (f, [0.0; D])
+        }
+        fn kinetic_energy(&self, q: &[f64; D], qd: &[f64; D]) -> f64 {
+            quadratic_form(&self.mass_matrix(q), qd)
+        }
+        fn potential_energy(&self, q: &[f64; D]) -> f64 {
+            0.5 * self.modal_stiffness * q[2..].iter().map(|x| x * x).sum::<f64>()
+        }
+        fn tip_positions(&self, q: &[f64; D]) -> [[f64; 2]; 2] {
+            let [l1, l2] = self.lengths;
+            let (a1, a12) = (q[0], q[0] + q[1]);
+            let p2 = [l1 * a1.cos(), l1 * a1.sin()];
+            [p2, [p2[0] + l2 * a12.cos(), p2[1] + l2 * a12.sin()]]
+        }
+        fn tip_accelerations(&self, q: &[f64; D], qd: &[f64; D], qdd: &[f64; D]) -> [[f64; 2]; 2] {
+            let [l1, l2] = self.lengths;
+            let (a1, a12) = (q[0], q[0] + q[1]);
+            let (w1, w12) = (qd[0], qd[0] + qd[1]);
+            let (e1, e12) = (qdd[0], qdd[0] + qdd[1]);
+            let p2 = [
+                -l1 * a1.sin() * e1 - l1 * a1.cos() * w1 * w1,
+                l1 * a1.cos() * e1 - l1 * a1.sin() * w1 * w1,
+            ];
+            [
+                p2,
+                [
+                    p2[0] - l2 * a12.sin() * e12 - l2 * a12.cos() * w12 * w12,
+                    p2[1] + l2 * a12.cos() * e12 - l2 * a12.sin() * w12 * w12,
+                ],
+            ]
+        }
+        fn link_normals(&self, q: &[f64; D]) -> [[f64; 2]; 2] {
+            let (a1, a12) = (q[0], q[0] + q[1]);
+            [[-a1.sin(), a1.cos()], [-a12.sin(), a12.cos()]]
+        }
+    }
+
+    /// Hub (free, torque-driven) plus a damped spring-mass mode: `J θ̈ = G τ`,
+    /// `m q̈ + c q̇ + k q = 0`.
+    fn hub_and_mode(
+        hub_inertia: f64,
+        mass: f64,
+        stiffness: f64,
+        damping: f64,
+    ) -> (LinearSystem<2>, ModelMatrices<2>) {
+        let system = LinearSystem {
+            mass: [[hub_inertia, 0.0], [0.0, mass]],
+            stiffness: [[0.0, 0.0], [0.0, stiffness]],
+        };
+        let matrices = ModelMatrices {
+            stiffness: system.stiffness,
+            damping: [[0.0, 0.0], [0.0, damping]],
+            gear_ratio: [2.0, 1.0],
+        };
+        (system, matrices)
+    }
+
+    #[test]
+    fn rk4_error_falls_sixteenfold_when_the_step_halves() {
+        let (hub_inertia, mass, stiffness, damping) = (0.5, 0.2, 20.0, 0.2);
+        let (system, matrices) = hub_and_mode(hub_inertia, mass, stiffness, damping);
+        let torque = Torque::Step {
+            amplitude: [0.3, 0.0],
+        };
+        let duration = 2.0;
+        // Exact: θ = G τ t² / (2J); q = e^{−ζωt} (cos ω_d t + ζω/ω_d sin ω_d t) from q = 1.
+        let omega = (stiffness / mass).sqrt();
+        let zeta = damping / (2.0 * (stiffness * mass).sqrt());
+        let omega_d = omega * (1.0 - zeta * zeta).sqrt();
+        let exact_q = (-zeta * omega * duration).exp()
+            * ((omega_d * duration).cos() + zeta * omega / omega_d * (omega_d * duration).sin());
+        let exact_theta = 2.0 * 0.3 * duration * duration / (2.0 * hub_inertia);
+        let error_at = |step: f64| {
+            let run = simulate(
+                &system,
+                &matrices,
+                &torque,
+                [0.0, 1.0],
+                [0.0, 0.0],
+                &SimulationOptions::new(step, duration),
+            )
+            .expect("stable run");
+            let last = run.q[run.len() - 1];
+            // RK4 integrates the polynomial hub motion exactly.
+            assert!((last[0] - exact_theta).abs() < 1e-12 * exact_theta);
+            (last[1] - exact_q).abs()
+        };
+        let coarse = error_at(0.01);
+        let fine = error_at(0.005);
+        let ratio = coarse / fine;
+        assert!(
+            (15.0..17.0).contains(&ratio),
+            "error ratio {ratio} (errors {coarse:e}, {fine:e})"
+        );
+    }
+
+    #[test]
+    fn energy_is_conserved_without_damping() {
+        // Rigid arm with two coupled spring-mass modes, swinging freely from an initial spin.
+        let arm = CoupledArm::<4>::new([[0.02, -0.01], [0.015, 0.01]], 40.0);
+        let matrices = arm.matrices(0.0);
+        let options = SimulationOptions::new(1e-3, 5.0);
+        let run = simulate(
+            &arm,
+            &matrices,
+            &Torque::Zero,
+            [0.0, 0.3, 0.01, -0.02],
+            [1.5, -2.0, 0.0, 0.1],
+            &options,
+        )
+        .expect("run");
+        let initial = run.energy[0];
+        let drift = run
+            .energy
+            .iter()
+            .map(|e| (e - initial).abs())
+            .fold(0.0, f64::max)
+            / initial;
+        // RK4 loses y⁶/72 of an undamped mode's energy per step, y = h ω. The fastest mode
+        // here has ω ≈ 21 rad/s, so 5000 steps lose about 3e-9 of it; the nonlinear joint
+        // motion adds error of the same order.
+        assert!(drift < 1e-8, "relative energy drift {drift:e}");
+        assert!(initial > 0.1, "the test needs real motion (E = {initial} J)");
+    }
+
+    #[test]
+    fn damping_only_removes_energy() {
+        let arm = CoupledArm::<4>::new([[0.02, -0.01], [0.015, 0.01]], 40.0);
+        let matrices = arm.matrices(0.3);
+        let run = simulate(
+            &arm,
+            &matrices,
+            &Torque::Zero,
+            [0.0, 0.3, 0.01, -0.02],
+            [1.5, -2.0, 0.0, 0.1],
+            &SimulationOptions::new(1e-3, 3.0),
+        )
+        .expect("run");
+        for window in run.energy.windows(2) {
+            assert!(window[1] <= window[0] + 1e-12 * run.energy[0]);
+        }
+        assert!(run.energy[run.len() - 1] < 0.99 * run.energy[0]);
+    }
+
+    #[test]
+    fn stored_tip_accelerations_match_second_differences_of_tip_positions() {
+        let arm = CoupledArm::<4>::new([[0.02, -0.01], [0.015, 0.01]], 40.0);
+        let matrices = arm.matrices(0.1);
+        let torque = Torque::BangBang {
+            amplitude: [0.2, 0.2],
+            width: 0.5,
+        };
+        let step = 1e-4;
+        let run = simulate(
+            &arm,
+            &matrices,
+            &torque,
+            [0.0; 4],
+            [0.0; 4],
+            &SimulationOptions::new(step, 1.0),
+        )
+        .expect("run");
+        let scale = run
+            .tip_acceleration
+            .iter()
+            .flat_map(|a| a.iter())
+            .fold(0.0_f64, |m, a| m.max(a.abs()));
+        // Away from the torque edges (where p̈ jumps), (p_{k+1} − 2p_k + p_{k−1}) / h² equals
+        // p̈(t_k) to O(h²).
+        for k in (100..run.len() - 1).step_by(997) {
+            if (k as f64 * step - 0.5).abs() < 2.0 * step {
+                continue;
+            }
+            let p = |j: usize| arm.tip_positions(&run.q[j]);
+            let normals = arm.link_normals(&run.q[k]);
+            for link in 0..2 {
+                let second_difference: [f64; 2] = [0, 1].map(|axis| {
+                    (p(k + 1)[link][axis] - 2.0 * p(k)[link][axis] + p(k - 1)[link][axis])
+                        / (step * step)
+                });
+                let transverse = normals[link][0] * second_difference[0]
+                    + normals[link][1] * second_difference[1];
+                assert!(
+                    (transverse - run.tip_acceleration[k][link]).abs() < 1e-4 * scale,
+                    "t = {} s, link {link}: stored {}, second difference {transverse}",
+                    run.time[k],
+                    run.tip_acceleration[k][link]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn samples_include_time_zero_and_the_held_torque() {
+        let (system, matrices) = hub_and_mode(1.0, 1.0, 1.0, 0.0);
+        let torque = Torque::BangBang {
+            amplitude: [0.2, -0.1],
+            width: 1.0,
+        };
+        let run = simulate(
+            &system,
+            &matrices,
+            &torque,
+            [0.0; 2],
+            [0.0; 2],
+            &SimulationOptions::paper(),
+        )
+        .expect("run");
+        assert_eq!(run.len(), 5001);
+        assert_eq!(run.time[0], 0.0);
+        assert_eq!(run.time[5000], 5.0);
+        assert_eq!(run.q[0], [0.0; 2]);
+        assert_eq!(run.torque[999], [0.2, -0.1]);
+        assert_eq!(run.torque[1000], [-0.2, 0.1]);
+        assert_eq!(run.torque[1999], [-0.2, 0.1]);
+        assert_eq!(run.torque[2000], [0.0, 0.0]);
+        // a_1 = θ̈ = G τ_1 / J with G = 2, J = 1.
+        assert_eq!(run.tip_acceleration[0][0], 0.4);
+        // The hub comes to rest after the symmetric pulse: θ̇(5 s) = 0 to round-off.
+        assert!(run.qd[5000][0].abs() < 1e-12);
+        assert_eq!(run.coordinate(0).expect("θ1").len(), 5001);
+        assert!(run.coordinate(2).is_none());
+    }
+
+    #[test]
+    fn torque_changing_inside_a_step_takes_effect_at_the_next_step_start() {
+        let (system, matrices) = hub_and_mode(1.0, 1.0, 1.0, 0.0);
+        let options = SimulationOptions::new(0.01, 0.05);
+        let mid_step = Torque::from_samples(vec![0.0, 0.0105], vec![[1.0, 0.0], [-1.0, 0.0]])
+            .expect("samples");
+        let at_step = Torque::from_samples(vec![0.0, 0.02], vec![[1.0, 0.0], [-1.0, 0.0]])
+            .expect("samples");
+        let run = |torque: &Torque| {
+            simulate(&system, &matrices, torque, [0.0; 2], [0.0; 2], &options).expect("run")
+        };
+        let (held, reference) = (run(&mid_step), run(&at_step));
+        assert_eq!(held.torque[1], [1.0, 0.0]);
+        assert_eq!(held.torque[2], [-1.0, 0.0]);
+        assert_eq!(held, reference);
+    }
+
+    #[test]
+    fn step_outside_the_rk4_region_is_refused_with_the_largest_stable_step() {
+        // Undamped ω = 1000 rad/s: λ = ±1000 i, so RK4 needs h ≤ 2√2 / 1000 s.
+        let (system, matrices) = hub_and_mode(1.0, 1.0, 1e6, 0.0);
+        let limit = max_stable_step(&system, &matrices).expect("limit");
+        let expected = 2.0 * 2.0_f64.sqrt() / 1000.0;
+        assert!((limit.max_step - expected).abs() < 1e-12 * expected, "{limit:?}");
+        let refused = simulate(
+            &system,
+            &matrices,
+            &Torque::Zero,
+            [0.0, 1.0],
+            [0.0; 2],
+            &SimulationOptions::new(3e-3, 3.0),
+        )
+        .unwrap_err();
+        assert!(matches!(refused, SimulationError::UnstableStep { .. }));
+        assert!(
+            refused.to_string().contains("2.828427e-3"),
+            "message: {refused}"
+        );
+        // Just inside the limit the run completes and the mode does not grow.
+        let accepted = simulate(
+            &system,
+            &matrices,
+            &Torque::Zero,
+            [0.0, 1.0],
+            [0.0; 2],
+            &SimulationOptions::new(2.8e-3, 2.8),
+        )
+        .expect("stable step");
+        assert!(accepted.energy[accepted.len() - 1] <= accepted.energy[0]);
+        // Without the check the same unstable step diverges, and says when.
+        let unchecked = SimulationOptions {
+            check_stability: false,
+            ..SimulationOptions::new(3e-3, 3.0)
+        };
+        let diverged = simulate(
+            &system,
+            &matrices,
+            &Torque::Zero,
+            [0.0, 1.0],
+            [0.0; 2],
+            &unchecked,
+        )
+        .unwrap_err();
+        assert!(
+            matches!(diverged, SimulationError::Diverged { index: 1, .. }),
+            "{diverged}"
+        );
+    }
+
+    #[test]
+    fn rk4_step_limit_is_the_exact_region_boundary() {
+        // Real axis: the boundary is the root of R(−s) = −1 (about 2.785), not 2.78 or 2√2.
+        let real = rk4_step_limit(ComplexEigenvalue { re: -1.0, im: 0.0 });
+        assert!((rk4_amplification(-real, 0.0) - 1.0).abs() < 1e-12);
+        assert!(rk4_amplification(-real - 1e-6, 0.0) > 1.0);
+        assert!((2.785..2.786).contains(&real));
+        // Imaginary axis: |R(iy)|² = 1 − y⁶/72 + y⁸/576, boundary y = 2√2.
+        let imaginary = rk4_step_limit(ComplexEigenvalue { re: 0.0, im: -50.0 });
+        assert!((imaginary * 50.0 - 2.0 * 2.0_f64.sqrt()).abs() < 1e-9);
+        // Scaling: the limit is inversely proportional to |λ|.
+        let scaled = rk4_step_limit(ComplexEigenvalue { re: -300.0, im: 400.0 });
+        let unit = rk4_step_limit(ComplexEigenvalue { re: -0.6, im: 0.8 });
+        assert!((scaled * 500.0 - unit).abs() < 1e-12 * unit);
+        assert!((rk4_amplification(-0.6 * unit, 0.8 * unit) - 1.0).abs() < 1e-9);
+        // Zero and growing eigenvalues set no limit.
+        assert_eq!(
+            rk4_step_limit(ComplexEigenvalue { re: 0.0, im: 0.0 }),
+            f64::INFINITY
+        );
+        assert_eq!(
+            rk4_step_limit(ComplexEigenvalue { re: 5.0, im: 1.0 }),
+            f64::INFINITY
+        );
+    }
+
+    /// Returns NaN velocity terms once `θ1` passes 0.5 rad.
+    struct PoisonedAbove(LinearSystem<2>);
+
+    impl Dynamics<2> for PoisonedAbove {
+        fn mass_matrix(&self, q: &[f64; 2]) -> [[f64; 2]; 2] {
+            self.0.mass_matrix(q)
+        }
+        fn velocity_terms(&self, q: &[f64; 2], _qd: &[f64; 2]) -> ([f64; 2], [f64; 2]) {
+            let f = if q[0] > 0.5 { f64::NAN } else { 0.0 };
+            ([f, 0.0], [0.0; 2])
+        }
+        fn kinetic_energy(&self, q: &[f64; 2], qd: &[f64; 2]) -> f64 {
+            self.0.kinetic_energy(q, qd)
+        }
+        fn potential_energy(&self, q: &[f64; 2]) -> f64 {
+            self.0.potential_energy(q)
+        }
+        fn tip_positions(&self, q: &[f64; 2]) -> [[f64; 2]; 2] {
+            self.0.tip_positions(q)
+        }
+        fn tip_accelerations(&self, q: &[f64; 2], qd: &[f64; 2], qdd: &[f64; 2]) -> [[f64; 2]; 2] {
+            self.0.tip_accelerations(q, qd, qdd)
+        }
+        fn link_normals(&self, q: &[f64; 2]) -> [[f64; 2]; 2] {
+            self.0.link_normals(q)
+        }
+    }
+
+    /// `M = diag(1 − θ1, 1)`: loses positive definiteness at θ1 = 1.
+    struct CollapsingMass(LinearSystem<2>);
+
+    impl Dynamics<2> for CollapsingMass {
+        fn mass_matrix(&self, q: &[f64; 2]) -> [[f64; 2]; 2] {
+            [[1.0 - q[0], 0.0], [0.0, 1.0]]
+        }
+        fn velocity_terms(&self, q: &[f64; 2], qd: &[f64; 2]) -> ([f64; 2], [f64; 2]) {
+            self.0.velocity_terms(q, qd)
+        }
+        fn kinetic_energy(&self, q: &[f64; 2], qd: &[f64; 2]) -> f64 {
+            self.0.kinetic_energy(q, qd)
+        }
+        fn potential_energy(&self, q: &[f64; 2]) -> f64 {
+            self.0.potential_energy(q)
+        }
+        fn tip_positions(&self, q: &[f64; 2]) -> [[f64; 2]; 2] {
+            self.0.tip_positions(q)
+        }
+        fn tip_accelerations(&self, q: &[f64; 2], qd: &[f64; 2], qdd: &[f64; 2]) -> [[f64; 2]; 2] {
+            self.0.tip_accelerations(q, qd, qdd)
+        }
+        fn link_normals(&self, q: &[f64; 2]) -> [[f64; 2]; 2] {
+            self.0.link_normals(q)
+        }
+    }
+
+    #[test]
+    fn nan_in_the_dynamics_stops_the_run_and_says_when() {
+        let (system, matrices) = hub_and_mode(1.0, 1.0, 1.0, 0.0);
+        let matrices = ModelMatrices {
+            gear_ratio: [1.0, 1.0],
+            ..matrices
+        };
+        // θ1 = t²/2 under τ = 1 N m, J = 1: passes 0.5 rad at t = 1 s.
+        let error = simulate(
+            &PoisonedAbove(system),
+            &matrices,
+            &Torque::Step {
+                amplitude: [1.0, 0.0],
+            },
+            [0.0; 2],
+            [0.0; 2],
+            &SimulationOptions::new(1e-3, 2.0),
+        )
+        .unwrap_err();
+        match error {
+            SimulationError::NotFinite { time, quantity, .. } => {
+                assert_eq!(quantity, "velocity terms");
+                assert!((1.0..1.002).contains(&time), "t = {time}");
+            }
+            other => panic!("expected NotFinite, got {other}"),
+        }
+    }
+
+    #[test]
+    fn mass_matrix_losing_definiteness_stops_the_run_and_says_when() {
+        let (system, matrices) = hub_and_mode(1.0, 1.0, 1.0, 0.0);
+        let matrices = ModelMatrices {
+            gear_ratio: [1.0, 1.0],
+            ..matrices
+        };
+        // θ1 = t (constant speed, no torque, no velocity terms) reaches 1 rad at t = 1 s.
+        let error = simulate(
+            &CollapsingMass(system),
+            &matrices,
+            &Torque::Zero,
+            [0.0; 2],
+            [1.0, 0.0],
+            &SimulationOptions::new(1e-3, 2.0),
+        )
+        .unwrap_err();
+        assert!(
+            matches!(error, SimulationError::MassNotPositiveDefinite { time } if (0.999..=1.0005).contains(&time)),
+            "{error}"
+        );
+        assert!(error
+            .to_string()
+            .starts_with("mass matrix not positive definite at t = "));
+    }
+
+    #[test]
+    fn exponential_growth_is_reported_as_divergence() {
+        // Negative stiffness: from q = 1 at rest, q = cosh(100 t) and q̇ = 100 sinh(100 t);
+        // the velocity passes 1e6 first, near t = ln(2e4)/100 ≈ 0.099 s.
+        let (system, matrices) = hub_and_mode(1.0, 1.0, -1e4, 0.0);
+        let error = simulate(
+            &system,
+            &matrices,
+            &Torque::Zero,
+            [0.0, 1.0],
+            [0.0; 2],
+            &SimulationOptions::new(1e-3, 1.0),
+        )
+        .unwrap_err();
+        match error {
+            SimulationError::Diverged {
+                time,
+                quantity,
+                bound,
+                ..
+            } => {
+                assert_eq!(bound, DEFAULT_DIVERGENCE_BOUND);
+                assert_eq!(quantity, "velocity");
+                let expected = 2e4_f64.ln() / 100.0;
+                assert!((time - expected).abs() < 2e-3, "t = {time}");
+            }
+            other => panic!("expected Diverged, got {other}"),
+        }
+    }
+
+    #[test]
+    fn invalid_options_and_initial_states_are_errors() {
+        let (system, matrices) = hub_and_mode(1.0, 1.0, 1.0, 0.0);
+        let attempt = |options: SimulationOptions, q0: [f64; 2]| {
+            simulate(&system, &matrices, &Torque::Zero, q0, [0.0; 2], &options)
+        };
+        for (step, duration, field) in [
+            (0.0, 1.0, "step"),
+            (-1e-3, 1.0, "step"),
+            (f64::NAN, 1.0, "step"),
+            (1e-3, 0.0, "duration"),
+            (1e-3, f64::INFINITY, "duration"),
+        ] {
+            let error = attempt(SimulationOptions::new(step, duration), [0.0; 2]).unwrap_err();
+            assert!(
+                matches!(error, SimulationError::InvalidOption { field: f, .. } if f == field),
+                "{error}"
+            );
+        }
+        assert!(matches!(
+            attempt(SimulationOptions::new(1e-3, 1.0005), [0.0; 2]),
+            Err(SimulationError::DurationNotWholeSteps { .. })
+        ));
+        assert!(matches!(
+            attempt(SimulationOptions::new(1e-9, 100.0), [0.0; 2]),
+            Err(SimulationError::TooManySteps { .. })
+        ));
+        assert!(matches!(
+            attempt(SimulationOptions::new(1e-3, 1.0), [0.0, f64::NAN]),
+            Err(SimulationError::InitialStateNotFinite {
+                which: "q0",
+                index: 1,
+                ..
+            })
+        ));
+        let bad_torque = Torque::BangBang {
+            amplitude: [0.2, 0.2],
+            width: -1.0,
+        };
+        assert!(matches!(
+            simulate(
+                &system,
+                &matrices,
+                &bad_torque,
+                [0.0; 2],
+                [0.0; 2],
+                &SimulationOptions::new(1e-3, 1.0)
+            ),
+            Err(SimulationError::Torque(TorqueError::NonPositiveWidth(_)))
+        ));
+    }
+}

@@ -1,0 +1,228 @@
+//! The generated closed form (`generated::modes1/2/3`) agrees with the independent numeric
+//! energy-based model (`validate::numeric`, quadrature plus automatic differentiation) to
+//! round-off: `M`, `f`, `g`, `T`, `U`, tip positions, tip accelerations and link normals at
+//! 1000 seeded random states for every mode count, both tip-load presets and payloads 0 and
+//! 0.1 kg.
+//!
+//! Norm: for each quantity at each state, `‖generated − numeric‖_F / ‖numeric‖_F` (Frobenius,
+//! i.e. Euclidean over all entries; absolute value for the scalar energies). The worst value
+//! per quantity and configuration is printed (`--nocapture`) and must be ≤ 1e-10.
+
+use model_spec::{ModalModel, Spec, TipLoadPreset};
+use validate::backend::{BackendError, GeneratedModes2, GeneratedModes3};
+use validate::dynamics::Dynamics;
+use validate::numeric::NumericModel;
+use validate::with_model;
+
+/// Largest accepted relative difference per quantity and state.
+const TOLERANCE: f64 = 1e-10;
+/// Random states per configuration.
+const STATES: usize = 1000;
+
+/// splitmix64: a small seeded generator so that every run checks the same states.
+struct SplitMix64(u64);
+
+impl SplitMix64 {
+    fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in `[-bound, bound]`.
+    fn symmetric(&mut self, bound: f64) -> f64 {
+        let unit = (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+        bound * (2.0 * unit - 1.0)
+    }
+}
+
+/// Names of the compared quantities, in the order of [`Worst::values`].
+const QUANTITIES: [&str; 9] = [
+    "M",
+    "f",
+    "g",
+    "M (with bias)",
+    "h (with M)",
+    "T",
+    "U",
+    "tip p, normals",
+    "tip p̈",
+];
+
+/// Worst relative difference per quantity over the states of one configuration.
+struct Worst {
+    values: [f64; QUANTITIES.len()],
+}
+
+impl Worst {
+    fn record(&mut self, quantity: usize, generated: &[f64], numeric: &[f64]) {
+        let difference: f64 = generated
+            .iter()
+            .zip(numeric)
+            .map(|(g, n)| (g - n) * (g - n))
+            .sum();
+        let norm: f64 = numeric.iter().map(|n| n * n).sum();
+        let relative = (difference / norm).sqrt();
+        assert!(
+            relative.is_finite(),
+            "{}: relative difference {relative} (numeric norm {norm})",
+            QUANTITIES[quantity]
+        );
+        self.values[quantity] = self.values[quantity].max(relative);
+    }
+}
+
+fn compare<const D: usize>(
+    generated: &impl Dynamics<D>,
+    numeric: &NumericModel<D>,
+    seed: u64,
+) -> Worst {
+    let mut rng = SplitMix64(seed);
+    let mut worst = Worst {
+        values: [0.0; QUANTITIES.len()],
+    };
+    for _ in 0..STATES {
+        let q: [f64; D] =
+            std::array::from_fn(|k| rng.symmetric(if k < 2 { std::f64::consts::PI } else { 0.05 }));
+        let qd: [f64; D] = std::array::from_fn(|_| rng.symmetric(5.0));
+        let qdd: [f64; D] = std::array::from_fn(|_| rng.symmetric(50.0));
+
+        let mass = numeric.mass_matrix(&q);
+        let (rigid, coupling) = numeric.velocity_terms(&q, &qd);
+        let bias: [f64; D] = std::array::from_fn(|k| rigid[k] + coupling[k]);
+        let (generated_rigid, generated_coupling) = generated.velocity_terms(&q, &qd);
+        let (generated_mass, generated_bias) = generated.mass_matrix_and_bias(&q, &qd);
+
+        worst.record(
+            0,
+            generated.mass_matrix(&q).as_flattened(),
+            mass.as_flattened(),
+        );
+        worst.record(1, &generated_rigid, &rigid);
+        worst.record(2, &generated_coupling, &coupling);
+        worst.record(3, generated_mass.as_flattened(), mass.as_flattened());
+        worst.record(4, &generated_bias, &bias);
+        worst.record(
+            5,
+            &[generated.kinetic_energy(&q, &qd)],
+            &[numeric.kinetic_energy(&q, &qd)],
+        );
+        worst.record(
+            6,
+            &[generated.potential_energy(&q)],
+            &[numeric.potential_energy(&q)],
+        );
+        let positions = [generated.tip_positions(&q), generated.link_normals(&q)];
+        let expected = [numeric.tip_positions(&q), numeric.link_normals(&q)];
+        worst.record(
+            7,
+            positions.as_flattened().as_flattened(),
+            expected.as_flattened().as_flattened(),
+        );
+        worst.record(
+            8,
+            generated.tip_accelerations(&q, &qd, &qdd).as_flattened(),
+            numeric.tip_accelerations(&q, &qd, &qdd).as_flattened(),
+        );
+    }
+    worst
+}
+
+#[test]
+fn generated_closed_form_agrees_with_numeric_energy_model_at_random_states() {
+    let mut failures = Vec::new();
+    let mut overall = [0.0_f64; QUANTITIES.len()];
+    for modes in 1..=3 {
+        for preset in [TipLoadPreset::Physical, TipLoadPreset::AsPrinted] {
+            for payload in [0.0, 0.1] {
+                let spec = Spec::paper()
+                    .with_modes_per_link(modes)
+                    .and_then(|spec| spec.with_payload_mass(payload))
+                    .expect("the paper's spec accepts 1–3 modes and payloads up to 0.1 kg")
+                    .with_tip_loads(preset);
+                let model = ModalModel::new(&spec).expect("the paper's spec has mode shapes");
+                let seed = 0xc0ff_ee00 + 10 * modes as u64 + u64::from(payload > 0.0);
+                let worst = with_model!(&model, D, |generated, _matrices| {
+                    let numeric = NumericModel::<D>::new(&model).expect("D fits the model");
+                    compare::<D>(&generated, &numeric, seed)
+                })
+                .expect("1–3 modes per link have generated code");
+                let label = format!("{modes} mode(s), {preset:?}, payload {payload} kg");
+                let summary: Vec<String> = QUANTITIES
+                    .iter()
+                    .zip(&worst.values)
+                    .map(|(name, value)| format!("{name} {value:.1e}"))
+                    .collect();
+                eprintln!("{label}: {}", summary.join(", "));
+                for (index, value) in worst.values.iter().enumerate() {
+                    overall[index] = overall[index].max(*value);
+                    if *value > TOLERANCE {
+                        failures.push(format!(
+                            "{label}: {} differs by {value:e}",
+                            QUANTITIES[index]
+                        ));
+                    }
+                }
+            }
+        }
+    }
+    let summary: Vec<String> = QUANTITIES
+        .iter()
+        .zip(&overall)
+        .map(|(name, value)| format!("{name} {value:.1e}"))
+        .collect();
+    eprintln!("worst over all configurations: {}", summary.join(", "));
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn with_model_refuses_mode_counts_without_generated_code() {
+    let spec = Spec::paper();
+    let mut model = ModalModel::new(&spec).expect("the paper's spec has mode shapes");
+    // A count no module exists for; the dispatcher must refuse it before building anything.
+    model.spec.modes_per_link = 4;
+    let result = with_model!(&model, D, |_generated, _matrices| D);
+    assert_eq!(
+        result,
+        Err(BackendError::UnsupportedModesPerLink { modes_per_link: 4 })
+    );
+    let message = result.expect_err("4 modes are unsupported").to_string();
+    assert!(
+        message.contains("modes_per_link` must be 1, 2 or 3"),
+        "{message}"
+    );
+}
+
+#[test]
+fn with_model_binds_the_module_of_the_models_mode_count() {
+    for modes in 1..=3 {
+        let spec = Spec::paper()
+            .with_modes_per_link(modes)
+            .expect("the paper's spec accepts 1–3 modes");
+        let model = ModalModel::new(&spec).expect("the paper's spec has mode shapes");
+        let dof = with_model!(&model, D, |_generated, matrices| {
+            assert_eq!(matrices.stiffness.len(), D);
+            D
+        });
+        assert_eq!(dof, Ok(2 + 2 * modes));
+    }
+}
+
+#[test]
+fn generated_backend_refuses_a_model_with_another_mode_count() {
+    let spec = Spec::paper()
+        .with_modes_per_link(3)
+        .expect("the paper's spec accepts 3 modes");
+    let model = ModalModel::new(&spec).expect("the paper's spec has mode shapes");
+    assert_eq!(
+        GeneratedModes2::new(&model).map(|_| ()),
+        Err(BackendError::DofMismatch {
+            modes_per_link: 3,
+            expected: 8,
+            dof: 6
+        })
+    );
+    assert!(GeneratedModes3::new(&model).is_ok());
+}
