@@ -21,7 +21,10 @@ fn num(n: i64) -> Atom {
 }
 
 fn mat_vec(m: &Mat2, v: &Vec2) -> Vec2 {
-    [&(&m[0][0] * &v[0]) + &(&m[0][1] * &v[1]), &(&m[1][0] * &v[0]) + &(&m[1][1] * &v[1])]
+    [
+        &(&m[0][0] * &v[0]) + &(&m[0][1] * &v[1]),
+        &(&m[1][0] * &v[0]) + &(&m[1][1] * &v[1]),
+    ]
 }
 
 fn mat_mat(a: &Mat2, b: &Mat2) -> Mat2 {
@@ -92,10 +95,26 @@ impl Derivation {
         };
 
         // Deflections: v_i(x) = Σ φ_ij(x) q_ij; tip values through modal constants.
-        let deflection = |i: usize| sum((1..=n).map(|j| &Atom::var(s.shape[i - 1][j - 1]) * &q(i, j)).collect());
-        let tip_deflection = |i: usize| sum((1..=n).map(|j| &s.p(&format!("tip{i}{j}")) * &q(i, j)).collect());
-        let tip_slope = |i: usize| sum((1..=n).map(|j| &s.p(&format!("slope{i}{j}")) * &q(i, j)).collect());
-        let tip_slope_rate = |i: usize| sum((1..=n).map(|j| &s.p(&format!("slope{i}{j}")) * &qd(i, j)).collect());
+        let deflection = |i: usize| {
+            sum((1..=n)
+                .map(|j| &Atom::var(s.shape[i - 1][j - 1]) * &q(i, j))
+                .collect())
+        };
+        let tip_deflection = |i: usize| {
+            sum((1..=n)
+                .map(|j| &s.p(&format!("tip{i}{j}")) * &q(i, j))
+                .collect())
+        };
+        let tip_slope = |i: usize| {
+            sum((1..=n)
+                .map(|j| &s.p(&format!("slope{i}{j}")) * &q(i, j))
+                .collect())
+        };
+        let tip_slope_rate = |i: usize| {
+            sum((1..=n)
+                .map(|j| &s.p(&format!("slope{i}{j}")) * &qd(i, j))
+                .collect())
+        };
 
         // Link 1 (frame 1): w = [x, v1(x)].
         let link1 = [x.clone(), deflection(1)];
@@ -113,8 +132,11 @@ impl Derivation {
         let omega2 = &(&dth1 + &tip_slope_rate(1)) + &dth2;
         let omega3 = &omega2 + &tip_slope_rate(2);
         let half = |e: Atom| &e / &num(2);
-        let t_hubs = &(&half(&(&s.p("jh1") * &dth1) * &dth1) + &half(&s.p("mh2") * &norm2(&frame1_velocity(&p2)))) + &half(&(&s.p("jh2") * &omega2) * &omega2);
-        let t_payload = &half(&s.p("mp") * &norm2(&frame1_velocity(&p3))) + &half(&(&s.p("jp") * &omega3) * &omega3);
+        let t_hubs = &(&half(&(&s.p("jh1") * &dth1) * &dth1)
+            + &half(&s.p("mh2") * &norm2(&frame1_velocity(&p2))))
+            + &half(&(&s.p("jh2") * &omega2) * &omega2);
+        let t_payload = &half(&s.p("mp") * &norm2(&frame1_velocity(&p3)))
+            + &half(&(&s.p("jp") * &omega3) * &omega3);
         let kinetic_energy = reduce_trig(s, &(&(&t_link1 + &t_link2) + &(&t_hubs + &t_payload)));
 
         let mut potential_energy = num(0);
@@ -122,16 +144,23 @@ impl Derivation {
             for j in 1..=n {
                 for k in 1..=n {
                     let (lo, hi) = (j.min(k), j.max(k));
-                    potential_energy = &potential_energy + &(&(&s.p(&format!("k{i}{lo}{hi}")) * &q(i, j)) * &q(i, k));
+                    potential_energy = &potential_energy
+                        + &(&(&s.p(&format!("k{i}{lo}{hi}")) * &q(i, j)) * &q(i, k));
                 }
             }
         }
         let potential_energy = (&potential_energy / &num(2)).expand();
 
         // M_ab = ∂²T/∂Q̇_a∂Q̇_b; h_a = Σ_k ∂(∂T/∂Q̇_a)/∂Q_k Q̇_k − ∂T/∂Q_a (eq. 26 less M Q̈).
-        let momenta: Vec<Atom> = (0..dof).map(|a| kinetic_energy.derivative(s.qd[a]).expand()).collect();
+        let momenta: Vec<Atom> = (0..dof)
+            .map(|a| kinetic_energy.derivative(s.qd[a]).expand())
+            .collect();
         let mass_matrix: Vec<Vec<Atom>> = (0..dof)
-            .map(|a| (0..dof).map(|b| momenta[a].derivative(s.qd[b]).expand()).collect())
+            .map(|a| {
+                (0..dof)
+                    .map(|b| momenta[a].derivative(s.qd[b]).expand())
+                    .collect()
+            })
             .collect();
         let coordinate_derivative = |e: &Atom, k: usize| -> Atom {
             match k {
@@ -154,27 +183,51 @@ impl Derivation {
             .map(|h| {
                 let mut f = h.clone();
                 for k in 2..dof {
-                    f = f.replace(Atom::var(s.q[k]).to_pattern()).with(num(0).to_pattern());
-                    f = f.replace(Atom::var(s.qd[k]).to_pattern()).with(num(0).to_pattern());
+                    f = f
+                        .replace(Atom::var(s.q[k]).to_pattern())
+                        .with(num(0).to_pattern());
+                    f = f
+                        .replace(Atom::var(s.qd[k]).to_pattern())
+                        .with(num(0).to_pattern());
                 }
                 f.expand()
             })
             .collect();
-        let coupling: Vec<Atom> = bias.iter().zip(&rigid).map(|(h, f)| (h - f).expand()).collect();
+        let coupling: Vec<Atom> = bias
+            .iter()
+            .zip(&rigid)
+            .map(|(h, f)| (h - f).expand())
+            .collect();
 
         // Tip kinematics in the inertial frame: P = A(θ1) p.
         let a1 = rotation(s.c1, s.s1);
-        let tips: Vec<Vec2> = [p2, p3].iter().map(|p| mat_vec(&a1, p).map(|e| e.expand())).collect();
+        let tips: Vec<Vec2> = [p2, p3]
+            .iter()
+            .map(|p| mat_vec(&a1, p).map(|e| e.expand()))
+            .collect();
         let jacobians: Vec<Vec<Vec<Atom>>> = tips
             .iter()
-            .map(|p| p.iter().map(|e| (0..dof).map(|k| coordinate_derivative(e, k).expand()).collect()).collect())
+            .map(|p| {
+                p.iter()
+                    .map(|e| {
+                        (0..dof)
+                            .map(|k| coordinate_derivative(e, k).expand())
+                            .collect()
+                    })
+                    .collect()
+            })
             .collect();
         let velocity_products: Vec<Vec2> = jacobians
             .iter()
             .map(|jac| {
                 [0, 1].map(|axis| {
-                    let velocity = sum((0..dof).map(|k| &jac[axis][k] * &Atom::var(s.qd[k])).collect());
-                    sum((0..dof).map(|k| &coordinate_derivative(&velocity, k) * &Atom::var(s.qd[k])).collect()).expand()
+                    let velocity = sum((0..dof)
+                        .map(|k| &jac[axis][k] * &Atom::var(s.qd[k]))
+                        .collect());
+                    sum((0..dof)
+                        .map(|k| &coordinate_derivative(&velocity, k) * &Atom::var(s.qd[k]))
+                        .collect())
+                    .expand()
                 })
             })
             .collect();
@@ -209,7 +262,10 @@ fn reduce_trig(s: &Symbols, e: &Atom) -> Atom {
         let identity = &num(1) - &Atom::var(c).pow(num(2));
         // Degree in (c, s) is at most 4 here, so two passes reach s^0 or s^1.
         for _ in 0..3 {
-            out = out.replace(pattern.to_pattern()).with(identity.to_pattern()).expand();
+            out = out
+                .replace(pattern.to_pattern())
+                .with(identity.to_pattern())
+                .expand();
         }
     }
     out
@@ -249,7 +305,9 @@ fn integrate_link(s: &Symbols, link: usize, integrand: &Atom) -> Atom {
                 }
             }
         }
-        let constant = constant.unwrap_or_else(|| panic!("link {link}: spatial monomial {monomial} has no modal constant"));
+        let constant = constant.unwrap_or_else(|| {
+            panic!("link {link}: spatial monomial {monomial} has no modal constant")
+        });
         total = &total + &(&coefficient * &constant);
     }
     total.expand()

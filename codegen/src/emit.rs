@@ -35,7 +35,12 @@ pub struct Body {
 }
 
 /// Emits `outputs[i] = exprs[i]` as Rust statements.
-pub fn emit(exprs: &[Atom], inputs: &[Input], outputs: &[String], horner_iterations: usize) -> Body {
+pub fn emit(
+    exprs: &[Atom],
+    inputs: &[Input],
+    outputs: &[String],
+    horner_iterations: usize,
+) -> Body {
     assert_eq!(exprs.len(), outputs.len());
     let params: Vec<Atom> = inputs.iter().map(|i| Atom::var(i.symbol)).collect();
     let evaluator = Atom::evaluator_multiple(exprs, &params)
@@ -86,7 +91,11 @@ pub fn emit(exprs: &[Atom], inputs: &[Input], outputs: &[String], horner_iterati
                 let e = *exponent;
                 assert!(e != 0, "zero exponent");
                 let k = e.unsigned_abs() as usize;
-                let power = if k == 1 { b.clone() } else { balanced(&vec![b.clone(); k], " * ") };
+                let power = if k == 1 {
+                    b.clone()
+                } else {
+                    balanced(&vec![b.clone(); k], " * ")
+                };
                 ops.multiplications += k - 1;
                 if e < 0 {
                     ops.divisions += 1;

@@ -67,7 +67,10 @@ fn main() -> ExitCode {
         let start = Instant::now();
         let text = render::module(n);
         if options.timings {
-            eprintln!("modes_per_link = {n}: derived and emitted in {:.2} s", start.elapsed().as_secs_f64());
+            eprintln!(
+                "modes_per_link = {n}: derived and emitted in {:.2} s",
+                start.elapsed().as_secs_f64()
+            );
         }
         files.push((format!("modes{n}.rs"), text));
     }
@@ -78,7 +81,10 @@ fn main() -> ExitCode {
             let current = std::fs::read_to_string(&path).unwrap_or_default();
             if &current != text {
                 stale = true;
-                eprintln!("stale: {} differs from the generator's output", path.display());
+                eprintln!(
+                    "stale: {} differs from the generator's output",
+                    path.display()
+                );
                 print_diff(&current, text);
             }
         } else if let Err(e) = std::fs::write(&path, text) {

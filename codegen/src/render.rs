@@ -38,7 +38,11 @@ struct LibraryTemplate {
 
 /// `generated/src/lib.rs` for the given module list.
 pub fn library(modes: &[usize]) -> String {
-    LibraryTemplate { modes: modes.to_vec() }.render().expect("lib.rs template renders")
+    LibraryTemplate {
+        modes: modes.to_vec(),
+    }
+    .render()
+    .expect("lib.rs template renders")
 }
 
 /// `generated/src/modesN.rs`.
@@ -46,33 +50,86 @@ pub fn module(n: usize) -> String {
     let s = Symbols::new(n);
     let d = Derivation::new(&s);
     let dof = s.dof();
-    let mut inputs: Vec<Input> = s.params.iter().map(|p| Input { symbol: p.symbol, rust: format!("p.{}", p.field) }).collect();
+    let mut inputs: Vec<Input> = s
+        .params
+        .iter()
+        .map(|p| Input {
+            symbol: p.symbol,
+            rust: format!("p.{}", p.field),
+        })
+        .collect();
     for k in 0..dof {
-        inputs.push(Input { symbol: s.q[k], rust: format!("q[{k}]") });
-        inputs.push(Input { symbol: s.qd[k], rust: format!("qd[{k}]") });
+        inputs.push(Input {
+            symbol: s.q[k],
+            rust: format!("q[{k}]"),
+        });
+        inputs.push(Input {
+            symbol: s.qd[k],
+            rust: format!("qd[{k}]"),
+        });
     }
-    inputs.push(Input { symbol: s.c1, rust: "trig.cos[0]".into() });
-    inputs.push(Input { symbol: s.s1, rust: "trig.sin[0]".into() });
-    inputs.push(Input { symbol: s.c2, rust: "trig.cos[1]".into() });
-    inputs.push(Input { symbol: s.s2, rust: "trig.sin[1]".into() });
+    inputs.push(Input {
+        symbol: s.c1,
+        rust: "trig.cos[0]".into(),
+    });
+    inputs.push(Input {
+        symbol: s.s1,
+        rust: "trig.sin[0]".into(),
+    });
+    inputs.push(Input {
+        symbol: s.c2,
+        rust: "trig.cos[1]".into(),
+    });
+    inputs.push(Input {
+        symbol: s.s2,
+        rust: "trig.sin[1]".into(),
+    });
 
     let state = "p: &Params, q: &[f64; DOF], trig: &JointTrig";
     let state_rate = "p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &JointTrig";
-    let upper: Vec<(usize, usize)> = (0..dof).flat_map(|a| (a..dof).map(move |b| (a, b))).collect();
-    let mass_exprs: Vec<Atom> = upper.iter().map(|&(a, b)| d.mass_matrix[a][b].clone()).collect();
+    let upper: Vec<(usize, usize)> = (0..dof)
+        .flat_map(|a| (a..dof).map(move |b| (a, b)))
+        .collect();
+    let mass_exprs: Vec<Atom> = upper
+        .iter()
+        .map(|&(a, b)| d.mass_matrix[a][b].clone())
+        .collect();
     let mass_outputs: Vec<String> = upper.iter().map(|&(a, b)| format!("m[{a}][{b}]")).collect();
-    let mirror: Vec<String> = upper.iter().filter(|(a, b)| a != b).map(|(a, b)| format!("m[{b}][{a}] = m[{a}][{b}];")).collect();
-    let vector_outputs = |name: &str| -> Vec<String> { (0..dof).map(|k| format!("{name}[{k}]")).collect() };
+    let mirror: Vec<String> = upper
+        .iter()
+        .filter(|(a, b)| a != b)
+        .map(|(a, b)| format!("m[{b}][{a}] = m[{a}][{b}];"))
+        .collect();
+    let vector_outputs =
+        |name: &str| -> Vec<String> { (0..dof).map(|k| format!("{name}[{k}]")).collect() };
 
     let mut functions = Vec::new();
-    let mut add = |name: &str, doc: &str, signature: String, exprs: Vec<Atom>, outputs: Vec<String>, extra: &[String], returns: bool| {
+    let mut add = |name: &str,
+                   doc: &str,
+                   signature: String,
+                   exprs: Vec<Atom>,
+                   outputs: Vec<String>,
+                   extra: &[String],
+                   returns: bool| {
         let body = emit(&exprs, &inputs, &outputs, HORNER_ITERATIONS);
         let mut lines = body.lines;
         lines.extend(extra.iter().cloned());
         if returns {
             lines.push("out".into());
         }
-        functions.push(Function { name: name.into(), doc: doc.trim().lines().map(|l| format!("/// {l}").trim_end().to_string()).collect::<Vec<_>>().join("\n"), signature, returns, lines, ops: body.ops });
+        functions.push(Function {
+            name: name.into(),
+            doc: doc
+                .trim()
+                .lines()
+                .map(|l| format!("/// {l}").trim_end().to_string())
+                .collect::<Vec<_>>()
+                .join("\n"),
+            signature,
+            returns,
+            lines,
+            ops: body.ops,
+        });
     };
 
     add(
@@ -117,7 +174,12 @@ pub fn module(n: usize) -> String {
         &mirror,
         false,
     );
-    let bias: Vec<Atom> = d.rigid_velocity_terms.iter().zip(&d.coupling_terms).map(|(f, g)| (f + g).expand()).collect();
+    let bias: Vec<Atom> = d
+        .rigid_velocity_terms
+        .iter()
+        .zip(&d.coupling_terms)
+        .map(|(f, g)| (f + g).expand())
+        .collect();
     let mut mh_exprs = mass_exprs.clone();
     mh_exprs.extend(bias);
     let mut mh_outputs = mass_outputs;
@@ -134,7 +196,7 @@ pub fn module(n: usize) -> String {
     add(
         "kinetic_energy",
         "Kinetic energy `T(Q, Q̇)` (eqs. 6–13: hubs, links, motor 2, payload), J.",
-        format!("{state_rate}"),
+        state_rate.to_string(),
         vec![d.kinetic_energy.clone()],
         vec!["let out".into()],
         &[],
@@ -143,18 +205,23 @@ pub fn module(n: usize) -> String {
     add(
         "potential_energy",
         "Strain energy `U(q) = ½ Σ_i Σ_jk K_i,jk q_ij q_ik` (eq. 14), J.",
-        format!("{state}"),
+        state.to_string(),
         vec![d.potential_energy.clone()],
         vec!["let out".into()],
         &[],
         true,
     );
-    let tip_outputs: Vec<String> = (0..2).flat_map(|t| (0..2).map(move |a| format!("out[{t}][{a}]"))).collect();
+    let tip_outputs: Vec<String> = (0..2)
+        .flat_map(|t| (0..2).map(move |a| format!("out[{t}][{a}]")))
+        .collect();
     add(
         "tip_positions",
         "Inertial positions `[p_2, p_3]` of joint 2 and of the tip (eq. 5), m.",
         format!("{state}, out: &mut [[f64; 2]; 2]"),
-        d.tip_positions.iter().flat_map(|p| p.iter().cloned()).collect(),
+        d.tip_positions
+            .iter()
+            .flat_map(|p| p.iter().cloned())
+            .collect(),
         tip_outputs.clone(),
         &[],
         false,
@@ -163,8 +230,15 @@ pub fn module(n: usize) -> String {
         "tip_jacobians",
         "Jacobians `J_i = ∂p_i/∂Q` of `p_2`, `p_3`: `out[tip][axis][k]`, m/rad or m/m.",
         format!("{state}, out: &mut [[[f64; DOF]; 2]; 2]"),
-        d.tip_jacobians.iter().flat_map(|j| j.iter().flat_map(|row| row.iter().cloned())).collect(),
-        (0..2).flat_map(|t| (0..2).flat_map(move |a| (0..dof).map(move |k| format!("out[{t}][{a}][{k}]")))).collect(),
+        d.tip_jacobians
+            .iter()
+            .flat_map(|j| j.iter().flat_map(|row| row.iter().cloned()))
+            .collect(),
+        (0..2)
+            .flat_map(|t| {
+                (0..2).flat_map(move |a| (0..dof).map(move |k| format!("out[{t}][{a}][{k}]")))
+            })
+            .collect(),
         &[],
         false,
     );
@@ -172,7 +246,10 @@ pub fn module(n: usize) -> String {
         "tip_velocity_products",
         "Velocity-product terms `J̇ Q̇` of `p_2`, `p_3`, so that `p̈ = J Q̈ + J̇ Q̇`, m/s².",
         format!("{state_rate}, out: &mut [[f64; 2]; 2]"),
-        d.tip_velocity_products.iter().flat_map(|p| p.iter().cloned()).collect(),
+        d.tip_velocity_products
+            .iter()
+            .flat_map(|p| p.iter().cloned())
+            .collect(),
         tip_outputs.clone(),
         &[],
         false,
@@ -201,11 +278,32 @@ pub fn module(n: usize) -> String {
         }
     }
     functions.push(Function { name: "stiffness_matrix".into(), doc: "/// Stiffness matrix `K` of eq. 27 in `DOF × DOF` form (zero rigid rows and columns), N/m.".into(), signature: "p: &Params, k: &mut [[f64; DOF]; DOF]".into(), returns: false, lines: k_lines, ops: OpCount::default() });
-    functions.push(Function { name: "damping_matrix".into(), doc: "/// Damping matrix `D = diag(d_ij)` of eq. 27 in `DOF × DOF` form, N s/m.".into(), signature: "p: &Params, d: &mut [[f64; DOF]; DOF]".into(), returns: false, lines: d_lines, ops: OpCount::default() });
-    let mut force_lines = vec!["*out = [0.0; DOF];".to_string(), "out[0] = p.g1 * tau[0];".into(), "out[1] = p.g2 * tau[1];".into()];
+    functions.push(Function {
+        name: "damping_matrix".into(),
+        doc: "/// Damping matrix `D = diag(d_ij)` of eq. 27 in `DOF × DOF` form, N s/m.".into(),
+        signature: "p: &Params, d: &mut [[f64; DOF]; DOF]".into(),
+        returns: false,
+        lines: d_lines,
+        ops: OpCount::default(),
+    });
+    let mut force_lines = vec![
+        "*out = [0.0; DOF];".to_string(),
+        "out[0] = p.g1 * tau[0];".into(),
+        "out[1] = p.g2 * tau[1];".into(),
+    ];
     force_lines.shrink_to_fit();
     functions.push(Function { name: "generalized_forces".into(), doc: "/// Generalised forces `[G_1 τ_1, G_2 τ_2, 0, …]` of eq. 27 from the motor torques `tau`, N m.".into(), signature: "p: &Params, tau: &[f64; 2], out: &mut [f64; DOF]".into(), returns: false, lines: force_lines, ops: OpCount { additions: 0, multiplications: 2, divisions: 0 } });
 
-    let modal_names = (1..=2).flat_map(|i| (1..=n).map(move |j| format!("q{i}{j}"))).collect();
-    ModuleTemplate { n, dof, modal_names, params: s.params.clone(), functions }.render().expect("module template renders")
+    let modal_names = (1..=2)
+        .flat_map(|i| (1..=n).map(move |j| format!("q{i}{j}")))
+        .collect();
+    ModuleTemplate {
+        n,
+        dof,
+        modal_names,
+        params: s.params.clone(),
+        functions,
+    }
+    .render()
+    .expect("module template renders")
 }

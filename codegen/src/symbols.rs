@@ -60,22 +60,59 @@ impl Symbols {
         let mut params = Vec::new();
         let mut add = |field: String, doc: String, constant: String| {
             let symbol = sym(&field);
-            params.push(Parameter { field, doc, constant, symbol });
+            params.push(Parameter {
+                field,
+                doc,
+                constant,
+                symbol,
+            });
         };
         for i in 1..=2 {
             let li = i - 1;
-            add(format!("l{i}"), format!("Length of link {i}, `l_{i}`, m."), format!("Constant::Length {{ link: {li} }}"));
-            add(format!("m{i}"), format!("Mass of link {i}, `m_{i} = ∫ρ_{i} dx`, kg."), format!("Constant::LinkMass {{ link: {li} }}"));
-            add(format!("sx{i}"), format!("First mass moment of link {i} about its base, `∫ρ_{i} x dx`, kg m."), format!("Constant::LinkFirstMoment {{ link: {li} }}"));
-            add(format!("sxx{i}"), format!("Second mass moment of link {i} about its base, `∫ρ_{i} x² dx`, kg m²."), format!("Constant::LinkSecondMoment {{ link: {li} }}"));
+            add(
+                format!("l{i}"),
+                format!("Length of link {i}, `l_{i}`, m."),
+                format!("Constant::Length {{ link: {li} }}"),
+            );
+            add(
+                format!("m{i}"),
+                format!("Mass of link {i}, `m_{i} = ∫ρ_{i} dx`, kg."),
+                format!("Constant::LinkMass {{ link: {li} }}"),
+            );
+            add(
+                format!("sx{i}"),
+                format!("First mass moment of link {i} about its base, `∫ρ_{i} x dx`, kg m."),
+                format!("Constant::LinkFirstMoment {{ link: {li} }}"),
+            );
+            add(
+                format!("sxx{i}"),
+                format!("Second mass moment of link {i} about its base, `∫ρ_{i} x² dx`, kg m²."),
+                format!("Constant::LinkSecondMoment {{ link: {li} }}"),
+            );
             for j in 1..=n {
                 let mj = j - 1;
-                add(format!("a{i}{j}"), format!("`∫ρ_{i} φ_{i}{j} dx`, kg."), format!("Constant::ModalFirstMoment {{ link: {li}, mode: {mj} }}"));
-                add(format!("b{i}{j}"), format!("`∫ρ_{i} x φ_{i}{j} dx`, kg m."), format!("Constant::ModalSecondMoment {{ link: {li}, mode: {mj} }}"));
+                add(
+                    format!("a{i}{j}"),
+                    format!("`∫ρ_{i} φ_{i}{j} dx`, kg."),
+                    format!("Constant::ModalFirstMoment {{ link: {li}, mode: {mj} }}"),
+                );
+                add(
+                    format!("b{i}{j}"),
+                    format!("`∫ρ_{i} x φ_{i}{j} dx`, kg m."),
+                    format!("Constant::ModalSecondMoment {{ link: {li}, mode: {mj} }}"),
+                );
             }
             for j in 1..=n {
                 for k in j..=n {
-                    add(format!("e{i}{j}{k}"), format!("`∫ρ_{i} φ_{i}{j} φ_{i}{k} dx` (link only, no tip terms), kg."), format!("Constant::ModalMass {{ link: {li}, row: {}, col: {} }}", j - 1, k - 1));
+                    add(
+                        format!("e{i}{j}{k}"),
+                        format!("`∫ρ_{i} φ_{i}{j} φ_{i}{k} dx` (link only, no tip terms), kg."),
+                        format!(
+                            "Constant::ModalMass {{ link: {li}, row: {}, col: {} }}",
+                            j - 1,
+                            k - 1
+                        ),
+                    );
                 }
             }
             for j in 1..=n {
@@ -85,18 +122,58 @@ impl Symbols {
             }
             for j in 1..=n {
                 let mj = j - 1;
-                add(format!("d{i}{j}"), format!("Structural damping of mode {j} of link {i}, `d_{i}{j}`, N s/m."), format!("Constant::ModalDamping {{ link: {li}, mode: {mj} }}"));
-                add(format!("tip{i}{j}"), format!("Tip deflection `φ_{i}{j}(l_{i})`, dimensionless."), format!("Constant::TipDeflection {{ link: {li}, mode: {mj} }}"));
-                add(format!("slope{i}{j}"), format!("Tip slope `φ_{i}{j}'(l_{i})`, 1/m."), format!("Constant::TipSlope {{ link: {li}, mode: {mj} }}"));
+                add(
+                    format!("d{i}{j}"),
+                    format!("Structural damping of mode {j} of link {i}, `d_{i}{j}`, N s/m."),
+                    format!("Constant::ModalDamping {{ link: {li}, mode: {mj} }}"),
+                );
+                add(
+                    format!("tip{i}{j}"),
+                    format!("Tip deflection `φ_{i}{j}(l_{i})`, dimensionless."),
+                    format!("Constant::TipDeflection {{ link: {li}, mode: {mj} }}"),
+                );
+                add(
+                    format!("slope{i}{j}"),
+                    format!("Tip slope `φ_{i}{j}'(l_{i})`, 1/m."),
+                    format!("Constant::TipSlope {{ link: {li}, mode: {mj} }}"),
+                );
             }
         }
-        add("jh1".into(), "Hub inertia at joint 1, `J_h1`, kg m².".into(), "Constant::HubInertia { joint: 0 }".into());
-        add("jh2".into(), "Hub inertia at joint 2, `J_h2`, kg m².".into(), "Constant::HubInertia { joint: 1 }".into());
-        add("g1".into(), "Gear ratio of motor 1, `G_1`, dimensionless.".into(), "Constant::GearRatio { joint: 0 }".into());
-        add("g2".into(), "Gear ratio of motor 2, `G_2`, dimensionless.".into(), "Constant::GearRatio { joint: 1 }".into());
-        add("mh2".into(), "Mass of motor 2 at joint 2, `M_h2`, kg.".into(), "Constant::Motor2Mass".into());
-        add("mp".into(), "Payload mass at the tip of link 2, `M_p`, kg.".into(), "Constant::PayloadMass".into());
-        add("jp".into(), "Payload rotary inertia, `J_p`, kg m².".into(), "Constant::PayloadInertia".into());
+        add(
+            "jh1".into(),
+            "Hub inertia at joint 1, `J_h1`, kg m².".into(),
+            "Constant::HubInertia { joint: 0 }".into(),
+        );
+        add(
+            "jh2".into(),
+            "Hub inertia at joint 2, `J_h2`, kg m².".into(),
+            "Constant::HubInertia { joint: 1 }".into(),
+        );
+        add(
+            "g1".into(),
+            "Gear ratio of motor 1, `G_1`, dimensionless.".into(),
+            "Constant::GearRatio { joint: 0 }".into(),
+        );
+        add(
+            "g2".into(),
+            "Gear ratio of motor 2, `G_2`, dimensionless.".into(),
+            "Constant::GearRatio { joint: 1 }".into(),
+        );
+        add(
+            "mh2".into(),
+            "Mass of motor 2 at joint 2, `M_h2`, kg.".into(),
+            "Constant::Motor2Mass".into(),
+        );
+        add(
+            "mp".into(),
+            "Payload mass at the tip of link 2, `M_p`, kg.".into(),
+            "Constant::PayloadMass".into(),
+        );
+        add(
+            "jp".into(),
+            "Payload rotary inertia, `J_p`, kg m².".into(),
+            "Constant::PayloadInertia".into(),
+        );
         Symbols {
             n,
             q,
@@ -114,7 +191,11 @@ impl Symbols {
     /// The parameter symbol with the given field name.
     pub fn p(&self, field: &str) -> Atom {
         let found = self.params.iter().find(|p| p.field == field);
-        Atom::var(found.unwrap_or_else(|| panic!("no parameter {field}")).symbol)
+        Atom::var(
+            found
+                .unwrap_or_else(|| panic!("no parameter {field}"))
+                .symbol,
+        )
     }
 
     /// Number of generalised coordinates.

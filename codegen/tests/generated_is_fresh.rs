@@ -8,7 +8,10 @@
 use std::process::{Command, Output};
 
 fn codegen(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_codegen")).args(args).output().expect("the codegen binary runs")
+    Command::new(env!("CARGO_BIN_EXE_codegen"))
+        .args(args)
+        .output()
+        .expect("the codegen binary runs")
 }
 
 #[test]
@@ -33,9 +36,16 @@ fn generator_checks() {
         let out = dir.join(run.to_string());
         std::fs::create_dir_all(&out).unwrap();
         let result = codegen(&["--modes", "2", "--out", out.to_str().unwrap()]);
-        assert!(result.status.success(), "{}", String::from_utf8_lossy(&result.stderr));
+        assert!(
+            result.status.success(),
+            "{}",
+            String::from_utf8_lossy(&result.stderr)
+        );
         texts.push(std::fs::read_to_string(out.join("modes2.rs")).unwrap());
     }
     std::fs::remove_dir_all(&dir).ok();
-    assert!(texts[0] == texts[1], "two runs of the generator gave different modes2.rs");
+    assert!(
+        texts[0] == texts[1],
+        "two runs of the generator gave different modes2.rs"
+    );
 }

@@ -81,6 +81,9 @@ impl JointTrig {
     pub fn from_angles(theta1: f64, theta2: f64) -> JointTrig {
         let (s1, c1) = theta1.sin_cos();
         let (s2, c2) = theta2.sin_cos();
-        JointTrig { cos: [c1, c2], sin: [s1, s2] }
+        JointTrig {
+            cos: [c1, c2],
+            sin: [s1, s2],
+        }
     }
 }
