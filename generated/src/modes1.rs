@@ -124,7 +124,6 @@ impl Params {
 ///
 /// Operation count: 53 additions, 80 multiplications, 0 divisions (133 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn mass_matrix(p: &Params, q: &[f64; DOF], trig: &JointTrig, m: &mut [[f64; DOF]; DOF]) {
     let o6 = p.tip21 * p.mp;
     let o9 = p.a21 + o6;
@@ -261,7 +260,6 @@ pub fn mass_matrix(p: &Params, q: &[f64; DOF], trig: &JointTrig, m: &mut [[f64; 
 ///
 /// Operation count: 8 additions, 23 multiplications, 0 divisions (31 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn rigid_velocity_terms(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &JointTrig, f: &mut [f64; DOF]) {
     let t0 = p.l2 * p.mp;
     let t1 = p.sx2 + t0;
@@ -304,7 +302,6 @@ pub fn rigid_velocity_terms(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &
 ///
 /// Operation count: 106 additions, 215 multiplications, 0 divisions (321 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn coupling_terms(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &JointTrig, g: &mut [f64; DOF]) {
     let t0 = p.tip21 * p.mp;
     let t1 = p.a21 + t0;
@@ -596,7 +593,6 @@ pub fn coupling_terms(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &JointT
 ///
 /// Operation count: 202 additions, 345 multiplications, 0 divisions (547 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn dynamics_terms(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &JointTrig, m: &mut [[f64; DOF]; DOF], f: &mut [f64; DOF], g: &mut [f64; DOF]) {
     let t0 = p.tip11 * p.tip11;
     let o9 = p.m2 + p.mh2;
@@ -1114,7 +1110,6 @@ pub fn dynamics_terms(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &JointT
 ///
 /// Operation count: 197 additions, 334 multiplications, 0 divisions (531 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn mass_matrix_and_bias(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &JointTrig, m: &mut [[f64; DOF]; DOF], h: &mut [f64; DOF]) {
     let t0 = p.tip11 * p.tip11;
     let o8 = p.m2 + p.mh2;
@@ -1609,7 +1604,6 @@ pub fn mass_matrix_and_bias(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &
 ///
 /// Operation count: 62 additions, 109 multiplications, 0 divisions (171 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn kinetic_energy(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &JointTrig) -> f64 {
     let t0 = p.tip11 * p.tip11;
     let t1 = (p.m2 + p.mh2) + (p.mp);
@@ -1759,7 +1753,6 @@ pub fn kinetic_energy(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &JointT
 ///
 /// Operation count: 1 additions, 5 multiplications, 0 divisions (6 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn potential_energy(p: &Params, q: &[f64; DOF], trig: &JointTrig) -> f64 {
     let t0 = q[2] * q[2];
     let t0 = p.k111 * t0;
@@ -1775,7 +1768,6 @@ pub fn potential_energy(p: &Params, q: &[f64; DOF], trig: &JointTrig) -> f64 {
 ///
 /// Operation count: 17 additions, 27 multiplications, 0 divisions (44 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn tip_positions(p: &Params, q: &[f64; DOF], trig: &JointTrig, out: &mut [[f64; 2]; 2]) {
     let t0 = p.tip11 * q[2];
     let o2 = trig.sin[0] * t0;
@@ -1826,7 +1818,6 @@ pub fn tip_positions(p: &Params, q: &[f64; DOF], trig: &JointTrig, out: &mut [[f
 ///
 /// Operation count: 27 additions, 53 multiplications, 0 divisions (80 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn tip_jacobians(p: &Params, q: &[f64; DOF], trig: &JointTrig, out: &mut [[[f64; DOF]; 2]; 2]) {
     let o6 = p.tip11 * trig.cos[0];
     let t1 = q[2] * o6;
@@ -1934,7 +1925,6 @@ pub fn tip_jacobians(p: &Params, q: &[f64; DOF], trig: &JointTrig, out: &mut [[[
 ///
 /// Operation count: 58 additions, 115 multiplications, 0 divisions (173 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn tip_velocity_products(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &JointTrig, out: &mut [[f64; 2]; 2]) {
     let t0 = q[2] * trig.sin[0];
     let t1 = p.tip11 * t0;
@@ -2109,7 +2099,6 @@ pub fn tip_velocity_products(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: 
 ///
 /// Operation count: 5 additions, 11 multiplications, 0 divisions (16 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn link_normal_directions(p: &Params, q: &[f64; DOF], trig: &JointTrig, out: &mut [[f64; 2]; 2]) {
     let o0 = trig.sin[0] * (-1.0);
     let t1 = p.slope11 * q[2];
@@ -2138,7 +2127,6 @@ pub fn link_normal_directions(p: &Params, q: &[f64; DOF], trig: &JointTrig, out:
 ///
 /// Operation count: 0 additions, 0 multiplications, 0 divisions (0 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn stiffness_matrix(p: &Params, k: &mut [[f64; DOF]; DOF]) {
     *k = [[0.0; DOF]; DOF];
     k[2][2] = p.k111;
@@ -2149,7 +2137,6 @@ pub fn stiffness_matrix(p: &Params, k: &mut [[f64; DOF]; DOF]) {
 ///
 /// Operation count: 0 additions, 0 multiplications, 0 divisions (0 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn damping_matrix(p: &Params, d: &mut [[f64; DOF]; DOF]) {
     *d = [[0.0; DOF]; DOF];
     d[2][2] = p.d11;
@@ -2160,7 +2147,6 @@ pub fn damping_matrix(p: &Params, d: &mut [[f64; DOF]; DOF]) {
 ///
 /// Operation count: 0 additions, 2 multiplications, 0 divisions (2 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn generalized_forces(p: &Params, tau: &[f64; 2], out: &mut [f64; DOF]) {
     *out = [0.0; DOF];
     out[0] = p.g1 * tau[0];

@@ -178,7 +178,6 @@ impl Params {
 ///
 /// Operation count: 293 additions, 402 multiplications, 0 divisions (695 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn mass_matrix(p: &Params, q: &[f64; DOF], trig: &JointTrig, m: &mut [[f64; DOF]; DOF]) {
     let t0 = p.tip11 * p.tip11;
     let o13 = p.m2 + p.mh2;
@@ -813,7 +812,6 @@ pub fn mass_matrix(p: &Params, q: &[f64; DOF], trig: &JointTrig, m: &mut [[f64; 
 ///
 /// Operation count: 15 additions, 40 multiplications, 0 divisions (55 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn rigid_velocity_terms(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &JointTrig, f: &mut [f64; DOF]) {
     let o5 = qd[0] * (-2.0);
     let t1 = qd[1] * (-1.0);
@@ -882,7 +880,6 @@ pub fn rigid_velocity_terms(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &
 ///
 /// Operation count: 442 additions, 728 multiplications, 0 divisions (1170 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn coupling_terms(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &JointTrig, g: &mut [f64; DOF]) {
     let t0 = p.l2 * p.mp;
     let t1 = p.sx2 + t0;
@@ -1930,7 +1927,6 @@ pub fn coupling_terms(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &JointT
 ///
 /// Operation count: 917 additions, 1418 multiplications, 0 divisions (2335 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn dynamics_terms(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &JointTrig, m: &mut [[f64; DOF]; DOF], f: &mut [f64; DOF], g: &mut [f64; DOF]) {
     let t0 = p.tip11 * p.tip11;
     let t1 = p.m2 + p.mh2;
@@ -4043,7 +4039,6 @@ pub fn dynamics_terms(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &JointT
 ///
 /// Operation count: 895 additions, 1375 multiplications, 0 divisions (2270 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn mass_matrix_and_bias(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &JointTrig, m: &mut [[f64; DOF]; DOF], h: &mut [f64; DOF]) {
     let t0 = p.tip11 * p.tip11;
     let t1 = p.m2 + p.mh2;
@@ -6091,7 +6086,6 @@ pub fn mass_matrix_and_bias(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &
 ///
 /// Operation count: 315 additions, 474 multiplications, 0 divisions (789 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn kinetic_energy(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &JointTrig) -> f64 {
     let t0 = p.tip11 * trig.cos[1];
     let t1 = p.sx2 * t0;
@@ -6778,7 +6772,6 @@ pub fn kinetic_energy(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &JointT
 ///
 /// Operation count: 5 additions, 13 multiplications, 0 divisions (18 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn potential_energy(p: &Params, q: &[f64; DOF], trig: &JointTrig) -> f64 {
     let o0 = (p.k111 * q[2]) * (0.5);
     let t1 = p.k112 * q[3];
@@ -6803,7 +6796,6 @@ pub fn potential_energy(p: &Params, q: &[f64; DOF], trig: &JointTrig) -> f64 {
 ///
 /// Operation count: 17 additions, 30 multiplications, 0 divisions (47 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn tip_positions(p: &Params, q: &[f64; DOF], trig: &JointTrig, out: &mut [[f64; 2]; 2]) {
     let o0 = p.l1 * trig.cos[0];
     let t1 = p.tip11 * q[2];
@@ -6857,7 +6849,6 @@ pub fn tip_positions(p: &Params, q: &[f64; DOF], trig: &JointTrig, out: &mut [[f
 ///
 /// Operation count: 47 additions, 95 multiplications, 0 divisions (142 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn tip_jacobians(p: &Params, q: &[f64; DOF], trig: &JointTrig, out: &mut [[[f64; DOF]; 2]; 2]) {
     let t0 = p.l1 * trig.sin[0];
     let o21 = p.tip11 * q[2];
@@ -7035,7 +7026,6 @@ pub fn tip_jacobians(p: &Params, q: &[f64; DOF], trig: &JointTrig, out: &mut [[[
 ///
 /// Operation count: 65 additions, 117 multiplications, 0 divisions (182 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn tip_velocity_products(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &JointTrig, out: &mut [[f64; 2]; 2]) {
     let t0 = p.l1 * (-1.0);
     let t1 = trig.cos[0] * t0;
@@ -7210,7 +7200,6 @@ pub fn tip_velocity_products(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: 
 ///
 /// Operation count: 6 additions, 12 multiplications, 0 divisions (18 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn link_normal_directions(p: &Params, q: &[f64; DOF], trig: &JointTrig, out: &mut [[f64; 2]; 2]) {
     let o0 = trig.sin[0] * (-1.0);
     let t1 = p.slope11 * q[2];
@@ -7241,7 +7230,6 @@ pub fn link_normal_directions(p: &Params, q: &[f64; DOF], trig: &JointTrig, out:
 ///
 /// Operation count: 0 additions, 0 multiplications, 0 divisions (0 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn stiffness_matrix(p: &Params, k: &mut [[f64; DOF]; DOF]) {
     *k = [[0.0; DOF]; DOF];
     k[2][2] = p.k111;
@@ -7258,7 +7246,6 @@ pub fn stiffness_matrix(p: &Params, k: &mut [[f64; DOF]; DOF]) {
 ///
 /// Operation count: 0 additions, 0 multiplications, 0 divisions (0 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn damping_matrix(p: &Params, d: &mut [[f64; DOF]; DOF]) {
     *d = [[0.0; DOF]; DOF];
     d[2][2] = p.d11;
@@ -7271,7 +7258,6 @@ pub fn damping_matrix(p: &Params, d: &mut [[f64; DOF]; DOF]) {
 ///
 /// Operation count: 0 additions, 2 multiplications, 0 divisions (2 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn generalized_forces(p: &Params, tau: &[f64; 2], out: &mut [f64; DOF]) {
     *out = [0.0; DOF];
     out[0] = p.g1 * tau[0];

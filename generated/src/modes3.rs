@@ -244,7 +244,6 @@ impl Params {
 ///
 /// Operation count: 646 additions, 904 multiplications, 0 divisions (1550 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn mass_matrix(p: &Params, q: &[f64; DOF], trig: &JointTrig, m: &mut [[f64; DOF]; DOF]) {
     let t0 = p.tip11 * p.tip11;
     let o2 = p.m2 + p.mh2;
@@ -1613,7 +1612,6 @@ pub fn mass_matrix(p: &Params, q: &[f64; DOF], trig: &JointTrig, m: &mut [[f64; 
 ///
 /// Operation count: 25 additions, 68 multiplications, 0 divisions (93 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn rigid_velocity_terms(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &JointTrig, f: &mut [f64; DOF]) {
     let t0 = p.l2 * p.mp;
     let o7 = qd[1] * t0;
@@ -1723,7 +1721,6 @@ pub fn rigid_velocity_terms(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &
 ///
 /// Operation count: 1440 additions, 2184 multiplications, 0 divisions (3624 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn coupling_terms(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &JointTrig, g: &mut [f64; DOF]) {
     let t0 = q[5] * trig.sin[1];
     let t1 = p.l1 * p.a21;
@@ -4866,7 +4863,6 @@ pub fn coupling_terms(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &JointT
 ///
 /// Operation count: 2075 additions, 2982 multiplications, 0 divisions (5057 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn dynamics_terms(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &JointTrig, m: &mut [[f64; DOF]; DOF], f: &mut [f64; DOF], g: &mut [f64; DOF]) {
     let o17 = p.tip11 * p.tip11;
     let t1 = p.m2 + p.mh2;
@@ -9254,7 +9250,6 @@ pub fn dynamics_terms(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &JointT
 ///
 /// Operation count: 2033 additions, 2922 multiplications, 0 divisions (4955 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn mass_matrix_and_bias(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &JointTrig, m: &mut [[f64; DOF]; DOF], h: &mut [f64; DOF]) {
     let t0 = p.tip11 * p.tip11;
     let t1 = p.m2 + p.mh2;
@@ -13530,7 +13525,6 @@ pub fn mass_matrix_and_bias(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &
 ///
 /// Operation count: 731 additions, 1078 multiplications, 0 divisions (1809 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn kinetic_energy(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &JointTrig) -> f64 {
     let t0 = p.tip11 * p.tip11;
     let t1 = p.m2 + p.mh2;
@@ -15020,7 +15014,6 @@ pub fn kinetic_energy(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &JointT
 ///
 /// Operation count: 11 additions, 23 multiplications, 0 divisions (34 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn potential_energy(p: &Params, q: &[f64; DOF], trig: &JointTrig) -> f64 {
     let o0 = (p.k111 * q[2]) * (0.5);
     let t1 = p.k112 * q[3];
@@ -15055,7 +15048,6 @@ pub fn potential_energy(p: &Params, q: &[f64; DOF], trig: &JointTrig) -> f64 {
 ///
 /// Operation count: 25 additions, 39 multiplications, 0 divisions (64 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn tip_positions(p: &Params, q: &[f64; DOF], trig: &JointTrig, out: &mut [[f64; 2]; 2]) {
     let o0 = p.l1 * trig.cos[0];
     let o2 = p.tip11 * q[2];
@@ -15124,7 +15116,6 @@ pub fn tip_positions(p: &Params, q: &[f64; DOF], trig: &JointTrig, out: &mut [[f
 ///
 /// Operation count: 68 additions, 131 multiplications, 0 divisions (199 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn tip_jacobians(p: &Params, q: &[f64; DOF], trig: &JointTrig, out: &mut [[[f64; DOF]; 2]; 2]) {
     let o0 = p.l1 * trig.sin[0];
     let t1 = p.tip11 * q[2];
@@ -15364,7 +15355,6 @@ pub fn tip_jacobians(p: &Params, q: &[f64; DOF], trig: &JointTrig, out: &mut [[[
 ///
 /// Operation count: 86 additions, 143 multiplications, 0 divisions (229 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn tip_velocity_products(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &JointTrig, out: &mut [[f64; 2]; 2]) {
     let t0 = p.l1 * (-1.0);
     let o1 = trig.cos[0] * t0;
@@ -15580,7 +15570,6 @@ pub fn tip_velocity_products(p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: 
 ///
 /// Operation count: 7 additions, 13 multiplications, 0 divisions (20 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn link_normal_directions(p: &Params, q: &[f64; DOF], trig: &JointTrig, out: &mut [[f64; 2]; 2]) {
     let o0 = trig.sin[0] * (-1.0);
     let t1 = p.slope11 * q[2];
@@ -15612,7 +15601,6 @@ pub fn link_normal_directions(p: &Params, q: &[f64; DOF], trig: &JointTrig, out:
 ///
 /// Operation count: 0 additions, 0 multiplications, 0 divisions (0 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn stiffness_matrix(p: &Params, k: &mut [[f64; DOF]; DOF]) {
     *k = [[0.0; DOF]; DOF];
     k[2][2] = p.k111;
@@ -15639,7 +15627,6 @@ pub fn stiffness_matrix(p: &Params, k: &mut [[f64; DOF]; DOF]) {
 ///
 /// Operation count: 0 additions, 0 multiplications, 0 divisions (0 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn damping_matrix(p: &Params, d: &mut [[f64; DOF]; DOF]) {
     *d = [[0.0; DOF]; DOF];
     d[2][2] = p.d11;
@@ -15654,7 +15641,6 @@ pub fn damping_matrix(p: &Params, d: &mut [[f64; DOF]; DOF]) {
 ///
 /// Operation count: 0 additions, 2 multiplications, 0 divisions (2 in all).
 #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens)]
-#[inline]
 pub fn generalized_forces(p: &Params, tau: &[f64; 2], out: &mut [f64; DOF]) {
     *out = [0.0; DOF];
     out[0] = p.g1 * tau[0];
