@@ -134,10 +134,8 @@ fn joint_trig(q: &[f64]) -> generated::JointTrig {
 /// Writes the [`Dynamics`] wrapper of one generated module.
 macro_rules! generated_backend {
     ($name:ident, $module:ident, $modes:literal) => {
-        #[doc = concat!(
-                            "The generated closed form `generated::", stringify!($module), "` (",
-                            stringify!($modes), " mode(s) per link) behind [`Dynamics`]."
-                        )]
+        #[doc = concat!("The generated closed form `generated::", stringify!($module), "` (")]
+        #[doc = concat!(stringify!($modes), " mode(s) per link) behind [`Dynamics`].")]
         #[derive(Clone, Debug)]
         pub struct $name {
             /// The module's runtime constants, taken from the modal model.

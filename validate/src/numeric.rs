@@ -33,29 +33,24 @@ pub fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
     let order = n as f64;
     for i in 0..n.div_ceil(2) {
         let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (order + 0.5)).cos();
-        let mut derivative = 1.0;
         for _ in 0..100 {
             let (value, slope) = legendre_with_derivative(n, x);
-            derivative = slope;
             let step = value / slope;
             x -= step;
-            if step.abs() <= 1e-16 * x.abs().max(1.0) {
+            if step.abs() <= 1e-16 {
                 break;
             }
         }
-        // One more evaluation at the converged node for the weight.
+        // The weight from P_n' at the converged node.
         let (_, slope) = legendre_with_derivative(n, x);
-        if slope.is_finite() {
-            derivative = slope;
-        }
-        let weight = 2.0 / ((1.0 - x * x) * derivative * derivative);
+        let weight = 2.0 / ((1.0 - x * x) * slope * slope);
         // Symmetric pair: −x is a node with the same weight.
         nodes[i] = -x;
         nodes[n - 1 - i] = x;
         weights[i] = weight;
         weights[n - 1 - i] = weight;
     }
-    if n % 2 == 1 {
+    if !n.is_multiple_of(2) {
         nodes[n / 2] = 0.0;
     }
     (nodes, weights)
