@@ -48,7 +48,9 @@ impl TorqueProfile {
             } else {
                 [0.0, 0.0]
             }),
-            TorqueProfile::Step { amplitude } => Some(if t >= 0.0 { *amplitude } else { [0.0, 0.0] }),
+            TorqueProfile::Step { amplitude } => {
+                Some(if t >= 0.0 { *amplitude } else { [0.0, 0.0] })
+            }
             TorqueProfile::Zero => Some([0.0, 0.0]),
             TorqueProfile::Samples { .. } => None,
         }
@@ -245,7 +247,11 @@ impl Experiment {
             TorqueProfile::Zero => {}
             TorqueProfile::Samples { path } => {
                 if path.as_os_str().is_empty() {
-                    return Err(SpecError::invalid("torque.path", "must not be empty", "\"\""));
+                    return Err(SpecError::invalid(
+                        "torque.path",
+                        "must not be empty",
+                        "\"\"",
+                    ));
                 }
             }
         }
@@ -275,7 +281,10 @@ mod tests {
         assert_eq!(experiment.step, 0.001);
         assert_eq!(experiment.duration, 5.0);
         assert_eq!(experiment.steps(), 5000);
-        assert_eq!(experiment.payloads_kg, vec![0.0, 0.02, 0.04, 0.06, 0.08, 0.1]);
+        assert_eq!(
+            experiment.payloads_kg,
+            vec![0.0, 0.02, 0.04, 0.06, 0.08, 0.1]
+        );
     }
 
     #[test]

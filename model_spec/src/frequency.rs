@@ -124,11 +124,13 @@ pub fn frequency_function(beta_l: f64, mass_ratio: f64, inertia_ratio: f64) -> f
 ///
 /// `K(s)` is the 2 × 2 dynamic stiffness at the tip coordinates `(v(l), l v'(l))`, in units of
 /// `EI/l³`: the cantilever's `[[s³ g, −s² p], [−s² p, s f]] / (1 − cos s cosh s)` minus the
-/// tip loads `s⁴ diag(μ, ι)` (`g, f, p` as in [`ScaledProducts`]; at `s → 0` it is the static
-/// stiffness `[[12, −6], [−6, 4]]`). `s{K}` is its number of negative eigenvalues. `J₀(s)` is
+/// tip loads `s⁴ diag(μ, ι)`, with `g = sin s cosh s + cos s sinh s`, `f = sin s cosh s −
+/// cos s sinh s`, `p = sin s sinh s` (at `s → 0` it is the static stiffness
+/// `[[12, −6], [−6, 4]]`). `s{K}` is its number of negative eigenvalues. `J₀(s)` is
 /// the number of eigenvalues of the beam with the tip clamped too (`cos s cosh s = 1`), below
-/// `s`; they are the poles of `K`. Why this cannot miss a root: `dK/dω² = −∫ρ v v dx − diag(M_E,
-/// I_E)` is negative definite, so the eigenvalues of `K` fall strictly as `s` grows; one
+/// `s`; they are the poles of `K`. Why this cannot miss a root: `dK/dω² = −[∫ρ v_a v_b dx] −
+/// diag(M_E, I_E)` (`v_a` the beam's response to a unit tip displacement `a`) is negative
+/// definite, so the eigenvalues of `K` fall strictly as `s` grows; one
 /// crosses zero downwards exactly at each system eigenvalue (`s{K}` +1) and one jumps from −∞
 /// to +∞ at each pole (`s{K}` −1, compensated by `J₀` +1). So `J` is a non-decreasing integer
 /// function that steps by one at each (simple) root: bisection on `J` isolates every root.

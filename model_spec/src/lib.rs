@@ -9,6 +9,8 @@
 //! - [`quadrature`]: Gauss–Legendre rules;
 //! - [`model`]: the modal constants and [`ModalModel`].
 
+#![warn(missing_docs)]
+
 pub mod experiment;
 pub mod frequency;
 pub mod model;

@@ -62,7 +62,11 @@ pub struct LinkConstants {
 impl LinkConstants {
     /// The integrals of `modes` by `rule` over `[0, l]`, with damping factor
     /// `sqrt_stiffness_factor` (`c` of `d_j = c √K_jj`).
-    pub fn from_modes(modes: &LinkModes, sqrt_stiffness_factor: f64, rule: &GaussLegendre) -> LinkConstants {
+    pub fn from_modes(
+        modes: &LinkModes,
+        sqrt_stiffness_factor: f64,
+        rule: &GaussLegendre,
+    ) -> LinkConstants {
         let link = &modes.link;
         let l = link.length;
         let n = modes.modes.len();
@@ -137,7 +141,8 @@ impl ModalModel {
                     link: index + 1,
                     source,
                 })?;
-            let constants = LinkConstants::from_modes(&modes, spec.damping.sqrt_stiffness_factor, &rule);
+            let constants =
+                LinkConstants::from_modes(&modes, spec.damping.sqrt_stiffness_factor, &rule);
             Ok((modes, constants))
         };
         let (modes1, constants1) = build(0)?;
@@ -164,13 +169,20 @@ impl ModalModel {
         let link = |i: usize| self.constants.get(i).ok_or_else(out_of_range);
         let entry = |values: &[f64], j: usize| values.get(j).copied().ok_or_else(out_of_range);
         let matrix = |values: &[Vec<f64>], j: usize, k: usize| {
-            values.get(j).and_then(|row| row.get(k)).copied().ok_or_else(out_of_range)
+            values
+                .get(j)
+                .and_then(|row| row.get(k))
+                .copied()
+                .ok_or_else(out_of_range)
         };
         let joint = |values: &[f64; 2], i: usize| values.get(i).copied().ok_or_else(out_of_range);
         match constant {
-            Constant::Length { link: i } => {
-                self.spec.links.get(i).map(|l| l.length).ok_or_else(out_of_range)
-            }
+            Constant::Length { link: i } => self
+                .spec
+                .links
+                .get(i)
+                .map(|l| l.length)
+                .ok_or_else(out_of_range),
             Constant::LinkMass { link: i } => Ok(link(i)?.mass),
             Constant::LinkFirstMoment { link: i } => Ok(link(i)?.first_moment),
             Constant::LinkSecondMoment { link: i } => Ok(link(i)?.second_moment),

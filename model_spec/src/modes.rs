@@ -1,7 +1,7 @@
 //! Clamped–mass mode shapes of one link (paper eqs. 15–23 as corrected by MODEL.md):
 //! `φ(x) = A [cos βx − cosh βx + γ (sin βx − sinh βx)]`, `β⁴ = ρ ω² / EI`, with `βl` a root of
-//! the frequency equation ([`crate::frequency`]), `γ` from the shear condition
-//! `EI φ'''(l) = −M_E ω² φ(l)`, and `A` normalising
+//! the frequency equation ([`crate::frequency`]), `γ` from one tip condition (the other holds
+//! at the root), and `A` normalising
 //! `∫ρφ_jφ_k + M_E φ_j(l)φ_k(l) + I_E φ_j'(l)φ_k'(l) = m δ_jk` with `φ''(0) > 0`.
 //!
 //! Accuracy for the higher modes: `cosh βx + γ sinh βx` is huge near the tip while `1 + γ` is
@@ -58,6 +58,10 @@ pub struct ModeShape {
     growth: f64,
     /// Normalisation and sign `A` (negative: the bracket's `φ''(0) = −2β²`).
     amplitude: f64,
+    /// Link length `l`, m: where [`ModeShape::derivatives`] returns `tip`.
+    length: f64,
+    /// The bracket's `[φ, φ'/β, φ''/β², φ'''/β³]` at `x = l` (see [`shape_coefficients`]).
+    tip: [f64; 4],
 }
 
 impl ModeShape {
@@ -66,8 +70,8 @@ impl ModeShape {
         self.gamma
     }
 
-    /// The normalisation factor `A` (kg-free: `φ` is dimensionless), including the sign that
-    /// makes `φ''(0) > 0`.
+    /// The normalisation factor `A` (`φ` is dimensionless), including the sign that makes
+    /// `φ''(0) > 0`.
     pub fn amplitude(&self) -> f64 {
         self.amplitude
     }
@@ -78,11 +82,24 @@ impl ModeShape {
     }
 
     /// `[φ(x), φ'(x), φ''(x), φ'''(x)]` at `0 ≤ x ≤ l` (m; units 1, 1/m, 1/m², 1/m³).
+    ///
+    /// At `x = l` exactly, the tip value that a heavy tip load makes small (the slope under a
+    /// large `I_E`, the deflection under a large `M_E`) comes from its cancellation-free closed
+    /// form, so it keeps its relative precision.
     pub fn derivatives(&self, x: f64) -> [f64; 4] {
-        let raw = unnormalised_derivatives(self.beta * x, self.beta_l, self.gamma, self.growth);
+        let raw = if x == self.length {
+            self.tip
+        } else {
+            unnormalised_derivatives(self.beta * x, self.beta_l, self.gamma, self.growth)
+        };
         let b = self.beta;
         let a = self.amplitude;
-        [a * raw[0], a * b * raw[1], a * b * b * raw[2], a * b * b * b * raw[3]]
+        [
+            a * raw[0],
+            a * b * raw[1],
+            a * b * b * raw[2],
+            a * b * b * b * raw[3],
+        ]
     }
 
     /// `φ(x)`, dimensionless.
@@ -138,30 +155,48 @@ fn unnormalised_derivatives(y: f64, s: f64, gamma: f64, growth: f64) -> [f64; 4]
     }
 }
 
-/// `γ` and `(1 + γ) e^{s}` of the mode with root `s = βl`, `b = μ s`, `a = ι s³`, from one of
-/// the two tip conditions (with `C± = cosh s ± cos s`, `S± = sinh s ± sin s`):
+/// What [`shape_coefficients`] gives for one root.
+struct ShapeCoefficients {
+    /// `γ`.
+    gamma: f64,
+    /// `(1 + γ) e^{βl}`.
+    growth: f64,
+    /// The bracket's `[φ, φ'/β, φ''/β², φ'''/β³]` at the tip.
+    tip: [f64; 4],
+}
+
+/// `γ`, `(1 + γ) e^{s}` and the tip values of the mode with root `s = βl`, `b = μ s`,
+/// `a = ι s³`, from one of the two tip conditions (with `C± = cosh s ± cos s`,
+/// `S± = sinh s ± sin s`):
 /// - shear, `EI φ'''(l) = −M_E ω² φ(l)`: `γ = −(S− + b C−) / (C+ + b S−)`, whose denominator is
 ///   a sum of positive terms, and `1 + γ = [(cos s + sin s + e^{−s}) + b (cos s − sin s −
 ///   e^{−s})] / (C+ + b S−)`;
 /// - moment, `EI φ''(l) = I_E ω² φ'(l)`: `γ = (C+ − a S+) / (a C− − S+)` and `1 + γ =
 ///   [(cos s − sin s + e^{−s}) − a (cos s + sin s − e^{−s})] / (a C− − S+)`.
 ///
-/// At the root both hold, but `s` itself is only known to an ulp, and the condition *not* used
-/// absorbs that error amplified by its own load parameter (`a` for the moment, `b` for the
-/// shear: a heavy tip inertia makes `φ'(l)` tiny and `I_E ω² φ'(l)` sensitive). So the
-/// condition with the larger load parameter is imposed exactly: the moment one when `a > b`
-/// and its denominator is well away from zero (`a C− ≥ 2 S+`), else the shear one.
-fn shape_coefficients(s: f64, mass_ratio: f64, inertia_ratio: f64) -> (f64, f64) {
+/// At the root both hold, but `s` is only known to an ulp, and the condition *not* imposed
+/// absorbs that error amplified by its own load parameter (`a` for the moment: a heavy tip
+/// inertia makes `φ'(l)` tiny and `I_E ω² φ'(l)` sensitive; `b` for the shear). So the
+/// condition with the larger load parameter is imposed: the moment one when `a > b` and its
+/// denominator is well away from zero (`a C− ≥ 2 S+`), else the shear one.
+///
+/// The tip value that the imposed condition makes small has a closed form free of
+/// cancellation, used for `tip`: with the moment condition `φ'(l)/β = 2 sin s sinh s /
+/// (a C− − S+)` (as `S+² − C+C− = 2 sin s sinh s`), with the shear condition
+/// `φ(l) = −2 sin s sinh s / (C+ + b S−)` (as `S−² − C+C− = −2 sin s sinh s`).
+fn shape_coefficients(s: f64, mass_ratio: f64, inertia_ratio: f64) -> ShapeCoefficients {
     let b = mass_ratio * s;
     let a = inertia_ratio * s * s * s;
-    // C+, S+, C−, S− (times e^{−s} for s ≥ 1, which cancels in every ratio below), and the
-    // small combinations cos s ± sin s ± e^{−s} unscaled.
+    // C+, S+, C−, S− and 2 sin s sinh s, all times e^{−s} for s ≥ 1 (the factor cancels in
+    // every ratio below), and the small combinations cos s ± sin s ± e^{−s} unscaled.
     let [c_plus, s_plus, c_minus, s_minus];
+    let two_sin_sinh;
     // cos + sin + e^{−s}, cos − sin − e^{−s}, cos − sin + e^{−s}, cos + sin − e^{−s}.
     let [cos_sin_plus, cos_sin_minus, cos_minus_sin_plus, cos_plus_sin_minus];
     let scale_back;
     if s < 1.0 {
         [c_plus, s_plus, c_minus, s_minus] = beam_functions_series(s);
+        two_sin_sinh = 2.0 * s.sin() * s.sinh();
         scale_back = s.exp();
         // From the series, cancellation-free for small s: cos + sin + e^{−s} = C+ − S−,
         // cos − sin − e^{−s} = S− − C−, cos − sin + e^{−s} = C+ − S+, cos + sin − e^{−s} = S+ − C−.
@@ -179,23 +214,33 @@ fn shape_coefficients(s: f64, mass_ratio: f64, inertia_ratio: f64) -> (f64, f64)
         s_plus = sinh_scaled + sin * decay;
         c_minus = cosh_scaled - cos * decay;
         s_minus = sinh_scaled - sin * decay;
+        two_sin_sinh = 2.0 * sin * sinh_scaled;
         scale_back = 1.0;
         cos_sin_plus = cos + sin + decay;
         cos_sin_minus = cos - sin - decay;
         cos_minus_sin_plus = cos - sin + decay;
         cos_plus_sin_minus = cos + sin - decay;
     }
-    if a > b && a * c_minus >= 2.0 * s_plus {
+    let moment_imposed = a > b && a * c_minus >= 2.0 * s_plus;
+    let (gamma, growth) = if moment_imposed {
         let den = a * c_minus - s_plus;
         let gamma = (c_plus - a * s_plus) / den;
-        let growth = (cos_minus_sin_plus - a * cos_plus_sin_minus) / den * scale_back;
-        (gamma, growth)
+        (
+            gamma,
+            (cos_minus_sin_plus - a * cos_plus_sin_minus) / den * scale_back,
+        )
     } else {
         let den = c_plus + b * s_minus;
         let gamma = -(s_minus + b * c_minus) / den;
-        let growth = (cos_sin_plus + b * cos_sin_minus) / den * scale_back;
-        (gamma, growth)
+        (gamma, (cos_sin_plus + b * cos_sin_minus) / den * scale_back)
+    };
+    let mut tip = unnormalised_derivatives(s, s, gamma, growth);
+    if moment_imposed {
+        tip[1] = two_sin_sinh / (a * c_minus - s_plus);
+    } else {
+        tip[0] = -two_sin_sinh / (c_plus + b * s_minus);
     }
+    ShapeCoefficients { gamma, growth, tip }
 }
 
 /// The modes of one link with its tip load.
@@ -248,14 +293,16 @@ pub fn clamped_mass_modes(link: &LinkSpec, tip: TipLoad, n: usize) -> Result<Lin
         .into_iter()
         .map(|beta_l| {
             let beta = beta_l / l;
-            let (gamma, growth) = shape_coefficients(beta_l, mass_ratio, inertia_ratio);
+            let coefficients = shape_coefficients(beta_l, mass_ratio, inertia_ratio);
             let mut mode = ModeShape {
                 beta,
                 beta_l,
                 omega: beta * beta * (link.ei / link.rho).sqrt(),
-                gamma,
-                growth,
+                gamma: coefficients.gamma,
+                growth: coefficients.growth,
                 amplitude: 1.0,
+                length: l,
+                tip: coefficients.tip,
             };
             let norm_squared = rule.integrate(0.0, l, |x| link.rho * mode.phi(x).powi(2)) + {
                 let [phi, dphi, _, _] = mode.derivatives(l);
@@ -279,8 +326,20 @@ mod tests {
 
     #[test]
     fn split_form_matches_the_textbook_form_where_that_is_well_conditioned() {
-        let link = LinkSpec { rho: 0.2, ei: 1.0, length: 0.5 };
-        let modes = clamped_mass_modes(&link, TipLoad { mass: 0.3, inertia: 0.01 }, 2).unwrap();
+        let link = LinkSpec {
+            rho: 0.2,
+            ei: 1.0,
+            length: 0.5,
+        };
+        let modes = clamped_mass_modes(
+            &link,
+            TipLoad {
+                mass: 0.3,
+                inertia: 0.01,
+            },
+            2,
+        )
+        .unwrap();
         for mode in &modes.modes {
             for i in 0..=20 {
                 let x = 0.5 * i as f64 / 20.0;
@@ -293,7 +352,8 @@ mod tests {
     }
 
     #[test]
-    fn growth_coefficient_is_one_plus_gamma_times_exp_beta_l() {
+    fn growth_and_tip_closed_forms_agree_with_the_general_forms() {
+        // Cases on both sides of s = 1 and with either condition imposed.
         for (s, mu, iota) in [
             (0.5, 3.0, 0.0),
             (1.5, 0.0, 0.0),
@@ -301,8 +361,13 @@ mod tests {
             (0.5, 0.0, 100.0),
             (4.0, 0.0, 5.0),
         ] {
-            let (gamma, growth) = shape_coefficients(s, mu, iota);
-            assert!((growth - (1.0 + gamma) * s.exp()).abs() < 1e-12 * growth.abs().max(1.0));
+            let c = shape_coefficients(s, mu, iota);
+            let expected = (1.0 + c.gamma) * s.exp();
+            assert!((c.growth - expected).abs() < 1e-12 * c.growth.abs().max(1.0));
+            let general = unnormalised_derivatives(s, s, c.gamma, c.growth);
+            for (closed, direct) in c.tip.iter().zip(general) {
+                assert!((closed - direct).abs() < 1e-12 * direct.abs().max(1.0));
+            }
         }
     }
 }

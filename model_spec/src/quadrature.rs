@@ -119,7 +119,10 @@ impl GaussLegendre {
 
     /// `∫_a^b f(x) dx` by the composite rule.
     pub fn integrate<F: FnMut(f64) -> f64>(&self, a: f64, b: f64, mut f: F) -> f64 {
-        self.points_on(a, b).into_iter().map(|(x, w)| w * f(x)).sum()
+        self.points_on(a, b)
+            .into_iter()
+            .map(|(x, w)| w * f(x))
+            .sum()
     }
 }
 
@@ -147,7 +150,11 @@ mod tests {
         for n in [1usize, 2, 7, 16, 32, 64] {
             let (x, w) = gauss_legendre(n);
             for degree in 0..2 * n {
-                let quad: f64 = x.iter().zip(&w).map(|(x, w)| w * x.powi(degree as i32)).sum();
+                let quad: f64 = x
+                    .iter()
+                    .zip(&w)
+                    .map(|(x, w)| w * x.powi(degree as i32))
+                    .sum();
                 let exact = if degree % 2 == 1 {
                     0.0
                 } else {
@@ -170,6 +177,9 @@ mod tests {
         let (c, s) = (17.0f64.cos(), 17.0f64.sin());
         // (e c − 1 + i e s)(17 − 17i) / (2·17²)
         let exact = ((e * c - 1.0) * 17.0 + e * s * 17.0) / (2.0 * 289.0);
-        assert!((quad - exact).abs() < 1e-13 * exact.abs(), "{quad} vs {exact}");
+        assert!(
+            (quad - exact).abs() < 1e-13 * exact.abs(),
+            "{quad} vs {exact}"
+        );
     }
 }

@@ -196,7 +196,11 @@ pub enum SpecError {
 
 impl SpecError {
     /// A field-rule violation.
-    pub fn invalid(field: impl Into<String>, rule: impl Into<String>, got: impl Into<String>) -> SpecError {
+    pub fn invalid(
+        field: impl Into<String>,
+        rule: impl Into<String>,
+        got: impl Into<String>,
+    ) -> SpecError {
         SpecError::Invalid {
             field: field.into(),
             rule: rule.into(),
@@ -233,7 +237,11 @@ pub(crate) fn check_finite(field: &str, value: f64) -> Result<(), SpecError> {
     if value.is_finite() {
         Ok(())
     } else {
-        Err(SpecError::invalid(field, "must be a finite number", format!("{value}")))
+        Err(SpecError::invalid(
+            field,
+            "must be a finite number",
+            format!("{value}"),
+        ))
     }
 }
 
@@ -253,7 +261,11 @@ pub(crate) fn check_non_negative(field: &str, value: f64) -> Result<(), SpecErro
     if value >= 0.0 {
         Ok(())
     } else {
-        Err(SpecError::invalid(field, "must be >= 0", format!("{value}")))
+        Err(SpecError::invalid(
+            field,
+            "must be >= 0",
+            format!("{value}"),
+        ))
     }
 }
 
@@ -367,7 +379,10 @@ impl Spec {
         for joint in 0..2 {
             let number = joint + 1;
             check_non_negative(&format!("hub.inertia[{number}]"), self.hub.inertia[joint])?;
-            check_positive(&format!("hub.gear_ratio[{number}]"), self.hub.gear_ratio[joint])?;
+            check_positive(
+                &format!("hub.gear_ratio[{number}]"),
+                self.hub.gear_ratio[joint],
+            )?;
         }
         check_non_negative("hub.motor2_mass", self.hub.motor2_mass)?;
         check_non_negative("payload.mass", self.payload.mass)?;
@@ -491,12 +506,25 @@ mod tests {
     fn embedded_paper_spec_is_table_one() {
         let spec = Spec::paper();
         for link in &spec.links {
-            assert_eq!(*link, LinkSpec { rho: 0.2, ei: 1.0, length: 0.5 });
+            assert_eq!(
+                *link,
+                LinkSpec {
+                    rho: 0.2,
+                    ei: 1.0,
+                    length: 0.5
+                }
+            );
         }
         assert_eq!(spec.hub.inertia, [0.02, 0.02]);
         assert_eq!(spec.hub.gear_ratio, [1.0, 1.0]);
         assert_eq!(spec.hub.motor2_mass, 1.0);
-        assert_eq!(spec.payload, PayloadSpec { mass: 0.0, inertia: 0.0 });
+        assert_eq!(
+            spec.payload,
+            PayloadSpec {
+                mass: 0.0,
+                inertia: 0.0
+            }
+        );
         assert_eq!(spec.damping.sqrt_stiffness_factor, 0.1);
         assert_eq!(spec.modes_per_link, 2);
         assert_eq!(spec.tip_loads, TipLoadPreset::Physical);
@@ -509,7 +537,13 @@ mod tests {
         // M_E1 = 1 + 0.1 + 0.1; I_E1 = 0.02 + 0.1·0.25/3 + 0 + 0.1·0.25.
         assert!((first.mass - 1.2).abs() < 1e-15);
         assert!((first.inertia - (0.02 + 0.025 / 3.0 + 0.025)).abs() < 1e-15);
-        assert_eq!(second, TipLoad { mass: 0.1, inertia: 0.0 });
+        assert_eq!(
+            second,
+            TipLoad {
+                mass: 0.1,
+                inertia: 0.0
+            }
+        );
     }
 
     #[test]

@@ -23,7 +23,11 @@ const CLAMPED_FREE: [f64; 6] = [
 const CLAMPED_PINNED: [f64; 2] = [3.926_602_312_047_919, 7.068_582_745_628_732];
 
 fn table_one_link() -> LinkSpec {
-    LinkSpec { rho: 0.2, ei: 1.0, length: 0.5 }
+    LinkSpec {
+        rho: 0.2,
+        ei: 1.0,
+        length: 0.5,
+    }
 }
 
 #[test]
@@ -94,7 +98,10 @@ fn fewer_modes_are_a_prefix_of_more_modes() {
 #[test]
 fn every_mode_has_positive_base_curvature() {
     for preset in [TipLoadPreset::Physical, TipLoadPreset::AsPrinted] {
-        let spec = Spec::paper().with_tip_loads(preset).with_modes_per_link(6).unwrap();
+        let spec = Spec::paper()
+            .with_tip_loads(preset)
+            .with_modes_per_link(6)
+            .unwrap();
         let model = ModalModel::new(&spec).unwrap();
         for link in &model.links {
             for mode in &link.modes {
@@ -111,8 +118,14 @@ fn sixth_mode_derivatives_are_mutually_consistent_integrals() {
     let rule = GaussLegendre::new(32, 8);
     for tip in [
         TipLoad::default(),
-        TipLoad { mass: 1.1, inertia: 0.0483 },
-        TipLoad { mass: 0.1, inertia: 0.0 },
+        TipLoad {
+            mass: 1.1,
+            inertia: 0.0483,
+        },
+        TipLoad {
+            mass: 0.1,
+            inertia: 0.0,
+        },
     ] {
         let modes = clamped_mass_modes(&table_one_link(), tip, 6).unwrap();
         let mode = &modes.modes[5];
@@ -141,12 +154,23 @@ fn heavy_tip_mass_lowers_the_first_mode_to_the_massless_beam_spring() {
     let m = link.mass();
     let l = link.length;
     let tip_mass = 1e4 * m;
-    let modes = clamped_mass_modes(&link, TipLoad { mass: tip_mass, inertia: 0.0 }, 3).unwrap();
+    let modes = clamped_mass_modes(
+        &link,
+        TipLoad {
+            mass: tip_mass,
+            inertia: 0.0,
+        },
+        3,
+    )
+    .unwrap();
     let omega2 = modes.modes[0].omega.powi(2);
     let spring = 3.0 * link.ei / l.powi(3);
     assert!((omega2 / (spring / tip_mass) - 1.0).abs() < 1e-4);
     let rayleigh = spring / (tip_mass + 33.0 / 140.0 * m);
-    assert!((omega2 / rayleigh - 1.0).abs() < 1e-8, "{omega2} vs {rayleigh}");
+    assert!(
+        (omega2 / rayleigh - 1.0).abs() < 1e-8,
+        "{omega2} vs {rayleigh}"
+    );
     residuals(&modes, &GaussLegendre::modal()).assert_within_tolerances("M_E = 1e4 m");
 }
 
@@ -155,7 +179,10 @@ fn heavy_tip_mass_pins_the_tip_for_the_higher_modes() {
     let link = table_one_link();
     let mut previous_error = f64::INFINITY;
     for ratio in [1e2, 1e3, 1e4] {
-        let tip = TipLoad { mass: ratio * link.mass(), inertia: 0.0 };
+        let tip = TipLoad {
+            mass: ratio * link.mass(),
+            inertia: 0.0,
+        };
         let modes = clamped_mass_modes(&link, tip, 3).unwrap();
         let error = modes.modes[1..]
             .iter()
@@ -196,14 +223,24 @@ fn root_search_finds_every_sign_change_of_a_dense_scan() {
             }
             previous = (s, f);
         }
-        assert_eq!(changes.len(), 6, "μ = {mass_ratio}, ι = {inertia_ratio}: {changes:?}");
+        assert_eq!(
+            changes.len(),
+            6,
+            "μ = {mass_ratio}, ι = {inertia_ratio}: {changes:?}"
+        );
         for (root, (lo, hi)) in roots.iter().zip(&changes) {
             assert!(lo <= root && root <= hi, "root {root} not in [{lo}, {hi}]");
             assert!(frequency_function(*root, mass_ratio, inertia_ratio).abs() < 1e-13);
         }
         for (k, root) in roots.iter().enumerate() {
-            assert_eq!(eigenvalue_count(root * (1.0 - 1e-9), mass_ratio, inertia_ratio), k);
-            assert_eq!(eigenvalue_count(root * (1.0 + 1e-9), mass_ratio, inertia_ratio), k + 1);
+            assert_eq!(
+                eigenvalue_count(root * (1.0 - 1e-9), mass_ratio, inertia_ratio),
+                k
+            );
+            assert_eq!(
+                eigenvalue_count(root * (1.0 + 1e-9), mass_ratio, inertia_ratio),
+                k + 1
+            );
         }
     }
 }
@@ -232,11 +269,40 @@ fn paper_spec_frequencies() {
                 .unwrap();
             let model = ModalModel::new(&spec).unwrap();
             for (i, link) in model.links.iter().enumerate() {
-                let values: Vec<String> =
-                    link.modes.iter().map(|m| format!("{:.10}", m.beta_l)).collect();
-                eprintln!("{preset} M_p = {payload}: link {} βl = {}", i + 1, values.join(", "));
+                let values: Vec<String> = link
+                    .modes
+                    .iter()
+                    .map(|m| format!("{:.10}", m.beta_l))
+                    .collect();
+                eprintln!(
+                    "{preset} M_p = {payload}: link {} βl = {}",
+                    i + 1,
+                    values.join(", ")
+                );
                 assert!(link.modes.windows(2).all(|w| w[0].beta_l < w[1].beta_l));
             }
         }
     }
+}
+
+#[test]
+fn extreme_tip_loads_still_satisfy_every_condition() {
+    // Tip masses and inertias from none to 10⁴ times the link's (ι = I_E / (ρ l³)).
+    let link = table_one_link();
+    let m = link.mass();
+    let rule = GaussLegendre::modal();
+    let mut worst = common::Residuals::default();
+    for mass_ratio in [0.0, 1.0, 1e2, 1e4] {
+        for inertia_ratio in [0.0, 1.0, 1e2, 1e4] {
+            let tip = TipLoad {
+                mass: mass_ratio * m,
+                inertia: inertia_ratio * m * link.length.powi(2),
+            };
+            let modes = clamped_mass_modes(&link, tip, 6).unwrap();
+            let r = residuals(&modes, &rule);
+            r.assert_within_tolerances(&format!("μ = {mass_ratio}, ι = {inertia_ratio}"));
+            worst = worst.max(r);
+        }
+    }
+    eprintln!("largest residuals over extreme tip loads: {worst:?}");
 }

@@ -21,7 +21,11 @@ fn zero_or(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
 }
 
 fn link() -> impl Strategy<Value = LinkSpec> {
-    (log_uniform(0.05, 5.0), log_uniform(0.1, 100.0), log_uniform(0.1, 2.0))
+    (
+        log_uniform(0.05, 5.0),
+        log_uniform(0.1, 100.0),
+        log_uniform(0.1, 2.0),
+    )
         .prop_map(|(rho, ei, length)| LinkSpec { rho, ei, length })
 }
 
@@ -31,22 +35,27 @@ fn valid_spec() -> impl Strategy<Value = Spec> {
         (zero_or(1e-4, 0.1), zero_or(1e-4, 0.1), zero_or(1e-2, 5.0)),
         (zero_or(1e-3, 1.0), zero_or(1e-5, 1e-2)),
         1usize..=6,
-        prop_oneof![Just(TipLoadPreset::Physical), Just(TipLoadPreset::AsPrinted)],
+        prop_oneof![
+            Just(TipLoadPreset::Physical),
+            Just(TipLoadPreset::AsPrinted)
+        ],
         0.0..0.5f64,
     )
-        .prop_map(|((l1, l2), (j1, j2, motor), (payload, payload_inertia), n, preset, factor)| {
-            let mut spec = Spec::paper();
-            spec.name = "random".to_string();
-            spec.links = [l1, l2];
-            spec.hub.inertia = [j1, j2];
-            spec.hub.motor2_mass = motor;
-            spec.payload.mass = payload;
-            spec.payload.inertia = payload_inertia;
-            spec.modes_per_link = n;
-            spec.tip_loads = preset;
-            spec.damping.sqrt_stiffness_factor = factor;
-            spec
-        })
+        .prop_map(
+            |((l1, l2), (j1, j2, motor), (payload, payload_inertia), n, preset, factor)| {
+                let mut spec = Spec::paper();
+                spec.name = "random".to_string();
+                spec.links = [l1, l2];
+                spec.hub.inertia = [j1, j2];
+                spec.hub.motor2_mass = motor;
+                spec.payload.mass = payload;
+                spec.payload.inertia = payload_inertia;
+                spec.modes_per_link = n;
+                spec.tip_loads = preset;
+                spec.damping.sqrt_stiffness_factor = factor;
+                spec
+            },
+        )
 }
 
 proptest! {
@@ -84,9 +93,19 @@ proptest! {
 /// Which field a corruption hits, and the bad value.
 #[derive(Clone, Debug)]
 enum Corruption {
-    Link { index: usize, field: usize, value: f64 },
-    NonNegative { field: usize, value: f64 },
-    GearRatio { index: usize, value: f64 },
+    Link {
+        index: usize,
+        field: usize,
+        value: f64,
+    },
+    NonNegative {
+        field: usize,
+        value: f64,
+    },
+    GearRatio {
+        index: usize,
+        value: f64,
+    },
     Modes(usize),
 }
 
@@ -102,15 +121,25 @@ fn bad_positive() -> impl Strategy<Value = f64> {
 }
 
 fn bad_non_negative() -> impl Strategy<Value = f64> {
-    prop_oneof![-1e3..-1e-9f64, Just(f64::NAN), Just(f64::INFINITY), Just(f64::NEG_INFINITY)]
+    prop_oneof![
+        -1e3..-1e-9f64,
+        Just(f64::NAN),
+        Just(f64::INFINITY),
+        Just(f64::NEG_INFINITY)
+    ]
 }
 
 fn corruption() -> impl Strategy<Value = Corruption> {
     prop_oneof![
-        (0usize..2, 0usize..3, bad_positive())
-            .prop_map(|(index, field, value)| Corruption::Link { index, field, value }),
-        (0usize..6, bad_non_negative()).prop_map(|(field, value)| Corruption::NonNegative { field, value }),
-        (0usize..2, bad_positive()).prop_map(|(index, value)| Corruption::GearRatio { index, value }),
+        (0usize..2, 0usize..3, bad_positive()).prop_map(|(index, field, value)| Corruption::Link {
+            index,
+            field,
+            value
+        }),
+        (0usize..6, bad_non_negative())
+            .prop_map(|(field, value)| Corruption::NonNegative { field, value }),
+        (0usize..2, bad_positive())
+            .prop_map(|(index, value)| Corruption::GearRatio { index, value }),
         prop_oneof![Just(0usize), 7usize..1000].prop_map(Corruption::Modes),
     ]
 }
@@ -118,7 +147,11 @@ fn corruption() -> impl Strategy<Value = Corruption> {
 /// Applies the corruption and returns the field name the error must carry.
 fn corrupt(spec: &mut Spec, corruption: &Corruption) -> String {
     match *corruption {
-        Corruption::Link { index, field, value } => {
+        Corruption::Link {
+            index,
+            field,
+            value,
+        } => {
             let link = &mut spec.links[index];
             let (slot, name) = match field {
                 0 => (&mut link.rho, "rho"),
@@ -135,7 +168,10 @@ fn corrupt(spec: &mut Spec, corruption: &Corruption) -> String {
                 2 => (&mut spec.hub.motor2_mass, "hub.motor2_mass"),
                 3 => (&mut spec.payload.mass, "payload.mass"),
                 4 => (&mut spec.payload.inertia, "payload.inertia"),
-                _ => (&mut spec.damping.sqrt_stiffness_factor, "damping.sqrt_stiffness_factor"),
+                _ => (
+                    &mut spec.damping.sqrt_stiffness_factor,
+                    "damping.sqrt_stiffness_factor",
+                ),
             };
             *slot = value;
             name.to_string()

@@ -47,8 +47,15 @@ fn experiment_error(text: &str) -> String {
 #[test]
 fn shipped_files_parse() {
     assert_eq!(Spec::from_toml_str(PAPER).unwrap(), Spec::paper());
-    assert_eq!(Experiment::from_toml_str(SWEEP).unwrap(), Experiment::paper());
-    let from_disk = Spec::from_path(Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/paper.toml").as_path());
+    assert_eq!(
+        Experiment::from_toml_str(SWEEP).unwrap(),
+        Experiment::paper()
+    );
+    let from_disk = Spec::from_path(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("specs/paper.toml")
+            .as_path(),
+    );
     assert_eq!(from_disk.unwrap(), Spec::paper());
 }
 
@@ -70,7 +77,10 @@ fn zero_or_negative_link_parameters_are_rejected() {
         for value in ["0.0", "-1.0"] {
             let text = edited(PAPER, key, skip, &format!("{key} = {value}"));
             let message = spec_error(&text);
-            assert!(message.starts_with(&format!("{field}: must be > 0")), "{message}");
+            assert!(
+                message.starts_with(&format!("{field}: must be > 0")),
+                "{message}"
+            );
         }
     }
 }
@@ -84,14 +94,25 @@ fn negative_masses_and_inertias_are_rejected() {
     ] {
         let key = line.split(' ').next().unwrap();
         let message = spec_error(&edited(PAPER, key, 0, line));
-        assert!(message.starts_with(&format!("{field}: must be >= 0, got -")), "{message}");
+        assert!(
+            message.starts_with(&format!("{field}: must be >= 0, got -")),
+            "{message}"
+        );
     }
     let message = spec_error(&edited(PAPER, "mass = 0.0", 0, "mass = -0.1"));
     assert_eq!(message, "payload.mass: must be >= 0, got -0.1");
     let message = spec_error(&edited(PAPER, "inertia = 0.0", 0, "inertia = -0.001"));
     assert_eq!(message, "payload.inertia: must be >= 0, got -0.001");
-    let message = spec_error(&edited(PAPER, "sqrt_stiffness_factor", 0, "sqrt_stiffness_factor = -0.1"));
-    assert_eq!(message, "damping.sqrt_stiffness_factor: must be >= 0, got -0.1");
+    let message = spec_error(&edited(
+        PAPER,
+        "sqrt_stiffness_factor",
+        0,
+        "sqrt_stiffness_factor = -0.1",
+    ));
+    assert_eq!(
+        message,
+        "damping.sqrt_stiffness_factor: must be >= 0, got -0.1"
+    );
 }
 
 #[test]
@@ -104,20 +125,42 @@ fn gear_ratio_must_be_positive() {
 fn nan_and_infinite_values_are_rejected() {
     for literal in ["nan", "inf", "-inf", "+nan"] {
         let message = spec_error(&edited(PAPER, "ei", 0, &format!("ei = {literal}")));
-        assert!(message.starts_with("link[1].ei: must be a finite number, got "), "{message}");
-        let message = spec_error(&edited(PAPER, "mass = 0.0", 0, &format!("mass = {literal}")));
-        assert!(message.starts_with("payload.mass: must be a finite number"), "{message}");
+        assert!(
+            message.starts_with("link[1].ei: must be a finite number, got "),
+            "{message}"
+        );
+        let message = spec_error(&edited(
+            PAPER,
+            "mass = 0.0",
+            0,
+            &format!("mass = {literal}"),
+        ));
+        assert!(
+            message.starts_with("payload.mass: must be a finite number"),
+            "{message}"
+        );
     }
 }
 
 #[test]
 fn modes_per_link_outside_one_to_six_is_rejected() {
     for value in ["0", "7", "-1", "100000000000"] {
-        let message = spec_error(&edited(PAPER, "modes_per_link", 0, &format!("modes_per_link = {value}")));
-        assert_eq!(message, format!("modes_per_link: must be in 1..=6, got {value}"));
+        let message = spec_error(&edited(
+            PAPER,
+            "modes_per_link",
+            0,
+            &format!("modes_per_link = {value}"),
+        ));
+        assert_eq!(
+            message,
+            format!("modes_per_link: must be in 1..=6, got {value}")
+        );
     }
     let message = spec_error(&edited(PAPER, "modes_per_link", 0, "modes_per_link = 2.5"));
-    assert!(message.contains("modes_per_link") && message.contains("line"), "{message}");
+    assert!(
+        message.contains("modes_per_link") && message.contains("line"),
+        "{message}"
+    );
 }
 
 #[test]
@@ -132,7 +175,10 @@ fn unknown_preset_is_rejected() {
 #[test]
 fn presets_parse() {
     let text = edited(PAPER, "tip_loads", 0, "tip_loads = \"as_printed\"");
-    assert_eq!(Spec::from_toml_str(&text).unwrap().tip_loads, TipLoadPreset::AsPrinted);
+    assert_eq!(
+        Spec::from_toml_str(&text).unwrap().tip_loads,
+        TipLoadPreset::AsPrinted
+    );
 }
 
 #[test]
@@ -143,7 +189,11 @@ fn wrong_number_of_links_is_rejected() {
         spec_error(&one_link),
         "link: must be exactly 2 [[link]] tables (base to tip), got 1 tables"
     );
-    let three_links = PAPER.replacen("[hub]", "[[link]]\nrho = 0.2\nei = 1.0\nlength = 0.5\n\n[hub]", 1);
+    let three_links = PAPER.replacen(
+        "[hub]",
+        "[[link]]\nrho = 0.2\nei = 1.0\nlength = 0.5\n\n[hub]",
+        1,
+    );
     assert!(spec_error(&three_links).starts_with("link: must be exactly 2"));
 }
 
@@ -151,12 +201,21 @@ fn wrong_number_of_links_is_rejected() {
 fn unknown_keys_are_rejected_with_their_name_and_line() {
     for (key, text) in [
         ("colour", format!("colour = \"red\"\n{PAPER}")),
-        ("youngs_modulus", edited(PAPER, "ei", 1, "youngs_modulus = 1.0\nei = 1.0")),
-        ("torque", edited(PAPER, "motor2_mass", 0, "motor2_mass = 1.0\ntorque = 0.1")),
+        (
+            "youngs_modulus",
+            edited(PAPER, "ei", 1, "youngs_modulus = 1.0\nei = 1.0"),
+        ),
+        (
+            "torque",
+            edited(PAPER, "motor2_mass", 0, "motor2_mass = 1.0\ntorque = 0.1"),
+        ),
         ("stiffness", format!("{PAPER}\n[stiffness]\nk = 1.0\n")),
     ] {
         let message = spec_error(&text);
-        assert!(message.contains(&format!("unknown field `{key}`")), "{message}");
+        assert!(
+            message.contains(&format!("unknown field `{key}`")),
+            "{message}"
+        );
         assert!(message.contains("line"), "{message}");
     }
 }
@@ -179,7 +238,10 @@ fn syntax_errors_keep_tomls_line_and_column() {
         .map(|(index, _)| index + 1)
         .unwrap();
     let message = spec_error(&edited(PAPER, "rho", 1, "rho = = 0.2"));
-    assert!(message.contains(&format!("line {line}, column 7")), "{message}");
+    assert!(
+        message.contains(&format!("line {line}, column 7")),
+        "{message}"
+    );
 }
 
 #[test]
@@ -187,9 +249,15 @@ fn missing_file_names_the_path() {
     let path = Path::new("no/such/dir/spec.toml");
     let error = Spec::from_path(path).unwrap_err();
     assert!(matches!(error, SpecError::Io { .. }));
-    assert!(error.to_string().contains("no/such/dir/spec.toml"), "{error}");
+    assert!(
+        error.to_string().contains("no/such/dir/spec.toml"),
+        "{error}"
+    );
     let error = Experiment::from_path(path).unwrap_err();
-    assert!(error.to_string().contains("no/such/dir/spec.toml"), "{error}");
+    assert!(
+        error.to_string().contains("no/such/dir/spec.toml"),
+        "{error}"
+    );
 }
 
 #[test]
@@ -201,7 +269,10 @@ fn errors_in_a_file_name_the_file_and_the_field() {
     assert_eq!(error.field(), Some("link[2].length"));
     let message = error.to_string();
     assert!(message.contains(path.to_str().unwrap()), "{message}");
-    assert!(message.ends_with("link[2].length: must be > 0, got -0.5"), "{message}");
+    assert!(
+        message.ends_with("link[2].length: must be > 0, got -0.5"),
+        "{message}"
+    );
 }
 
 #[test]
@@ -226,7 +297,10 @@ fn builder_methods_validate() {
         paper.with_payload_mass(-0.1).unwrap_err().to_string(),
         "payload.mass: must be >= 0, got -0.1"
     );
-    assert_eq!(paper.with_payload_mass(f64::NAN).unwrap_err().field(), Some("payload.mass"));
+    assert_eq!(
+        paper.with_payload_mass(f64::NAN).unwrap_err().field(),
+        Some("payload.mass")
+    );
     assert_eq!(
         paper.with_modes_per_link(0).unwrap_err().to_string(),
         "modes_per_link: must be in 1..=6, got 0"
@@ -270,20 +344,35 @@ fn experiment_kinds_parse_and_reject_keys_they_do_not_use() {
     let head = &SWEEP[..torque_at];
     let with = |table: &str| format!("{head}[torque]\n{table}\n");
     assert_eq!(
-        Experiment::from_toml_str(&with("kind = \"step\"\namplitude = [0.1, -0.1]")).unwrap().torque,
-        TorqueProfile::Step { amplitude: [0.1, -0.1] }
+        Experiment::from_toml_str(&with("kind = \"step\"\namplitude = [0.1, -0.1]"))
+            .unwrap()
+            .torque,
+        TorqueProfile::Step {
+            amplitude: [0.1, -0.1]
+        }
     );
-    assert_eq!(Experiment::from_toml_str(&with("kind = \"zero\"")).unwrap().torque, TorqueProfile::Zero);
     assert_eq!(
-        Experiment::from_toml_str(&with("kind = \"samples\"\npath = \"tau.csv\"")).unwrap().torque,
-        TorqueProfile::Samples { path: "tau.csv".into() }
+        Experiment::from_toml_str(&with("kind = \"zero\""))
+            .unwrap()
+            .torque,
+        TorqueProfile::Zero
+    );
+    assert_eq!(
+        Experiment::from_toml_str(&with("kind = \"samples\"\npath = \"tau.csv\""))
+            .unwrap()
+            .torque,
+        TorqueProfile::Samples {
+            path: "tau.csv".into()
+        }
     );
     assert_eq!(
         experiment_error(&with("kind = \"zero\"\namplitude = [0.1, 0.1]")),
         "torque.amplitude: is not used by kind \"zero\", got a value"
     );
     assert_eq!(
-        experiment_error(&with("kind = \"step\"\namplitude = [0.1, 0.1]\nwidth = 1.0")),
+        experiment_error(&with(
+            "kind = \"step\"\namplitude = [0.1, 0.1]\nwidth = 1.0"
+        )),
         "torque.width: is not used by kind \"step\", got a value"
     );
     assert_eq!(
@@ -302,11 +391,20 @@ fn relative_sample_paths_are_relative_to_the_experiment_file() {
     std::fs::create_dir_all(&directory).unwrap();
     let file = directory.join("samples.toml");
     let torque_at = SWEEP.find("[torque]").unwrap();
-    std::fs::write(&file, format!("{}[torque]\nkind = \"samples\"\npath = \"tau.csv\"\n", &SWEEP[..torque_at])).unwrap();
+    std::fs::write(
+        &file,
+        format!(
+            "{}[torque]\nkind = \"samples\"\npath = \"tau.csv\"\n",
+            &SWEEP[..torque_at]
+        ),
+    )
+    .unwrap();
     let experiment = Experiment::from_path(&file);
     std::fs::remove_dir_all(&directory).unwrap();
     assert_eq!(
         experiment.unwrap().torque,
-        TorqueProfile::Samples { path: directory.join("tau.csv") }
+        TorqueProfile::Samples {
+            path: directory.join("tau.csv")
+        }
     );
 }

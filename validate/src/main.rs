@@ -1,1 +1,55 @@
-fn main() {}
+//! `flexarm`: the command line of the two-link flexible arm project. This file only declares
+//! the subcommands and dispatches; each lives in its own `cli/<name>.rs`. Errors print as
+//! `error: <message>` on stderr with exit code 2 (clap's own usage errors also exit with 2).
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod cli;
+
+/// Closed-form dynamics of a planar two-link flexible manipulator with payload.
+#[derive(Debug, Parser)]
+#[command(name = "flexarm", version)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Clamped–mass mode shapes of both links: βl, frequencies, tip values, modal stiffness
+    /// and damping.
+    Modes(cli::modes::ModesArgs),
+    /// One run of an experiment (RK4 from rest under its torque), as CSV: t, Q, Q̇, τ, the
+    /// end-point accelerations a1, a2 and the energy, one row per step.
+    Simulate(cli::simulate::SimulateArgs),
+    /// Linearised modal analysis at rest: natural and damped frequencies, hubs free and
+    /// clamped.
+    Modal(cli::modal::ModalArgs),
+    /// The paper's experiment for both tip-load presets: Tables II and III beside the paper's
+    /// values, Figures 2–5, results.json.
+    Reproduce(cli::reproduce::ReproduceArgs),
+    /// The terms of eq. 27 at one state from the generated code: M, f, g, K, D, T, U, tips.
+    Eval(cli::eval::EvalArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Modes(args) => cli::modes::run(args),
+        Command::Simulate(args) => cli::simulate::run(args),
+        Command::Modal(args) => cli::modal::run(args),
+        Command::Reproduce(args) => cli::reproduce::run(args),
+        Command::Eval(args) => cli::eval::run(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        // The reader went away (`flexarm modes | head`): nothing left to report.
+        Err(error) if cli::is_broken_pipe(error.as_ref()) => ExitCode::SUCCESS,
+        Err(error) => {
+            eprintln!("error: {error}");
+            ExitCode::from(cli::ERROR_EXIT_CODE)
+        }
+    }
+}

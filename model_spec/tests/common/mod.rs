@@ -36,8 +36,14 @@ impl Residuals {
         assert!(self.base < 1e-12, "{context}: base conditions {self:?}");
         assert!(self.moment < 1e-9, "{context}: moment condition {self:?}");
         assert!(self.shear < 1e-9, "{context}: shear condition {self:?}");
-        assert!(self.orthonormality < 1e-10, "{context}: orthonormality {self:?}");
-        assert!(self.stiffness < 1e-9, "{context}: stiffness identity {self:?}");
+        assert!(
+            self.orthonormality < 1e-10,
+            "{context}: orthonormality {self:?}"
+        );
+        assert!(
+            self.stiffness < 1e-9,
+            "{context}: stiffness identity {self:?}"
+        );
     }
 }
 

@@ -1,0 +1,161 @@
+//! `flexarm modes`: the clamped–mass modes of both links of a spec (MODEL.md "Mode shapes"),
+//! as a table or as JSON.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use clap::Args;
+use model_spec::{ModalModel, TipLoadPreset};
+use serde::Serialize;
+
+use super::{load_spec, CliResult};
+
+/// Options of `flexarm modes`.
+#[derive(Debug, Args)]
+pub struct ModesArgs {
+    /// Spec file (TOML) [default: model_spec/specs/paper.toml if it exists, else the embedded
+    /// Table I spec].
+    #[arg(long, value_name = "FILE")]
+    pub spec: Option<PathBuf>,
+    /// Payload mass M_p in kg, replacing the spec's.
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub payload_kg: Option<f64>,
+    /// Number of modes per link (1 to 6), replacing the spec's.
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
+    pub modes: Option<usize>,
+    /// Tip-load preset, replacing the spec's.
+    #[arg(long, value_name = "PRESET", value_parser = parse_preset)]
+    pub tip_loads: Option<TipLoadPreset>,
+    /// Print JSON instead of a table: links[].tip_mass (kg), tip_inertia (kg m²) and
+    /// modes[].beta (1/m), omega (rad/s), frequency_hz, phi_tip, dphi_tip (1/m).
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn parse_preset(name: &str) -> Result<TipLoadPreset, String> {
+    TipLoadPreset::from_name(name).map_err(|error| error.to_string())
+}
+
+/// The JSON form of one mode.
+#[derive(Debug, Serialize)]
+struct ModeJson {
+    /// β, 1/m.
+    beta: f64,
+    /// ω, rad/s.
+    omega: f64,
+    /// ω/2π, Hz.
+    frequency_hz: f64,
+    /// φ(l), dimensionless.
+    phi_tip: f64,
+    /// φ'(l), 1/m.
+    dphi_tip: f64,
+}
+
+/// The JSON form of one link.
+#[derive(Debug, Serialize)]
+struct LinkJson {
+    /// M_E, kg.
+    tip_mass: f64,
+    /// I_E, kg m².
+    tip_inertia: f64,
+    modes: Vec<ModeJson>,
+}
+
+/// The JSON document.
+#[derive(Debug, Serialize)]
+struct ModesJson {
+    links: Vec<LinkJson>,
+}
+
+/// Runs `flexarm modes`.
+pub fn run(args: &ModesArgs) -> CliResult {
+    let mut spec = load_spec(args.spec.as_deref())?;
+    if let Some(kg) = args.payload_kg {
+        spec = spec.with_payload_mass(kg)?;
+    }
+    if let Some(n) = args.modes {
+        spec = spec.with_modes_per_link(n)?;
+    }
+    if let Some(preset) = args.tip_loads {
+        spec = spec.with_tip_loads(preset);
+    }
+    let model = ModalModel::new(&spec)?;
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    if args.json {
+        let text = serde_json::to_string(&modes_json(&model))?;
+        writeln!(out, "{text}")?;
+    } else {
+        write_table(&mut out, &model)?;
+    }
+    out.flush()?;
+    Ok(())
+}
+
+fn modes_json(model: &ModalModel) -> ModesJson {
+    let links = model
+        .links
+        .iter()
+        .zip(&model.constants)
+        .map(|(link, constants)| LinkJson {
+            tip_mass: link.tip.mass,
+            tip_inertia: link.tip.inertia,
+            modes: link
+                .modes
+                .iter()
+                .enumerate()
+                .map(|(j, mode)| ModeJson {
+                    beta: mode.beta,
+                    omega: mode.omega,
+                    frequency_hz: mode.frequency_hz(),
+                    phi_tip: constants.phi_tip[j],
+                    dphi_tip: constants.dphi_tip[j],
+                })
+                .collect(),
+        })
+        .collect();
+    ModesJson { links }
+}
+
+fn write_table(out: &mut impl Write, model: &ModalModel) -> std::io::Result<()> {
+    let spec = &model.spec;
+    writeln!(out, "{}", spec.name)?;
+    writeln!(
+        out,
+        "tip loads: {}, payload M_p = {} kg, J_p = {} kg m², {} modes per link",
+        spec.tip_loads, spec.payload.mass, spec.payload.inertia, spec.modes_per_link
+    )?;
+    for (index, (link, constants)) in model.links.iter().zip(&model.constants).enumerate() {
+        writeln!(out)?;
+        writeln!(
+            out,
+            "link {}: rho = {} kg/m, EI = {} N m², l = {} m; tip mass M_E = {} kg, tip inertia I_E = {} kg m²",
+            index + 1,
+            link.link.rho,
+            link.link.ei,
+            link.link.length,
+            link.tip.mass,
+            link.tip.inertia
+        )?;
+        writeln!(
+            out,
+            "{:>4} {:>12} {:>14} {:>12} {:>14} {:>14} {:>14} {:>14}",
+            "mode", "βl", "ω (rad/s)", "f (Hz)", "φ(l)", "φ'(l) (1/m)", "K_jj (N/m)", "d_j (N s/m)"
+        )?;
+        for (j, mode) in link.modes.iter().enumerate() {
+            writeln!(
+                out,
+                "{:>4} {:>12.7} {:>14.6} {:>12.6} {:>14.6e} {:>14.6e} {:>14.6e} {:>14.6e}",
+                j + 1,
+                mode.beta_l,
+                mode.omega,
+                mode.frequency_hz(),
+                constants.phi_tip[j],
+                constants.dphi_tip[j],
+                constants.stiffness[j][j],
+                constants.damping[j]
+            )?;
+        }
+    }
+    Ok(())
+}
