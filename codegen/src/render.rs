@@ -6,9 +6,10 @@ use crate::symbols::{Parameter, Symbols};
 use askama::Template;
 use symbolica::prelude::*;
 
-/// Horner-scheme iterations of Symbolica's optimiser (more is slower to generate, rarely
-/// smaller past this point).
-const HORNER_ITERATIONS: usize = 10;
+/// Horner-scheme iterations of Symbolica's optimiser. Measured for 2 modes per link
+/// (`dynamics_terms` operations): 10 → 2335, 50 → 1498, 200 → 1116, 500 → 955; 200 keeps the
+/// whole generation near half a minute.
+const HORNER_ITERATIONS: usize = 200;
 
 /// One emitted function.
 pub struct Function {
