@@ -183,12 +183,13 @@ impl<const D: usize> LinearisedModel<D> {
     pub fn natural_modes(&self, hubs: HubCondition) -> Result<Vec<NaturalMode>, ModalError> {
         let reduced = self.reduce(hubs)?;
         let n = reduced.mass.nrows();
-        let mass_factor = reduced
-            .mass
-            .llt(Side::Lower)
-            .map_err(|_| ModalError::MassNotPositiveDefinite {
-                which: reduced.mass_name,
-            })?;
+        let mass_factor =
+            reduced
+                .mass
+                .llt(Side::Lower)
+                .map_err(|_| ModalError::MassNotPositiveDefinite {
+                    which: reduced.mass_name,
+                })?;
         let lower = mass_factor.L();
         // L⁻¹ K L⁻ᵀ: X = L⁻¹ K, then L⁻¹ Xᵀ (= L⁻¹ K L⁻ᵀ as K is symmetric).
         let mut scaled = reduced.stiffness.clone();
@@ -223,13 +224,11 @@ impl<const D: usize> LinearisedModel<D> {
             for i in 0..n {
                 shape[self.rigid_coordinates + i] = shapes_flexible[(i, mode)];
             }
-            let dominant = shape.iter().copied().fold(0.0_f64, |a, b| {
-                if b.abs() > a.abs() {
-                    b
-                } else {
-                    a
-                }
-            });
+            let dominant =
+                shape
+                    .iter()
+                    .copied()
+                    .fold(0.0_f64, |a, b| if b.abs() > a.abs() { b } else { a });
             if dominant < 0.0 {
                 shape.iter_mut().for_each(|v| *v = -*v);
             }
@@ -511,7 +510,12 @@ mod tests {
         );
         let clamped = model.natural_modes(HubCondition::Clamped).expect("modes");
         assert_eq!(clamped.len(), 1);
-        assert_close(clamped[0].angular_frequency, (k / m2).sqrt(), 1e-13, "clamped ω");
+        assert_close(
+            clamped[0].angular_frequency,
+            (k / m2).sqrt(),
+            1e-13,
+            "clamped ω",
+        );
     }
 
     #[test]
@@ -520,7 +524,12 @@ mod tests {
         let model = free_free_pair(m1, m2, k, 0.0);
         let mode = &model.natural_modes(HubCondition::Free).expect("modes")[0];
         // Momentum (m1 + m2) ẋ1 + m2 u̇ = 0 in a free vibration: x1 = −m2/(m1+m2) u.
-        assert_close(mode.shape[0], -m2 / (m1 + m2) * mode.shape[1], 1e-13, "x1/u");
+        assert_close(
+            mode.shape[0],
+            -m2 / (m1 + m2) * mode.shape[1],
+            1e-13,
+            "x1/u",
+        );
         let phi = &mode.shape;
         let generalised_mass: f64 = (0..2)
             .flat_map(|i| (0..2).map(move |j| (i, j)))
@@ -587,12 +596,7 @@ mod tests {
             let omega_n = (k / modal_mass).sqrt();
             let zeta = c / (2.0 * (k * modal_mass).sqrt());
             assert_close(damped[0].damping_ratio, zeta, 1e-12, "ζ");
-            assert_close(
-                damped[0].undamped_angular_frequency,
-                omega_n,
-                1e-12,
-                "|λ|",
-            );
+            assert_close(damped[0].undamped_angular_frequency, omega_n, 1e-12, "|λ|");
             assert_close(
                 damped[0].damped_angular_frequency,
                 omega_n * (1.0 - zeta * zeta).sqrt(),

@@ -234,7 +234,9 @@ pub enum SimulationError {
         index: usize,
     },
     /// The state passed the divergence bound.
-    #[error("the run diverged at t = {time} s: |{quantity}[{index}]| = {value:e} exceeds {bound:e}")]
+    #[error(
+        "the run diverged at t = {time} s: |{quantity}[{index}]| = {value:e} exceeds {bound:e}"
+    )]
     Diverged {
         /// Sample time, s.
         time: f64,
@@ -570,7 +572,12 @@ mod tests {
         fn tip_positions(&self, q: &[f64; D]) -> [[f64; 2]; 2] {
             [[q[0], 0.0], [q[D - 1], 0.0]]
         }
-        fn tip_accelerations(&self, _q: &[f64; D], _qd: &[f64; D], qdd: &[f64; D]) -> [[f64; 2]; 2] {
+        fn tip_accelerations(
+            &self,
+            _q: &[f64; D],
+            _qd: &[f64; D],
+            qdd: &[f64; D],
+        ) -> [[f64; 2]; 2] {
             [[qdd[0], 0.0], [qdd[D - 1], 0.0]]
         }
         fn link_normals(&self, _q: &[f64; D]) -> [[f64; 2]; 2] {
@@ -643,20 +650,17 @@ mod tests {
     impl<const D: usize> Dynamics<D> for CoupledArm<D> {
         fn mass_matrix(&self, q: &[f64; D]) -> [[f64; D]; D] {
             let cos2 = q[1].cos();
-            let mut m = [[0.0; D]; D];
-            m[0][0] = self.a + 2.0 * self.b * cos2;
-            m[0][1] = self.c + self.b * cos2;
-            m[1][0] = m[0][1];
-            m[1][1] = self.c;
-            for mode in 2..D {
-                m[mode][mode] = self.modal_mass;
-                for joint in 0..2 {
-                    let value = self.coupling[joint][(mode - 2) % 2];
-                    m[joint][mode] = value;
-                    m[mode][joint] = value;
+            let entry = |i: usize, j: usize| match (i, j) {
+                (0, 0) => self.a + 2.0 * self.b * cos2,
+                (0, 1) | (1, 0) => self.c + self.b * cos2,
+                (1, 1) => self.c,
+                (joint @ 0..=1, mode) | (mode, joint @ 0..=1) => {
+                    self.coupling[joint][(mode - 2) % 2]
                 }
-            }
-            m
+                (mode, other) if mode == other => self.modal_mass,
+                _ => 0.0,
+            };
+            std::array::from_fn(|i| std::array::from_fn(|j| entry(i, j)))
         }
         fn velocity_terms(&self, q: &[f64; D], qd: &[f64; D]) -> ([f64; D], [f64; D]) {
             let sin2 = q[1].sin();
@@ -781,11 +785,14 @@ mod tests {
             .map(|e| (e - initial).abs())
             .fold(0.0, f64::max)
             / initial;
-        // RK4 loses y⁶/72 of an undamped mode's energy per step, y = h ω. The fastest mode
-        // here has ω ≈ 21 rad/s, so 5000 steps lose about 3e-9 of it; the nonlinear joint
-        // motion adds error of the same order.
+        // RK4 loses y⁶/72 of an undamped mode's energy per step, y = h ω. The modes here
+        // have ω ≈ √(k/m) = 20 rad/s, so 5000 steps lose at most 4.4e-9 of the energy; the
+        // joint motion is slow (y ≈ 0.002) and adds far less.
         assert!(drift < 1e-8, "relative energy drift {drift:e}");
-        assert!(initial > 0.1, "the test needs real motion (E = {initial} J)");
+        assert!(
+            initial > 0.1,
+            "the test needs real motion (E = {initial} J)"
+        );
     }
 
     #[test]
@@ -831,22 +838,23 @@ mod tests {
             .flat_map(|a| a.iter())
             .fold(0.0_f64, |m, a| m.max(a.abs()));
         // Away from the torque edges (where p̈ jumps), (p_{k+1} − 2p_k + p_{k−1}) / h² equals
-        // p̈(t_k) to O(h²).
+        // p̈(t_k) up to h²/12 times the fourth derivative of p (≈ 1e-8 ω² |p̈|, ω ≈ 20 rad/s)
+        // plus round-off ε |p| / h² ≈ 2e-8 m/s²: both below 1e-6 of the largest acceleration.
         for k in (100..run.len() - 1).step_by(997) {
             if (k as f64 * step - 0.5).abs() < 2.0 * step {
                 continue;
             }
             let p = |j: usize| arm.tip_positions(&run.q[j]);
             let normals = arm.link_normals(&run.q[k]);
-            for link in 0..2 {
+            for (link, normal) in normals.iter().enumerate() {
                 let second_difference: [f64; 2] = [0, 1].map(|axis| {
                     (p(k + 1)[link][axis] - 2.0 * p(k)[link][axis] + p(k - 1)[link][axis])
                         / (step * step)
                 });
-                let transverse = normals[link][0] * second_difference[0]
-                    + normals[link][1] * second_difference[1];
+                let transverse =
+                    normal[0] * second_difference[0] + normal[1] * second_difference[1];
                 assert!(
-                    (transverse - run.tip_acceleration[k][link]).abs() < 1e-4 * scale,
+                    (transverse - run.tip_acceleration[k][link]).abs() < 1e-6 * scale,
                     "t = {} s, link {link}: stored {}, second difference {transverse}",
                     run.time[k],
                     run.tip_acceleration[k][link]
@@ -893,8 +901,8 @@ mod tests {
         let options = SimulationOptions::new(0.01, 0.05);
         let mid_step = Torque::from_samples(vec![0.0, 0.0105], vec![[1.0, 0.0], [-1.0, 0.0]])
             .expect("samples");
-        let at_step = Torque::from_samples(vec![0.0, 0.02], vec![[1.0, 0.0], [-1.0, 0.0]])
-            .expect("samples");
+        let at_step =
+            Torque::from_samples(vec![0.0, 0.02], vec![[1.0, 0.0], [-1.0, 0.0]]).expect("samples");
         let run = |torque: &Torque| {
             simulate(&system, &matrices, torque, [0.0; 2], [0.0; 2], &options).expect("run")
         };
@@ -910,7 +918,10 @@ mod tests {
         let (system, matrices) = hub_and_mode(1.0, 1.0, 1e6, 0.0);
         let limit = max_stable_step(&system, &matrices).expect("limit");
         let expected = 2.0 * 2.0_f64.sqrt() / 1000.0;
-        assert!((limit.max_step - expected).abs() < 1e-12 * expected, "{limit:?}");
+        assert!(
+            (limit.max_step - expected).abs() < 1e-12 * expected,
+            "{limit:?}"
+        );
         let refused = simulate(
             &system,
             &matrices,
@@ -967,7 +978,10 @@ mod tests {
         let imaginary = rk4_step_limit(ComplexEigenvalue { re: 0.0, im: -50.0 });
         assert!((imaginary * 50.0 - 2.0 * 2.0_f64.sqrt()).abs() < 1e-9);
         // Scaling: the limit is inversely proportional to |λ|.
-        let scaled = rk4_step_limit(ComplexEigenvalue { re: -300.0, im: 400.0 });
+        let scaled = rk4_step_limit(ComplexEigenvalue {
+            re: -300.0,
+            im: 400.0,
+        });
         let unit = rk4_step_limit(ComplexEigenvalue { re: -0.6, im: 0.8 });
         assert!((scaled * 500.0 - unit).abs() < 1e-12 * unit);
         assert!((rk4_amplification(-0.6 * unit, 0.8 * unit) - 1.0).abs() < 1e-9);

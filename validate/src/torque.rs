@@ -3,7 +3,7 @@
 //!
 //! The simulation samples the torque at the start of each integration step and holds it
 //! over the step (MODEL.md, "The paper's experiment"); [`Torque::held_over_step`] is that
-//! sample.
+//! sample. Experiment files' `model_spec::TorqueProfile` converts with `Torque::try_from`.
 
 use std::path::{Path, PathBuf};
 
@@ -248,6 +248,30 @@ impl Torque {
     }
 }
 
+/// The experiment file's torque profile as a runtime torque; a `samples` profile reads its
+/// CSV file (the path as given: [`model_spec::Experiment::from_path`] has already made a
+/// relative path relative to the experiment file).
+impl TryFrom<&model_spec::TorqueProfile> for Torque {
+    type Error = TorqueError;
+
+    fn try_from(profile: &model_spec::TorqueProfile) -> Result<Torque, TorqueError> {
+        use model_spec::TorqueProfile;
+        let torque = match profile {
+            TorqueProfile::BangBang { amplitude, width } => Torque::BangBang {
+                amplitude: *amplitude,
+                width: *width,
+            },
+            TorqueProfile::Step { amplitude } => Torque::Step {
+                amplitude: *amplitude,
+            },
+            TorqueProfile::Zero => Torque::Zero,
+            TorqueProfile::Samples { path } => Torque::from_csv_path(path)?,
+        };
+        torque.validate()?;
+        Ok(torque)
+    }
+}
+
 fn check_finite_pair(
     amplitude: &[f64; 2],
     location: impl Fn() -> String,
@@ -367,9 +391,11 @@ mod tests {
 
     #[test]
     fn samples_are_held_from_their_time_until_the_next() {
-        let torque =
-            Torque::from_samples(vec![0.0, 0.5, 1.0], vec![[1.0, 2.0], [3.0, 4.0], [0.0, 0.0]])
-                .expect("valid samples");
+        let torque = Torque::from_samples(
+            vec![0.0, 0.5, 1.0],
+            vec![[1.0, 2.0], [3.0, 4.0], [0.0, 0.0]],
+        )
+        .expect("valid samples");
         assert_eq!(torque.at(-0.01), [0.0, 0.0]);
         assert_eq!(torque.at(0.0), [1.0, 2.0]);
         assert_eq!(torque.at(0.499), [1.0, 2.0]);
@@ -428,7 +454,11 @@ mod tests {
         // A header is only accepted as the first content line.
         assert!(matches!(
             Torque::from_csv_str("0,1,1\nt,tau1,tau2\n").unwrap_err(),
-            TorqueError::NotANumber { line: 2, field: "t", .. }
+            TorqueError::NotANumber {
+                line: 2,
+                field: "t",
+                ..
+            }
         ));
     }
 
@@ -471,6 +501,63 @@ mod tests {
                 times: 2,
                 values: 1
             })
+        ));
+    }
+
+    #[test]
+    fn experiment_profiles_map_to_torques_that_agree_with_model_spec() {
+        use model_spec::TorqueProfile;
+        let profiles = [
+            TorqueProfile::BangBang {
+                amplitude: [0.2, -0.1],
+                width: 1.0,
+            },
+            TorqueProfile::Step {
+                amplitude: [0.5, 0.25],
+            },
+            TorqueProfile::Zero,
+        ];
+        for profile in &profiles {
+            let torque = Torque::try_from(profile).expect("valid profile");
+            for k in -10..400 {
+                let t = f64::from(k) * 0.01;
+                assert_eq!(
+                    Some(torque.at(t)),
+                    profile.analytic_torque(t),
+                    "{} at t = {t}",
+                    profile.kind()
+                );
+            }
+        }
+        let invalid = TorqueProfile::BangBang {
+            amplitude: [0.2, 0.2],
+            width: 0.0,
+        };
+        assert!(matches!(
+            Torque::try_from(&invalid),
+            Err(TorqueError::NonPositiveWidth(_))
+        ));
+    }
+
+    #[test]
+    fn samples_profile_reads_its_csv_file() {
+        let path = std::env::temp_dir().join(format!(
+            "validate-torque-adapter-{}.csv",
+            std::process::id()
+        ));
+        std::fs::write(&path, "t,tau1,tau2\n0,0.2,0.2\n1,-0.2,-0.2\n2,0,0\n").expect("write CSV");
+        let profile = model_spec::TorqueProfile::Samples { path: path.clone() };
+        let torque = Torque::try_from(&profile);
+        std::fs::remove_file(&path).expect("remove CSV");
+        let torque = torque.expect("valid CSV");
+        assert_eq!(torque.at(0.5), [0.2, 0.2]);
+        assert_eq!(torque.at(1.5), [-0.2, -0.2]);
+        let missing = model_spec::TorqueProfile::Samples {
+            path: path.with_extension("missing"),
+        };
+        assert!(matches!(
+            Torque::try_from(&missing),
+            Err(TorqueError::Io { .. })
         ));
     }
 }

@@ -55,7 +55,8 @@ pub struct Peak {
     pub index: usize,
     /// Frequency of the peak sample, Hz.
     pub bin_frequency: f64,
-    /// Interpolated peak frequency (vertex of the parabola through the three samples), Hz.
+    /// Interpolated peak frequency (vertex of the parabola through the peak sample and its
+    /// two neighbours, on the chosen scale), Hz.
     pub frequency: f64,
     /// Value at the peak sample (input unit).
     pub value: f64,
@@ -165,13 +166,10 @@ pub fn find_peaks(
         .filter(|&i| frequency[i] >= options.min_frequency && frequency[i] <= options.max_frequency)
         .map(|i| {
             let (prominence, left_base, right_base) = prominence(&scaled, i);
-            let (offset, vertex) = parabolic_vertex(scaled[i - 1], scaled[i], scaled[i + 1]);
-            // The vertex offset is in samples; convert with the spacing on its side.
-            let frequency_at_vertex = if offset >= 0.0 {
-                frequency[i] + offset * (frequency[i + 1] - frequency[i])
-            } else {
-                frequency[i] + offset * (frequency[i] - frequency[i - 1])
-            };
+            let (frequency_at_vertex, vertex) = parabolic_vertex(
+                [frequency[i - 1], frequency[i], frequency[i + 1]],
+                [scaled[i - 1], scaled[i], scaled[i + 1]],
+            );
             let interpolated_value = match options.scale {
                 PeakScale::Linear => vertex,
                 PeakScale::Logarithmic => 10f64.powf(vertex),
@@ -252,15 +250,25 @@ fn prominence(y: &[f64], peak: usize) -> (f64, usize, usize) {
     (height - left_min.max(right_min), left_base, right_base)
 }
 
-/// Vertex `(offset in samples from the middle, value)` of the parabola through
-/// `(−1, a)`, `(0, b)`, `(1, c)`; `(0, b)` when the three are collinear (flat top).
-fn parabolic_vertex(a: f64, b: f64, c: f64) -> (f64, f64) {
-    let curvature = a - 2.0 * b + c;
-    if curvature >= 0.0 {
-        return (0.0, b);
+/// Vertex `(x, y)` of the parabola through three points with `x[0] < x[1] < x[2]` and
+/// `y[1]` the largest (uneven spacing allowed, e.g. across masked bins); `(x[1], y[1])` when
+/// the points are collinear or the parabola opens upwards (a flat top).
+fn parabolic_vertex(x: [f64; 3], y: [f64; 3]) -> (f64, f64) {
+    // y = y1 + B u + A u² in u = x − x1, through u = left < 0 and u = right > 0.
+    let (left, right) = (x[0] - x[1], x[2] - x[1]);
+    let (left_slope, right_slope) = ((y[0] - y[1]) / left, (y[2] - y[1]) / right);
+    let curvature = (left_slope - right_slope) / (left - right);
+    if curvature >= 0.0 || !curvature.is_finite() {
+        return (x[1], y[1]);
     }
-    let offset = 0.5 * (a - c) / curvature;
-    (offset, b - 0.25 * (a - c) * offset)
+    let slope = left_slope - curvature * left;
+    // y1 is the largest sample, so the vertex lies between the outer points; the clamp only
+    // guards against round-off.
+    let offset = (-slope / (2.0 * curvature)).clamp(left, right);
+    (
+        x[1] + offset,
+        y[1] + slope * offset + curvature * offset * offset,
+    )
 }
 
 #[cfg(test)]
@@ -278,6 +286,8 @@ mod tests {
 
     #[test]
     fn prominence_is_height_above_the_higher_base_as_in_scipy() {
+        // scipy's bases are the lowest samples nearest the peak: for the peak at 3 the left
+        // minimum 0 occurs at 2 and at 0, and the base is 2.
         let x = [0.0, 1.0, 0.0, 3.0, 1.0, 2.0, 0.0];
         let f: Vec<f64> = (0..x.len()).map(|k| k as f64).collect();
         let peaks = find_peaks(&f, &x, &linear(0.0)).expect("peaks");
@@ -297,12 +307,13 @@ mod tests {
     #[test]
     fn flat_top_counts_once_at_its_middle_and_edges_are_not_peaks() {
         let f: Vec<f64> = (0..7).map(f64::from).collect();
-        let odd = find_peaks(&f, &[5.0, 0.0, 2.0, 2.0, 2.0, 0.0, 5.0], &linear(0.0)).expect("peaks");
+        let odd =
+            find_peaks(&f, &[5.0, 0.0, 2.0, 2.0, 2.0, 0.0, 5.0], &linear(0.0)).expect("peaks");
         assert_eq!(odd.len(), 1);
         assert_eq!(odd[0].index, 3);
         assert_eq!(odd[0].frequency, 3.0, "flat top: no interpolation offset");
-        let even = find_peaks(&f[..6], &[0.0, 2.0, 2.0, 0.0, 1.0, 1.0], &linear(0.0))
-            .expect("peaks");
+        let even =
+            find_peaks(&f[..6], &[0.0, 2.0, 2.0, 0.0, 1.0, 1.0], &linear(0.0)).expect("peaks");
         assert_eq!(even.iter().map(|p| p.index).collect::<Vec<_>>(), vec![1]);
     }
 
@@ -319,6 +330,20 @@ mod tests {
         assert!((peaks[0].frequency - centre).abs() < 1e-12, "{peaks:?}");
         assert!((peaks[0].interpolated_value - 3.0).abs() < 1e-12);
         assert_eq!(peaks[0].bin_frequency, 7.5);
+    }
+
+    #[test]
+    fn parabolic_interpolation_handles_uneven_spacing() {
+        // A log-Gaussian sampled on an uneven grid: the log-parabola through any three
+        // points is the Gaussian's own, so the vertex is exact.
+        let centre: f64 = 2.3;
+        let f: [f64; 8] = [0.0, 0.7, 1.1, 2.0, 2.9, 3.1, 4.4, 5.0];
+        let y: Vec<f64> = f.iter().map(|&x| (-(x - centre).powi(2)).exp()).collect();
+        let peaks = find_peaks(&f, &y, &PeakOptions::default()).expect("peaks");
+        assert_eq!(peaks.len(), 1);
+        assert_eq!(peaks[0].bin_frequency, 2.0);
+        assert!((peaks[0].frequency - centre).abs() < 1e-12, "{peaks:?}");
+        assert!((peaks[0].interpolated_value - 1.0).abs() < 1e-12);
     }
 
     #[test]
@@ -355,7 +380,11 @@ mod tests {
                 (peak.frequency - tone).abs() <= (peak.bin_frequency - tone).abs(),
                 "interpolation moved the {tone} Hz estimate away from the tone"
             );
-            assert!(peak.prominence > 3.0, "{tone} Hz: {} decades", peak.prominence);
+            assert!(
+                peak.prominence > 3.0,
+                "{tone} Hz: {} decades",
+                peak.prominence
+            );
         }
     }
 
@@ -375,11 +404,18 @@ mod tests {
         ));
         assert!(matches!(
             find_peaks(&[0.0, 1.0], &[1.0, f64::INFINITY], &linear(0.0)),
-            Err(PeakError::NotFinite { what: "value", index: 1, .. })
+            Err(PeakError::NotFinite {
+                what: "value",
+                index: 1,
+                ..
+            })
         ));
         assert!(matches!(
             find_peaks(&[0.0], &[1.0], &linear(-1.0)),
-            Err(PeakError::InvalidOption { field: "min_prominence", .. })
+            Err(PeakError::InvalidOption {
+                field: "min_prominence",
+                ..
+            })
         ));
     }
 }

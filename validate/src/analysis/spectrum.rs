@@ -30,9 +30,7 @@ impl Window {
         match self {
             Window::Rectangular => vec![1.0; length],
             Window::Hann => (0..length)
-                .map(|n| {
-                    0.5 * (1.0 - (std::f64::consts::TAU * n as f64 / length as f64).cos())
-                })
+                .map(|n| 0.5 * (1.0 - (std::f64::consts::TAU * n as f64 / length as f64).cos()))
                 .collect(),
         }
     }
@@ -104,13 +102,22 @@ pub enum SpectrumError {
         /// Segment length, samples.
         segment: usize,
     },
-    /// The input density for normalisation does not match the response's bins.
-    #[error("spectrum: input density has {input} bins but the response has {response}")]
+    /// The input density or mask for normalisation does not match the response's bins.
+    #[error("spectrum: input density or mask has {input} bins but the response has {response}")]
     BinMismatch {
-        /// Bins of the input density.
+        /// Bins of the input density or mask.
         input: usize,
         /// Bins of the response PSD.
         response: usize,
+    },
+    /// A bang-bang parameter for normalisation is invalid (zero or non-finite amplitude,
+    /// non-positive width).
+    #[error("spectrum: bang-bang {field} = {value} is invalid")]
+    InvalidBangBang {
+        /// `amplitude` or `width`.
+        field: &'static str,
+        /// The value.
+        value: f64,
     },
     /// The normalisation floor is not in `[0, 1)`.
     #[error("spectrum: relative floor must be in [0, 1), got {0}")]
@@ -179,7 +186,8 @@ pub fn welch(
         for (k, value) in density.iter_mut().enumerate() {
             // One-sided: fold the negative frequencies onto the positive ones, except for
             // DC and (even length) Nyquist, which have no mirror image.
-            let is_unpaired = k == 0 || (segment_length % 2 == 0 && k == segment_length / 2);
+            let is_unpaired =
+                k == 0 || (segment_length.is_multiple_of(2) && k == segment_length / 2);
             let fold = if is_unpaired { 1.0 } else { 2.0 };
             *value += fold * buffer[k].norm_sqr() * scale;
         }
@@ -219,6 +227,13 @@ pub fn bang_bang_energy_spectrum_at(amplitude: f64, width: f64, frequencies: &[f
         .collect()
 }
 
+/// `sin⁴(π f w)`: the fraction of its `16 A² / ω²` envelope that the bang-bang energy
+/// spectrum reaches at `f` (Hz) for half-width `w` (s); 0 at the input's zeros `f = k / w`, 1
+/// midway between them.
+pub fn bang_bang_envelope_fraction(width: f64, frequency_hz: f64) -> f64 {
+    (std::f64::consts::PI * frequency_hz * width).sin().powi(4)
+}
+
 /// A response spectrum divided by its input's spectrum where the input has energy: an
 /// estimate of `|H(f)|²` up to a constant.
 #[derive(Clone, Debug, PartialEq)]
@@ -231,6 +246,16 @@ pub struct NormalisedSpectrum {
 }
 
 impl NormalisedSpectrum {
+    /// The bins that have a gain, as `(frequencies, gains)`, skipping masked bins; for peak
+    /// picking across the input's zeros (the gaps widen the local bin spacing there).
+    pub fn valid_bins(&self) -> (Vec<f64>, Vec<f64>) {
+        self.frequency
+            .iter()
+            .zip(&self.gain)
+            .filter_map(|(&f, gain)| gain.map(|g| (f, g)))
+            .unzip()
+    }
+
     /// Index ranges `start..end` of consecutive bins that have a gain, in order.
     pub fn valid_runs(&self) -> Vec<std::ops::Range<usize>> {
         let mut runs = Vec::new();
@@ -252,45 +277,106 @@ impl NormalisedSpectrum {
     }
 }
 
-/// Divide `response` bin by bin by `input_density` (the input's spectrum on the same bins,
-/// e.g. [`bang_bang_energy_spectrum_at`] or the PSD of the sampled torque), keeping bins where
-/// the input exceeds `relative_floor` times its maximum.
+/// Divide `response` bin by bin by `input_density` (the input's spectrum on the same bins)
+/// where `keep` is true and the input is positive; see [`relative_floor_mask`] and
+/// [`bang_bang_mask`] for `keep`.
 ///
-/// The division is pointwise; the window smears both spectra over a few bins, so near the
-/// input's zeros the ratio is biased even above the floor — choose the floor accordingly.
+/// Which input spectrum: the PSD of the sampled torque computed with the same estimator and
+/// window as the response is the better choice, because the window smears both alike; the
+/// exact [`bang_bang_energy_spectrum_at`] is not smeared, so the ratio is biased upward next
+/// to the input's zeros, where the response's leakage from the neighbouring lobes dominates.
 pub fn normalise_by_input(
     response: &Psd,
     input_density: &[f64],
-    relative_floor: f64,
+    keep: &[bool],
 ) -> Result<NormalisedSpectrum, SpectrumError> {
-    if input_density.len() != response.density.len() {
-        return Err(SpectrumError::BinMismatch {
-            input: input_density.len(),
-            response: response.density.len(),
-        });
+    let bins = response.density.len();
+    for length in [input_density.len(), keep.len()] {
+        if length != bins {
+            return Err(SpectrumError::BinMismatch {
+                input: length,
+                response: bins,
+            });
+        }
     }
-    if !(0.0..1.0).contains(&relative_floor) {
-        return Err(SpectrumError::InvalidFloor(relative_floor));
-    }
-    if let Some((index, &value)) = input_density
-        .iter()
-        .enumerate()
-        .find(|(_, v)| !v.is_finite())
-    {
-        return Err(SpectrumError::NotFinite { index, value });
-    }
-    let largest = input_density.iter().copied().fold(0.0, f64::max);
-    let floor = relative_floor * largest;
+    check_finite(input_density)?;
     let gain = response
         .density
         .iter()
         .zip(input_density)
-        .map(|(&p, &s)| (s > floor && s > 0.0).then(|| p / s))
+        .zip(keep)
+        .map(|((&p, &s), &keep)| (keep && s > 0.0).then(|| p / s))
         .collect();
     Ok(NormalisedSpectrum {
         frequency: response.frequency.clone(),
         gain,
     })
+}
+
+/// Bins where `input_density` exceeds `relative_floor` (in `[0, 1)`) times its maximum.
+/// The bang-bang input falls as `1/ω²`, so this also drops its high-frequency lobes; use
+/// [`bang_bang_mask`] to drop only the neighbourhoods of its zeros.
+pub fn relative_floor_mask(
+    input_density: &[f64],
+    relative_floor: f64,
+) -> Result<Vec<bool>, SpectrumError> {
+    if !(0.0..1.0).contains(&relative_floor) {
+        return Err(SpectrumError::InvalidFloor(relative_floor));
+    }
+    check_finite(input_density)?;
+    let floor = relative_floor * input_density.iter().copied().fold(0.0, f64::max);
+    Ok(input_density.iter().map(|&s| s > floor).collect())
+}
+
+/// Bins `f > 0` where the bang-bang input of half-width `width` (s) reaches at least
+/// `min_envelope_fraction` (in `[0, 1)`) of its `16 A²/ω²` envelope
+/// ([`bang_bang_envelope_fraction`]): everything except the neighbourhoods of its zeros
+/// `f = k / w`. With a Hann window the leakage fills the zeros over about ±2 bins, so
+/// fractions around 0.1 and up are sensible.
+pub fn bang_bang_mask(
+    frequencies: &[f64],
+    width: f64,
+    min_envelope_fraction: f64,
+) -> Result<Vec<bool>, SpectrumError> {
+    if !(width.is_finite() && width > 0.0) {
+        return Err(SpectrumError::InvalidBangBang {
+            field: "width",
+            value: width,
+        });
+    }
+    if !(0.0..1.0).contains(&min_envelope_fraction) {
+        return Err(SpectrumError::InvalidFloor(min_envelope_fraction));
+    }
+    Ok(frequencies
+        .iter()
+        .map(|&f| f > 0.0 && bang_bang_envelope_fraction(width, f) >= min_envelope_fraction)
+        .collect())
+}
+
+/// [`normalise_by_input`] with the exact bang-bang spectrum of amplitude `amplitude` (N m)
+/// and half-width `width` (s) and the [`bang_bang_mask`] with `min_envelope_fraction`.
+pub fn normalise_by_bang_bang(
+    response: &Psd,
+    amplitude: f64,
+    width: f64,
+    min_envelope_fraction: f64,
+) -> Result<NormalisedSpectrum, SpectrumError> {
+    if !(amplitude.is_finite() && amplitude != 0.0) {
+        return Err(SpectrumError::InvalidBangBang {
+            field: "amplitude",
+            value: amplitude,
+        });
+    }
+    let keep = bang_bang_mask(&response.frequency, width, min_envelope_fraction)?;
+    let input = bang_bang_energy_spectrum_at(amplitude, width, &response.frequency);
+    normalise_by_input(response, &input, &keep)
+}
+
+fn check_finite(values: &[f64]) -> Result<(), SpectrumError> {
+    match values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        Some((index, &value)) => Err(SpectrumError::NotFinite { index, value }),
+        None => Ok(()),
+    }
 }
 
 #[cfg(test)]
@@ -308,6 +394,15 @@ pub(crate) mod tests {
                 (state >> 11) as f64 / (1_u64 << 53) as f64 * 2.0 - 1.0
             })
             .collect()
+    }
+
+    /// Four standard deviations of a weighted mean square `Σ u_n x_n² / Σ u_n` of
+    /// independent uniform noise, relative to its mean: `Var(x²)/E[x²]² = 4/5` for a uniform
+    /// distribution, so `σ_rel = √(4/5 · Σ u²) / Σ u`.
+    fn noise_power_tolerance(weights: &[f64]) -> f64 {
+        let sum: f64 = weights.iter().sum();
+        let sum_squares: f64 = weights.iter().map(|u| u * u).sum();
+        4.0 * (0.8 * sum_squares).sqrt() / sum
     }
 
     fn variance(x: &[f64]) -> f64 {
@@ -342,9 +437,15 @@ pub(crate) mod tests {
             .sum::<f64>()
             / w.iter().map(|w| w * w).sum::<f64>();
         assert!((psd.total_power() - weighted).abs() < 1e-12 * weighted);
-        // For white noise the weighting hardly matters: within a few percent of σ² = 1/3.
+        // For white noise the window weighting only adds sampling scatter: within four
+        // standard deviations of the variance.
+        let squared_window: Vec<f64> = w.iter().map(|w| w * w).collect();
         let relative = (psd.total_power() - variance(&signal)).abs() / variance(&signal);
-        assert!(relative < 0.05, "relative difference {relative}");
+        let tolerance = noise_power_tolerance(&squared_window);
+        assert!(
+            relative < tolerance,
+            "relative difference {relative}, 4σ = {tolerance}"
+        );
     }
 
     #[test]
@@ -352,9 +453,11 @@ pub(crate) mod tests {
         let (amplitude, interval, n) = (1.7, 1e-3, 5000);
         // On a bin (10 Hz = bin 50 of 0.2 Hz): exact for the periodic Hann window.
         // Between bins (12.34 Hz): the power leaks into neighbours; sum a ±2 Hz band.
-        for (frequency, tolerance) in [(10.0, 1e-12), (12.34, 1e-3)] {
+        for (frequency, tolerance) in [(10.0, 1e-12), (12.34, 1e-5)] {
             let signal: Vec<f64> = (0..n)
-                .map(|k| amplitude * (std::f64::consts::TAU * frequency * k as f64 * interval).sin())
+                .map(|k| {
+                    amplitude * (std::f64::consts::TAU * frequency * k as f64 * interval).sin()
+                })
                 .collect();
             let psd = periodogram(&signal, interval, Window::Hann).expect("psd");
             assert!((psd.resolution - 0.2).abs() < 1e-12);
@@ -371,13 +474,42 @@ pub(crate) mod tests {
     fn welch_with_one_full_segment_is_the_periodogram_and_averages_noise_power() {
         let signal = lcg_noise(4000, 3);
         let single = welch(&signal, 1e-3, 4000, 0, Window::Hann).expect("psd");
-        assert_eq!(single, periodogram(&signal, 1e-3, Window::Hann).expect("psd"));
+        assert_eq!(
+            single,
+            periodogram(&signal, 1e-3, Window::Hann).expect("psd")
+        );
         let averaged = welch(&signal, 1e-3, 500, 250, Window::Hann).expect("psd");
         assert_eq!(averaged.segments, 15);
         assert_eq!(averaged.density.len(), 251);
         assert!((averaged.resolution - 2.0).abs() < 1e-12);
+        // Exactly the mean of the segments' window-weighted mean squares (Parseval per
+        // segment), and statistically close to the variance.
+        let w = Window::Hann.coefficients(500);
+        let window_energy: f64 = w.iter().map(|w| w * w).sum();
+        let mut weights = vec![0.0; signal.len()];
+        let mut segment_powers = 0.0;
+        for segment in 0..15 {
+            let start = 250 * segment;
+            let piece = &signal[start..start + 500];
+            let mean = piece.iter().sum::<f64>() / 500.0;
+            segment_powers += piece
+                .iter()
+                .zip(&w)
+                .map(|(x, w)| (w * (x - mean)).powi(2))
+                .sum::<f64>()
+                / window_energy;
+            for (n, w) in w.iter().enumerate() {
+                weights[start + n] += w * w;
+            }
+        }
+        let exact = segment_powers / 15.0;
+        assert!((averaged.total_power() - exact).abs() < 1e-12 * exact);
         let relative = (averaged.total_power() - variance(&signal)).abs() / variance(&signal);
-        assert!(relative < 0.05, "relative difference {relative}");
+        let tolerance = noise_power_tolerance(&weights);
+        assert!(
+            relative < tolerance,
+            "relative difference {relative}, 4σ = {tolerance}"
+        );
     }
 
     #[test]
@@ -402,10 +534,10 @@ pub(crate) mod tests {
             .plan_fft_forward(n)
             .process(&mut buffer);
         let largest = bang_bang_energy_spectrum(amplitude, width, 0.371);
-        for k in 1..400 {
+        for (k, bin) in buffer.iter().enumerate().take(400).skip(1) {
             let f = k as f64 / (n as f64 * interval);
             let x = std::f64::consts::PI * f * interval;
-            let sampled = (interval * buffer[k].norm()).powi(2) * (x.sin() / x).powi(2);
+            let sampled = (interval * bin.norm()).powi(2) * (x.sin() / x).powi(2);
             let formula = bang_bang_energy_spectrum(amplitude, width, f);
             assert!(
                 (sampled - formula).abs() < 1e-9 * largest,
@@ -427,7 +559,8 @@ pub(crate) mod tests {
             window: Window::Hann,
         };
         let input = bang_bang_energy_spectrum_at(1.0, 1.0, &psd.frequency);
-        let normalised = normalise_by_input(&psd, &input, 1e-6).expect("normalised");
+        let keep = relative_floor_mask(&input, 1e-6).expect("mask");
+        let normalised = normalise_by_input(&psd, &input, &keep).expect("normalised");
         assert_eq!(normalised.gain[0], None);
         assert_eq!(normalised.gain[2], None);
         assert_eq!(normalised.gain[4], None);
@@ -435,12 +568,60 @@ pub(crate) mod tests {
         assert_eq!(normalised.gain[3], Some(16.0 / input[3]));
         assert_eq!(normalised.valid_runs(), vec![1..2, 3..4]);
         assert_eq!(
-            normalise_by_input(&psd, &input[..3], 0.0),
+            normalise_by_input(&psd, &input[..3], &keep),
             Err(SpectrumError::BinMismatch {
                 input: 3,
                 response: 5
             })
         );
+        assert_eq!(
+            relative_floor_mask(&input, 1.0),
+            Err(SpectrumError::InvalidFloor(1.0))
+        );
+    }
+
+    #[test]
+    fn bang_bang_normalisation_recovers_the_transfer_function_away_from_input_zeros() {
+        // A response PSD that is exactly |H|² |U|² with |H(f)|² = 1 / (1 + f²):
+        let frequency: Vec<f64> = (0..=200).map(|k| 0.2 * f64::from(k)).collect();
+        let transfer = |f: f64| 1.0 / (1.0 + f * f);
+        let density = frequency
+            .iter()
+            .map(|&f| transfer(f) * bang_bang_energy_spectrum(0.2, 1.0, f))
+            .collect();
+        let psd = Psd {
+            frequency,
+            density,
+            resolution: 0.2,
+            segments: 1,
+            window: Window::Hann,
+        };
+        let normalised = normalise_by_bang_bang(&psd, 0.2, 1.0, 0.1).expect("normalised");
+        for (&f, gain) in normalised.frequency.iter().zip(&normalised.gain) {
+            // Whole-Hz bins (and DC) are zeros of the input; 0.2 and 0.8 past them have
+            // sin⁴ = 0.119 ≥ 0.1, so only the zeros themselves are masked.
+            let near_zero = (f - f.round()).abs() < 1e-9;
+            match gain {
+                Some(g) => {
+                    assert!(!near_zero, "{f} Hz kept");
+                    assert!((g - transfer(f)).abs() < 1e-12 * transfer(f), "{f} Hz");
+                }
+                None => assert!(near_zero, "{f} Hz masked"),
+            }
+        }
+        // The high-frequency lobes survive (a floor relative to the maximum would drop them).
+        assert!(normalised.gain[196].is_some(), "39.2 Hz");
+        let (kept_frequencies, kept_gains) = normalised.valid_bins();
+        assert_eq!(kept_frequencies.len(), 160);
+        assert_eq!(kept_gains.len(), 160);
+        assert!(kept_frequencies.windows(2).all(|w| w[0] < w[1]));
+        assert!(matches!(
+            normalise_by_bang_bang(&psd, 0.0, 1.0, 0.1),
+            Err(SpectrumError::InvalidBangBang {
+                field: "amplitude",
+                ..
+            })
+        ));
     }
 
     #[test]

@@ -61,7 +61,9 @@ pub enum StepMetricsError {
         values: usize,
     },
     /// The final value is zero, so the relative metrics are undefined.
-    #[error("step metrics: the final value is zero, so rise, settling and overshoot are undefined")]
+    #[error(
+        "step metrics: the final value is zero, so rise, settling and overshoot are undefined"
+    )]
     ZeroFinalValue,
     /// A time or value is NaN or infinite.
     #[error("step metrics: {what} at sample {index} is not finite ({value})")]
@@ -125,15 +127,16 @@ pub fn step_metrics_with(
         }
     };
 
-    let (peak_index, peak_ratio) = (0..y.len())
-        .map(|k| (k, normalised(k)))
-        .fold((0, f64::NEG_INFINITY), |best, candidate| {
-            if candidate.1 > best.1 {
-                candidate
-            } else {
-                best
-            }
-        });
+    let (peak_index, peak_ratio) =
+        (0..y.len())
+            .map(|k| (k, normalised(k)))
+            .fold((0, f64::NEG_INFINITY), |best, candidate| {
+                if candidate.1 > best.1 {
+                    candidate
+                } else {
+                    best
+                }
+            });
 
     Ok(StepMetrics {
         final_value,

@@ -1,0 +1,152 @@
+//! The RK4 loop allocates nothing: a run's heap allocations (output preallocation, stability
+//! check) do not grow with the number of steps. Counted with a global allocator that tallies
+//! allocations on the calling thread.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use validate::dynamics::{Dynamics, ModelMatrices};
+use validate::simulate::{simulate, SimulationOptions};
+use validate::torque::Torque;
+
+struct CountingAllocator;
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+// SAFETY: defers every operation to the system allocator; only counts calls.
+unsafe impl GlobalAlloc for CountingAllocator {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|count| count.set(count.get() + 1));
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|count| count.set(count.get() + 1));
+        // SAFETY: same contract as the caller's.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: CountingAllocator = CountingAllocator;
+
+fn allocations_during(run: impl FnOnce()) -> usize {
+    let before = ALLOCATIONS.with(Cell::get);
+    run();
+    ALLOCATIONS.with(Cell::get) - before
+}
+
+/// A hub driven by torque plus two coupled spring-mass modes (constant mass matrix).
+struct HubWithModes;
+
+const MASS: [[f64; 4]; 4] = [
+    [1.0, 0.1, 0.05, 0.02],
+    [0.1, 0.5, 0.03, 0.01],
+    [0.05, 0.03, 0.1, 0.0],
+    [0.02, 0.01, 0.0, 0.1],
+];
+const MODAL_STIFFNESS: f64 = 400.0;
+
+impl Dynamics<4> for HubWithModes {
+    fn mass_matrix(&self, _q: &[f64; 4]) -> [[f64; 4]; 4] {
+        MASS
+    }
+    fn velocity_terms(&self, _q: &[f64; 4], qd: &[f64; 4]) -> ([f64; 4], [f64; 4]) {
+        // A small quadratic velocity term so the bias path does real work.
+        (
+            [0.01 * qd[1] * qd[1], -0.01 * qd[0] * qd[1], 0.0, 0.0],
+            [0.0; 4],
+        )
+    }
+    fn kinetic_energy(&self, _q: &[f64; 4], qd: &[f64; 4]) -> f64 {
+        let mut sum = 0.0;
+        for i in 0..4 {
+            for j in 0..4 {
+                sum += qd[i] * MASS[i][j] * qd[j];
+            }
+        }
+        0.5 * sum
+    }
+    fn potential_energy(&self, q: &[f64; 4]) -> f64 {
+        0.5 * MODAL_STIFFNESS * (q[2] * q[2] + q[3] * q[3])
+    }
+    fn tip_positions(&self, q: &[f64; 4]) -> [[f64; 2]; 2] {
+        [[q[0], q[2]], [q[1], q[3]]]
+    }
+    fn tip_accelerations(&self, _q: &[f64; 4], _qd: &[f64; 4], qdd: &[f64; 4]) -> [[f64; 2]; 2] {
+        [[qdd[0], qdd[2]], [qdd[1], qdd[3]]]
+    }
+    fn link_normals(&self, _q: &[f64; 4]) -> [[f64; 2]; 2] {
+        [[0.0, 1.0], [0.0, 1.0]]
+    }
+}
+
+fn matrices() -> ModelMatrices<4> {
+    let mut stiffness = [[0.0; 4]; 4];
+    let mut damping = [[0.0; 4]; 4];
+    for i in 2..4 {
+        stiffness[i][i] = MODAL_STIFFNESS;
+        damping[i][i] = 0.1 * MODAL_STIFFNESS.sqrt();
+    }
+    ModelMatrices {
+        stiffness,
+        damping,
+        gear_ratio: [1.0, 1.0],
+    }
+}
+
+#[test]
+fn rk4_loop_allocates_nothing_per_step() {
+    let matrices = matrices();
+    let torque = Torque::BangBang {
+        amplitude: [0.2, 0.2],
+        width: 1.0,
+    };
+    let samples =
+        Torque::from_samples(vec![0.0, 0.5, 1.5], vec![[0.1, 0.0], [-0.1, 0.2], [0.0; 2]])
+            .expect("valid samples");
+    for check_stability in [false, true] {
+        for torque in [&torque, &samples] {
+            let count = |duration: f64| {
+                let options = SimulationOptions {
+                    check_stability,
+                    ..SimulationOptions::new(1e-3, duration)
+                };
+                let mut steps_run = 0;
+                let allocations = allocations_during(|| {
+                    let run = simulate(
+                        &HubWithModes,
+                        &matrices,
+                        torque,
+                        [0.0; 4],
+                        [0.0; 4],
+                        &options,
+                    )
+                    .expect("run");
+                    steps_run = run.len() - 1;
+                    drop(run);
+                });
+                (allocations, steps_run)
+            };
+            // Warm-up: faer initialises some global state on its first use.
+            count(0.01);
+            let (short, short_steps) = count(0.01);
+            let (long, long_steps) = count(3.0);
+            assert_eq!((short_steps, long_steps), (10, 3000));
+            assert_eq!(
+                short, long,
+                "check_stability = {check_stability}: {short} allocations for 10 steps, {long} for 3000"
+            );
+            if !check_stability {
+                // Exactly the six preallocated output vectors.
+                assert_eq!(short, 6);
+            }
+        }
+    }
+}
