@@ -4,6 +4,11 @@
 //! Usage: `cargo codegen [--check] [--modes 1,2,3] [--out DIR]`. With `--check` nothing is
 //! written: the output is compared with the files on disk, a diff is printed and the exit
 //! code is 1 when they differ. Everything runs on one thread (Symbolica's restricted mode).
+//!
+//! Each module is derived in a child process of its own (`codegen --module N --to FILE`), one
+//! after the other: Symbolica's optimiser orders terms by symbol creation order, so a fresh
+//! process per module makes `modesN.rs` depend on `N` alone, not on which other modules were
+//! generated in the same run.
 
 mod derive;
 mod emit;
@@ -15,6 +20,8 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 struct Options {
+    /// Hidden child mode: derive one module and write it to a file.
+    module: Option<(usize, PathBuf)>,
     check: bool,
     modes: Vec<usize>,
     out: PathBuf,
@@ -23,6 +30,7 @@ struct Options {
 
 fn parse_args() -> Result<Options, String> {
     let mut options = Options {
+        module: None,
         check: false,
         modes: vec![1, 2, 3],
         out: PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../generated/src"),
@@ -43,6 +51,18 @@ fn parse_args() -> Result<Options, String> {
                     })
                     .collect::<Result<_, _>>()?;
             }
+            "--module" => {
+                let n = args
+                    .next()
+                    .and_then(|m| m.parse::<usize>().ok())
+                    .ok_or("--module needs a mode count")?;
+                let to = args
+                    .next()
+                    .filter(|a| a == "--to")
+                    .and(args.next())
+                    .ok_or("--module N needs --to FILE")?;
+                options.module = Some((n, PathBuf::from(to)));
+            }
             "--out" => options.out = PathBuf::from(args.next().ok_or("--out needs a directory")?),
             "-h" | "--help" => {
                 println!("usage: codegen [--check] [--modes 1,2,3] [--out DIR] [--timings]");
@@ -62,10 +82,25 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    if let Some((n, to)) = &options.module {
+        return match std::fs::write(to, render::module(*n)) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("error: cannot write {}: {e}", to.display());
+                ExitCode::from(2)
+            }
+        };
+    }
     let mut files = vec![("lib.rs".to_string(), render::library(&options.modes))];
     for &n in &options.modes {
         let start = Instant::now();
-        let text = render::module(n);
+        let text = match derive_in_child(n) {
+            Ok(text) => text,
+            Err(message) => {
+                eprintln!("error: modes_per_link = {n}: {message}");
+                return ExitCode::from(2);
+            }
+        };
         if options.timings {
             eprintln!(
                 "modes_per_link = {n}: derived and emitted in {:.2} s",
@@ -100,6 +135,31 @@ fn main() -> ExitCode {
     } else {
         ExitCode::SUCCESS
     }
+}
+
+/// Runs `codegen --module n` in a fresh process and returns the module's text.
+fn derive_in_child(n: usize) -> Result<String, String> {
+    let exe =
+        std::env::current_exe().map_err(|e| format!("cannot locate the codegen binary: {e}"))?;
+    let to = std::env::temp_dir().join(format!(
+        "flexarm-codegen-{}-modes{n}.rs",
+        std::process::id()
+    ));
+    let output = std::process::Command::new(exe)
+        .args(["--module", &n.to_string(), "--to"])
+        .arg(&to)
+        .output()
+        .map_err(|e| format!("cannot start the generator: {e}"))?;
+    if !output.status.success() {
+        return Err(format!(
+            "the generator failed: {}",
+            String::from_utf8_lossy(&output.stderr)
+        ));
+    }
+    let text =
+        std::fs::read_to_string(&to).map_err(|e| format!("cannot read {}: {e}", to.display()));
+    std::fs::remove_file(&to).ok();
+    text
 }
 
 /// A short line diff: the first differing lines of the committed and the fresh text.
