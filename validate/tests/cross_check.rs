@@ -8,6 +8,8 @@
 //! i.e. Euclidean over all entries; absolute value for the scalar energies). The worst value
 //! per quantity and configuration is printed (`--nocapture`) and must be ≤ 1e-10.
 
+mod common;
+use common::SplitMix64;
 use model_spec::{ModalModel, Spec, TipLoadPreset};
 use validate::backend::{BackendError, GeneratedModes2, GeneratedModes3};
 use validate::dynamics::Dynamics;
@@ -18,25 +20,6 @@ use validate::with_model;
 const TOLERANCE: f64 = 1e-10;
 /// Random states per configuration.
 const STATES: usize = 1000;
-
-/// splitmix64: a small seeded generator so that every run checks the same states.
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in `[-bound, bound]`.
-    fn symmetric(&mut self, bound: f64) -> f64 {
-        let unit = (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
-        bound * (2.0 * unit - 1.0)
-    }
-}
 
 /// Names of the compared quantities, in the order of [`Worst::values`].
 const QUANTITIES: [&str; 9] = [

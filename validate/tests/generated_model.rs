@@ -4,24 +4,11 @@
 //! the textbook rigid two-link arm; the passivity identity `Q̇ᵀh = ½ Q̇ᵀ Ṁ Q̇` holds; the tip
 //! positions of the undeflected arm are the rigid forward kinematics.
 
+mod common;
+use common::SplitMix64 as Rng;
 use generated::JointTrig;
 use model_spec::{ModalModel, Spec, TipLoadPreset};
 use nalgebra::DMatrix;
-
-/// splitmix64: a small seeded generator, so every run tests the same states.
-struct Rng(u64);
-impl Rng {
-    fn next_f64(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn uniform(&mut self, bound: f64) -> f64 {
-        bound * (2.0 * self.next_f64() - 1.0)
-    }
-}
 
 fn model(modes: usize, preset: TipLoadPreset, payload_kg: f64) -> ModalModel {
     let mut spec = Spec::paper()
@@ -55,20 +42,6 @@ macro_rules! generated_model_tests {
                 Params::from_source(&model($modes, TipLoadPreset::Physical, 0.06))
             }
 
-            fn random_state(rng: &mut Rng) -> ([f64; DOF], [f64; DOF]) {
-                let mut q = [0.0; DOF];
-                let mut qd = [0.0; DOF];
-                for k in 0..DOF {
-                    q[k] = if k < 2 {
-                        rng.uniform(std::f64::consts::PI)
-                    } else {
-                        rng.uniform(0.05)
-                    };
-                    qd[k] = rng.uniform(5.0);
-                }
-                (q, qd)
-            }
-
             fn trig(q: &[f64; DOF]) -> JointTrig {
                 JointTrig::from_angles(q[0], q[1])
             }
@@ -84,7 +57,7 @@ macro_rules! generated_model_tests {
                 let p = params();
                 let mut rng = Rng(1);
                 for _ in 0..200 {
-                    let (q, _) = random_state(&mut rng);
+                    let (q, _) = rng.state::<DOF>();
                     let m = mass(&p, &q);
                     for a in 0..DOF {
                         for b in 0..DOF {
@@ -106,7 +79,7 @@ macro_rules! generated_model_tests {
                 let p = params();
                 let mut rng = Rng(2);
                 for _ in 0..100 {
-                    let (q, mut qd) = random_state(&mut rng);
+                    let (q, mut qd) = rng.state::<DOF>();
                     qd[0] = 0.0;
                     qd[1] = 0.0;
                     let mut f = [1.0; DOF];
@@ -120,7 +93,7 @@ macro_rules! generated_model_tests {
                 let p = params();
                 let mut rng = Rng(3);
                 for _ in 0..100 {
-                    let (mut q, mut qd) = random_state(&mut rng);
+                    let (mut q, mut qd) = rng.state::<DOF>();
                     for k in 2..DOF {
                         q[k] = 0.0;
                         qd[k] = 0.0;
@@ -161,7 +134,7 @@ macro_rules! generated_model_tests {
                 let p = params();
                 let mut rng = Rng(4);
                 for _ in 0..100 {
-                    let (mut q, qd) = random_state(&mut rng);
+                    let (mut q, qd) = rng.state::<DOF>();
                     for k in 2..DOF {
                         q[k] = 0.0;
                     }
@@ -195,7 +168,7 @@ macro_rules! generated_model_tests {
                 ];
                 let eps = 1e-3;
                 for _ in 0..100 {
-                    let (q, qd) = random_state(&mut rng);
+                    let (q, qd) = rng.state::<DOF>();
                     let mut mdot = [[0.0; DOF]; DOF];
                     for (k, w) in weights {
                         let shifted = |sign: f64| {
@@ -239,7 +212,7 @@ macro_rules! generated_model_tests {
                 let mut k = [[0.0; DOF]; DOF];
                 stiffness_matrix(&p, &mut k);
                 for _ in 0..100 {
-                    let (q, qd) = random_state(&mut rng);
+                    let (q, qd) = rng.state::<DOF>();
                     let m = mass(&p, &q);
                     let quadratic = |a: &[[f64; DOF]; DOF], v: &[f64; DOF]| -> f64 {
                         0.5 * (0..DOF)
@@ -262,7 +235,7 @@ macro_rules! generated_model_tests {
                 let p = params();
                 let mut rng = Rng(7);
                 for _ in 0..100 {
-                    let (mut q, _) = random_state(&mut rng);
+                    let (mut q, _) = rng.state::<DOF>();
                     for k in 2..DOF {
                         q[k] = 0.0;
                     }

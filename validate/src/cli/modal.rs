@@ -1,0 +1,247 @@
+//! `flexarm modal`: the linearised modal analysis of the arm at rest at `θ1 = 0`,
+//! `θ2 = --theta2`, `q = 0` (`M(Q) Q̈ + D Q̇ + K Q = 0`), hubs free and clamped, flexible
+//! modes only, ascending; as a table or as JSON. Also holds [`ModelArgs`], the model options
+//! shared by `modal`, `simulate` and `eval`.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use clap::Args;
+use model_spec::{ModalModel, Spec, SpecError, TipLoadPreset};
+use serde::Serialize;
+
+use super::{load_spec, CliResult};
+use validate::reproduce::linearised::{linear_summary, LinearSummary};
+
+/// The options that pick the model: spec file, payload, modes per link, tip-load preset.
+#[derive(Debug, Args)]
+pub struct ModelArgs {
+    /// Spec file (TOML) [default: model_spec/specs/paper.toml if it exists, else the embedded
+    /// Table I spec].
+    #[arg(long, value_name = "FILE")]
+    pub spec: Option<PathBuf>,
+    /// Payload mass M_p in kg, replacing the spec's.
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub payload_kg: Option<f64>,
+    /// Number of modes per link, replacing the spec's (the generated code exists for 1, 2, 3).
+    #[arg(long, value_name = "N")]
+    pub modes: Option<usize>,
+    /// Tip-load preset of the mode shapes (`physical` or `as_printed`), replacing the spec's.
+    #[arg(long, value_name = "PRESET", value_parser = parse_preset)]
+    pub tip_loads: Option<TipLoadPreset>,
+}
+
+fn parse_preset(name: &str) -> Result<TipLoadPreset, String> {
+    TipLoadPreset::from_name(name).map_err(|error| error.to_string())
+}
+
+impl ModelArgs {
+    /// The spec with the overrides applied (payload, modes, tip loads), validated.
+    pub fn spec(&self) -> Result<Spec, SpecError> {
+        let mut spec = load_spec(self.spec.as_deref())?;
+        if let Some(kg) = self.payload_kg {
+            spec = spec.with_payload_mass(kg)?;
+        }
+        if let Some(n) = self.modes {
+            spec = spec.with_modes_per_link(n)?;
+        }
+        if let Some(preset) = self.tip_loads {
+            spec = spec.with_tip_loads(preset);
+        }
+        Ok(spec)
+    }
+}
+
+/// Options of `flexarm modal`.
+#[derive(Debug, Args)]
+pub struct ModalArgs {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// Joint-2 angle θ2 of the configuration, rad (θ1 and the modal coordinates are 0;
+    /// θ1 does not change the linearisation).
+    #[arg(
+        long,
+        value_name = "RAD",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
+    pub theta2: f64,
+    /// Print JSON: hubs_free {undamped_hz, damped_hz, damping_ratio, overdamped_per_s,
+    /// link, strain_energy_share_link1}, hubs_clamped {undamped_hz, damped_hz,
+    /// damping_ratio}, max_stable_step_s; flexible modes only, ascending.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `hubs_free` in the JSON.
+#[derive(Debug, Serialize)]
+struct HubsFreeJson {
+    /// Undamped natural frequencies, Hz, ascending.
+    undamped_hz: Vec<f64>,
+    /// Damped frequencies of the oscillatory modes, Hz, ascending.
+    damped_hz: Vec<f64>,
+    /// Their damping ratios, same order.
+    damping_ratio: Vec<f64>,
+    /// Real (overdamped) eigenvalues, 1/s, ascending in magnitude.
+    overdamped_per_s: Vec<f64>,
+    /// Link (1 or 2) storing most strain energy of each undamped mode.
+    link: Vec<usize>,
+    /// Share of each undamped mode's strain energy in link 1.
+    strain_energy_share_link1: Vec<f64>,
+}
+
+/// `hubs_clamped` in the JSON.
+#[derive(Debug, Serialize)]
+struct HubsClampedJson {
+    /// Undamped natural frequencies, Hz, ascending.
+    undamped_hz: Vec<f64>,
+    /// Damped frequencies, Hz, ascending.
+    damped_hz: Vec<f64>,
+    /// Their damping ratios, same order.
+    damping_ratio: Vec<f64>,
+}
+
+/// The JSON document.
+#[derive(Debug, Serialize)]
+struct ModalJson {
+    hubs_free: HubsFreeJson,
+    hubs_clamped: HubsClampedJson,
+    /// Largest stable RK4 step for the full state matrix, s (`null` if unlimited).
+    max_stable_step_s: Option<f64>,
+}
+
+/// Damped frequencies and ratios, sorted by frequency.
+fn ascending_pairs(frequency: &[f64], ratio: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let mut pairs: Vec<(f64, f64)> = frequency
+        .iter()
+        .copied()
+        .zip(ratio.iter().copied())
+        .collect();
+    pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    pairs.into_iter().unzip()
+}
+
+fn modal_json(summary: &LinearSummary) -> ModalJson {
+    let (free_damped, free_ratio) = ascending_pairs(
+        &summary.hubs_free_damped_hz,
+        &summary.hubs_free_damping_ratio,
+    );
+    let (clamped_damped, clamped_ratio) = ascending_pairs(
+        &summary.hubs_clamped_damped_hz,
+        &summary.hubs_clamped_damping_ratio,
+    );
+    ModalJson {
+        hubs_free: HubsFreeJson {
+            undamped_hz: summary.hubs_free.iter().map(|m| m.natural_hz).collect(),
+            damped_hz: free_damped,
+            damping_ratio: free_ratio,
+            overdamped_per_s: summary.hubs_free_overdamped_per_s.clone(),
+            link: summary.hubs_free.iter().map(|m| m.link + 1).collect(),
+            strain_energy_share_link1: summary
+                .hubs_free
+                .iter()
+                .map(|m| m.strain_energy_share[0])
+                .collect(),
+        },
+        hubs_clamped: HubsClampedJson {
+            undamped_hz: summary.hubs_clamped_hz.clone(),
+            damped_hz: clamped_damped,
+            damping_ratio: clamped_ratio,
+        },
+        max_stable_step_s: summary
+            .max_stable_step_s
+            .is_finite()
+            .then_some(summary.max_stable_step_s),
+    }
+}
+
+/// Runs `flexarm modal`.
+pub fn run(args: &ModalArgs) -> CliResult {
+    if !args.theta2.is_finite() {
+        return Err(format!(
+            "--theta2 must be a finite angle in rad, got {}",
+            args.theta2
+        )
+        .into());
+    }
+    let spec = args.model.spec()?;
+    let model = ModalModel::new(&spec)?;
+    let modes_per_link = model.modes_per_link();
+    let summary = validate::with_model!(&model, D, |arm, matrices| {
+        let mut q = [0.0; D];
+        q[1] = args.theta2;
+        linear_summary(&arm, &matrices, &q, modes_per_link)
+    })??;
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    if args.json {
+        writeln!(out, "{}", serde_json::to_string(&modal_json(&summary))?)?;
+    } else {
+        write_table(&mut out, &spec, args.theta2, &summary)?;
+    }
+    out.flush()?;
+    Ok(())
+}
+
+fn write_table(
+    out: &mut impl Write,
+    spec: &Spec,
+    theta2: f64,
+    summary: &LinearSummary,
+) -> std::io::Result<()> {
+    writeln!(out, "{}", spec.name)?;
+    writeln!(
+        out,
+        "linearised at rest at θ1 = 0, θ2 = {theta2} rad, q = 0; tip loads {}, payload M_p = {} kg, \
+         {} modes per link",
+        spec.tip_loads, spec.payload.mass, spec.modes_per_link
+    )?;
+    writeln!(out)?;
+    writeln!(out, "hubs free (as simulated):")?;
+    writeln!(
+        out,
+        "{:>4} {:>14} {:>6} {:>16} {:>14} {:>10}",
+        "mode", "f_n (Hz)", "link", "U share link 1", "f_d (Hz)", "ζ"
+    )?;
+    for (index, mode) in summary.hubs_free.iter().enumerate() {
+        let (damped, ratio) = match (mode.damped_hz, mode.damping_ratio) {
+            (Some(f), Some(z)) => (format!("{f:.6}"), format!("{z:.4}")),
+            _ => ("overdamped".to_string(), "—".to_string()),
+        };
+        writeln!(
+            out,
+            "{:>4} {:>14.6} {:>6} {:>16.4} {:>14} {:>10}",
+            index + 1,
+            mode.natural_hz,
+            mode.link + 1,
+            mode.strain_energy_share[0],
+            damped,
+            ratio
+        )?;
+    }
+    if !summary.hubs_free_overdamped_per_s.is_empty() {
+        let rates: Vec<String> = summary
+            .hubs_free_overdamped_per_s
+            .iter()
+            .map(|r| format!("{r:.4}"))
+            .collect();
+        writeln!(
+            out,
+            "real (overdamped) eigenvalues: {} 1/s",
+            rates.join(", ")
+        )?;
+    }
+    writeln!(out)?;
+    writeln!(out, "hubs clamped:")?;
+    writeln!(out, "{:>4} {:>14}", "mode", "f_n (Hz)")?;
+    for (index, frequency) in summary.hubs_clamped_hz.iter().enumerate() {
+        writeln!(out, "{:>4} {:>14.6}", index + 1, frequency)?;
+    }
+    writeln!(out)?;
+    writeln!(
+        out,
+        "largest stable RK4 step (full state matrix here): {:.6e} s",
+        summary.max_stable_step_s
+    )?;
+    Ok(())
+}

@@ -1,0 +1,121 @@
+//! `flexarm reproduce`: the paper's experiment (Section IV) for both tip-load presets, and
+//! its outputs in one directory: `table2.md/.csv`, `table3.md/.csv`, `fig2`–`fig5` (`.svg`,
+//! `.png`; the first preset's, the others' with a `_<preset>` suffix) and `results.json`;
+//! a summary on the terminal.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use clap::Args;
+use model_spec::TipLoadPreset;
+use rayon::prelude::*;
+
+use super::simulate::load_experiment;
+use super::{load_spec, CliResult};
+use validate::plots::write_paper_figures;
+use validate::reproduce::report::{
+    results_json, table2_csv, table2_markdown, table3_csv, table3_markdown, terminal_summary,
+};
+use validate::reproduce::{reproduce, ReproductionOptions};
+
+/// Options of `flexarm reproduce`.
+#[derive(Debug, Args)]
+pub struct ReproduceArgs {
+    /// Output directory (created if missing).
+    #[arg(long, value_name = "DIR", default_value = "out")]
+    pub out: PathBuf,
+    /// Spec file every run starts from (TOML) [default: model_spec/specs/paper.toml if it
+    /// exists, else the embedded Table I spec]; payload and tip loads are set per run.
+    #[arg(long, value_name = "FILE")]
+    pub spec: Option<PathBuf>,
+    /// Experiment file (TOML; must be a bang-bang torque) [default:
+    /// model_spec/experiments/paper_payload_sweep.toml if it exists, else the embedded one].
+    #[arg(long, value_name = "FILE")]
+    pub experiment: Option<PathBuf>,
+    /// Number of modes per link, replacing the spec's (1, 2 or 3).
+    #[arg(long, value_name = "N")]
+    pub modes: Option<usize>,
+    /// Skip the figures (tables and results.json only).
+    #[arg(long)]
+    pub no_figures: bool,
+}
+
+fn write(path: &Path, text: &str) -> Result<(), String> {
+    std::fs::write(path, text).map_err(|error| format!("cannot write {}: {error}", path.display()))
+}
+
+/// Runs `flexarm reproduce`.
+pub fn run(args: &ReproduceArgs) -> CliResult {
+    let start = Instant::now();
+    let spec = load_spec(args.spec.as_deref())?;
+    let experiment = load_experiment(args.experiment.as_deref())?;
+    let options = ReproductionOptions {
+        presets: vec![TipLoadPreset::Physical, TipLoadPreset::AsPrinted],
+        modes_per_link: args.modes,
+        ..ReproductionOptions::default()
+    };
+    let reproduction = reproduce(&experiment, &spec, &options)?;
+    let compute_time_s = start.elapsed().as_secs_f64();
+
+    std::fs::create_dir_all(&args.out)
+        .map_err(|error| format!("cannot create {}: {error}", args.out.display()))?;
+    let mut written: Vec<PathBuf> = Vec::new();
+    for (name, text) in [
+        ("table2.md", table2_markdown(&reproduction)),
+        ("table2.csv", table2_csv(&reproduction)),
+        ("table3.md", table3_markdown(&reproduction)),
+        ("table3.csv", table3_csv(&reproduction)),
+    ] {
+        let path = args.out.join(name);
+        write(&path, &text)?;
+        written.push(path);
+    }
+    if !args.no_figures {
+        let figures: Vec<Vec<PathBuf>> = reproduction
+            .presets
+            .par_iter()
+            .enumerate()
+            .map(|(index, preset)| {
+                let suffix = if index == 0 {
+                    String::new()
+                } else {
+                    format!("_{}", preset.preset)
+                };
+                write_paper_figures(preset, &args.out, &suffix)
+            })
+            .collect::<Result<_, _>>()?;
+        written.extend(figures.into_iter().flatten());
+    }
+    let wall_time_s = start.elapsed().as_secs_f64();
+    let json_path = args.out.join("results.json");
+    write(
+        &json_path,
+        &results_json(&reproduction, wall_time_s, compute_time_s)?,
+    )?;
+    written.push(json_path);
+
+    print!("{}", terminal_summary(&reproduction));
+    println!(
+        "\nwrote {} files to {}: {}",
+        written.len(),
+        args.out.display(),
+        written
+            .iter()
+            .filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    println!(
+        "{} runs ({} presets × {} payloads, {} modes per link, h = {} s, {} s); \
+         simulation and analysis {:.3} s, total {:.3} s",
+        reproduction.presets.len() * experiment.payloads_kg.len(),
+        reproduction.presets.len(),
+        experiment.payloads_kg.len(),
+        reproduction.modes_per_link,
+        experiment.step,
+        experiment.duration,
+        compute_time_s,
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}

@@ -1,0 +1,204 @@
+//! `flexarm simulate`: one run of an experiment (RK4 at the experiment's step from rest at
+//! `Q = 0` under its torque) on the generated closed form or the numeric reference, written
+//! as CSV, one row per sample including `t = 0`, every number in Rust's shortest round-trip
+//! form (`{:?}`), so the file reads back to the same `f64`s.
+
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use clap::{Args, ValueEnum};
+use model_spec::{Experiment, ModalModel, SpecError};
+
+use super::eval::coordinate_names;
+use super::modal::ModelArgs;
+use super::CliResult;
+use validate::dynamics::{Dynamics, ModelMatrices};
+use validate::numeric::NumericModel;
+use validate::simulate::{simulate, SimulationOptions, Trajectory};
+use validate::torque::Torque;
+
+/// Where `--experiment` looks when it is not given, relative to the current directory.
+pub const DEFAULT_EXPERIMENT_PATH: &str = "model_spec/experiments/paper_payload_sweep.toml";
+
+/// The experiment named by `--experiment`, or, without it,
+/// `model_spec/experiments/paper_payload_sweep.toml` under the current directory if that
+/// file exists, else the embedded [`Experiment::paper`].
+pub fn load_experiment(path: Option<&Path>) -> Result<Experiment, SpecError> {
+    match path {
+        Some(path) => Experiment::from_path(path),
+        None => {
+            let default = PathBuf::from(DEFAULT_EXPERIMENT_PATH);
+            if default.is_file() {
+                Experiment::from_path(&default)
+            } else {
+                Ok(Experiment::paper())
+            }
+        }
+    }
+}
+
+/// Which implementation of the equations of motion runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum BackendChoice {
+    /// The generated closed form (`generated::modes1/2/3`).
+    Generated,
+    /// The numeric energy-based reference (quadrature and automatic differentiation; slow).
+    Numeric,
+}
+
+/// Options of `flexarm simulate`.
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// Experiment file (TOML) [default: model_spec/experiments/paper_payload_sweep.toml if it
+    /// exists, else the embedded paper experiment]. Without --payload-kg its first payload
+    /// is run.
+    #[arg(long, value_name = "FILE")]
+    pub experiment: Option<PathBuf>,
+    /// Length of the run, s, replacing the experiment's.
+    #[arg(long, value_name = "S")]
+    pub duration: Option<f64>,
+    /// RK4 step, s, replacing the experiment's.
+    #[arg(long, value_name = "S")]
+    pub step: Option<f64>,
+    /// Backend of the equations of motion.
+    #[arg(long, value_enum, default_value_t = BackendChoice::Generated)]
+    pub backend: BackendChoice,
+    /// CSV file to write [default: standard output].
+    #[arg(long, value_name = "FILE.csv")]
+    pub out: Option<PathBuf>,
+}
+
+/// The CSV header for `modes` modes per link: `t`, the coordinates, their rates, the
+/// torques, the end-point accelerations and the energy.
+pub fn csv_header(modes: usize) -> String {
+    let names: Vec<String> = coordinate_names(modes)
+        .into_iter()
+        .map(|name| name.replace('θ', "theta"))
+        .collect();
+    let mut columns = vec!["t".to_string()];
+    columns.extend(names.iter().cloned());
+    columns.extend(names.iter().map(|name| format!("d{name}")));
+    columns.extend(["tau1", "tau2", "a1", "a2", "energy"].map(String::from));
+    columns.join(",")
+}
+
+/// Writes the run as CSV (see the module doc).
+pub fn write_csv<const D: usize>(
+    out: &mut impl Write,
+    trajectory: &Trajectory<D>,
+    modes: usize,
+) -> std::io::Result<()> {
+    writeln!(out, "{}", csv_header(modes))?;
+    let mut line = String::new();
+    for k in 0..trajectory.len() {
+        line.clear();
+        use std::fmt::Write as _;
+        let _ = write!(line, "{:?}", trajectory.time[k]);
+        for value in trajectory.q[k]
+            .iter()
+            .chain(&trajectory.qd[k])
+            .chain(&trajectory.torque[k])
+            .chain(&trajectory.tip_acceleration[k])
+            .chain(std::iter::once(&trajectory.energy[k]))
+        {
+            let _ = write!(line, ",{value:?}");
+        }
+        writeln!(out, "{line}")?;
+    }
+    Ok(())
+}
+
+/// Runs `flexarm simulate`.
+pub fn run(args: &SimulateArgs) -> CliResult {
+    let experiment = load_experiment(args.experiment.as_deref())?;
+    let mut spec = args.model.spec()?;
+    let payload_kg = match args.model.payload_kg {
+        Some(kg) => kg,
+        None => experiment.payloads_kg[0],
+    };
+    spec = spec.with_payload_mass(payload_kg)?;
+    let model = ModalModel::new(&spec)?;
+    let modes = model.modes_per_link();
+    let options = SimulationOptions::new(
+        args.step.unwrap_or(experiment.step),
+        args.duration.unwrap_or(experiment.duration),
+    );
+    let torque = Torque::try_from(&experiment.torque)?;
+    let backend = args.backend;
+    let written = validate::with_model!(&model, D, |arm, matrices| {
+        match backend {
+            BackendChoice::Generated => {
+                run_and_write(&arm, &matrices, &torque, &options, modes, args)
+            }
+            BackendChoice::Numeric => match NumericModel::<D>::new(&model) {
+                Ok(reference) => {
+                    run_and_write(&reference, &matrices, &torque, &options, modes, args)
+                }
+                Err(error) => Err(error.into()),
+            },
+        }
+    })??;
+    if let Some(path) = &args.out {
+        println!(
+            "wrote {written} samples ({} tip loads, payload {payload_kg} kg, {modes} modes per \
+             link, {:?} backend) to {}",
+            spec.tip_loads,
+            backend,
+            path.display()
+        );
+    }
+    Ok(())
+}
+
+/// Simulates and writes the CSV to `--out` or standard output; returns the sample count.
+fn run_and_write<const D: usize, B: Dynamics<D>>(
+    backend: &B,
+    matrices: &ModelMatrices<D>,
+    torque: &Torque,
+    options: &SimulationOptions,
+    modes: usize,
+    args: &SimulateArgs,
+) -> Result<usize, Box<dyn std::error::Error + Send + Sync>> {
+    let trajectory = simulate(backend, matrices, torque, [0.0; D], [0.0; D], options)?;
+    match &args.out {
+        Some(path) => {
+            let file = std::fs::File::create(path)
+                .map_err(|error| format!("cannot create {}: {error}", path.display()))?;
+            let mut out = BufWriter::new(file);
+            write_csv(&mut out, &trajectory, modes)
+                .and_then(|()| out.flush())
+                .map_err(|error| format!("cannot write {}: {error}", path.display()))?;
+        }
+        None => {
+            let stdout = std::io::stdout();
+            let mut out = BufWriter::new(stdout.lock());
+            write_csv(&mut out, &trajectory, modes)?;
+            out.flush()?;
+        }
+    }
+    Ok(trajectory.len())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn header_lists_every_column_for_two_modes() {
+        assert_eq!(
+            csv_header(2),
+            "t,theta1,theta2,q11,q12,q21,q22,dtheta1,dtheta2,dq11,dq12,dq21,dq22,tau1,tau2,a1,a2,energy"
+        );
+    }
+
+    #[test]
+    fn header_grows_with_the_modes() {
+        assert_eq!(
+            csv_header(3),
+            "t,theta1,theta2,q11,q12,q13,q21,q22,q23,dtheta1,dtheta2,dq11,dq12,dq13,dq21,dq22,dq23,\
+             tau1,tau2,a1,a2,energy"
+        );
+    }
+}

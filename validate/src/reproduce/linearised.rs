@@ -1,0 +1,208 @@
+//! The linearised natural frequencies used by Table III and `flexarm modal`: the arm at rest
+//! at a configuration `Q`, `M(Q) Q̈ + D Q̇ + K Q = 0`, hubs free (as simulated) and clamped
+//! (`modal.rs`), with each hubs-free mode attributed to the link that stores most of its
+//! strain energy.
+//!
+//! Attribution: mode `m` with shape `φ` stores `U_i = ½ φ_iᵀ K_i φ_i` in link `i`'s modal
+//! coordinates. With `n` modes per link, link 1 takes the `n` modes with the largest share
+//! `U_1 / (U_1 + U_2)` (which maximises the total share of the split), link 2 the rest;
+//! within a link the modes are numbered by ascending frequency ("mode 1", "mode 2", …).
+//! Damped modes are paired with the natural mode nearest in `|λ|` (within 20 %); a natural
+//! mode without a partner is overdamped.
+
+use serde::Serialize;
+
+use crate::dynamics::{Dynamics, ModelMatrices};
+use crate::modal::{HubCondition, LinearisedModel, ModalError, HUB_COORDINATES};
+use crate::simulate::{stability_limit_of, StabilityLimit};
+
+/// A damped mode pairs with a natural mode if `| |λ| − ω | ≤ PAIRING_TOLERANCE · ω`.
+const PAIRING_TOLERANCE: f64 = 0.2;
+
+/// One hubs-free flexible mode of the linearised arm.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LinearMode {
+    /// Undamped natural frequency `ω / 2π`, Hz.
+    pub natural_hz: f64,
+    /// Damped frequency `|Im λ| / 2π` of the paired damped mode, Hz; `None` if overdamped.
+    pub damped_hz: Option<f64>,
+    /// Damping ratio `−Re λ / |λ|` of the paired damped mode; `None` if overdamped.
+    pub damping_ratio: Option<f64>,
+    /// Link (0-based) that stores most of the mode's strain energy (see the module doc).
+    pub link: usize,
+    /// Number of the mode within its link, 0-based, ascending in frequency.
+    pub mode_of_link: usize,
+    /// Share of the strain energy in link 1 and link 2 (sums to 1).
+    pub strain_energy_share: [f64; 2],
+}
+
+/// The linearised analysis at one configuration.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LinearSummary {
+    /// Hubs-free flexible modes, ascending in natural frequency.
+    pub hubs_free: Vec<LinearMode>,
+    /// Hubs-free damped frequencies `|Im λ| / 2π`, Hz, ascending in `|λ|`.
+    pub hubs_free_damped_hz: Vec<f64>,
+    /// Their damping ratios, in the same order.
+    pub hubs_free_damping_ratio: Vec<f64>,
+    /// Hubs-free real (overdamped) eigenvalues, 1/s, ascending in magnitude.
+    pub hubs_free_overdamped_per_s: Vec<f64>,
+    /// Hubs-clamped undamped natural frequencies, Hz, ascending.
+    pub hubs_clamped_hz: Vec<f64>,
+    /// Hubs-clamped damped frequencies, Hz, ascending in `|λ|`.
+    pub hubs_clamped_damped_hz: Vec<f64>,
+    /// Their damping ratios, in the same order.
+    pub hubs_clamped_damping_ratio: Vec<f64>,
+    /// Largest RK4 step that is stable for the full state matrix at this configuration, s.
+    pub max_stable_step_s: f64,
+}
+
+impl LinearSummary {
+    /// The hubs-free mode numbered `mode` (0-based) within `link`, if there is one.
+    pub fn mode_of(&self, link: usize, mode: usize) -> Option<&LinearMode> {
+        self.hubs_free
+            .iter()
+            .find(|m| m.link == link && m.mode_of_link == mode)
+    }
+}
+
+/// The linearised analysis of `backend` at rest at configuration `q`, for `modes_per_link`
+/// modes per link (`D = 2 + 2 · modes_per_link`).
+pub fn linear_summary<const D: usize, B: Dynamics<D>>(
+    backend: &B,
+    matrices: &ModelMatrices<D>,
+    q: &[f64; D],
+    modes_per_link: usize,
+) -> Result<LinearSummary, ModalError> {
+    let linearised = LinearisedModel::of_backend(backend, matrices, q);
+    let free = linearised.analyse(HubCondition::Free)?;
+    let clamped = linearised.analyse(HubCondition::Clamped)?;
+    let StabilityLimit { max_step, .. } =
+        stability_limit_of(&linearised.state_matrix_eigenvalues()?);
+
+    let shares: Vec<[f64; 2]> = free
+        .natural
+        .iter()
+        .map(|mode| strain_energy_share(&mode.shape, &matrices.stiffness, modes_per_link))
+        .collect();
+    let links = attribute_to_links(&shares, modes_per_link);
+
+    let mut paired = vec![None; free.natural.len()];
+    for damped in &free.damped {
+        let candidate = free
+            .natural
+            .iter()
+            .enumerate()
+            .filter(|(index, _)| paired[*index].is_none())
+            .map(|(index, natural)| {
+                let mismatch = (damped.undamped_angular_frequency - natural.angular_frequency)
+                    .abs()
+                    / natural.angular_frequency.max(f64::MIN_POSITIVE);
+                (index, mismatch)
+            })
+            .min_by(|a, b| a.1.total_cmp(&b.1));
+        if let Some((index, mismatch)) = candidate {
+            if mismatch <= PAIRING_TOLERANCE {
+                paired[index] = Some(*damped);
+            }
+        }
+    }
+
+    let mut counts = [0usize; 2];
+    let hubs_free = free
+        .natural
+        .iter()
+        .zip(&shares)
+        .zip(&links)
+        .zip(&paired)
+        .map(|(((natural, share), &link), damped)| {
+            let mode_of_link = counts[link];
+            counts[link] += 1;
+            LinearMode {
+                natural_hz: natural.frequency_hz,
+                damped_hz: damped.map(|d| d.damped_frequency_hz),
+                damping_ratio: damped.map(|d| d.damping_ratio),
+                link,
+                mode_of_link,
+                strain_energy_share: *share,
+            }
+        })
+        .collect();
+
+    Ok(LinearSummary {
+        hubs_free,
+        hubs_free_damped_hz: free.damped.iter().map(|d| d.damped_frequency_hz).collect(),
+        hubs_free_damping_ratio: free.damped.iter().map(|d| d.damping_ratio).collect(),
+        hubs_free_overdamped_per_s: free.overdamped.clone(),
+        hubs_clamped_hz: clamped.natural.iter().map(|m| m.frequency_hz).collect(),
+        hubs_clamped_damped_hz: clamped
+            .damped
+            .iter()
+            .map(|d| d.damped_frequency_hz)
+            .collect(),
+        hubs_clamped_damping_ratio: clamped.damped.iter().map(|d| d.damping_ratio).collect(),
+        max_stable_step_s: max_step,
+    })
+}
+
+/// `[U_1, U_2] / (U_1 + U_2)` with `U_i = ½ φ_iᵀ K_i φ_i` over link `i`'s modal coordinates
+/// (`Q[2 + i n .. 2 + (i + 1) n]`).
+fn strain_energy_share<const D: usize>(
+    shape: &[f64],
+    stiffness: &[[f64; D]; D],
+    modes_per_link: usize,
+) -> [f64; 2] {
+    let energy = |link: usize| {
+        let range =
+            HUB_COORDINATES + link * modes_per_link..HUB_COORDINATES + (link + 1) * modes_per_link;
+        let mut sum = 0.0;
+        for j in range.clone() {
+            for k in range.clone() {
+                sum += shape[j] * stiffness[j][k] * shape[k];
+            }
+        }
+        0.5 * sum
+    };
+    let (first, second) = (energy(0), energy(1));
+    let total = first + second;
+    if total > 0.0 {
+        [first / total, second / total]
+    } else {
+        [0.5, 0.5]
+    }
+}
+
+/// Link of each mode: link 0 takes the `n` modes with the largest link-1 share (ties to the
+/// lower mode), link 1 the rest.
+fn attribute_to_links(shares: &[[f64; 2]], modes_per_link: usize) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..shares.len()).collect();
+    order.sort_by(|&a, &b| shares[b][0].total_cmp(&shares[a][0]).then(a.cmp(&b)));
+    let mut links = vec![1; shares.len()];
+    for &mode in order.iter().take(modes_per_link) {
+        links[mode] = 0;
+    }
+    links
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn link_one_takes_the_modes_that_strain_it_most() {
+        let shares = [[0.9, 0.1], [0.2, 0.8], [0.6, 0.4], [0.55, 0.45]];
+        assert_eq!(attribute_to_links(&shares, 2), [0, 1, 0, 1]);
+    }
+
+    #[test]
+    fn strain_energy_share_splits_by_link_coordinates() {
+        // D = 6, one unit stiffness per modal coordinate.
+        let mut stiffness = [[0.0; 6]; 6];
+        for (i, row) in stiffness.iter_mut().enumerate().skip(2) {
+            row[i] = 1.0;
+        }
+        let share = strain_energy_share(&[5.0, 5.0, 1.0, 1.0, 0.0, 2.0], &stiffness, 2);
+        assert!((share[0] - 2.0 / 6.0).abs() < 1e-15);
+        assert!((share[1] - 4.0 / 6.0).abs() < 1e-15);
+    }
+}

@@ -1,0 +1,439 @@
+//! The paper's experiment (Section IV; MODEL.md "The paper's experiment"): the payload sweep
+//! under the bang-bang torque, RK4 at the experiment's step from rest at `Q = 0`, for each
+//! tip-load preset, on the generated closed form; then Table II (step metrics of `θ_i(t)`),
+//! Table III (spectra of the end-point accelerations and the linearised natural
+//! frequencies) and the data of Figures 2–5. The runs are independent and go in parallel
+//! (rayon); every number is deterministic, whatever the thread count.
+//!
+//! Table III's answer for "mode j of link i": the hubs-free linearised modes at `Q = 0` are
+//! attributed to links by strain energy ([`linearised`]); mode j of link i is the j-th of
+//! link i's, and the reproduction's frequency for it is the peak of link i's
+//! input-normalised spectrum ([`spectra`]) nearest that mode's natural frequency, if one lies
+//! within `max(1/w, 25 %)` and is not nearer to another mode's natural frequency; otherwise
+//! it is "not resolved".
+
+pub mod linearised;
+pub mod paper;
+pub mod report;
+pub mod spectra;
+
+use model_spec::{
+    Experiment, ModalModel, ModelError, Spec, SpecError, TipLoadPreset, TorqueProfile,
+};
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::analysis::step_metrics::step_metrics;
+use crate::backend::BackendError;
+use crate::dynamics::{Dynamics, ModelMatrices};
+use crate::modal::ModalError;
+use crate::simulate::{simulate, SimulationError, SimulationOptions};
+use crate::torque::{Torque, TorqueError};
+
+use linearised::{linear_summary, LinearMode, LinearSummary};
+use paper::{PaperStepRow, PaperTables, PaperTablesError};
+use spectra::{analyse_link, answering_peak, LinkSpectra, SpectraError, SpectrumSettings};
+
+/// Number of links of the arm.
+pub const LINKS: usize = 2;
+
+/// What to run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ReproductionOptions {
+    /// Tip-load presets, one sweep each.
+    pub presets: Vec<TipLoadPreset>,
+    /// Modes per link, replacing the spec's (`None`: the spec's).
+    pub modes_per_link: Option<usize>,
+    /// Spectrum estimator and peak rules of Table III.
+    pub spectrum: SpectrumSettings,
+}
+
+impl Default for ReproductionOptions {
+    /// Both presets (physical first), the spec's modes, the default spectrum settings.
+    fn default() -> Self {
+        ReproductionOptions {
+            presets: vec![TipLoadPreset::Physical, TipLoadPreset::AsPrinted],
+            modes_per_link: None,
+            spectrum: SpectrumSettings::default(),
+        }
+    }
+}
+
+/// Why the reproduction failed.
+#[derive(Debug, thiserror::Error)]
+pub enum ReproduceError {
+    /// The spec (with the requested payload or modes) is invalid.
+    #[error(transparent)]
+    Spec(#[from] SpecError),
+    /// The modal model could not be built.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// No backend for the model.
+    #[error(transparent)]
+    Backend(#[from] BackendError),
+    /// The experiment's torque could not be built.
+    #[error(transparent)]
+    Torque(#[from] TorqueError),
+    /// The paper's tables could not be read.
+    #[error(transparent)]
+    PaperTables(#[from] PaperTablesError),
+    /// Table III's normalisation needs the bang-bang input.
+    #[error(
+        "the reproduction needs a bang-bang torque (Table III divides by its spectrum), \
+         but the experiment's torque is `{kind}`"
+    )]
+    NotBangBang {
+        /// The experiment's torque kind.
+        kind: &'static str,
+    },
+    /// A run failed or was refused.
+    #[error("{preset} tip loads, payload {payload_kg} kg: {source}")]
+    Simulation {
+        /// Tip-load preset of the run.
+        preset: TipLoadPreset,
+        /// Payload of the run, kg.
+        payload_kg: f64,
+        /// What went wrong.
+        #[source]
+        source: SimulationError,
+    },
+    /// The linearised analysis failed.
+    #[error("{preset} tip loads, payload {payload_kg} kg: modal analysis: {source}")]
+    Modal {
+        /// Tip-load preset of the run.
+        preset: TipLoadPreset,
+        /// Payload of the run, kg.
+        payload_kg: f64,
+        /// What went wrong.
+        #[source]
+        source: ModalError,
+    },
+    /// A spectrum could not be analysed.
+    #[error("{preset} tip loads, payload {payload_kg} kg: {source}")]
+    Spectra {
+        /// Tip-load preset of the run.
+        preset: TipLoadPreset,
+        /// Payload of the run, kg.
+        payload_kg: f64,
+        /// What went wrong.
+        #[source]
+        source: SpectraError,
+    },
+}
+
+/// Table II of one link in one run: MATLAB `stepinfo` metrics of `θ_i(t)` with
+/// `y_f = θ_i(end)`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct StepSummary {
+    /// `θ_i` at the end of the record, rad.
+    pub final_angle_rad: f64,
+    /// 10–90 % rise time, s (`None` if the final angle is exactly zero).
+    pub rise_time_s: Option<f64>,
+    /// 2 % settling time, s.
+    pub settling_time_s: Option<f64>,
+    /// Overshoot `100 (max θ/y_f − 1)`, %.
+    pub overshoot_percent: Option<f64>,
+    /// The angle at the largest `θ/y_f`, rad.
+    pub peak_angle_rad: Option<f64>,
+    /// Its time, s.
+    pub peak_time_s: Option<f64>,
+}
+
+/// Table III's answer for one mode of one link.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ModeAnswer {
+    /// Mode number within the link, 0-based ("mode 1" is 0).
+    pub mode: usize,
+    /// The hubs-free linearised mode at `Q = 0` attributed to this link and number.
+    pub linearised: Option<LinearMode>,
+    /// The input-normalised spectrum's peak nearest the linearised frequency and nearer to
+    /// it than to any other mode's (the reproduction's answer), Hz; `None`: not resolved.
+    pub normalised_peak_hz: Option<f64>,
+    /// The free-decay spectrum's peak chosen by the same rule, Hz.
+    pub free_decay_peak_hz: Option<f64>,
+    /// The paper's Table III value, Hz, if it has one.
+    pub paper_hz: Option<f64>,
+}
+
+/// Everything about one link in one run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LinkResult {
+    /// Table II, reproduced.
+    pub steps: StepSummary,
+    /// Table II, the paper's.
+    pub paper_steps: Option<PaperStepRow>,
+    /// The spectra of `a_i`.
+    pub spectra: LinkSpectra,
+    /// Table III, one entry per mode of the link.
+    pub modes: Vec<ModeAnswer>,
+}
+
+/// One simulated payload.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PayloadRun {
+    /// `M_p`, kg.
+    pub payload_kg: f64,
+    /// Link 1, link 2.
+    pub links: Vec<LinkResult>,
+    /// Linearised at rest at `Q = 0`.
+    pub linear_at_rest: LinearSummary,
+    /// Linearised at rest at the final configuration `Q(end)` (the free decay after the
+    /// input vibrates about it).
+    pub linear_at_final: LinearSummary,
+    /// `Q(end)`.
+    pub final_coordinates: Vec<f64>,
+    /// Largest relative change of `T + U` after the input ends (`t ≥ 2w`), where only
+    /// damping acts and the energy must not grow: `max(E(t) − E(2w)) / E(2w)`.
+    pub energy_growth_after_input: f64,
+    /// Sample times, s (not in JSON: see `flexarm simulate`).
+    #[serde(skip)]
+    pub time_s: Vec<f64>,
+    /// `θ_1(t)`, `θ_2(t)`, rad (not in JSON).
+    #[serde(skip)]
+    pub joint_angles: [Vec<f64>; 2],
+}
+
+/// One sweep over the experiment's payloads with one tip-load preset.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PresetReproduction {
+    /// The tip-load preset.
+    pub preset: TipLoadPreset,
+    /// One run per payload, in the experiment's order.
+    pub runs: Vec<PayloadRun>,
+}
+
+/// The whole reproduction.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Reproduction {
+    /// The experiment run.
+    pub experiment: Experiment,
+    /// The spec every run starts from (payload and tip loads replaced per run).
+    pub base_spec: Spec,
+    /// Modes per link used.
+    pub modes_per_link: usize,
+    /// Table III's estimator settings.
+    pub spectrum: SpectrumSettings,
+    /// The paper's tables.
+    pub paper: PaperTables,
+    /// One sweep per preset, in the requested order.
+    pub presets: Vec<PresetReproduction>,
+}
+
+/// Runs the reproduction of `experiment` on `base_spec` (see the module doc).
+pub fn reproduce(
+    experiment: &Experiment,
+    base_spec: &Spec,
+    options: &ReproductionOptions,
+) -> Result<Reproduction, ReproduceError> {
+    let width = match &experiment.torque {
+        TorqueProfile::BangBang { width, .. } => *width,
+        other => return Err(ReproduceError::NotBangBang { kind: other.kind() }),
+    };
+    let torque = Torque::try_from(&experiment.torque)?;
+    let paper = PaperTables::embedded()?;
+    let base_spec = match options.modes_per_link {
+        Some(n) => base_spec.with_modes_per_link(n)?,
+        None => base_spec.clone(),
+    };
+    let jobs: Vec<(TipLoadPreset, f64)> = options
+        .presets
+        .iter()
+        .flat_map(|&preset| experiment.payloads_kg.iter().map(move |&m| (preset, m)))
+        .collect();
+    let context = RunContext {
+        experiment,
+        torque: &torque,
+        width,
+        settings: &options.spectrum,
+        paper: &paper,
+    };
+    let runs: Vec<PayloadRun> = jobs
+        .par_iter()
+        .map(|&(preset, payload_kg)| context.run(&base_spec, preset, payload_kg))
+        .collect::<Result<_, _>>()?;
+    let mut runs = runs.into_iter();
+    let presets = options
+        .presets
+        .iter()
+        .map(|&preset| PresetReproduction {
+            preset,
+            runs: runs.by_ref().take(experiment.payloads_kg.len()).collect(),
+        })
+        .collect();
+    Ok(Reproduction {
+        experiment: experiment.clone(),
+        modes_per_link: base_spec.modes_per_link,
+        base_spec,
+        spectrum: options.spectrum,
+        paper,
+        presets,
+    })
+}
+
+/// What every run shares.
+struct RunContext<'a> {
+    experiment: &'a Experiment,
+    torque: &'a Torque,
+    width: f64,
+    settings: &'a SpectrumSettings,
+    paper: &'a PaperTables,
+}
+
+impl RunContext<'_> {
+    /// Builds the model of one run and runs it on the generated backend for its mode count.
+    fn run(
+        &self,
+        base_spec: &Spec,
+        preset: TipLoadPreset,
+        payload_kg: f64,
+    ) -> Result<PayloadRun, ReproduceError> {
+        let spec = base_spec
+            .with_tip_loads(preset)
+            .with_payload_mass(payload_kg)?;
+        let model = ModalModel::new(&spec)?;
+        let modes_per_link = model.modes_per_link();
+        crate::with_model!(&model, D, |arm, matrices| {
+            self.run_with(&arm, &matrices, preset, payload_kg, modes_per_link)
+        })?
+    }
+
+    fn run_with<const D: usize, B: Dynamics<D>>(
+        &self,
+        arm: &B,
+        matrices: &ModelMatrices<D>,
+        preset: TipLoadPreset,
+        payload_kg: f64,
+        modes_per_link: usize,
+    ) -> Result<PayloadRun, ReproduceError> {
+        let options = SimulationOptions::new(self.experiment.step, self.experiment.duration);
+        let trajectory = simulate(arm, matrices, self.torque, [0.0; D], [0.0; D], &options)
+            .map_err(|source| ReproduceError::Simulation {
+                preset,
+                payload_kg,
+                source,
+            })?;
+        let modal_error = |source| ReproduceError::Modal {
+            preset,
+            payload_kg,
+            source,
+        };
+        let linear_at_rest =
+            linear_summary(arm, matrices, &[0.0; D], modes_per_link).map_err(modal_error)?;
+        let final_coordinates = trajectory.q.last().copied().unwrap_or([0.0; D]);
+        let linear_at_final = linear_summary(arm, matrices, &final_coordinates, modes_per_link)
+            .map_err(modal_error)?;
+
+        let motor1_torque: Vec<f64> = trajectory.torque.iter().map(|t| t[0]).collect();
+        let joint_angles: [Vec<f64>; 2] =
+            [0, 1].map(|link| trajectory.q.iter().map(|q| q[link]).collect());
+        let mut links = Vec::with_capacity(LINKS);
+        for (link, angles) in joint_angles.iter().enumerate() {
+            let acceleration: Vec<f64> = trajectory
+                .tip_acceleration
+                .iter()
+                .map(|a| a[link])
+                .collect();
+            let spectra = analyse_link(
+                &acceleration,
+                &motor1_torque,
+                self.experiment.step,
+                self.width,
+                self.settings,
+            )
+            .map_err(|source| ReproduceError::Spectra {
+                preset,
+                payload_kg,
+                source,
+            })?;
+            let natural_hz: Vec<f64> = linear_at_rest
+                .hubs_free
+                .iter()
+                .map(|m| m.natural_hz)
+                .collect();
+            let modes = (0..modes_per_link)
+                .map(|mode| {
+                    let index = linear_at_rest
+                        .hubs_free
+                        .iter()
+                        .position(|m| m.link == link && m.mode_of_link == mode);
+                    let linearised = index.map(|i| linear_at_rest.hubs_free[i].clone());
+                    let (normalised_peak_hz, free_decay_peak_hz) = match index {
+                        Some(index) => {
+                            let tolerance = (1.0 / self.width)
+                                .max(self.settings.match_relative_tolerance * natural_hz[index]);
+                            let answer = |peaks| {
+                                answering_peak(peaks, &natural_hz, index, tolerance)
+                                    .map(|p| p.frequency_hz)
+                            };
+                            (
+                                answer(&spectra.normalised_peaks),
+                                answer(&spectra.free_decay_peaks),
+                            )
+                        }
+                        None => (None, None),
+                    };
+                    ModeAnswer {
+                        mode,
+                        linearised,
+                        normalised_peak_hz,
+                        free_decay_peak_hz,
+                        paper_hz: self.paper.resonance_hz(link, mode, payload_kg),
+                    }
+                })
+                .collect();
+            links.push(LinkResult {
+                steps: step_summary(&trajectory.time, angles),
+                paper_steps: self.paper.step_row(link, payload_kg),
+                spectra,
+                modes,
+            });
+        }
+
+        let input_end = trajectory
+            .time
+            .iter()
+            .position(|&t| t >= 2.0 * self.width - 1e-9 * self.experiment.step)
+            .unwrap_or(trajectory.len().saturating_sub(1));
+        let reference = trajectory.energy[input_end];
+        let energy_growth_after_input = trajectory.energy[input_end..]
+            .iter()
+            .map(|e| (e - reference) / reference.abs().max(f64::MIN_POSITIVE))
+            .fold(0.0, f64::max);
+
+        Ok(PayloadRun {
+            payload_kg,
+            links,
+            linear_at_rest,
+            linear_at_final,
+            final_coordinates: final_coordinates.to_vec(),
+            energy_growth_after_input,
+            time_s: trajectory.time,
+            joint_angles,
+        })
+    }
+}
+
+/// Table II metrics of one angle record; a zero final angle leaves them undefined.
+fn step_summary(time: &[f64], angle: &[f64]) -> StepSummary {
+    let final_angle_rad = angle.last().copied().unwrap_or(0.0);
+    match step_metrics(time, angle) {
+        Ok(metrics) => StepSummary {
+            final_angle_rad,
+            rise_time_s: Some(metrics.rise_time),
+            settling_time_s: Some(metrics.settling_time),
+            overshoot_percent: Some(metrics.overshoot_percent),
+            peak_angle_rad: Some(metrics.peak_value),
+            peak_time_s: Some(metrics.peak_time),
+        },
+        // Only a zero final angle can fail here: the simulation's record is finite and
+        // strictly increasing in time.
+        Err(_) => StepSummary {
+            final_angle_rad,
+            rise_time_s: None,
+            settling_time_s: None,
+            overshoot_percent: None,
+            peak_angle_rad: None,
+            peak_time_s: None,
+        },
+    }
+}

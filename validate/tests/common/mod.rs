@@ -1,0 +1,37 @@
+//! Helpers shared by the integration tests of `validate`.
+
+// Each test crate compiles this module on its own and uses a subset of it.
+#![allow(dead_code)]
+
+/// splitmix64: a small seeded generator so that every run checks the same states.
+pub struct SplitMix64(pub u64);
+
+impl SplitMix64 {
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in `[-bound, bound]`.
+    pub fn symmetric(&mut self, bound: f64) -> f64 {
+        let unit = (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+        bound * (2.0 * unit - 1.0)
+    }
+
+    /// A state with `|θ| ≤ π`, `|q| ≤ 0.05 m`, `|Q̇| ≤ 5` (the cross-check's range).
+    pub fn state<const D: usize>(&mut self) -> ([f64; D], [f64; D]) {
+        let q = std::array::from_fn(|k| {
+            if k < 2 {
+                self.symmetric(std::f64::consts::PI)
+            } else {
+                self.symmetric(0.05)
+            }
+        });
+        let qd = std::array::from_fn(|_| self.symmetric(5.0));
+        (q, qd)
+    }
+}
