@@ -167,8 +167,9 @@ fn joint_angles_converge_at_fourth_order() {
             [last[0], last[1]]
         })
         .collect();
+    let [coarse, medium, fine] = [finals[0], finals[1], finals[2]];
     for joint in 0..2 {
-        let ratio = (finals[0][joint] - finals[1][joint]) / (finals[1][joint] - finals[2][joint]);
+        let ratio = (coarse[joint] - medium[joint]) / (medium[joint] - fine[joint]);
         println!("θ{} convergence ratio {ratio}", joint + 1);
         assert!(
             (13.0..=19.0).contains(&ratio),
