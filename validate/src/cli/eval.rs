@@ -8,8 +8,8 @@ use clap::Args;
 use model_spec::ModalModel;
 use serde::Serialize;
 
-use super::modal::ModelArgs;
 use super::CliResult;
+use super::ModelArgs;
 
 /// Options of `flexarm eval`.
 #[derive(Debug, Args)]

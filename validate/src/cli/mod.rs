@@ -3,7 +3,8 @@
 
 use std::path::{Path, PathBuf};
 
-use model_spec::{Spec, SpecError};
+use clap::Args;
+use model_spec::{Spec, SpecError, TipLoadPreset};
 
 pub mod eval;
 pub mod modal;
@@ -41,5 +42,45 @@ pub fn load_spec(path: Option<&Path>) -> Result<Spec, SpecError> {
                 Ok(Spec::paper())
             }
         }
+    }
+}
+
+/// The options that pick the model: spec file, payload, modes per link, tip-load preset.
+#[derive(Debug, Args)]
+pub struct ModelArgs {
+    /// Spec file (TOML) [default: model_spec/specs/paper.toml if it exists, else the embedded
+    /// Table I spec].
+    #[arg(long, value_name = "FILE")]
+    pub spec: Option<PathBuf>,
+    /// Payload mass M_p in kg, replacing the spec's.
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub payload_kg: Option<f64>,
+    /// Number of modes per link, replacing the spec's (1 to 6 for `modes`; the generated
+    /// closed form exists for 1, 2, 3).
+    #[arg(long, value_name = "N")]
+    pub modes: Option<usize>,
+    /// Tip-load preset of the mode shapes (`physical` or `as_printed`), replacing the spec's.
+    #[arg(long, value_name = "PRESET", value_parser = parse_preset)]
+    pub tip_loads: Option<TipLoadPreset>,
+}
+
+fn parse_preset(name: &str) -> Result<TipLoadPreset, String> {
+    TipLoadPreset::from_name(name).map_err(|error| error.to_string())
+}
+
+impl ModelArgs {
+    /// The spec with the overrides applied (payload, modes, tip loads), validated.
+    pub fn spec(&self) -> Result<Spec, SpecError> {
+        let mut spec = load_spec(self.spec.as_deref())?;
+        if let Some(kg) = self.payload_kg {
+            spec = spec.with_payload_mass(kg)?;
+        }
+        if let Some(n) = self.modes {
+            spec = spec.with_modes_per_link(n)?;
+        }
+        if let Some(preset) = self.tip_loads {
+            spec = spec.with_tip_loads(preset);
+        }
+        Ok(spec)
     }
 }

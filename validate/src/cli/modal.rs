@@ -1,56 +1,15 @@
 //! `flexarm modal`: the linearised modal analysis of the arm at rest at `θ1 = 0`,
 //! `θ2 = --theta2`, `q = 0` (`M(Q) Q̈ + D Q̇ + K Q = 0`), hubs free and clamped, flexible
-//! modes only, ascending; as a table or as JSON. Also holds [`ModelArgs`], the model options
-//! shared by `modal`, `simulate` and `eval`.
+//! modes only, ascending; as a table or as JSON.
 
 use std::io::Write;
-use std::path::PathBuf;
 
 use clap::Args;
-use model_spec::{ModalModel, Spec, SpecError, TipLoadPreset};
+use model_spec::{ModalModel, Spec};
 use serde::Serialize;
 
-use super::{load_spec, CliResult};
+use super::{CliResult, ModelArgs};
 use validate::reproduce::linearised::{linear_summary, LinearSummary};
-
-/// The options that pick the model: spec file, payload, modes per link, tip-load preset.
-#[derive(Debug, Args)]
-pub struct ModelArgs {
-    /// Spec file (TOML) [default: model_spec/specs/paper.toml if it exists, else the embedded
-    /// Table I spec].
-    #[arg(long, value_name = "FILE")]
-    pub spec: Option<PathBuf>,
-    /// Payload mass M_p in kg, replacing the spec's.
-    #[arg(long, value_name = "M", allow_negative_numbers = true)]
-    pub payload_kg: Option<f64>,
-    /// Number of modes per link, replacing the spec's (the generated code exists for 1, 2, 3).
-    #[arg(long, value_name = "N")]
-    pub modes: Option<usize>,
-    /// Tip-load preset of the mode shapes (`physical` or `as_printed`), replacing the spec's.
-    #[arg(long, value_name = "PRESET", value_parser = parse_preset)]
-    pub tip_loads: Option<TipLoadPreset>,
-}
-
-fn parse_preset(name: &str) -> Result<TipLoadPreset, String> {
-    TipLoadPreset::from_name(name).map_err(|error| error.to_string())
-}
-
-impl ModelArgs {
-    /// The spec with the overrides applied (payload, modes, tip loads), validated.
-    pub fn spec(&self) -> Result<Spec, SpecError> {
-        let mut spec = load_spec(self.spec.as_deref())?;
-        if let Some(kg) = self.payload_kg {
-            spec = spec.with_payload_mass(kg)?;
-        }
-        if let Some(n) = self.modes {
-            spec = spec.with_modes_per_link(n)?;
-        }
-        if let Some(preset) = self.tip_loads {
-            spec = spec.with_tip_loads(preset);
-        }
-        Ok(spec)
-    }
-}
 
 /// Options of `flexarm modal`.
 #[derive(Debug, Args)]

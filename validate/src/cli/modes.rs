@@ -2,38 +2,22 @@
 //! as a table or as JSON.
 
 use std::io::Write;
-use std::path::PathBuf;
 
 use clap::Args;
-use model_spec::{ModalModel, TipLoadPreset};
+use model_spec::ModalModel;
 use serde::Serialize;
 
-use super::{load_spec, CliResult};
+use super::{CliResult, ModelArgs};
 
 /// Options of `flexarm modes`.
 #[derive(Debug, Args)]
 pub struct ModesArgs {
-    /// Spec file (TOML) [default: model_spec/specs/paper.toml if it exists, else the embedded
-    /// Table I spec].
-    #[arg(long, value_name = "FILE")]
-    pub spec: Option<PathBuf>,
-    /// Payload mass M_p in kg, replacing the spec's.
-    #[arg(long, value_name = "M", allow_negative_numbers = true)]
-    pub payload_kg: Option<f64>,
-    /// Number of modes per link (1 to 6), replacing the spec's.
-    #[arg(long, value_name = "N", allow_negative_numbers = true)]
-    pub modes: Option<usize>,
-    /// Tip-load preset, replacing the spec's.
-    #[arg(long, value_name = "PRESET", value_parser = parse_preset)]
-    pub tip_loads: Option<TipLoadPreset>,
+    #[command(flatten)]
+    pub model: ModelArgs,
     /// Print JSON instead of a table: links[].tip_mass (kg), tip_inertia (kg m²) and
     /// modes[].beta (1/m), omega (rad/s), frequency_hz, phi_tip, dphi_tip (1/m).
     #[arg(long)]
     pub json: bool,
-}
-
-fn parse_preset(name: &str) -> Result<TipLoadPreset, String> {
-    TipLoadPreset::from_name(name).map_err(|error| error.to_string())
 }
 
 /// The JSON form of one mode.
@@ -69,16 +53,7 @@ struct ModesJson {
 
 /// Runs `flexarm modes`.
 pub fn run(args: &ModesArgs) -> CliResult {
-    let mut spec = load_spec(args.spec.as_deref())?;
-    if let Some(kg) = args.payload_kg {
-        spec = spec.with_payload_mass(kg)?;
-    }
-    if let Some(n) = args.modes {
-        spec = spec.with_modes_per_link(n)?;
-    }
-    if let Some(preset) = args.tip_loads {
-        spec = spec.with_tip_loads(preset);
-    }
+    let spec = args.model.spec()?;
     let model = ModalModel::new(&spec)?;
     let stdout = std::io::stdout();
     let mut out = stdout.lock();

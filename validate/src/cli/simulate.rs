@@ -10,8 +10,8 @@ use clap::{Args, ValueEnum};
 use model_spec::{Experiment, ModalModel, SpecError};
 
 use super::eval::coordinate_names;
-use super::modal::ModelArgs;
 use super::CliResult;
+use super::ModelArgs;
 use validate::dynamics::{Dynamics, ModelMatrices};
 use validate::numeric::NumericModel;
 use validate::simulate::{simulate, SimulationOptions, Trajectory};
