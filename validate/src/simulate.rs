@@ -485,6 +485,22 @@ fn check_state<const D: usize>(
     Ok(())
 }
 
+/// Forward dynamics, eq. 27 solved for the accelerations:
+/// `Q̈ = M⁻¹ (B τ − f − g − D Q̇ − K Q)` with `M` factorised by a stack Cholesky — one
+/// evaluation, exactly as every RK4 stage of [`simulate`] does it. `force` is the generalised
+/// force `B τ`; `time` (s) only labels the errors (a non-finite value, a mass matrix that is not
+/// positive definite).
+pub fn joint_acceleration<const D: usize, B: Dynamics<D>>(
+    backend: &B,
+    matrices: &ModelMatrices<D>,
+    q: &[f64; D],
+    qd: &[f64; D],
+    force: &[f64; D],
+    time: f64,
+) -> Result<[f64; D], SimulationError> {
+    ForwardDynamics { backend, matrices }.acceleration(q, qd, force, time)
+}
+
 /// The right-hand side of eq. 27 solved for `Q̈`.
 struct ForwardDynamics<'a, const D: usize, B> {
     backend: &'a B,

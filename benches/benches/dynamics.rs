@@ -1,0 +1,170 @@
+//! Per-call cost of the equations of motion on the paper's arm at a representative state,
+//! for 1, 2 and 3 modes per link, on the generated closed form and on the numeric
+//! energy-based model: `M(Q)`, `f + g` (`Dynamics::velocity_terms`) and the full forward
+//! dynamics `Q̈` (one `mass_matrix_and_bias`, Cholesky solve, as every RK4 stage of
+//! `validate::simulate` does); plus the single generated calls `dynamics_terms` and
+//! `mass_matrix_and_bias` for 2 modes, and the linear-algebra share of `Q̈` (right-hand side
+//! and Cholesky solve for a given `M`, `h`). After the run it prints the numeric / generated ratio
+//! of each median.
+//!
+//! `cargo bench -p benches --bench dynamics`
+
+use std::hint::black_box;
+use std::time::{Duration, SystemTime};
+
+use benches::{
+    generalised_force, joint_acceleration, measuring, paper_model, print_ratios,
+    representative_state,
+};
+use criterion::{criterion_group, BenchmarkId, Criterion};
+use generated::JointTrig;
+use nalgebra::{SMatrix, SVector};
+use validate::backend::{GeneratedModes1, GeneratedModes2, GeneratedModes3};
+use validate::dynamics::{Dynamics, ModelMatrices};
+use validate::numeric::NumericModel;
+
+/// The three per-call quantities compared between the backends (criterion group names).
+const COMPARED_GROUPS: [&str; 3] = ["mass_matrix", "velocity_terms", "acceleration"];
+
+/// Motor torques of the benchmark's `Q̈`, N m (the paper's bang-bang level).
+const TORQUE: [f64; 2] = [0.2, 0.2];
+
+/// Registers `M`, `f + g` and `Q̈` of one backend, named `backend/modes`.
+fn bench_backend<const D: usize, B: Dynamics<D>>(
+    c: &mut Criterion,
+    backend_name: &str,
+    modes: usize,
+    backend: &B,
+    matrices: &ModelMatrices<D>,
+) {
+    let (q, qd) = representative_state::<D>();
+    let force = generalised_force::<D>(TORQUE, matrices.gear_ratio);
+    let id = BenchmarkId::new(backend_name, modes);
+
+    c.benchmark_group("mass_matrix")
+        .bench_function(id.clone(), |b| {
+            b.iter(|| backend.mass_matrix(black_box(&q)))
+        });
+    c.benchmark_group("velocity_terms")
+        .bench_function(id.clone(), |b| {
+            b.iter(|| {
+                let (f, g) = backend.velocity_terms(black_box(&q), black_box(&qd));
+                std::array::from_fn::<f64, D, _>(|i| f[i] + g[i])
+            })
+        });
+    c.benchmark_group("acceleration")
+        .bench_function(id.clone(), |b| {
+            b.iter(|| {
+                joint_acceleration(
+                    backend,
+                    matrices,
+                    black_box(&q),
+                    black_box(&qd),
+                    black_box(&force),
+                )
+            })
+        });
+}
+
+/// The linear-algebra share of `Q̈`: the right-hand side `B τ − h − D Q̇ − K Q` and the stack
+/// Cholesky solve with a given `M` and `h`, as in `joint_acceleration`.
+fn bench_solve<const D: usize, B: Dynamics<D>>(
+    c: &mut Criterion,
+    modes: usize,
+    backend: &B,
+    matrices: &ModelMatrices<D>,
+) {
+    let (q, qd) = representative_state::<D>();
+    let force = generalised_force::<D>(TORQUE, matrices.gear_ratio);
+    let (mass, bias) = backend.mass_matrix_and_bias(&q, &qd);
+    c.benchmark_group("cholesky_solve")
+        .bench_function(BenchmarkId::new("generated", modes), |b| {
+            b.iter(|| {
+                let (mass, bias) = (black_box(&mass), black_box(&bias));
+                let rhs = SVector::<f64, D>::from_fn(|i, _| {
+                    let mut value = force[i] - bias[i];
+                    for j in 0..D {
+                        value -= matrices.damping[i][j] * qd[j] + matrices.stiffness[i][j] * q[j];
+                    }
+                    value
+                });
+                SMatrix::<f64, D, D>::from_fn(|i, j| mass[i][j])
+                    .cholesky()
+                    .map(|cholesky| cholesky.solve(&rhs))
+            })
+        });
+}
+
+/// Both backends for one number of modes per link.
+fn bench_modes<const D: usize, G: Dynamics<D>>(
+    c: &mut Criterion,
+    modes: usize,
+    build: impl Fn(&model_spec::ModalModel) -> Result<G, validate::backend::BackendError>,
+) {
+    let model = paper_model(modes).expect("the paper's spec with 1 to 3 modes per link is valid");
+    let matrices = ModelMatrices::<D>::from_modal(&model).expect("matrices fit the model");
+    let generated = build(&model).expect("generated backend fits the model");
+    let numeric = NumericModel::<D>::new(&model).expect("numeric backend fits the model");
+    bench_backend(c, "generated", modes, &generated, &matrices);
+    bench_solve(c, modes, &generated, &matrices);
+    bench_backend(c, "numeric", modes, &numeric, &matrices);
+}
+
+/// Per-call comparisons for 1, 2 and 3 modes per link.
+fn per_call(c: &mut Criterion) {
+    bench_modes::<4, _>(c, 1, GeneratedModes1::new);
+    bench_modes::<6, _>(c, 2, GeneratedModes2::new);
+    bench_modes::<8, _>(c, 3, GeneratedModes3::new);
+}
+
+/// The generated single-call functions for 2 modes per link, trig of the angles included.
+fn one_call_two_modes(c: &mut Criterion) {
+    use generated::modes2::{dynamics_terms, mass_matrix_and_bias, Params, DOF};
+    let model = paper_model(2).expect("the paper's spec with 2 modes per link is valid");
+    let params = Params::from_source(&model);
+    let (q, qd) = representative_state::<DOF>();
+    let mut group = c.benchmark_group("one_call");
+    group.bench_function(BenchmarkId::new("dynamics_terms", 2), |b| {
+        b.iter(|| {
+            let (q, qd) = (black_box(&q), black_box(&qd));
+            let trig = JointTrig::from_angles(q[0], q[1]);
+            let (mut mass, mut rigid, mut coupling) = ([[0.0; DOF]; DOF], [0.0; DOF], [0.0; DOF]);
+            dynamics_terms(&params, q, qd, &trig, &mut mass, &mut rigid, &mut coupling);
+            (mass, rigid, coupling)
+        })
+    });
+    group.bench_function(BenchmarkId::new("mass_matrix_and_bias", 2), |b| {
+        b.iter(|| {
+            let (q, qd) = (black_box(&q), black_box(&qd));
+            let trig = JointTrig::from_angles(q[0], q[1]);
+            let (mut mass, mut bias) = ([[0.0; DOF]; DOF], [0.0; DOF]);
+            mass_matrix_and_bias(&params, q, qd, &trig, &mut mass, &mut bias);
+            (mass, bias)
+        })
+    });
+    group.finish();
+}
+
+/// Short runs: the whole file takes about a minute.
+fn short_runs() -> Criterion {
+    Criterion::default()
+        .sample_size(30)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(2))
+}
+
+criterion_group! {
+    name = dynamics_benches;
+    config = short_runs();
+    targets = per_call, one_call_two_modes
+}
+
+fn main() {
+    let start = SystemTime::now();
+    dynamics_benches();
+    Criterion::default().configure_from_args().final_summary();
+    let args: Vec<String> = std::env::args().collect();
+    if measuring(&args) {
+        print_ratios(&COMPARED_GROUPS, &[1, 2, 3], start);
+    }
+}

@@ -1,0 +1,142 @@
+//! Whole runs: one paper experiment (5 s at h = 1 ms, RK4, bang-bang 0.2 N m for 1 s each
+//! way, from rest, no payload) through `validate::simulate` on the generated backend for 1,
+//! 2 and 3 modes per link and on the numeric backend for 1 and 2; the 3-mode runs go at
+//! h = 0.5 ms, since `simulate` refuses 1 ms there (the third modes' damping gives a real
+//! eigenvalue near −3 900 1/s, beyond RK4's stability limit of about 0.72 ms). A numeric
+//! 3-mode run (about 40 000 evaluations of ~0.35 ms) would take ~15 s per sample and is left
+//! out to keep `cargo bench` short. Then the whole `flexarm reproduce` computation
+//! (`validate::reproduce::reproduce`: 6 payloads × 2 tip-load presets, generated backend,
+//! runs and Table II/III analysis, no file output) on rayon's threads and on one thread.
+//! After the run it prints the numeric / generated ratio of the 5 s runs.
+//!
+//! `cargo bench -p benches --bench runs`
+
+use std::hint::black_box;
+use std::time::{Duration, SystemTime};
+
+use benches::{measuring, paper_model, paper_run, print_ratios};
+use criterion::{criterion_group, BenchmarkId, Criterion, SamplingMode};
+use model_spec::{Experiment, ModalModel, Spec};
+use validate::backend::{BackendError, GeneratedModes1, GeneratedModes2, GeneratedModes3};
+use validate::dynamics::{Dynamics, ModelMatrices};
+use validate::numeric::NumericModel;
+use validate::reproduce::{reproduce, ReproductionOptions};
+use validate::simulate::simulate;
+
+/// Criterion group of the 5 s runs at the paper's step, 1 ms.
+const RUN_GROUP: &str = "run_5s";
+
+/// Criterion group of the 5 s runs at half the paper's step (3 modes per link).
+const HALF_STEP_RUN_GROUP: &str = "run_5s_half_ms";
+
+/// The step of the 3-mode runs, s: the largest round step inside RK4's stability limit.
+const THREE_MODE_STEP: f64 = 5e-4;
+
+/// Registers the 5 s run of one backend as `group/backend/modes`; `step` replaces the
+/// paper's 1 ms (s) and files the run under [`HALF_STEP_RUN_GROUP`].
+fn bench_run<const D: usize, B: Dynamics<D>>(
+    c: &mut Criterion,
+    backend_name: &str,
+    modes: usize,
+    step: Option<f64>,
+    backend: &B,
+    matrices: &ModelMatrices<D>,
+) {
+    let (torque, options) = paper_run(step).expect("the paper's torque is valid");
+    let group_name = if step.is_some() {
+        HALF_STEP_RUN_GROUP
+    } else {
+        RUN_GROUP
+    };
+    let mut group = c.benchmark_group(group_name);
+    // Numeric runs take seconds: flat sampling runs each sample once, not 1 + 2 + … + n times.
+    group.sampling_mode(SamplingMode::Flat);
+    group.bench_function(BenchmarkId::new(backend_name, modes), |b| {
+        b.iter(|| {
+            simulate(
+                backend,
+                matrices,
+                &torque,
+                black_box([0.0; D]),
+                [0.0; D],
+                &options,
+            )
+            .expect("the paper's run completes")
+        })
+    });
+    group.finish();
+}
+
+/// The 5 s run of the generated backend for one number of modes per link, and of the
+/// numeric backend if `with_numeric`.
+fn bench_modes<const D: usize, G: Dynamics<D>>(
+    c: &mut Criterion,
+    modes: usize,
+    step: Option<f64>,
+    with_numeric: bool,
+    build: impl Fn(&ModalModel) -> Result<G, BackendError>,
+) {
+    let model = paper_model(modes).expect("the paper's spec with 1 to 3 modes per link is valid");
+    let matrices = ModelMatrices::<D>::from_modal(&model).expect("matrices fit the model");
+    let generated = build(&model).expect("generated backend fits the model");
+    bench_run(c, "generated", modes, step, &generated, &matrices);
+    if with_numeric {
+        let numeric = NumericModel::<D>::new(&model).expect("numeric backend fits the model");
+        bench_run(c, "numeric", modes, step, &numeric, &matrices);
+    }
+}
+
+/// The 5 s paper run on every backend (3 modes per link at half the step, generated only).
+fn paper_runs(c: &mut Criterion) {
+    bench_modes::<4, _>(c, 1, None, true, GeneratedModes1::new);
+    bench_modes::<6, _>(c, 2, None, true, GeneratedModes2::new);
+    bench_modes::<8, _>(c, 3, Some(THREE_MODE_STEP), false, GeneratedModes3::new);
+}
+
+/// `flexarm reproduce` without the file output: 12 runs and their analysis.
+fn reproduction(c: &mut Criterion) {
+    let spec = Spec::paper();
+    let experiment = Experiment::paper();
+    let options = ReproductionOptions::default();
+    let single_thread = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("a one-thread pool");
+    let mut group = c.benchmark_group("reproduce_12_runs");
+    group.sampling_mode(SamplingMode::Flat);
+    group.bench_function("rayon", |b| {
+        b.iter(|| reproduce(&experiment, black_box(&spec), &options).expect("reproduction"))
+    });
+    group.bench_function("one_thread", |b| {
+        b.iter(|| {
+            single_thread
+                .install(|| reproduce(&experiment, black_box(&spec), &options))
+                .expect("reproduction")
+        })
+    });
+    group.finish();
+}
+
+/// Ten samples of a few seconds at most: the numeric runs dominate the file's time.
+fn short_runs() -> Criterion {
+    Criterion::default()
+        .sample_size(10)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(3))
+}
+
+criterion_group! {
+    name = run_benches;
+    config = short_runs();
+    targets = paper_runs, reproduction
+}
+
+fn main() {
+    let start = SystemTime::now();
+    run_benches();
+    Criterion::default().configure_from_args().final_summary();
+    let args: Vec<String> = std::env::args().collect();
+    if measuring(&args) {
+        print_ratios(&[RUN_GROUP], &[1, 2], start);
+    }
+}
