@@ -2,39 +2,13 @@
 //! are consistent (T = ½ Q̇ᵀ M Q̇, U = ½ Qᵀ K Q, tips of the straight arm), and a state of the
 //! wrong length is refused with the expected count (exit code 2).
 
-use std::process::{Command, Output};
+mod common;
+use common::{flexarm, json, numbers};
 
 use serde_json::Value;
 
-fn flexarm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_flexarm"))
-        .args(args)
-        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
-        .output()
-        .expect("flexarm runs")
-}
-
-fn json(args: &[&str]) -> Value {
-    let output = flexarm(args);
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    serde_json::from_slice(&output.stdout).expect("stdout is JSON")
-}
-
-fn vector(value: &Value) -> Vec<f64> {
-    value
-        .as_array()
-        .expect("an array")
-        .iter()
-        .map(|v| v.as_f64().expect("a number"))
-        .collect()
-}
-
 fn matrix(value: &Value) -> Vec<Vec<f64>> {
-    value.as_array().expect("rows").iter().map(vector).collect()
+    value.as_array().expect("rows").iter().map(numbers).collect()
 }
 
 fn quadratic_form(m: &[Vec<f64>], x: &[f64]) -> f64 {
@@ -78,8 +52,8 @@ fn json_has_exactly_the_documented_keys_and_shapes() {
         assert_eq!(m.len(), 6, "{name}");
         assert!(m.iter().all(|row| row.len() == 6), "{name}");
     }
-    assert_eq!(vector(&document["f"]).len(), 6);
-    assert_eq!(vector(&document["g"]).len(), 6);
+    assert_eq!(numbers(&document["f"]).len(), 6);
+    assert_eq!(numbers(&document["g"]).len(), 6);
     let tips = matrix(&document["tip_positions"]);
     assert_eq!(tips.len(), 2);
     assert!(tips.iter().all(|p| p.len() == 2));
@@ -129,7 +103,7 @@ fn the_straight_arm_at_rest_has_its_tips_on_the_x_axis() {
     let tips = matrix(&document["tip_positions"]);
     assert_eq!(tips, [vec![0.5, 0.0], vec![1.0, 0.0]]);
     assert_eq!(document["kinetic_energy"].as_f64(), Some(0.0));
-    assert!(vector(&document["f"]).iter().all(|&v| v == 0.0));
+    assert!(numbers(&document["f"]).iter().all(|&v| v == 0.0));
 }
 
 #[test]

@@ -1,36 +1,8 @@
 //! `flexarm modal` runs as a program: the JSON has the documented shape (flexible modes only,
 //! ascending), follows `--modes`, `--payload-kg` and `--theta2`, and bad input exits with 2.
 
-use std::process::{Command, Output};
-
-use serde_json::Value;
-
-fn flexarm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_flexarm"))
-        .args(args)
-        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
-        .output()
-        .expect("flexarm runs")
-}
-
-fn json(args: &[&str]) -> Value {
-    let output = flexarm(args);
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    serde_json::from_slice(&output.stdout).expect("stdout is JSON")
-}
-
-fn numbers(value: &Value) -> Vec<f64> {
-    value
-        .as_array()
-        .expect("an array")
-        .iter()
-        .map(|v| v.as_f64().expect("a number"))
-        .collect()
-}
+mod common;
+use common::{flexarm, json, numbers};
 
 fn ascending(values: &[f64]) -> bool {
     values.windows(2).all(|pair| pair[0] <= pair[1])

@@ -1,29 +1,12 @@
 //! `flexarm modes` runs as a program: the JSON has exactly the documented shape and values
 //! that follow the spec, and a bad spec is a clean error naming the field (exit code 2).
 
+mod common;
+use common::{flexarm, json};
+
 use std::path::PathBuf;
-use std::process::{Command, Output};
 
 use serde_json::Value;
-
-fn flexarm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_flexarm"))
-        .args(args)
-        // The workspace root, so the default spec path resolves.
-        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
-        .output()
-        .expect("flexarm runs")
-}
-
-fn json(args: &[&str]) -> Value {
-    let output = flexarm(args);
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    serde_json::from_slice(&output.stdout).expect("stdout is JSON")
-}
 
 fn keys(value: &Value) -> Vec<&str> {
     let mut keys: Vec<&str> = value

@@ -2,18 +2,12 @@
 //! Markdown and CSV beside the paper's values, Figures 2–5 as SVG (with their text) and PNG,
 //! and results.json; an experiment that is not bang-bang is refused (exit code 2).
 
+mod common;
+use common::flexarm;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use serde_json::Value;
-
-fn flexarm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_flexarm"))
-        .args(args)
-        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
-        .output()
-        .expect("flexarm runs")
-}
 
 fn temporary_directory(name: &str) -> PathBuf {
     let path = std::env::temp_dir().join(format!("flexarm_{name}_{}", std::process::id()));

@@ -2,16 +2,10 @@
 //! including t = 0, full-precision numbers; the two backends agree; an RK4 step that cannot
 //! be stable and other bad input are refused with `error: …` and exit code 2.
 
-use std::process::{Command, Output};
+mod common;
+use common::flexarm;
 
-fn flexarm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_flexarm"))
-        .args(args)
-        // The workspace root, so the default spec and experiment paths resolve.
-        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
-        .output()
-        .expect("flexarm runs")
-}
+use std::process::Output;
 
 fn stdout_of(args: &[&str]) -> String {
     let output = flexarm(args);

@@ -3,6 +3,41 @@
 // Each test crate compiles this module on its own and uses a subset of it.
 #![allow(dead_code)]
 
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+/// Runs the `flexarm` binary from the workspace root, so the default spec and experiment
+/// paths resolve.
+pub fn flexarm(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_flexarm"))
+        .args(args)
+        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+        .output()
+        .expect("flexarm runs")
+}
+
+/// Runs `flexarm`, asserts success and parses its standard output as JSON.
+pub fn json(args: &[&str]) -> Value {
+    let output = flexarm(args);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    serde_json::from_slice(&output.stdout).expect("stdout is JSON")
+}
+
+/// A JSON array of numbers.
+pub fn numbers(value: &Value) -> Vec<f64> {
+    value
+        .as_array()
+        .expect("an array")
+        .iter()
+        .map(|v| v.as_f64().expect("a number"))
+        .collect()
+}
+
 /// splitmix64: a small seeded generator so that every run checks the same states.
 pub struct SplitMix64(pub u64);
 
