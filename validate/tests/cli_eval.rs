@@ -8,7 +8,12 @@ use common::{flexarm, json, numbers};
 use serde_json::Value;
 
 fn matrix(value: &Value) -> Vec<Vec<f64>> {
-    value.as_array().expect("rows").iter().map(numbers).collect()
+    value
+        .as_array()
+        .expect("rows")
+        .iter()
+        .map(numbers)
+        .collect()
 }
 
 fn quadratic_form(m: &[Vec<f64>], x: &[f64]) -> f64 {
