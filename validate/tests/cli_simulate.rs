@@ -151,3 +151,11 @@ fn unsupported_mode_counts_and_bad_files_are_clear_errors() {
     );
     assert_refused(&flexarm(&["simulate", "--payload-kg", "-1"]), &["payload"]);
 }
+
+#[test]
+fn a_non_positive_step_or_duration_is_refused_naming_the_option() {
+    for (flag, value) in [("--step", "-0.001"), ("--step", "0"), ("--duration", "-5")] {
+        let output = flexarm(&["simulate", flag, value]);
+        assert_refused(&output, &[flag.trim_start_matches("--"), "positive"]);
+    }
+}

@@ -57,10 +57,10 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "FILE")]
     pub experiment: Option<PathBuf>,
     /// Length of the run, s, replacing the experiment's.
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub duration: Option<f64>,
     /// RK4 step, s, replacing the experiment's.
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub step: Option<f64>,
     /// Backend of the equations of motion.
     #[arg(long, value_enum, default_value_t = BackendChoice::Generated)]
