@@ -15,6 +15,8 @@ mod emit;
 mod render;
 mod symbols;
 
+use symbols::Structure;
+
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -23,6 +25,8 @@ struct Options {
     /// Hidden child mode: derive one module and write it to a file.
     module: Option<(usize, PathBuf)>,
     check: bool,
+    /// Optional bodies left out of the derivation (`--without`).
+    structure: Structure,
     modes: Vec<usize>,
     out: PathBuf,
     timings: bool,
@@ -32,6 +36,7 @@ fn parse_args() -> Result<Options, String> {
     let mut options = Options {
         module: None,
         check: false,
+        structure: Structure::FULL,
         modes: vec![1, 2, 3],
         out: PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../generated/src"),
         timings: false,
@@ -63,9 +68,20 @@ fn parse_args() -> Result<Options, String> {
                     .ok_or("--module N needs --to FILE")?;
                 options.module = Some((n, PathBuf::from(to)));
             }
+            "--without" => {
+                let list = args
+                    .next()
+                    .ok_or("--without needs a list such as payload_inertia")?;
+                for part in list.split(',') {
+                    options.structure = options.structure.without(part.trim())?;
+                }
+            }
             "--out" => options.out = PathBuf::from(args.next().ok_or("--out needs a directory")?),
             "-h" | "--help" => {
-                println!("usage: codegen [--check] [--modes 1,2,3] [--out DIR] [--timings]");
+                println!(
+                    "usage: codegen [--check] [--modes 1,2,3] [--without PARTS] [--out DIR] [--timings]\n\
+                     PARTS: comma-separated hub_inertias, motor2_mass, payload_mass, payload_inertia"
+                );
                 std::process::exit(0);
             }
             other => return Err(format!("unknown argument `{other}` (try --help)")),
@@ -83,7 +99,7 @@ fn main() -> ExitCode {
         }
     };
     if let Some((n, to)) = &options.module {
-        return match std::fs::write(to, render::module(*n)) {
+        return match std::fs::write(to, render::module(*n, options.structure)) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
                 eprintln!("error: cannot write {}: {e}", to.display());
@@ -91,10 +107,15 @@ fn main() -> ExitCode {
             }
         };
     }
-    let mut files = vec![("lib.rs".to_string(), render::library(&options.modes))];
-    for &n in &options.modes {
+    let names: Vec<String> = options
+        .modes
+        .iter()
+        .map(|&n| options.structure.module_name(n))
+        .collect();
+    let mut files = vec![("lib.rs".to_string(), render::library(&names))];
+    for (&n, name) in options.modes.iter().zip(&names) {
         let start = Instant::now();
-        let text = match derive_in_child(n) {
+        let text = match derive_in_child(n, &options.structure) {
             Ok(text) => text,
             Err(message) => {
                 eprintln!("error: modes_per_link = {n}: {message}");
@@ -107,7 +128,7 @@ fn main() -> ExitCode {
                 start.elapsed().as_secs_f64()
             );
         }
-        files.push((format!("modes{n}.rs"), text));
+        files.push((format!("{name}.rs"), text));
     }
     let mut stale = false;
     for (name, text) in &files {
@@ -138,14 +159,18 @@ fn main() -> ExitCode {
 }
 
 /// Runs `codegen --module n` in a fresh process and returns the module's text.
-fn derive_in_child(n: usize) -> Result<String, String> {
+fn derive_in_child(n: usize, structure: &Structure) -> Result<String, String> {
     let exe =
         std::env::current_exe().map_err(|e| format!("cannot locate the codegen binary: {e}"))?;
     let to = std::env::temp_dir().join(format!(
         "flexarm-codegen-{}-modes{n}.rs",
         std::process::id()
     ));
-    let output = std::process::Command::new(exe)
+    let mut command = std::process::Command::new(exe);
+    if !structure.absent().is_empty() {
+        command.args(["--without", &structure.absent().join(",")]);
+    }
+    let output = command
         .args(["--module", &n.to_string(), "--to"])
         .arg(&to)
         .output()

@@ -2,7 +2,7 @@
 
 use crate::derive::Derivation;
 use crate::emit::{emit, Input, OpCount};
-use crate::symbols::{Parameter, Symbols};
+use crate::symbols::{Parameter, Structure, Symbols};
 use askama::Template;
 use symbolica::prelude::*;
 
@@ -25,6 +25,8 @@ pub struct Function {
 #[template(path = "module.rs.txt", escape = "none")]
 struct ModuleTemplate {
     n: usize,
+    structure_text: String,
+    command_text: String,
     dof: usize,
     modal_names: Vec<String>,
     params: Vec<Parameter>,
@@ -34,21 +36,21 @@ struct ModuleTemplate {
 #[derive(Template)]
 #[template(path = "lib.rs.txt", escape = "none")]
 struct LibraryTemplate {
-    modes: Vec<usize>,
+    modules: Vec<String>,
 }
 
-/// `generated/src/lib.rs` for the given module list.
-pub fn library(modes: &[usize]) -> String {
+/// `generated/src/lib.rs` for the given module names.
+pub fn library(modules: &[String]) -> String {
     LibraryTemplate {
-        modes: modes.to_vec(),
+        modules: modules.to_vec(),
     }
     .render()
     .expect("lib.rs template renders")
 }
 
-/// `generated/src/modesN.rs`.
-pub fn module(n: usize) -> String {
-    let s = Symbols::new(n);
+/// `generated/src/modesN.rs` (or a module of a reduced structure).
+pub fn module(n: usize, structure: Structure) -> String {
+    let s = Symbols::new(n, structure);
     let d = Derivation::new(&s);
     let dof = s.dof();
     let mut inputs: Vec<Input> = s
@@ -298,8 +300,22 @@ pub fn module(n: usize) -> String {
     let modal_names = (1..=2)
         .flat_map(|i| (1..=n).map(move |j| format!("q{i}{j}")))
         .collect();
+    let (structure_text, command_text) = if structure == Structure::FULL {
+        (
+            "(hub inertias, motor-2 mass, payload mass and\n//! payload inertia all present as runtime parameters)".to_string(),
+            "Regenerate with `cargo codegen`\n//! (`cargo run -p codegen --release`); `cargo codegen --check` fails when this file is stale.".to_string(),
+        )
+    } else {
+        let absent = structure.absent().join(",");
+        (
+            format!("(left out, exactly zero: `{absent}`;\n//! the other bodies present as runtime parameters)"),
+            format!("Regenerate with\n//! `cargo codegen --modes {n} --without {absent} --out DIR`."),
+        )
+    };
     ModuleTemplate {
         n,
+        structure_text,
+        command_text,
         dof,
         modal_names,
         params: s.params.clone(),

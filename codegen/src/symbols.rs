@@ -20,6 +20,92 @@ pub struct Parameter {
     pub symbol: Symbol,
 }
 
+/// The structural part of a spec: which optional bodies the derivation includes. An absent
+/// body's parameters are exactly zero in the derivation and are not fields of `Params`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Structure {
+    /// Hub inertias `J_h1`, `J_h2`.
+    pub hub_inertias: bool,
+    /// Mass of motor 2, `M_h2`.
+    pub motor2_mass: bool,
+    /// Payload mass `M_p`.
+    pub payload_mass: bool,
+    /// Payload inertia `J_p`.
+    pub payload_inertia: bool,
+}
+
+impl Structure {
+    /// Every body present (the committed modules).
+    pub const FULL: Structure = Structure {
+        hub_inertias: true,
+        motor2_mass: true,
+        payload_mass: true,
+        payload_inertia: true,
+    };
+
+    /// The names accepted by `--without`, with the parameter fields each one removes.
+    pub const PARTS: [(&'static str, &'static [&'static str]); 4] = [
+        ("hub_inertias", &["jh1", "jh2"]),
+        ("motor2_mass", &["mh2"]),
+        ("payload_mass", &["mp"]),
+        ("payload_inertia", &["jp"]),
+    ];
+
+    fn present(&self, part: &str) -> bool {
+        match part {
+            "hub_inertias" => self.hub_inertias,
+            "motor2_mass" => self.motor2_mass,
+            "payload_mass" => self.payload_mass,
+            "payload_inertia" => self.payload_inertia,
+            _ => true,
+        }
+    }
+
+    /// Removes a part by its `--without` name.
+    pub fn without(mut self, part: &str) -> Result<Structure, String> {
+        match part {
+            "hub_inertias" => self.hub_inertias = false,
+            "motor2_mass" => self.motor2_mass = false,
+            "payload_mass" => self.payload_mass = false,
+            "payload_inertia" => self.payload_inertia = false,
+            other => {
+                let names: Vec<&str> = Self::PARTS.iter().map(|(name, _)| *name).collect();
+                return Err(format!(
+                    "--without: unknown part `{other}` (one of {})",
+                    names.join(", ")
+                ));
+            }
+        }
+        Ok(self)
+    }
+
+    /// The names of the absent parts, in `PARTS` order.
+    pub fn absent(&self) -> Vec<&'static str> {
+        Self::PARTS
+            .iter()
+            .filter(|(name, _)| !self.present(name))
+            .map(|(name, _)| *name)
+            .collect()
+    }
+
+    /// Whether the parameter `field` is left out.
+    fn omits(&self, field: &str) -> bool {
+        Self::PARTS
+            .iter()
+            .any(|(name, fields)| !self.present(name) && fields.contains(&field))
+    }
+
+    /// Module name: `modesN`, with `_without_<part>` for each absent part.
+    pub fn module_name(&self, n: usize) -> String {
+        let mut name = format!("modes{n}");
+        for part in self.absent() {
+            name.push_str("_without_");
+            name.push_str(part);
+        }
+        name
+    }
+}
+
 /// All symbols of a model with `n` assumed modes per link.
 pub struct Symbols {
     /// Assumed modes per link.
@@ -40,10 +126,12 @@ pub struct Symbols {
     pub shape: [Vec<Symbol>; 2],
     /// Every runtime parameter, in `Params` field order.
     pub params: Vec<Parameter>,
+    /// Which optional bodies are present.
+    pub structure: Structure,
 }
 
 impl Symbols {
-    pub fn new(n: usize) -> Symbols {
+    pub fn new(n: usize, structure: Structure) -> Symbols {
         let mut q = vec![symbol!("th1"), symbol!("th2")];
         let mut qd = vec![symbol!("dth1"), symbol!("dth2")];
         for i in 1..=2 {
@@ -59,6 +147,9 @@ impl Symbols {
         });
         let mut params = Vec::new();
         let mut add = |field: String, doc: String, constant: String| {
+            if structure.omits(&field) {
+                return;
+            }
             let symbol = sym(&field);
             params.push(Parameter {
                 field,
@@ -185,11 +276,15 @@ impl Symbols {
             x: symbol!("x"),
             shape,
             params,
+            structure,
         }
     }
 
-    /// The parameter symbol with the given field name.
+    /// The parameter symbol with the given field name (exactly zero for an absent body).
     pub fn p(&self, field: &str) -> Atom {
+        if self.structure.omits(field) {
+            return Atom::num(0);
+        }
         let found = self.params.iter().find(|p| p.field == field);
         Atom::var(
             found
