@@ -285,10 +285,16 @@ generated_backend!(GeneratedModes3, modes3, 3);
 /// `Result<_, BackendError>`: `Ok(body)`, or
 /// [`BackendError::UnsupportedModesPerLink`] unless the model has 1, 2 or 3 modes per link.
 ///
-/// ```ignore
+/// ```
+/// use validate::dynamics::Dynamics;
+/// # fn main() -> Result<(), Box<dyn std::error::Error>> {
+/// let modal_model = model_spec::ModalModel::new(&model_spec::Spec::paper())?;
 /// let energy = validate::with_model!(&modal_model, D, |arm, _matrices| {
 ///     arm.kinetic_energy(&[0.0; D], &[1.0; D])
 /// })?;
+/// assert!(energy > 0.0);
+/// # Ok(())
+/// # }
 /// ```
 #[macro_export]
 macro_rules! with_model {
