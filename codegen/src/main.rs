@@ -6,9 +6,9 @@
 //! code is 1 when they differ. Everything runs on one thread (Symbolica's restricted mode).
 //!
 //! Each module is derived in a child process of its own (`codegen --module N --to FILE`), one
-//! after the other: Symbolica's optimiser orders terms by symbol creation order, so a fresh
-//! process per module makes `modesN.rs` depend on `N` alone, not on which other modules were
-//! generated in the same run.
+//! after the other. Derived in one process, `modes2.rs` came out different depending on
+//! whether `modes1` had been derived before it (measured: another optimised instruction
+//! order); a fresh process per module makes `modesN.rs` depend on `N` (and `--without`) alone.
 
 mod derive;
 mod emit;

@@ -289,12 +289,11 @@ pub fn module(n: usize, structure: Structure) -> String {
         lines: d_lines,
         ops: OpCount::default(),
     });
-    let mut force_lines = vec![
+    let force_lines = vec![
         "*out = [0.0; DOF];".to_string(),
         "out[0] = p.g1 * tau[0];".into(),
         "out[1] = p.g2 * tau[1];".into(),
     ];
-    force_lines.shrink_to_fit();
     functions.push(Function { name: "generalized_forces".into(), doc: "/// Generalised forces `[G_1 τ_1, G_2 τ_2, 0, …]` of eq. 27 from the motor torques `tau`, N m.".into(), signature: "p: &Params, tau: &[f64; 2], out: &mut [f64; DOF]".into(), returns: false, lines: force_lines, ops: OpCount { additions: 0, multiplications: 2, divisions: 0 } });
 
     let modal_names = (1..=2)
