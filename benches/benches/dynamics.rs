@@ -19,9 +19,9 @@ use benches::{
 use criterion::{criterion_group, BenchmarkId, Criterion};
 use generated::JointTrig;
 use nalgebra::{SMatrix, SVector};
-use validate::backend::{GeneratedModes1, GeneratedModes2, GeneratedModes3};
-use validate::dynamics::{Dynamics, ModelMatrices};
-use validate::numeric::NumericModel;
+use validate::model::generated::{GeneratedModes1, GeneratedModes2, GeneratedModes3};
+use validate::model::numeric::NumericModel;
+use validate::model::{Dynamics, ModelMatrices};
 
 /// The three per-call quantities compared between the backends (criterion group names).
 const COMPARED_GROUPS: [&str; 3] = ["mass_matrix", "velocity_terms", "acceleration"];
@@ -99,7 +99,7 @@ fn bench_solve<const D: usize, B: Dynamics<D>>(
 fn bench_modes<const D: usize, G: Dynamics<D>>(
     c: &mut Criterion,
     modes: usize,
-    build: impl Fn(&model_spec::ModalModel) -> Result<G, validate::backend::BackendError>,
+    build: impl Fn(&model_spec::ModalModel) -> Result<G, validate::model::generated::BackendError>,
 ) {
     let model = paper_model(modes).expect("the paper's spec with 1 to 3 modes per link is valid");
     let matrices = ModelMatrices::<D>::from_modal(&model).expect("matrices fit the model");

@@ -5,7 +5,7 @@
 //! eigenvalue near −3 900 1/s, beyond RK4's stability limit of about 0.72 ms). A numeric
 //! 3-mode run (about 40 000 evaluations of ~0.35 ms) would take ~15 s per sample and is left
 //! out to keep `cargo bench` short. Then the whole `flexarm reproduce` computation
-//! (`validate::reproduce::reproduce`: 6 payloads × 2 tip-load presets, generated backend,
+//! (`validate::paper::reproduce`: 6 payloads × 2 tip-load presets, generated backend,
 //! runs and Table II/III analysis, no file output) on rayon's threads and on one thread.
 //! After the run it prints the numeric / generated ratio of the 5 s runs.
 //!
@@ -17,10 +17,10 @@ use std::time::{Duration, SystemTime};
 use benches::{measuring, paper_model, paper_run, print_ratios};
 use criterion::{criterion_group, BenchmarkId, Criterion, SamplingMode};
 use model_spec::{Experiment, ModalModel, Spec};
-use validate::backend::{BackendError, GeneratedModes1, GeneratedModes2, GeneratedModes3};
-use validate::dynamics::{Dynamics, ModelMatrices};
-use validate::numeric::NumericModel;
-use validate::reproduce::{reproduce, ReproductionOptions};
+use validate::model::generated::{BackendError, GeneratedModes1, GeneratedModes2, GeneratedModes3};
+use validate::model::numeric::NumericModel;
+use validate::model::{Dynamics, ModelMatrices};
+use validate::paper::{reproduce, ReproductionOptions};
 use validate::simulate::simulate;
 
 /// Criterion group of the 5 s runs at the paper's step, 1 ms.

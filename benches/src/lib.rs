@@ -8,9 +8,9 @@ use std::path::{Path, PathBuf};
 use std::time::SystemTime;
 
 use model_spec::{Experiment, ModalModel, ModelError, Spec, SpecError};
-use validate::dynamics::{Dynamics, ModelMatrices};
+use validate::model::{Dynamics, ModelMatrices};
+use validate::simulate::torque::{Torque, TorqueError};
 use validate::simulate::SimulationOptions;
-use validate::torque::{Torque, TorqueError};
 
 /// Why a benchmark could not be set up.
 #[derive(Debug, thiserror::Error)]
@@ -176,8 +176,8 @@ pub fn format_duration(nanoseconds: f64) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use validate::backend::GeneratedModes2;
-    use validate::numeric::NumericModel;
+    use validate::model::generated::GeneratedModes2;
+    use validate::model::numeric::NumericModel;
 
     #[test]
     fn acceleration_of_generated_and_numeric_backends_agree() {

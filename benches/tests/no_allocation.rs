@@ -12,9 +12,9 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 use benches::{paper_model, paper_run};
-use validate::backend::{GeneratedModes1, GeneratedModes2, GeneratedModes3};
-use validate::dynamics::{Dynamics, ModelMatrices};
-use validate::numeric::NumericModel;
+use validate::model::generated::{GeneratedModes1, GeneratedModes2, GeneratedModes3};
+use validate::model::numeric::NumericModel;
+use validate::model::{Dynamics, ModelMatrices};
 use validate::simulate::{simulate, SimulationOptions};
 
 /// The system allocator, counting the allocations (and reallocations) of each thread.

@@ -1,10 +1,10 @@
-//! Validation, simulation and analysis of the two-link flexible arm model.
+//! Validation, simulation and analysis of the two-link flexible arm model. The modules follow
+//! the data flow: [`model`] (the backends of eq. 27: generated closed form and numeric
+//! reference) → [`simulate`] (RK4 forward dynamics under a torque input) and [`linear`]
+//! (linearised modal analysis) → [`analysis`] (signal analysis of the runs) → [`paper`] (the
+//! paper's experiment, its report and figures).
 pub mod analysis;
-pub mod backend;
-pub mod dynamics;
-pub mod modal;
-pub mod numeric;
-pub mod plots;
-pub mod reproduce;
+pub mod linear;
+pub mod model;
+pub mod paper;
 pub mod simulate;
-pub mod torque;

@@ -1,5 +1,5 @@
 //! The generated closed form (`generated::modes1/2/3`) agrees with the independent numeric
-//! energy-based model (`validate::numeric`, quadrature plus automatic differentiation) to
+//! energy-based model (`validate::model::numeric`, quadrature plus automatic differentiation) to
 //! round-off: `M`, `f`, `g`, `T`, `U`, tip positions, tip accelerations and link normals at
 //! 1000 seeded random states for every mode count, both tip-load presets and payloads 0 and
 //! 0.1 kg.
@@ -11,9 +11,9 @@
 mod common;
 use common::SplitMix64;
 use model_spec::{ModalModel, Spec, TipLoadPreset};
-use validate::backend::{BackendError, GeneratedModes2, GeneratedModes3};
-use validate::dynamics::Dynamics;
-use validate::numeric::NumericModel;
+use validate::model::generated::{BackendError, GeneratedModes2, GeneratedModes3};
+use validate::model::numeric::NumericModel;
+use validate::model::Dynamics;
 use validate::with_model;
 
 /// Largest accepted relative difference per quantity and state.

@@ -1,4 +1,4 @@
-//! Claims about the numeric energy-based reference model (`validate::numeric`) that need no
+//! Claims about the numeric energy-based reference model (`validate::model::numeric`) that need no
 //! generated code: its `M` is the Hessian of its `T`, its `U` is `½ qᵀ K q` with `model_spec`'s
 //! `K`, its rigid limit is the textbook two-link arm, `h` satisfies the power identity, the tip
 //! kinematics are those of MODEL.md, and the quadrature has converged.
@@ -10,9 +10,9 @@
 mod common;
 use common::SplitMix64;
 use model_spec::{ModalModel, Spec, TipLoadPreset};
-use validate::backend::BackendError;
-use validate::dynamics::{Dynamics, ModelMatrices};
-use validate::numeric::NumericModel;
+use validate::model::generated::BackendError;
+use validate::model::numeric::NumericModel;
+use validate::model::{Dynamics, ModelMatrices};
 
 /// The paper's arm with `modes` modes per link, the given tip-load preset, a 0.1 kg payload
 /// and a nonzero payload inertia (so that every term of `T` is exercised).

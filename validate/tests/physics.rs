@@ -5,10 +5,10 @@
 //! joint angles converge at fourth order when the step is halved.
 
 use model_spec::{ModalModel, Spec};
-use validate::backend::GeneratedModes2;
-use validate::dynamics::ModelMatrices;
+use validate::model::generated::GeneratedModes2;
+use validate::model::ModelMatrices;
+use validate::simulate::torque::Torque;
 use validate::simulate::{simulate, SimulationOptions, Trajectory};
-use validate::torque::Torque;
 
 const D: usize = GeneratedModes2::DOF;
 

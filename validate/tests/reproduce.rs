@@ -10,7 +10,7 @@ use std::fmt::Write;
 use std::sync::OnceLock;
 
 use model_spec::{Experiment, Spec, TipLoadPreset};
-use validate::reproduce::{reproduce, PresetReproduction, Reproduction, ReproductionOptions};
+use validate::paper::{reproduce, PresetReproduction, Reproduction, ReproductionOptions};
 
 /// The reproduction of the embedded paper experiment on the embedded paper spec, run once.
 fn reproduction() -> &'static Reproduction {

@@ -5,9 +5,9 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-use validate::dynamics::{Dynamics, ModelMatrices};
+use validate::model::{Dynamics, ModelMatrices};
+use validate::simulate::torque::Torque;
 use validate::simulate::{simulate, SimulationOptions};
-use validate::torque::Torque;
 
 struct CountingAllocator;
 

@@ -5,10 +5,10 @@
 
 use validate::analysis::peaks::{find_peaks, PeakOptions};
 use validate::analysis::spectrum::{bang_bang_mask, normalise_by_input, periodogram, Window};
-use validate::dynamics::{Dynamics, ModelMatrices};
-use validate::modal::{HubCondition, LinearisedModel};
+use validate::linear::modal::{HubCondition, LinearisedModel};
+use validate::model::{Dynamics, ModelMatrices};
+use validate::simulate::torque::Torque;
 use validate::simulate::{simulate, SimulationOptions};
-use validate::torque::Torque;
 
 /// Hub inertia `J`, modal mass `m`, inertial coupling `c`: `M = [[J, c], [c, m]]`.
 const HUB_INERTIA: f64 = 0.05;

@@ -154,7 +154,7 @@ pub fn parse_state(option: &'static str, text: &str, modes: usize) -> Result<Vec
 macro_rules! evaluate_module {
     ($module:ident, $backend:ident, $model:expr, $q:expr, $qd:expr) => {{
         use generated::$module as module;
-        let backend = validate::backend::$backend::new($model)?;
+        let backend = validate::model::generated::$backend::new($model)?;
         let params = backend.params();
         let mut q = [0.0; module::DOF];
         q.copy_from_slice($q);
@@ -192,7 +192,7 @@ pub fn run(args: &EvalArgs) -> CliResult {
     let model = ModalModel::new(&spec)?;
     let modes = model.modes_per_link();
     // Check the mode count before the vectors, so that an unsupported count is named as such.
-    validate::backend::generated_dof(modes)?;
+    validate::model::generated::generated_dof(modes)?;
     let q = parse_state("q", &args.q, modes)?;
     let qd = parse_state("qdot", &args.qdot, modes)?;
     let terms = match modes {
@@ -200,10 +200,12 @@ pub fn run(args: &EvalArgs) -> CliResult {
         2 => evaluate_module!(modes2, GeneratedModes2, &model, &q, &qd),
         3 => evaluate_module!(modes3, GeneratedModes3, &model, &q, &qd),
         other => {
-            return Err(validate::backend::BackendError::UnsupportedModesPerLink {
-                modes_per_link: other,
-            }
-            .into())
+            return Err(
+                validate::model::generated::BackendError::UnsupportedModesPerLink {
+                    modes_per_link: other,
+                }
+                .into(),
+            )
         }
     };
     let stdout = std::io::stdout();

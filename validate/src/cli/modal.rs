@@ -9,7 +9,7 @@ use model_spec::{ModalModel, Spec};
 use serde::Serialize;
 
 use super::{CliResult, ModelArgs};
-use validate::reproduce::linearised::{linear_summary, LinearSummary};
+use validate::paper::linearised::{linear_summary, LinearSummary};
 
 /// Options of `flexarm modal`.
 #[derive(Debug, Args)]

@@ -12,11 +12,11 @@ use rayon::prelude::*;
 
 use super::simulate::load_experiment;
 use super::{load_spec, CliResult};
-use validate::plots::write_paper_figures;
-use validate::reproduce::report::{
+use validate::paper::plots::write_paper_figures;
+use validate::paper::report::{
     results_json, table2_csv, table2_markdown, table3_csv, table3_markdown, terminal_summary,
 };
-use validate::reproduce::{reproduce, ReproductionOptions};
+use validate::paper::{reproduce, ReproductionOptions};
 
 /// Options of `flexarm reproduce`.
 #[derive(Debug, Args)]

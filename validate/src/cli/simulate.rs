@@ -12,10 +12,10 @@ use model_spec::{Experiment, ModalModel, SpecError};
 use super::eval::coordinate_names;
 use super::CliResult;
 use super::ModelArgs;
-use validate::dynamics::{Dynamics, ModelMatrices};
-use validate::numeric::NumericModel;
+use validate::model::numeric::NumericModel;
+use validate::model::{Dynamics, ModelMatrices};
+use validate::simulate::torque::Torque;
 use validate::simulate::{simulate, SimulationOptions, Trajectory};
-use validate::torque::Torque;
 
 /// Where `--experiment` looks when it is not given, relative to the current directory.
 pub const DEFAULT_EXPERIMENT_PATH: &str = "model_spec/experiments/paper_payload_sweep.toml";

@@ -11,8 +11,8 @@ use model_spec::ModalModel;
 use nalgebra::SVector;
 use num_dual::{gradient, hessian, Dual, Dual2, Dual64, DualNum, DualVec};
 
-use crate::backend::BackendError;
-use crate::dynamics::Dynamics;
+use crate::model::generated::BackendError;
+use crate::model::Dynamics;
 
 /// Gauss–Legendre points per link used by [`NumericModel::new`]. The link integrands are
 /// products of two mode shapes (or of a mode shape and `x`, `x²`), entire functions that

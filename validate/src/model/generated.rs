@@ -4,7 +4,7 @@
 
 use model_spec::ModalModel;
 
-use crate::dynamics::{Dynamics, ModelMatrices};
+use crate::model::{Dynamics, ModelMatrices};
 
 /// Modes per link for which a generated closed-form module exists.
 pub const SUPPORTED_MODES_PER_LINK: [usize; 3] = [1, 2, 3];
@@ -286,7 +286,7 @@ generated_backend!(GeneratedModes3, modes3, 3);
 /// [`BackendError::UnsupportedModesPerLink`] unless the model has 1, 2 or 3 modes per link.
 ///
 /// ```
-/// use validate::dynamics::Dynamics;
+/// use validate::model::Dynamics;
 /// # fn main() -> Result<(), Box<dyn std::error::Error>> {
 /// let modal_model = model_spec::ModalModel::new(&model_spec::Spec::paper())?;
 /// let energy = validate::with_model!(&modal_model, D, |arm, _matrices| {
@@ -304,17 +304,17 @@ macro_rules! with_model {
             1 => $crate::with_model!(@arm modal_model, GeneratedModes1, $dof, $dynamics, $matrices, $body),
             2 => $crate::with_model!(@arm modal_model, GeneratedModes2, $dof, $dynamics, $matrices, $body),
             3 => $crate::with_model!(@arm modal_model, GeneratedModes3, $dof, $dynamics, $matrices, $body),
-            other => ::core::result::Result::Err($crate::backend::BackendError::UnsupportedModesPerLink {
+            other => ::core::result::Result::Err($crate::model::generated::BackendError::UnsupportedModesPerLink {
                 modes_per_link: other,
             }),
         }
     }};
     (@arm $model:ident, $backend:ident, $dof:ident, $dynamics:ident, $matrices:ident, $body:expr) => {{
         #[allow(non_upper_case_globals, reason = "the caller names the constant")]
-        const $dof: usize = $crate::backend::$backend::DOF;
+        const $dof: usize = $crate::model::generated::$backend::DOF;
         match (
-            $crate::backend::$backend::new($model),
-            $crate::dynamics::ModelMatrices::<$dof>::from_modal($model),
+            $crate::model::generated::$backend::new($model),
+            $crate::model::ModelMatrices::<$dof>::from_modal($model),
         ) {
             (::core::result::Result::Ok($dynamics), ::core::result::Result::Ok($matrices)) => {
                 ::core::result::Result::Ok($body)

@@ -3,18 +3,30 @@
 //! step, with the torque sampled at the start of each step and held over it (all four
 //! stages use `τ(t_k)`), as in the paper's experiment.
 //!
-//! `M` is factorised by Cholesky on the stack (nalgebra `SMatrix`) at every stage; the loop
-//! allocates nothing, since all output is preallocated before it. A run stops with a
+//! The pieces: [`forward`] (eq. 27 solved for `Q̈`, a stack Cholesky per stage), [`rk4`] (one
+//! integrator step), [`stability`] (RK4's stability region and the largest stable step),
+//! [`torque`] (the torque inputs). This module drives a run: it validates the options,
+//! checks the step, steps and records. The loop allocates nothing, since all output is
+//! preallocated before it. A run stops with a
 //! [`SimulationError`] on a non-finite value, a state beyond
 //! [`SimulationOptions::divergence_bound`] or a mass matrix that is not positive definite,
 //! naming the time and the cause. Before running, [`max_stable_step`] checks the step
 //! against RK4's stability region for the eigenvalues of the linearised state matrix at
 //! `Q = 0`.
 
-use crate::dynamics::{Dynamics, ModelMatrices};
-use crate::modal::{ComplexEigenvalue, LinearisedModel, ModalError};
-use crate::torque::{Torque, TorqueError};
-use nalgebra::{SMatrix, SVector};
+pub mod forward;
+pub mod rk4;
+pub mod stability;
+pub mod torque;
+
+pub use forward::joint_acceleration;
+pub use rk4::rk4_step;
+pub use stability::{max_stable_step, rk4_step_limit, stability_limit_of, StabilityLimit};
+
+use crate::linear::modal::{ComplexEigenvalue, ModalError};
+use crate::model::{Dynamics, ModelMatrices};
+use forward::generalised_force;
+use torque::{Torque, TorqueError};
 
 /// Default bound on every `|Q_i|` and `|Q̇_i|` (rad, rad/s, modal units) beyond which a run
 /// is declared divergent. Physical motions of the arm stay many orders of magnitude below it;
@@ -146,16 +158,6 @@ impl<const D: usize> Trajectory<D> {
     }
 }
 
-/// The RK4 stability limit of the linearised arm.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct StabilityLimit {
-    /// Largest step `h` for which `h λ` stays in RK4's stability region for every decaying
-    /// eigenvalue `λ`, s; `f64::INFINITY` if no eigenvalue limits the step.
-    pub max_step: f64,
-    /// The eigenvalue that sets [`StabilityLimit::max_step`], 1/s.
-    pub limiting_eigenvalue: Option<ComplexEigenvalue>,
-}
-
 /// Why a simulation did not run or stopped.
 #[derive(Debug, thiserror::Error)]
 pub enum SimulationError {
@@ -251,92 +253,6 @@ pub enum SimulationError {
     },
 }
 
-/// `|R(z)|` for RK4's stability function `R(z) = 1 + z + z²/2 + z³/6 + z⁴/24`, `z = x + iy`.
-fn rk4_amplification(x: f64, y: f64) -> f64 {
-    // Horner in complex arithmetic: R = 1 + z(1 + z(1/2 + z(1/6 + z/24))).
-    let mut re = 1.0 / 6.0 + x / 24.0;
-    let mut im = y / 24.0;
-    for coefficient in [0.5, 1.0, 1.0] {
-        let (r, i) = (re * x - im * y, re * y + im * x);
-        re = r + coefficient;
-        im = i;
-    }
-    re.hypot(im)
-}
-
-/// The largest `h` such that `h' λ` lies in RK4's stability region `|R(h' λ)| ≤ 1` for every
-/// `0 < h' ≤ h`, s. This is the exact region test, not the real-axis rule `h |λ| < 2.785`
-/// (the boundary is at `h|λ| = 2.785` for real `λ` and `2√2 ≈ 2.828` for imaginary `λ`).
-///
-/// Found by scanning `s = h |λ|` in steps of 0.01 up to 4 (the region lies inside
-/// `|z| < 2.9`) for the first exit, then bisecting to full precision. Returns infinity for
-/// `λ = 0` (RK4 is exact there) and for growing modes `Re λ > 10⁻⁹ |λ|`, whose growth is the
-/// model's, not the integrator's. A round-off positive real part below that is treated as 0.
-pub fn rk4_step_limit(lambda: ComplexEigenvalue) -> f64 {
-    let modulus = lambda.modulus();
-    if modulus == 0.0 || !modulus.is_finite() || lambda.re > 1e-9 * modulus {
-        return f64::INFINITY;
-    }
-    let direction = (lambda.re.min(0.0) / modulus, lambda.im / modulus);
-    // A 1e-12 slack keeps the undamped (imaginary-axis) case, where |R| = 1 − O(s⁶) near 0,
-    // from being misjudged by round-off.
-    let inside = |s: f64| rk4_amplification(s * direction.0, s * direction.1) <= 1.0 + 1e-12;
-    let mut stable = 0.0;
-    let mut unstable = f64::NAN;
-    for k in 1..=400 {
-        let s = 0.01 * f64::from(k);
-        if inside(s) {
-            stable = s;
-        } else {
-            unstable = s;
-            break;
-        }
-    }
-    if unstable.is_nan() {
-        return f64::INFINITY;
-    }
-    for _ in 0..60 {
-        let middle = 0.5 * (stable + unstable);
-        if inside(middle) {
-            stable = middle;
-        } else {
-            unstable = middle;
-        }
-    }
-    stable / modulus
-}
-
-/// RK4 stability limit for the arm linearised at rest at `Q = 0`: the state matrix
-/// `[[0, I], [−M⁻¹K, −M⁻¹D]]` with `M = M(0)` (velocity terms are quadratic in `Q̇` and drop
-/// out). Away from `Q = 0`, `M(Q)` and hence the eigenvalues change somewhat, so a step
-/// close to the limit may still misbehave; the divergence check catches that.
-pub fn max_stable_step<const D: usize, B: Dynamics<D>>(
-    backend: &B,
-    matrices: &ModelMatrices<D>,
-) -> Result<StabilityLimit, SimulationError> {
-    let linearised = LinearisedModel::of_backend(backend, matrices, &[0.0; D]);
-    let eigenvalues = linearised.state_matrix_eigenvalues()?;
-    Ok(stability_limit_of(&eigenvalues))
-}
-
-/// The smallest [`rk4_step_limit`] over `eigenvalues`.
-pub fn stability_limit_of(eigenvalues: &[ComplexEigenvalue]) -> StabilityLimit {
-    let mut limit = StabilityLimit {
-        max_step: f64::INFINITY,
-        limiting_eigenvalue: None,
-    };
-    for &lambda in eigenvalues {
-        let step = rk4_step_limit(lambda);
-        if step < limit.max_step {
-            limit = StabilityLimit {
-                max_step: step,
-                limiting_eigenvalue: Some(lambda),
-            };
-        }
-    }
-    limit
-}
-
 /// Integrate the arm from `Q(0) = q0`, `Q̇(0) = qd0` under `torque` (see the module doc).
 pub fn simulate<const D: usize, B: Dynamics<D>>(
     backend: &B,
@@ -383,7 +299,6 @@ pub fn simulate<const D: usize, B: Dynamics<D>>(
         tip_acceleration: Vec::with_capacity(samples),
         energy: Vec::with_capacity(samples),
     };
-    let rhs = ForwardDynamics { backend, matrices };
     let mut q = q0;
     let mut qd = qd0;
     for k in 0..=steps {
@@ -391,7 +306,7 @@ pub fn simulate<const D: usize, B: Dynamics<D>>(
         let t = k as f64 * h;
         let held_torque = torque.held_over_step(t, h);
         let force = generalised_force::<D>(held_torque, matrices.gear_ratio);
-        let qdd = rhs.acceleration(&q, &qd, &force, t)?;
+        let qdd = joint_acceleration(backend, matrices, &q, &qd, &force, t)?;
         trajectory.time.push(t);
         trajectory.q.push(q);
         trajectory.qd.push(qd);
@@ -406,40 +321,11 @@ pub fn simulate<const D: usize, B: Dynamics<D>>(
             break;
         }
 
-        // Classical RK4 on x = (Q, Q̇), x' = (Q̇, Q̈(Q, Q̇, τ_k)); the first stage is `qdd`.
-        let half = 0.5 * h;
-        let (q2, qd2) = (axpy(&q, half, &qd), axpy(&qd, half, &qdd));
-        let qdd2 = rhs.acceleration(&q2, &qd2, &force, t + half)?;
-        let (q3, qd3) = (axpy(&q, half, &qd2), axpy(&qd, half, &qdd2));
-        let qdd3 = rhs.acceleration(&q3, &qd3, &force, t + half)?;
-        let (q4, qd4) = (axpy(&q, h, &qd3), axpy(&qd, h, &qdd3));
-        let qdd4 = rhs.acceleration(&q4, &qd4, &force, t + h)?;
-        let sixth = h / 6.0;
-        for i in 0..D {
-            q[i] += sixth * (qd[i] + 2.0 * qd2[i] + 2.0 * qd3[i] + qd4[i]);
-            qd[i] += sixth * (qdd[i] + 2.0 * qdd2[i] + 2.0 * qdd3[i] + qdd4[i]);
-        }
+        // The first RK4 stage is `qdd`, already evaluated for this sample's output.
+        (q, qd) = rk4_step(backend, matrices, (&q, &qd), &qdd, &force, t, h)?;
         check_state(&q, &qd, (k + 1) as f64 * h, options.divergence_bound)?;
     }
     Ok(trajectory)
-}
-
-/// `B τ = [G_1 τ_1, G_2 τ_2, 0, …]`.
-fn generalised_force<const D: usize>(torque: [f64; 2], gear_ratio: [f64; 2]) -> [f64; D] {
-    let mut force = [0.0; D];
-    for (joint, slot) in force.iter_mut().enumerate().take(2) {
-        *slot = gear_ratio[joint] * torque[joint];
-    }
-    force
-}
-
-/// `x + a y`.
-fn axpy<const D: usize>(x: &[f64; D], a: f64, y: &[f64; D]) -> [f64; D] {
-    let mut out = *x;
-    for i in 0..D {
-        out[i] += a * y[i];
-    }
-    out
 }
 
 /// `[n_1ᵀ p̈_2, n_2ᵀ p̈_3]`.
@@ -483,82 +369,6 @@ fn check_state<const D: usize>(
         }
     }
     Ok(())
-}
-
-/// Forward dynamics, eq. 27 solved for the accelerations:
-/// `Q̈ = M⁻¹ (B τ − f − g − D Q̇ − K Q)` with `M` factorised by a stack Cholesky — one
-/// evaluation, exactly as every RK4 stage of [`simulate`] does it. `force` is the generalised
-/// force `B τ`; `time` (s) only labels the errors (a non-finite value, a mass matrix that is not
-/// positive definite).
-pub fn joint_acceleration<const D: usize, B: Dynamics<D>>(
-    backend: &B,
-    matrices: &ModelMatrices<D>,
-    q: &[f64; D],
-    qd: &[f64; D],
-    force: &[f64; D],
-    time: f64,
-) -> Result<[f64; D], SimulationError> {
-    ForwardDynamics { backend, matrices }.acceleration(q, qd, force, time)
-}
-
-/// The right-hand side of eq. 27 solved for `Q̈`.
-struct ForwardDynamics<'a, const D: usize, B> {
-    backend: &'a B,
-    matrices: &'a ModelMatrices<D>,
-}
-
-impl<const D: usize, B: Dynamics<D>> ForwardDynamics<'_, D, B> {
-    /// `Q̈ = M⁻¹ (B τ − h − D Q̇ − K Q)` with `h = f + g`, at stage time `time` (for errors).
-    fn acceleration(
-        &self,
-        q: &[f64; D],
-        qd: &[f64; D],
-        force: &[f64; D],
-        time: f64,
-    ) -> Result<[f64; D], SimulationError> {
-        let (mass, bias) = self.backend.mass_matrix_and_bias(q, qd);
-        for (row, entries) in mass.iter().enumerate() {
-            if let Some(col) = entries.iter().position(|v| !v.is_finite()) {
-                return Err(SimulationError::NotFinite {
-                    time,
-                    quantity: "mass matrix",
-                    index: row * D + col,
-                });
-            }
-        }
-        if let Some(index) = bias.iter().position(|v| !v.is_finite()) {
-            return Err(SimulationError::NotFinite {
-                time,
-                quantity: "velocity terms",
-                index,
-            });
-        }
-        let stiffness = &self.matrices.stiffness;
-        let damping = &self.matrices.damping;
-        let rhs = SVector::<f64, D>::from_fn(|i, _| {
-            let mut value = force[i] - bias[i];
-            for j in 0..D {
-                value -= damping[i][j] * qd[j] + stiffness[i][j] * q[j];
-            }
-            value
-        });
-        let cholesky = SMatrix::<f64, D, D>::from_fn(|i, j| mass[i][j])
-            .cholesky()
-            .ok_or(SimulationError::MassNotPositiveDefinite { time })?;
-        let solution = cholesky.solve(&rhs);
-        let mut qdd = [0.0; D];
-        for (i, slot) in qdd.iter_mut().enumerate() {
-            *slot = solution[i];
-            if !slot.is_finite() {
-                return Err(SimulationError::NotFinite {
-                    time,
-                    quantity: "acceleration",
-                    index: i,
-                });
-            }
-        }
-        Ok(qdd)
-    }
 }
 
 #[cfg(test)]
@@ -980,35 +790,6 @@ mod tests {
         assert!(
             matches!(diverged, SimulationError::Diverged { index: 1, .. }),
             "{diverged}"
-        );
-    }
-
-    #[test]
-    fn rk4_step_limit_is_the_exact_region_boundary() {
-        // Real axis: the boundary is the root of R(−s) = −1 (about 2.785), not 2.78 or 2√2.
-        let real = rk4_step_limit(ComplexEigenvalue { re: -1.0, im: 0.0 });
-        assert!((rk4_amplification(-real, 0.0) - 1.0).abs() < 1e-12);
-        assert!(rk4_amplification(-real - 1e-6, 0.0) > 1.0);
-        assert!((2.785..2.786).contains(&real));
-        // Imaginary axis: |R(iy)|² = 1 − y⁶/72 + y⁸/576, boundary y = 2√2.
-        let imaginary = rk4_step_limit(ComplexEigenvalue { re: 0.0, im: -50.0 });
-        assert!((imaginary * 50.0 - 2.0 * 2.0_f64.sqrt()).abs() < 1e-9);
-        // Scaling: the limit is inversely proportional to |λ|.
-        let scaled = rk4_step_limit(ComplexEigenvalue {
-            re: -300.0,
-            im: 400.0,
-        });
-        let unit = rk4_step_limit(ComplexEigenvalue { re: -0.6, im: 0.8 });
-        assert!((scaled * 500.0 - unit).abs() < 1e-12 * unit);
-        assert!((rk4_amplification(-0.6 * unit, 0.8 * unit) - 1.0).abs() < 1e-9);
-        // Zero and growing eigenvalues set no limit.
-        assert_eq!(
-            rk4_step_limit(ComplexEigenvalue { re: 0.0, im: 0.0 }),
-            f64::INFINITY
-        );
-        assert_eq!(
-            rk4_step_limit(ComplexEigenvalue { re: 5.0, im: 1.0 }),
-            f64::INFINITY
         );
     }
 

@@ -13,7 +13,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use rayon::prelude::*;
 
-use crate::reproduce::PresetReproduction;
+use crate::paper::PresetReproduction;
 
 /// The font family name the figures use (registered by [`register_fonts`]).
 const FONT: &str = "sans-serif";

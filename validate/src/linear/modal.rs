@@ -17,7 +17,7 @@
 //!
 //! Computed with faer (dense LLᵀ, self-adjoint and real non-symmetric eigensolvers).
 
-use crate::dynamics::{Dynamics, ModelMatrices};
+use crate::model::{Dynamics, ModelMatrices};
 use faer::linalg::triangular_solve::{
     solve_lower_triangular_in_place, solve_upper_triangular_in_place,
 };

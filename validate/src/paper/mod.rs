@@ -13,7 +13,8 @@
 //! it is "not resolved".
 
 pub mod linearised;
-pub mod paper;
+pub mod plots;
+pub mod published;
 pub mod report;
 pub mod spectra;
 
@@ -24,14 +25,14 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::analysis::step_metrics::step_metrics;
-use crate::backend::BackendError;
-use crate::dynamics::{Dynamics, ModelMatrices};
-use crate::modal::ModalError;
+use crate::linear::modal::ModalError;
+use crate::model::generated::BackendError;
+use crate::model::{Dynamics, ModelMatrices};
+use crate::simulate::torque::{Torque, TorqueError};
 use crate::simulate::{simulate, SimulationError, SimulationOptions};
-use crate::torque::{Torque, TorqueError};
 
 use linearised::{linear_summary, LinearMode, LinearSummary};
-use paper::{PaperStepRow, PaperTables, PaperTablesError};
+use published::{PaperStepRow, PaperTables, PaperTablesError};
 use spectra::{analyse_link, answering_peak, LinkSpectra, SpectraError, SpectrumSettings};
 
 /// Number of links of the arm.

@@ -3,6 +3,12 @@
 //!
 //! `D` is the number of generalised coordinates, `2 + 2 n` for `n` modes per link, ordered
 //! `Q = [θ1, θ2, q11, …, q1n, q21, …, q2n]`.
+//!
+//! Two backends implement it: [`generated`] (the closed form of the `generated` crate) and
+//! [`numeric`] (the independent energy-based reference).
+
+pub mod generated;
+pub mod numeric;
 
 /// A backend of the closed-form model: the generated code or the numeric energy-based
 /// reference. Constant matrices (`K`, `D`, `B`) are not here: they come from

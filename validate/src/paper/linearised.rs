@@ -12,8 +12,8 @@
 
 use serde::Serialize;
 
-use crate::dynamics::{Dynamics, ModelMatrices};
-use crate::modal::{HubCondition, LinearisedModel, ModalError, HUB_COORDINATES};
+use crate::linear::modal::{HubCondition, LinearisedModel, ModalError, HUB_COORDINATES};
+use crate::model::{Dynamics, ModelMatrices};
 use crate::simulate::{stability_limit_of, StabilityLimit};
 
 /// A damped mode pairs with a natural mode if `| |λ| − ω | ≤ PAIRING_TOLERANCE · ω`.
