@@ -1,6 +1,6 @@
 //! Per-call cost of the equations of motion on the paper's arm at a representative state,
 //! for 1, 2 and 3 modes per link, on the generated closed form and on the numeric
-//! energy-based model: `M(Q)`, `f + g` (`Dynamics::velocity_terms`) and the full forward
+//! energy-based model: `M(Q)`, `f + g` (`Dynamics::rigid_and_coupling_terms`) and the full forward
 //! dynamics `Q̈` (one `mass_matrix_and_bias`, Cholesky solve, as every RK4 stage of
 //! `validate::simulate` does); plus the single generated calls `dynamics_terms` and
 //! `mass_matrix_and_bias` for 2 modes, and the linear-algebra share of `Q̈` (right-hand side
@@ -12,44 +12,41 @@
 use std::hint::black_box;
 use std::time::{Duration, SystemTime};
 
-use benches::{
-    generalised_force, joint_acceleration, measuring, paper_model, print_ratios,
-    representative_state,
-};
+use benches::{joint_acceleration, measuring, paper_model, print_ratios, representative_state};
 use criterion::{criterion_group, BenchmarkId, Criterion};
 use generated::JointTrig;
-use nalgebra::{SMatrix, SVector};
 use validate::model::generated::{GeneratedModes1, GeneratedModes2, GeneratedModes3};
 use validate::model::numeric::NumericModel;
 use validate::model::{Dynamics, ModelMatrices};
+use validate::simulate::forward::acceleration_from_terms;
 
 /// The three per-call quantities compared between the backends (criterion group names).
-const COMPARED_GROUPS: [&str; 3] = ["mass_matrix", "velocity_terms", "acceleration"];
+const COMPARED_GROUPS: [&str; 3] = ["mass_matrix", "rigid_and_coupling_terms", "acceleration"];
 
 /// Motor torques of the benchmark's `Q̈`, N m (the paper's bang-bang level).
 const TORQUE: [f64; 2] = [0.2, 0.2];
 
 /// Registers `M`, `f + g` and `Q̈` of one backend, named `backend/modes`.
-fn bench_backend<const D: usize, B: Dynamics<D>>(
+fn bench_backend<const DOF: usize, B: Dynamics<DOF>>(
     c: &mut Criterion,
     backend_name: &str,
     modes: usize,
     backend: &B,
-    matrices: &ModelMatrices<D>,
+    matrices: &ModelMatrices<DOF>,
 ) {
-    let (q, qd) = representative_state::<D>();
-    let force = generalised_force::<D>(TORQUE, matrices.gear_ratio);
+    let (q, qd) = representative_state::<DOF>();
+    let force = matrices.generalised_force(TORQUE);
     let id = BenchmarkId::new(backend_name, modes);
 
     c.benchmark_group("mass_matrix")
         .bench_function(id.clone(), |b| {
             b.iter(|| backend.mass_matrix(black_box(&q)))
         });
-    c.benchmark_group("velocity_terms")
+    c.benchmark_group("rigid_and_coupling_terms")
         .bench_function(id.clone(), |b| {
             b.iter(|| {
-                let (f, g) = backend.velocity_terms(black_box(&q), black_box(&qd));
-                std::array::from_fn::<f64, D, _>(|i| f[i] + g[i])
+                let (f, g) = backend.rigid_and_coupling_terms(black_box(&q), black_box(&qd));
+                std::array::from_fn::<f64, DOF, _>(|i| f[i] + g[i])
             })
         });
     c.benchmark_group("acceleration")
@@ -68,43 +65,39 @@ fn bench_backend<const D: usize, B: Dynamics<D>>(
 
 /// The linear-algebra share of `Q̈`: the right-hand side `B τ − h − D Q̇ − K Q` and the stack
 /// Cholesky solve with a given `M` and `h`, as in `joint_acceleration`.
-fn bench_solve<const D: usize, B: Dynamics<D>>(
+fn bench_solve<const DOF: usize, B: Dynamics<DOF>>(
     c: &mut Criterion,
     modes: usize,
     backend: &B,
-    matrices: &ModelMatrices<D>,
+    matrices: &ModelMatrices<DOF>,
 ) {
-    let (q, qd) = representative_state::<D>();
-    let force = generalised_force::<D>(TORQUE, matrices.gear_ratio);
+    let (q, qd) = representative_state::<DOF>();
+    let force = matrices.generalised_force(TORQUE);
     let (mass, bias) = backend.mass_matrix_and_bias(&q, &qd);
     c.benchmark_group("cholesky_solve")
         .bench_function(BenchmarkId::new("generated", modes), |b| {
             b.iter(|| {
-                let (mass, bias) = (black_box(&mass), black_box(&bias));
-                let rhs = SVector::<f64, D>::from_fn(|i, _| {
-                    let mut value = force[i] - bias[i];
-                    for j in 0..D {
-                        value -= matrices.damping[i][j] * qd[j] + matrices.stiffness[i][j] * q[j];
-                    }
-                    value
-                });
-                SMatrix::<f64, D, D>::from_fn(|i, j| mass[i][j])
-                    .cholesky()
-                    .map(|cholesky| cholesky.solve(&rhs))
+                acceleration_from_terms(
+                    matrices,
+                    (black_box(&mass), black_box(&bias)),
+                    (&q, &qd),
+                    &force,
+                    0.0,
+                )
             })
         });
 }
 
 /// Both backends for one number of modes per link.
-fn bench_modes<const D: usize, G: Dynamics<D>>(
+fn bench_modes<const DOF: usize, G: Dynamics<DOF>>(
     c: &mut Criterion,
     modes: usize,
     build: impl Fn(&model_spec::ModalModel) -> Result<G, validate::model::generated::BackendError>,
 ) {
     let model = paper_model(modes).expect("the paper's spec with 1 to 3 modes per link is valid");
-    let matrices = ModelMatrices::<D>::from_modal(&model).expect("matrices fit the model");
+    let matrices = ModelMatrices::<DOF>::from_modal(&model).expect("matrices fit the model");
     let generated = build(&model).expect("generated backend fits the model");
-    let numeric = NumericModel::<D>::new(&model).expect("numeric backend fits the model");
+    let numeric = NumericModel::<DOF>::new(&model).expect("numeric backend fits the model");
     bench_backend(c, "generated", modes, &generated, &matrices);
     bench_solve(c, modes, &generated, &matrices);
     bench_backend(c, "numeric", modes, &numeric, &matrices);

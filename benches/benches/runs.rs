@@ -34,15 +34,15 @@ const THREE_MODE_STEP: f64 = 5e-4;
 
 /// Registers the 5 s run of one backend as `group/backend/modes`; `step` replaces the
 /// paper's 1 ms (s) and files the run under [`HALF_STEP_RUN_GROUP`].
-fn bench_run<const D: usize, B: Dynamics<D>>(
+fn bench_run<const DOF: usize, B: Dynamics<DOF>>(
     c: &mut Criterion,
     backend_name: &str,
     modes: usize,
     step: Option<f64>,
     backend: &B,
-    matrices: &ModelMatrices<D>,
+    matrices: &ModelMatrices<DOF>,
 ) {
-    let (torque, options) = paper_run(step).expect("the paper's torque is valid");
+    let (torque, options) = paper_run(step);
     let group_name = if step.is_some() {
         HALF_STEP_RUN_GROUP
     } else {
@@ -57,8 +57,8 @@ fn bench_run<const D: usize, B: Dynamics<D>>(
                 backend,
                 matrices,
                 &torque,
-                black_box([0.0; D]),
-                [0.0; D],
+                black_box([0.0; DOF]),
+                [0.0; DOF],
                 &options,
             )
             .expect("the paper's run completes")
@@ -69,7 +69,7 @@ fn bench_run<const D: usize, B: Dynamics<D>>(
 
 /// The 5 s run of the generated backend for one number of modes per link, and of the
 /// numeric backend if `with_numeric`.
-fn bench_modes<const D: usize, G: Dynamics<D>>(
+fn bench_modes<const DOF: usize, G: Dynamics<DOF>>(
     c: &mut Criterion,
     modes: usize,
     step: Option<f64>,
@@ -77,11 +77,11 @@ fn bench_modes<const D: usize, G: Dynamics<D>>(
     build: impl Fn(&ModalModel) -> Result<G, BackendError>,
 ) {
     let model = paper_model(modes).expect("the paper's spec with 1 to 3 modes per link is valid");
-    let matrices = ModelMatrices::<D>::from_modal(&model).expect("matrices fit the model");
+    let matrices = ModelMatrices::<DOF>::from_modal(&model).expect("matrices fit the model");
     let generated = build(&model).expect("generated backend fits the model");
     bench_run(c, "generated", modes, step, &generated, &matrices);
     if with_numeric {
-        let numeric = NumericModel::<D>::new(&model).expect("numeric backend fits the model");
+        let numeric = NumericModel::<DOF>::new(&model).expect("numeric backend fits the model");
         bench_run(c, "numeric", modes, step, &numeric, &matrices);
     }
 }

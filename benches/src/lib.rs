@@ -7,9 +7,8 @@
 use std::path::{Path, PathBuf};
 use std::time::SystemTime;
 
-use model_spec::{Experiment, ModalModel, ModelError, Spec, SpecError};
+use model_spec::{Experiment, ModalModel, ModelError, Spec, SpecError, Torque};
 use validate::model::{Dynamics, ModelMatrices};
-use validate::simulate::torque::{Torque, TorqueError};
 use validate::simulate::SimulationOptions;
 
 /// Why a benchmark could not be set up.
@@ -21,9 +20,6 @@ pub enum SetupError {
     /// The modal model could not be built.
     #[error("modal model: {0}")]
     Model(#[from] ModelError),
-    /// The torque input is invalid.
-    #[error("torque: {0}")]
-    Torque(#[from] TorqueError),
 }
 
 /// The modal model of the paper's arm (`Spec::paper()`, no payload, `physical` tip loads)
@@ -40,7 +36,7 @@ pub fn paper_model(modes_per_link: usize) -> Result<ModalModel, SetupError> {
 /// A deterministic state away from every special configuration (no zero angle, no zero
 /// rate, modal coordinates of a few thousandths of a modal unit), so that no
 /// term of `M`, `f` or `g` vanishes: `(Q, Q̇)`, rad, rad/s and modal units.
-pub fn representative_state<const D: usize>() -> ([f64; D], [f64; D]) {
+pub fn representative_state<const DOF: usize>() -> ([f64; DOF], [f64; DOF]) {
     let q = std::array::from_fn(|i| match i {
         0 => 0.7,
         1 => -0.4,
@@ -54,38 +50,28 @@ pub fn representative_state<const D: usize>() -> ([f64; D], [f64; D]) {
     (q, qd)
 }
 
-/// `B τ = [G_1 τ_1, G_2 τ_2, 0, …]` for motor torques `torque`, N m.
-pub fn generalised_force<const D: usize>(torque: [f64; 2], gear_ratio: [f64; 2]) -> [f64; D] {
-    let mut force = [0.0; D];
-    for (joint, slot) in force.iter_mut().enumerate().take(2) {
-        *slot = gear_ratio[joint] * torque[joint];
-    }
-    force
-}
-
 /// `Q̈ = M⁻¹ (B τ − h − D Q̇ − K Q)`: `validate::simulate::joint_acceleration`, the function
 /// every RK4 stage evaluates. `None` if a value is not finite or `M` is not positive definite.
-pub fn joint_acceleration<const D: usize, B: Dynamics<D>>(
+pub fn joint_acceleration<const DOF: usize, B: Dynamics<DOF>>(
     backend: &B,
-    matrices: &ModelMatrices<D>,
-    q: &[f64; D],
-    qd: &[f64; D],
-    force: &[f64; D],
-) -> Option<[f64; D]> {
+    matrices: &ModelMatrices<DOF>,
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    force: &[f64; DOF],
+) -> Option<[f64; DOF]> {
     validate::simulate::joint_acceleration(backend, matrices, q, qd, force, 0.0).ok()
 }
 
 /// The paper's experiment (`Experiment::paper()`: 5 s from rest, bang-bang 0.2 N m for 1 s
 /// each way) at step `step` (s), or at its own 1 ms if `None`: the torque and the
 /// integration settings.
-///
-/// # Errors
-/// [`SetupError::Torque`] if the experiment's torque is invalid.
-pub fn paper_run(step: Option<f64>) -> Result<(Torque, SimulationOptions), SetupError> {
+pub fn paper_run(step: Option<f64>) -> (Torque, SimulationOptions) {
     let experiment = Experiment::paper();
-    let torque = Torque::try_from(&experiment.torque)?;
     let step = step.unwrap_or(experiment.step);
-    Ok((torque, SimulationOptions::new(step, experiment.duration)))
+    (
+        experiment.torque,
+        SimulationOptions::new(step, experiment.duration),
+    )
 }
 
 /// Where criterion writes its results: `$CARGO_TARGET_DIR/criterion`, else the workspace's
@@ -186,7 +172,7 @@ mod tests {
         let generated = GeneratedModes2::new(&model).expect("generated");
         let numeric = NumericModel::<6>::new(&model).expect("numeric");
         let (q, qd) = representative_state::<6>();
-        let force = generalised_force::<6>([0.2, -0.1], matrices.gear_ratio);
+        let force = matrices.generalised_force([0.2, -0.1]);
         let a = joint_acceleration(&generated, &matrices, &q, &qd, &force).expect("generated Q̈");
         let b = joint_acceleration(&numeric, &matrices, &q, &qd, &force).expect("numeric Q̈");
         let scale = a.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
@@ -201,12 +187,12 @@ mod tests {
 
     #[test]
     fn paper_run_is_five_seconds_of_bang_bang_at_the_requested_step() {
-        let (torque, options) = paper_run(None).expect("paper run");
+        let (torque, options) = paper_run(None);
         assert_eq!(options.step_count().expect("steps"), 5_000);
         assert_eq!(torque.at(0.5), [0.2, 0.2]);
         assert_eq!(torque.at(1.5), [-0.2, -0.2]);
         assert_eq!(torque.at(2.5), [0.0, 0.0]);
-        let (_, half) = paper_run(Some(5e-4)).expect("paper run");
+        let (_, half) = paper_run(Some(5e-4));
         assert_eq!(half.step_count().expect("steps"), 10_000);
     }
 }

@@ -66,16 +66,16 @@ fn allocations_so_far() -> u64 {
 
 /// Allocations made by this thread while running the paper's bang-bang input for `steps`
 /// steps of `step` seconds from rest (the trajectory is dropped afterwards, uncounted).
-fn allocations_of_run<const D: usize, B: Dynamics<D>>(
+fn allocations_of_run<const DOF: usize, B: Dynamics<DOF>>(
     backend: &B,
-    matrices: &ModelMatrices<D>,
+    matrices: &ModelMatrices<DOF>,
     step: f64,
     steps: usize,
 ) -> u64 {
-    let (torque, _) = paper_run(None).expect("the paper's torque");
+    let (torque, _) = paper_run(None);
     let options = SimulationOptions::new(step, steps as f64 * step);
     let before = allocations_so_far();
-    let run = simulate(backend, matrices, &torque, [0.0; D], [0.0; D], &options);
+    let run = simulate(backend, matrices, &torque, [0.0; DOF], [0.0; DOF], &options);
     let after = allocations_so_far();
     let run = run.expect("the paper's run completes");
     assert_eq!(run.len(), steps + 1);
@@ -85,9 +85,9 @@ fn allocations_of_run<const D: usize, B: Dynamics<D>>(
 /// Asserts that doubling the run from 5 000 to 10 000 steps of `step` seconds adds no
 /// allocation, and that the counter does see the set-up allocations (so a zero difference is
 /// not a dead counter).
-fn assert_loop_allocates_nothing<const D: usize, B: Dynamics<D>>(
+fn assert_loop_allocates_nothing<const DOF: usize, B: Dynamics<DOF>>(
     backend: &B,
-    matrices: &ModelMatrices<D>,
+    matrices: &ModelMatrices<DOF>,
     step: f64,
 ) {
     allocations_of_run(backend, matrices, step, 1);
@@ -151,7 +151,7 @@ fn numeric_backend_runs_allocate_only_before_the_loop() {
     );
 }
 
-/// The generated 1-mode arm with one heap allocation in every `velocity_terms` call, to show
+/// The generated 1-mode arm with one heap allocation in every `rigid_and_coupling_terms` call, to show
 /// that the comparison above would catch an allocation in the loop.
 struct AllocatingArm(GeneratedModes1);
 
@@ -159,9 +159,9 @@ impl Dynamics<4> for AllocatingArm {
     fn mass_matrix(&self, q: &[f64; 4]) -> [[f64; 4]; 4] {
         self.0.mass_matrix(q)
     }
-    fn velocity_terms(&self, q: &[f64; 4], qd: &[f64; 4]) -> ([f64; 4], [f64; 4]) {
+    fn rigid_and_coupling_terms(&self, q: &[f64; 4], qd: &[f64; 4]) -> ([f64; 4], [f64; 4]) {
         std::hint::black_box(vec![q[0]; 1]);
-        self.0.velocity_terms(q, qd)
+        self.0.rigid_and_coupling_terms(q, qd)
     }
     fn kinetic_energy(&self, q: &[f64; 4], qd: &[f64; 4]) -> f64 {
         self.0.kinetic_energy(q, qd)
@@ -188,6 +188,6 @@ fn counter_sees_each_allocation_of_a_backend_that_allocates_per_stage() {
     allocations_of_run(&arm, &matrices, PAPER_STEP, 1);
     let short = allocations_of_run(&arm, &matrices, PAPER_STEP, 5_000);
     let long = allocations_of_run(&arm, &matrices, PAPER_STEP, 10_000);
-    // Four RK4 stages per step, each one `mass_matrix_and_bias` → `velocity_terms` call.
+    // Four RK4 stages per step, each one `mass_matrix_and_bias` → `rigid_and_coupling_terms` call.
     assert_eq!(long - short, 4 * 5_000);
 }

@@ -1,71 +1,17 @@
 //! Experiment files: the torque input, the RK4 step and duration, and the payload masses of a
-//! simulation campaign (MODEL.md "The paper's experiment"), read from TOML and validated.
+//! simulation campaign (MODEL.md "The paper's experiment"), read from TOML and validated. A
+//! `samples` torque's CSV file is read with the experiment, so an [`Experiment`] holds every
+//! number a run needs.
 
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::spec::{check_finite, check_non_negative, check_positive, SpecError};
+use crate::spec::{check_non_negative, check_positive, SpecError};
+use crate::torque::{samples_path, Torque};
 
 /// The embedded paper experiment (`model_spec/experiments/paper_payload_sweep.toml`).
 pub const PAPER_EXPERIMENT_TOML: &str = include_str!("../experiments/paper_payload_sweep.toml");
-
-/// The motor torques `[τ_1, τ_2]` as functions of time.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
-pub enum TorqueProfile {
-    /// `+amplitude` for `0 ≤ t < width`, `−amplitude` for `width ≤ t < 2 width`, then 0.
-    BangBang {
-        /// `[motor 1, motor 2]`, N m.
-        amplitude: [f64; 2],
-        /// Duration of each half, s.
-        width: f64,
-    },
-    /// `amplitude` for `t ≥ 0`.
-    Step {
-        /// `[motor 1, motor 2]`, N m.
-        amplitude: [f64; 2],
-    },
-    /// No input (free response).
-    Zero,
-    /// Samples read from a CSV file with columns `t` (s), `tau1`, `tau2` (N m).
-    Samples {
-        /// The CSV file; [`Experiment::from_path`] makes a relative path relative to the
-        /// experiment file's directory.
-        path: PathBuf,
-    },
-}
-
-impl TorqueProfile {
-    /// `[τ_1(t), τ_2(t)]` in N m for the closed-form kinds; `None` for [`TorqueProfile::Samples`]
-    /// (whose data live in a file). Negative times give 0.
-    pub fn analytic_torque(&self, t: f64) -> Option<[f64; 2]> {
-        match self {
-            TorqueProfile::BangBang { amplitude, width } => Some(if (0.0..*width).contains(&t) {
-                *amplitude
-            } else if (*width..2.0 * width).contains(&t) {
-                [-amplitude[0], -amplitude[1]]
-            } else {
-                [0.0, 0.0]
-            }),
-            TorqueProfile::Step { amplitude } => {
-                Some(if t >= 0.0 { *amplitude } else { [0.0, 0.0] })
-            }
-            TorqueProfile::Zero => Some([0.0, 0.0]),
-            TorqueProfile::Samples { .. } => None,
-        }
-    }
-
-    /// The `kind` name used in experiment files.
-    pub fn kind(&self) -> &'static str {
-        match self {
-            TorqueProfile::BangBang { .. } => "bang_bang",
-            TorqueProfile::Step { .. } => "step",
-            TorqueProfile::Zero => "zero",
-            TorqueProfile::Samples { .. } => "samples",
-        }
-    }
-}
 
 /// A validated simulation campaign: one run per payload.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -73,7 +19,7 @@ pub struct Experiment {
     /// Human-readable name.
     pub name: String,
     /// Motor torque input.
-    pub torque: TorqueProfile,
+    pub torque: Torque,
     /// RK4 step `h`, s (> 0, ≤ `duration`).
     pub step: f64,
     /// Length of the record, s (> 0).
@@ -104,7 +50,9 @@ struct TorqueFile {
 }
 
 impl TorqueFile {
-    fn into_profile(self) -> Result<TorqueProfile, SpecError> {
+    /// The torque this table describes; a `samples` file is read from `path`, relative to
+    /// `directory` (the experiment file's) when one is known.
+    fn into_torque(self, directory: Option<&Path>) -> Result<Torque, SpecError> {
         let kind = self.kind.as_str();
         let required = |field: &str| {
             SpecError::invalid(
@@ -138,7 +86,7 @@ impl TorqueFile {
         match kind {
             "bang_bang" => {
                 unused("path", self.path.is_some())?;
-                Ok(TorqueProfile::BangBang {
+                Ok(Torque::BangBang {
                     amplitude: amplitude(self.amplitude)?,
                     width: self.width.ok_or_else(|| required("width"))?,
                 })
@@ -146,7 +94,7 @@ impl TorqueFile {
             "step" => {
                 unused("width", self.width.is_some())?;
                 unused("path", self.path.is_some())?;
-                Ok(TorqueProfile::Step {
+                Ok(Torque::Step {
                     amplitude: amplitude(self.amplitude)?,
                 })
             }
@@ -154,14 +102,20 @@ impl TorqueFile {
                 unused("amplitude", self.amplitude.is_some())?;
                 unused("width", self.width.is_some())?;
                 unused("path", self.path.is_some())?;
-                Ok(TorqueProfile::Zero)
+                Ok(Torque::Zero)
             }
             "samples" => {
                 unused("amplitude", self.amplitude.is_some())?;
                 unused("width", self.width.is_some())?;
-                Ok(TorqueProfile::Samples {
-                    path: self.path.ok_or_else(|| required("path"))?,
-                })
+                let path = self.path.ok_or_else(|| required("path"))?;
+                if path.as_os_str().is_empty() {
+                    return Err(SpecError::invalid(
+                        "torque.path",
+                        "must not be empty",
+                        "\"\"",
+                    ));
+                }
+                Torque::from_csv_path(&samples_path(&path, directory))
             }
             other => Err(SpecError::invalid(
                 "torque.kind",
@@ -173,18 +127,10 @@ impl TorqueFile {
 }
 
 impl Experiment {
-    /// Parses and validates an experiment from TOML text.
+    /// Parses and validates an experiment from TOML text; a relative `samples` path is taken
+    /// relative to the current directory.
     pub fn from_toml_str(text: &str) -> Result<Experiment, SpecError> {
-        let file: ExperimentFile = toml::from_str(text).map_err(SpecError::parse)?;
-        let experiment = Experiment {
-            name: file.name,
-            torque: file.torque.into_profile()?,
-            step: file.step,
-            duration: file.duration,
-            payloads_kg: file.payloads_kg,
-        };
-        experiment.validate()?;
-        Ok(experiment)
+        Experiment::parse(text, None)
     }
 
     /// Reads, parses and validates an experiment file; a relative `samples` path is made
@@ -194,14 +140,20 @@ impl Experiment {
             path: path.to_path_buf(),
             source,
         })?;
-        let mut experiment = Experiment::from_toml_str(&text).map_err(|e| e.in_file(path))?;
-        if let TorqueProfile::Samples { path: samples } = &mut experiment.torque {
-            if samples.is_relative() {
-                if let Some(directory) = path.parent() {
-                    *samples = directory.join(&*samples);
-                }
-            }
-        }
+        Experiment::parse(&text, path.parent()).map_err(|e| e.in_file(path))
+    }
+
+    /// Parses and validates `text`, reading a `samples` file relative to `directory`.
+    fn parse(text: &str, directory: Option<&Path>) -> Result<Experiment, SpecError> {
+        let file: ExperimentFile = toml::from_str(text).map_err(SpecError::parse)?;
+        let experiment = Experiment {
+            name: file.name,
+            torque: file.torque.into_torque(directory)?,
+            step: file.step,
+            duration: file.duration,
+            payloads_kg: file.payloads_kg,
+        };
+        experiment.validate()?;
         Ok(experiment)
     }
 
@@ -234,28 +186,7 @@ impl Experiment {
         for (index, payload) in self.payloads_kg.iter().enumerate() {
             check_non_negative(&format!("payloads_kg[{}]", index + 1), *payload)?;
         }
-        match &self.torque {
-            TorqueProfile::BangBang { amplitude, width } => {
-                check_finite("torque.amplitude[1]", amplitude[0])?;
-                check_finite("torque.amplitude[2]", amplitude[1])?;
-                check_positive("torque.width", *width)?;
-            }
-            TorqueProfile::Step { amplitude } => {
-                check_finite("torque.amplitude[1]", amplitude[0])?;
-                check_finite("torque.amplitude[2]", amplitude[1])?;
-            }
-            TorqueProfile::Zero => {}
-            TorqueProfile::Samples { path } => {
-                if path.as_os_str().is_empty() {
-                    return Err(SpecError::invalid(
-                        "torque.path",
-                        "must not be empty",
-                        "\"\"",
-                    ));
-                }
-            }
-        }
-        Ok(())
+        self.torque.validate()
     }
 
     /// Number of RK4 steps, `round(duration / step)`.
@@ -273,7 +204,7 @@ mod tests {
         let experiment = Experiment::paper();
         assert_eq!(
             experiment.torque,
-            TorqueProfile::BangBang {
+            Torque::BangBang {
                 amplitude: [0.2, 0.2],
                 width: 1.0
             }
@@ -290,11 +221,11 @@ mod tests {
     #[test]
     fn bang_bang_is_positive_then_negative_then_zero() {
         let torque = Experiment::paper().torque;
-        assert_eq!(torque.analytic_torque(0.0), Some([0.2, 0.2]));
-        assert_eq!(torque.analytic_torque(0.999), Some([0.2, 0.2]));
-        assert_eq!(torque.analytic_torque(1.0), Some([-0.2, -0.2]));
-        assert_eq!(torque.analytic_torque(1.999), Some([-0.2, -0.2]));
-        assert_eq!(torque.analytic_torque(2.0), Some([0.0, 0.0]));
-        assert_eq!(torque.analytic_torque(-0.1), Some([0.0, 0.0]));
+        assert_eq!(torque.at(0.0), [0.2, 0.2]);
+        assert_eq!(torque.at(0.999), [0.2, 0.2]);
+        assert_eq!(torque.at(1.0), [-0.2, -0.2]);
+        assert_eq!(torque.at(1.999), [-0.2, -0.2]);
+        assert_eq!(torque.at(2.0), [0.0, 0.0]);
+        assert_eq!(torque.at(-0.1), [0.0, 0.0]);
     }
 }

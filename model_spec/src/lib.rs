@@ -4,6 +4,7 @@
 //!
 //! - [`spec`]: the TOML spec (Table I by default) and the tip-load presets;
 //! - [`experiment`]: the TOML experiment (torque input, RK4 step, payload sweep);
+//! - [`torque`]: the motor-torque inputs `τ(t)` and their CSV records;
 //! - [`frequency`]: the frequency equation and a root search that cannot skip a root;
 //! - [`modes`]: the normalised mode shapes, accurate for all six modes;
 //! - [`quadrature`]: Gauss–Legendre rules;
@@ -17,8 +18,9 @@ pub mod model;
 pub mod modes;
 pub mod quadrature;
 pub mod spec;
+pub mod torque;
 
-pub use experiment::{Experiment, TorqueProfile};
+pub use experiment::Experiment;
 pub use model::{LinkConstants, ModalModel, ModelError};
 pub use modes::{clamped_mass_modes, LinkModes, ModeError, ModeShape};
 pub use quadrature::{gauss_legendre, GaussLegendre};
@@ -26,3 +28,4 @@ pub use spec::{
     DampingSpec, HubSpec, LinkSpec, PayloadSpec, Spec, SpecError, TipLoad, TipLoadPreset,
     MAX_MODES_PER_LINK,
 };
+pub use torque::{Torque, TorqueError};

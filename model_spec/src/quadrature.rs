@@ -147,7 +147,7 @@ mod tests {
 
     #[test]
     fn rule_integrates_polynomials_of_degree_2n_minus_1_exactly() {
-        for n in [1usize, 2, 7, 16, 32, 64] {
+        for n in [1usize, 2, 7, 16, 32, 40, 64, 80] {
             let (x, w) = gauss_legendre(n);
             for degree in 0..2 * n {
                 let quad: f64 = x
@@ -165,6 +165,17 @@ mod tests {
                     "n = {n}, degree {degree}: {quad} vs {exact}"
                 );
             }
+        }
+    }
+
+    #[test]
+    fn nodes_ascend_inside_the_interval_with_positive_weights_summing_to_two() {
+        for n in [40, 41] {
+            let (nodes, weights) = gauss_legendre(n);
+            assert!(nodes.windows(2).all(|pair| pair[0] < pair[1]));
+            assert!(nodes.iter().all(|x| x.abs() < 1.0));
+            assert!(weights.iter().all(|&w| w > 0.0));
+            assert!((weights.iter().sum::<f64>() - 2.0).abs() <= 1e-14);
         }
     }
 

@@ -183,6 +183,15 @@ pub enum SpecError {
         /// The offending value as written.
         got: String,
     },
+    /// The CSV file of a `samples` torque (`torque.path`) cannot be read or breaks a rule.
+    #[error("torque.path `{}`: {source}", path.display())]
+    TorqueSamples {
+        /// The CSV file, as resolved (relative to the experiment file).
+        path: PathBuf,
+        /// What is wrong with it.
+        #[source]
+        source: crate::torque::TorqueError,
+    },
     /// An error inside a named file.
     #[error("{}: {source}", path.display())]
     InFile {
@@ -212,6 +221,7 @@ impl SpecError {
     pub fn field(&self) -> Option<&str> {
         match self {
             SpecError::Invalid { field, .. } => Some(field),
+            SpecError::TorqueSamples { .. } => Some("torque.path"),
             SpecError::InFile { source, .. } => source.field(),
             _ => None,
         }

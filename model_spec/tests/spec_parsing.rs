@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use model_spec::{Experiment, Spec, SpecError, TipLoadPreset, TorqueProfile};
+use model_spec::{Experiment, Spec, SpecError, TipLoadPreset, Torque};
 
 const PAPER: &str = include_str!("../specs/paper.toml");
 const SWEEP: &str = include_str!("../experiments/paper_payload_sweep.toml");
@@ -347,7 +347,7 @@ fn experiment_kinds_parse_and_reject_keys_they_do_not_use() {
         Experiment::from_toml_str(&with("kind = \"step\"\namplitude = [0.1, -0.1]"))
             .unwrap()
             .torque,
-        TorqueProfile::Step {
+        Torque::Step {
             amplitude: [0.1, -0.1]
         }
     );
@@ -355,14 +355,20 @@ fn experiment_kinds_parse_and_reject_keys_they_do_not_use() {
         Experiment::from_toml_str(&with("kind = \"zero\""))
             .unwrap()
             .torque,
-        TorqueProfile::Zero
+        Torque::Zero
     );
+    let csv = std::env::temp_dir().join(format!("model_spec_kinds_{}.csv", std::process::id()));
+    std::fs::write(&csv, "t,tau1,tau2\n0,0.1,-0.1\n0.5,0,0\n").unwrap();
+    let samples = Experiment::from_toml_str(&with(&format!(
+        "kind = \"samples\"\npath = {:?}",
+        csv.display().to_string()
+    )));
+    std::fs::remove_file(&csv).unwrap();
     assert_eq!(
-        Experiment::from_toml_str(&with("kind = \"samples\"\npath = \"tau.csv\""))
-            .unwrap()
-            .torque,
-        TorqueProfile::Samples {
-            path: "tau.csv".into()
+        samples.unwrap().torque,
+        Torque::Samples {
+            times: vec![0.0, 0.5],
+            values: vec![[0.1, -0.1], [0.0, 0.0]],
         }
     );
     assert_eq!(
@@ -399,12 +405,34 @@ fn relative_sample_paths_are_relative_to_the_experiment_file() {
         ),
     )
     .unwrap();
+    std::fs::write(
+        directory.join("tau.csv"),
+        "t,tau1,tau2\n0,0.2,0.2\n1,-0.2,-0.2\n",
+    )
+    .unwrap();
     let experiment = Experiment::from_path(&file);
+    // A bad line names the experiment file, `torque.path`, the CSV file and the line.
+    std::fs::write(
+        directory.join("tau.csv"),
+        "t,tau1,tau2\n0,0.2,0.2\n1,x,-0.2\n",
+    )
+    .unwrap();
+    let bad_line = Experiment::from_path(&file).unwrap_err();
     std::fs::remove_dir_all(&directory).unwrap();
     assert_eq!(
         experiment.unwrap().torque,
-        TorqueProfile::Samples {
-            path: directory.join("tau.csv")
+        Torque::Samples {
+            times: vec![0.0, 1.0],
+            values: vec![[0.2, 0.2], [-0.2, -0.2]],
         }
+    );
+    assert_eq!(bad_line.field(), Some("torque.path"));
+    assert_eq!(
+        bad_line.to_string(),
+        format!(
+            "{}: torque.path `{}`: line 3: field `tau1` is not a number: `x`",
+            file.display(),
+            directory.join("tau.csv").display()
+        )
     );
 }

@@ -57,9 +57,9 @@ impl Worst {
     }
 }
 
-fn compare<const D: usize>(
-    generated: &impl Dynamics<D>,
-    numeric: &NumericModel<D>,
+fn compare<const DOF: usize>(
+    generated: &impl Dynamics<DOF>,
+    numeric: &NumericModel<DOF>,
     seed: u64,
 ) -> Worst {
     let mut rng = SplitMix64(seed);
@@ -67,15 +67,15 @@ fn compare<const D: usize>(
         values: [0.0; QUANTITIES.len()],
     };
     for _ in 0..STATES {
-        let q: [f64; D] =
+        let q: [f64; DOF] =
             std::array::from_fn(|k| rng.symmetric(if k < 2 { std::f64::consts::PI } else { 0.05 }));
-        let qd: [f64; D] = std::array::from_fn(|_| rng.symmetric(5.0));
-        let qdd: [f64; D] = std::array::from_fn(|_| rng.symmetric(50.0));
+        let qd: [f64; DOF] = std::array::from_fn(|_| rng.symmetric(5.0));
+        let qdd: [f64; DOF] = std::array::from_fn(|_| rng.symmetric(50.0));
 
         let mass = numeric.mass_matrix(&q);
-        let (rigid, coupling) = numeric.velocity_terms(&q, &qd);
-        let bias: [f64; D] = std::array::from_fn(|k| rigid[k] + coupling[k]);
-        let (generated_rigid, generated_coupling) = generated.velocity_terms(&q, &qd);
+        let (rigid, coupling) = numeric.rigid_and_coupling_terms(&q, &qd);
+        let bias: [f64; DOF] = std::array::from_fn(|k| rigid[k] + coupling[k]);
+        let (generated_rigid, generated_coupling) = generated.rigid_and_coupling_terms(&q, &qd);
         let (generated_mass, generated_bias) = generated.mass_matrix_and_bias(&q, &qd);
 
         worst.record(
@@ -127,9 +127,9 @@ fn generated_closed_form_agrees_with_numeric_energy_model_at_random_states() {
                     .with_tip_loads(preset);
                 let model = ModalModel::new(&spec).expect("the paper's spec has mode shapes");
                 let seed = 0xc0ff_ee00 + 10 * modes as u64 + u64::from(payload > 0.0);
-                let worst = with_model!(&model, D, |generated, _matrices| {
-                    let numeric = NumericModel::<D>::new(&model).expect("D fits the model");
-                    compare::<D>(&generated, &numeric, seed)
+                let worst = with_model!(&model, DOF, |generated, _matrices| {
+                    let numeric = NumericModel::<DOF>::new(&model).expect("DOF fits the model");
+                    compare::<DOF>(&generated, &numeric, seed)
                 })
                 .expect("1–3 modes per link have generated code");
                 let label = format!("{modes} mode(s), {preset:?}, payload {payload} kg");
@@ -166,7 +166,7 @@ fn with_model_refuses_mode_counts_without_generated_code() {
     let mut model = ModalModel::new(&spec).expect("the paper's spec has mode shapes");
     // A count no module exists for; the dispatcher must refuse it before building anything.
     model.spec.modes_per_link = 4;
-    let result = with_model!(&model, D, |_generated, _matrices| D);
+    let result = with_model!(&model, DOF, |_generated, _matrices| DOF);
     assert_eq!(
         result,
         Err(BackendError::UnsupportedModesPerLink { modes_per_link: 4 })
@@ -185,9 +185,9 @@ fn with_model_binds_the_module_of_the_models_mode_count() {
             .with_modes_per_link(modes)
             .expect("the paper's spec accepts 1–3 modes");
         let model = ModalModel::new(&spec).expect("the paper's spec has mode shapes");
-        let dof = with_model!(&model, D, |_generated, matrices| {
-            assert_eq!(matrices.stiffness.len(), D);
-            D
+        let dof = with_model!(&model, DOF, |_generated, matrices| {
+            assert_eq!(matrices.stiffness.len(), DOF);
+            DOF
         });
         assert_eq!(dof, Ok(2 + 2 * modes));
     }

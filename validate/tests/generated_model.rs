@@ -75,7 +75,7 @@ macro_rules! generated_model_tests {
             }
 
             #[test]
-            fn rigid_velocity_terms_vanish_without_joint_rates() {
+            fn rigid_terms_vanish_without_joint_rates() {
                 let p = params();
                 let mut rng = Rng(2);
                 for _ in 0..100 {

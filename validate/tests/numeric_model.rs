@@ -26,13 +26,13 @@ fn modal_model(modes: usize, preset: TipLoadPreset) -> ModalModel {
     ModalModel::new(&spec).expect("the paper's spec has mode shapes")
 }
 
-fn numeric<const D: usize>(model: &ModalModel) -> NumericModel<D> {
-    NumericModel::<D>::new(model).expect("D matches the modes per link")
+fn numeric<const DOF: usize>(model: &ModalModel) -> NumericModel<DOF> {
+    NumericModel::<DOF>::new(model).expect("DOF matches the modes per link")
 }
 
-fn quadratic_form<const D: usize>(m: &[[f64; D]; D], x: &[f64; D], y: &[f64; D]) -> f64 {
-    (0..D)
-        .map(|a| (0..D).map(|b| x[a] * m[a][b] * y[b]).sum::<f64>())
+fn quadratic_form<const DOF: usize>(m: &[[f64; DOF]; DOF], x: &[f64; DOF], y: &[f64; DOF]) -> f64 {
+    (0..DOF)
+        .map(|a| (0..DOF).map(|b| x[a] * m[a][b] * y[b]).sum::<f64>())
         .sum()
 }
 
@@ -49,7 +49,7 @@ fn for_each_model(claim: &str, check: impl Fn(&ModalModel) -> f64) {
     eprintln!("{claim}: worst {worst:.2e}");
 }
 
-/// Runs `$body` with the const `D` of the model's modes per link.
+/// Runs `$body` with the const `DOF` of the model's modes per link.
 macro_rules! with_dof {
     ($model:expr, $d:ident => $body:expr) => {
         match $model.spec.modes_per_link {
@@ -70,16 +70,16 @@ macro_rules! with_dof {
     };
 }
 
-fn check_mass_matrix_spd<const D: usize>(model: &ModalModel) -> f64 {
-    let arm = numeric::<D>(model);
+fn check_mass_matrix_spd<const DOF: usize>(model: &ModalModel) -> f64 {
+    let arm = numeric::<DOF>(model);
     let mut rng = SplitMix64(0x5eed_0001);
     let mut worst = 0.0_f64;
     for _ in 0..50 {
-        let (q, _) = rng.state::<D>();
+        let (q, _) = rng.state::<DOF>();
         let m = arm.mass_matrix(&q);
         let scale = m.iter().flatten().fold(0.0_f64, |s, x| s.max(x.abs()));
-        for a in 0..D {
-            for b in 0..D {
+        for a in 0..DOF {
+            for b in 0..DOF {
                 worst = worst.max((m[a][b] - m[b][a]).abs() / scale);
                 assert!(
                     (m[a][b] - m[b][a]).abs() <= 1e-14 * scale,
@@ -89,7 +89,7 @@ fn check_mass_matrix_spd<const D: usize>(model: &ModalModel) -> f64 {
                 );
             }
         }
-        let matrix = nalgebra::DMatrix::<f64>::from_fn(D, D, |a, b| m[a][b]);
+        let matrix = nalgebra::DMatrix::<f64>::from_fn(DOF, DOF, |a, b| m[a][b]);
         let eigen = matrix.symmetric_eigen();
         let smallest = eigen.eigenvalues.min();
         assert!(smallest > 0.0, "M has eigenvalue {smallest} at {q:?}");
@@ -101,16 +101,16 @@ fn check_mass_matrix_spd<const D: usize>(model: &ModalModel) -> f64 {
 fn mass_matrix_is_symmetric_positive_definite_at_random_states() {
     for_each_model(
         "M asymmetry |M_ab − M_ba| / max|M|",
-        |model| with_dof!(model, D => check_mass_matrix_spd::<D>(model)),
+        |model| with_dof!(model, DOF => check_mass_matrix_spd::<DOF>(model)),
     );
 }
 
-fn check_kinetic_energy_quadratic_form<const D: usize>(model: &ModalModel) -> f64 {
-    let arm = numeric::<D>(model);
+fn check_kinetic_energy_quadratic_form<const DOF: usize>(model: &ModalModel) -> f64 {
+    let arm = numeric::<DOF>(model);
     let mut rng = SplitMix64(0x5eed_0002);
     let mut worst = 0.0_f64;
     for _ in 0..50 {
-        let (q, qd) = rng.state::<D>();
+        let (q, qd) = rng.state::<DOF>();
         let energy = arm.kinetic_energy(&q, &qd);
         let form = 0.5 * quadratic_form(&arm.mass_matrix(&q), &qd, &qd);
         let relative = (energy - form).abs() / energy.abs();
@@ -127,17 +127,17 @@ fn check_kinetic_energy_quadratic_form<const D: usize>(model: &ModalModel) -> f6
 fn kinetic_energy_equals_half_qdot_mass_matrix_qdot() {
     for_each_model(
         "|T − ½Q̇ᵀMQ̇| / T",
-        |model| with_dof!(model, D => check_kinetic_energy_quadratic_form::<D>(model)),
+        |model| with_dof!(model, DOF => check_kinetic_energy_quadratic_form::<DOF>(model)),
     );
 }
 
-fn check_strain_energy<const D: usize>(model: &ModalModel) -> f64 {
-    let arm = numeric::<D>(model);
-    let matrices = ModelMatrices::<D>::from_modal(model).expect("D matches");
+fn check_strain_energy<const DOF: usize>(model: &ModalModel) -> f64 {
+    let arm = numeric::<DOF>(model);
+    let matrices = ModelMatrices::<DOF>::from_modal(model).expect("DOF matches");
     let mut rng = SplitMix64(0x5eed_0003);
     let mut worst = 0.0_f64;
     for _ in 0..50 {
-        let (q, _) = rng.state::<D>();
+        let (q, _) = rng.state::<DOF>();
         let energy = arm.potential_energy(&q);
         let form = 0.5 * quadratic_form(&matrices.stiffness, &q, &q);
         let relative = (energy - form).abs() / energy.abs();
@@ -154,7 +154,7 @@ fn check_strain_energy<const D: usize>(model: &ModalModel) -> f64 {
 fn strain_energy_equals_half_q_stiffness_q_with_model_spec_constants() {
     for_each_model(
         "|U − ½qᵀKq| / U",
-        |model| with_dof!(model, D => check_strain_energy::<D>(model)),
+        |model| with_dof!(model, DOF => check_strain_energy::<DOF>(model)),
     );
 }
 
@@ -187,12 +187,12 @@ fn textbook_rigid_mass_matrix(model: &ModalModel, theta2: f64) -> ([[f64; 2]; 2]
     (mass, d_mass)
 }
 
-fn check_rigid_limit<const D: usize>(model: &ModalModel) -> f64 {
-    let arm = numeric::<D>(model);
+fn check_rigid_limit<const DOF: usize>(model: &ModalModel) -> f64 {
+    let arm = numeric::<DOF>(model);
     let mut rng = SplitMix64(0x5eed_0004);
     let mut worst = 0.0_f64;
     for _ in 0..50 {
-        let (mut q, mut qd) = rng.state::<D>();
+        let (mut q, mut qd) = rng.state::<DOF>();
         q[2..].fill(0.0);
         qd[2..].fill(0.0);
         let (rigid_mass, d_mass_d_theta2) = textbook_rigid_mass_matrix(model, q[1]);
@@ -218,7 +218,7 @@ fn check_rigid_limit<const D: usize>(model: &ModalModel) -> f64 {
                 0.0
             }
         };
-        let (f, g) = arm.velocity_terms(&q, &qd);
+        let (f, g) = arm.rigid_and_coupling_terms(&q, &qd);
         let scale = rigid_mass[0][0] * (qd[0] * qd[0] + qd[1] * qd[1]);
         for k in 0..2 {
             let mut christoffel = 0.0;
@@ -243,15 +243,15 @@ fn check_rigid_limit<const D: usize>(model: &ModalModel) -> f64 {
 }
 
 #[test]
-fn rigid_limit_mass_matrix_and_rigid_velocity_terms_equal_the_textbook_two_link_arm() {
+fn rigid_limit_mass_matrix_and_rigid_terms_equal_the_textbook_two_link_arm() {
     for_each_model(
         "rigid limit vs textbook (M rel. to M11, f rel. to M11 |θ̇|²)",
-        |model| with_dof!(model, D => check_rigid_limit::<D>(model)),
+        |model| with_dof!(model, DOF => check_rigid_limit::<DOF>(model)),
     );
 }
 
-fn check_modal_blocks_at_zero_deflection<const D: usize>(model: &ModalModel) -> f64 {
-    let arm = numeric::<D>(model);
+fn check_modal_blocks_at_zero_deflection<const DOF: usize>(model: &ModalModel) -> f64 {
+    let arm = numeric::<DOF>(model);
     let spec = &model.spec;
     let n = spec.modes_per_link;
     let l2 = spec.links[1].length;
@@ -267,7 +267,7 @@ fn check_modal_blocks_at_zero_deflection<const D: usize>(model: &ModalModel) -> 
     let mut rng = SplitMix64(0x5eed_000a);
     let mut worst = 0.0_f64;
     for _ in 0..20 {
-        let (mut q, _) = rng.state::<D>();
+        let (mut q, _) = rng.state::<DOF>();
         q[2..].fill(0.0);
         let m = arm.mass_matrix(&q);
         let cos2 = q[1].cos();
@@ -307,7 +307,7 @@ fn check_modal_blocks_at_zero_deflection<const D: usize>(model: &ModalModel) -> 
 fn modal_blocks_at_zero_deflection_are_the_link_plus_the_body_it_carries() {
     for_each_model(
         "modal blocks at q = 0 vs carried-body formula",
-        |model| with_dof!(model, D => check_modal_blocks_at_zero_deflection::<D>(model)),
+        |model| with_dof!(model, DOF => check_modal_blocks_at_zero_deflection::<DOF>(model)),
     );
 }
 
@@ -321,11 +321,11 @@ fn physical_preset_modes_are_mass_normalised_in_the_numeric_mass_matrix() {
         let model = modal_model(modes, TipLoadPreset::Physical);
         let masses = [0, 1].map(|link| model.spec.links[link].rho * model.spec.links[link].length);
         for theta2 in [std::f64::consts::FRAC_PI_2, -std::f64::consts::FRAC_PI_2] {
-            let block = with_dof!(model, D => {
-                let mut q = [0.0; D];
+            let block = with_dof!(model, DOF => {
+                let mut q = [0.0; DOF];
                 q[0] = 0.4;
                 q[1] = theta2;
-                let m = numeric::<D>(&model).mass_matrix(&q);
+                let m = numeric::<DOF>(&model).mass_matrix(&q);
                 let n = modes;
                 (0..2)
                     .flat_map(|link| {
@@ -352,21 +352,21 @@ fn physical_preset_modes_are_mass_normalised_in_the_numeric_mass_matrix() {
 }
 
 /// `Ṁ = d/ds M(Q + s Q̇)` at `s = 0` by the eighth-order central difference.
-fn mass_matrix_rate_by_finite_difference<const D: usize>(
-    arm: &NumericModel<D>,
-    q: &[f64; D],
-    qd: &[f64; D],
-) -> [[f64; D]; D] {
+fn mass_matrix_rate_by_finite_difference<const DOF: usize>(
+    arm: &NumericModel<DOF>,
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+) -> [[f64; DOF]; DOF] {
     const COEFFICIENTS: [f64; 4] = [4.0 / 5.0, -1.0 / 5.0, 4.0 / 105.0, -1.0 / 280.0];
     // |s Q̇|∞ = 0.01: truncation (0.01)^8 ≈ 1e-16, rounding ≈ 1e-16 / 0.01.
     let step = 0.01 / qd.iter().fold(0.0_f64, |s, x| s.max(x.abs()));
-    let mut rate = [[0.0; D]; D];
+    let mut rate = [[0.0; DOF]; DOF];
     for (index, coefficient) in COEFFICIENTS.iter().enumerate() {
         let offset = (index + 1) as f64 * step;
         let forward = arm.mass_matrix(&std::array::from_fn(|k| q[k] + offset * qd[k]));
         let backward = arm.mass_matrix(&std::array::from_fn(|k| q[k] - offset * qd[k]));
-        for a in 0..D {
-            for b in 0..D {
+        for a in 0..DOF {
+            for b in 0..DOF {
                 rate[a][b] += coefficient * (forward[a][b] - backward[a][b]) / step;
             }
         }
@@ -374,14 +374,14 @@ fn mass_matrix_rate_by_finite_difference<const D: usize>(
     rate
 }
 
-fn check_power_identity<const D: usize>(model: &ModalModel) -> f64 {
-    let arm = numeric::<D>(model);
+fn check_power_identity<const DOF: usize>(model: &ModalModel) -> f64 {
+    let arm = numeric::<DOF>(model);
     let mut rng = SplitMix64(0x5eed_0005);
     let mut worst = 0.0_f64;
     for _ in 0..30 {
-        let (q, qd) = rng.state::<D>();
-        let (f, g) = arm.velocity_terms(&q, &qd);
-        let power: f64 = (0..D).map(|k| qd[k] * (f[k] + g[k])).sum();
+        let (q, qd) = rng.state::<DOF>();
+        let (f, g) = arm.rigid_and_coupling_terms(&q, &qd);
+        let power: f64 = (0..DOF).map(|k| qd[k] * (f[k] + g[k])).sum();
         let rate = mass_matrix_rate_by_finite_difference(&arm, &q, &qd);
         let half_form = 0.5 * quadratic_form(&rate, &qd, &qd);
         // Scale: |Q̇|² times the size of Ṁ; the difference quotient is good to ~1e-13 of it.
@@ -400,25 +400,25 @@ fn check_power_identity<const D: usize>(model: &ModalModel) -> f64 {
 fn power_of_velocity_terms_equals_half_qdot_mdot_qdot() {
     for_each_model(
         "|Q̇ᵀh − ½Q̇ᵀṀQ̇| / (‖Ṁ‖_F |Q̇|²)",
-        |model| with_dof!(model, D => check_power_identity::<D>(model)),
+        |model| with_dof!(model, DOF => check_power_identity::<DOF>(model)),
     );
 }
 
-fn check_velocity_terms_by_finite_differences<const D: usize>(model: &ModalModel) -> f64 {
-    let arm = numeric::<D>(model);
+fn check_velocity_terms_by_finite_differences<const DOF: usize>(model: &ModalModel) -> f64 {
+    let arm = numeric::<DOF>(model);
     let mut rng = SplitMix64(0x5eed_0009);
     let mut worst = 0.0_f64;
     for _ in 0..20 {
-        let (q, qd) = rng.state::<D>();
-        let (f, g) = arm.velocity_terms(&q, &qd);
-        let h: [f64; D] = std::array::from_fn(|k| f[k] + g[k]);
+        let (q, qd) = rng.state::<DOF>();
+        let (f, g) = arm.rigid_and_coupling_terms(&q, &qd);
+        let h: [f64; DOF] = std::array::from_fn(|k| f[k] + g[k]);
         // Ṁ Q̇ from the difference quotient of M, ∂T/∂Q_k by the eighth-order central
         // difference of T in Q_k: both independent of the automatic differentiation.
         let rate = mass_matrix_rate_by_finite_difference(&arm, &q, &qd);
         const COEFFICIENTS: [f64; 4] = [4.0 / 5.0, -1.0 / 5.0, 4.0 / 105.0, -1.0 / 280.0];
         let step = 1e-2;
-        let by_difference: [f64; D] = std::array::from_fn(|a| {
-            let mdot_qd: f64 = (0..D).map(|b| rate[a][b] * qd[b]).sum();
+        let by_difference: [f64; DOF] = std::array::from_fn(|a| {
+            let mdot_qd: f64 = (0..DOF).map(|b| rate[a][b] * qd[b]).sum();
             let mut gradient = 0.0;
             for (index, coefficient) in COEFFICIENTS.iter().enumerate() {
                 let offset = (index + 1) as f64 * step;
@@ -446,17 +446,17 @@ fn check_velocity_terms_by_finite_differences<const D: usize>(model: &ModalModel
 fn velocity_terms_equal_finite_difference_lagrange_terms() {
     for_each_model(
         "‖h − h_FD‖ / ‖h_FD‖",
-        |model| with_dof!(model, D => check_velocity_terms_by_finite_differences::<D>(model)),
+        |model| with_dof!(model, DOF => check_velocity_terms_by_finite_differences::<DOF>(model)),
     );
 }
 
-fn check_rigid_forward_kinematics<const D: usize>(model: &ModalModel) -> f64 {
-    let arm = numeric::<D>(model);
+fn check_rigid_forward_kinematics<const DOF: usize>(model: &ModalModel) -> f64 {
+    let arm = numeric::<DOF>(model);
     let [l1, l2] = [model.spec.links[0].length, model.spec.links[1].length];
     let mut rng = SplitMix64(0x5eed_0006);
     let mut worst = 0.0_f64;
     for _ in 0..50 {
-        let (mut q, _) = rng.state::<D>();
+        let (mut q, _) = rng.state::<DOF>();
         q[2..].fill(0.0);
         let (theta1, theta12) = (q[0], q[0] + q[1]);
         let joint2 = [l1 * theta1.cos(), l1 * theta1.sin()];
@@ -495,17 +495,17 @@ fn check_rigid_forward_kinematics<const D: usize>(model: &ModalModel) -> f64 {
 fn tip_positions_and_normals_at_zero_deflection_are_rigid_forward_kinematics() {
     for_each_model(
         "rigid forward kinematics, max abs error",
-        |model| with_dof!(model, D => check_rigid_forward_kinematics::<D>(model)),
+        |model| with_dof!(model, DOF => check_rigid_forward_kinematics::<DOF>(model)),
     );
 }
 
-fn check_tip_accelerations<const D: usize>(model: &ModalModel) -> f64 {
-    let arm = numeric::<D>(model);
+fn check_tip_accelerations<const DOF: usize>(model: &ModalModel) -> f64 {
+    let arm = numeric::<DOF>(model);
     let mut rng = SplitMix64(0x5eed_0007);
     let mut worst = 0.0_f64;
     for _ in 0..30 {
-        let (q, qd) = rng.state::<D>();
-        let qdd: [f64; D] = std::array::from_fn(|_| rng.symmetric(50.0));
+        let (q, qd) = rng.state::<DOF>();
+        let qdd: [f64; DOF] = std::array::from_fn(|_| rng.symmetric(50.0));
         let accelerations = arm.tip_accelerations(&q, &qd, &qdd);
         // d²/dt² p(Q + Q̇ t + ½ Q̈ t²) at t = 0 by the eighth-order central second difference.
         const COEFFICIENTS: [f64; 5] = [
@@ -553,7 +553,7 @@ fn check_tip_accelerations<const D: usize>(model: &ModalModel) -> f64 {
 fn tip_accelerations_are_second_time_derivatives_of_tip_positions() {
     for_each_model(
         "tip accelerations vs second difference, rel.",
-        |model| with_dof!(model, D => check_tip_accelerations::<D>(model)),
+        |model| with_dof!(model, DOF => check_tip_accelerations::<DOF>(model)),
     );
 }
 
@@ -563,21 +563,21 @@ fn relative_difference(a: &[f64], b: &[f64]) -> f64 {
     (difference / norm).sqrt()
 }
 
-fn check_quadrature_convergence<const D: usize>(model: &ModalModel) -> f64 {
-    let coarse = NumericModel::<D>::new(model).expect("D matches");
+fn check_quadrature_convergence<const DOF: usize>(model: &ModalModel) -> f64 {
+    let coarse = NumericModel::<DOF>::new(model).expect("DOF matches");
     let points = coarse.quadrature_points();
-    let fine = NumericModel::<D>::with_quadrature_points(model, 2 * points).expect("D matches");
+    let fine = NumericModel::<DOF>::with_quadrature_points(model, 2 * points).expect("DOF matches");
     let mut rng = SplitMix64(0x5eed_0008);
     let mut worst = 0.0_f64;
     for _ in 0..20 {
-        let (q, qd) = rng.state::<D>();
-        let mass = |arm: &NumericModel<D>| arm.mass_matrix(&q).concat();
-        let bias = |arm: &NumericModel<D>| {
-            let (f, g) = arm.velocity_terms(&q, &qd);
+        let (q, qd) = rng.state::<DOF>();
+        let mass = |arm: &NumericModel<DOF>| arm.mass_matrix(&q).concat();
+        let bias = |arm: &NumericModel<DOF>| {
+            let (f, g) = arm.rigid_and_coupling_terms(&q, &qd);
             [f, g].concat()
         };
         let energies =
-            |arm: &NumericModel<D>| vec![arm.kinetic_energy(&q, &qd), arm.potential_energy(&q)];
+            |arm: &NumericModel<DOF>| vec![arm.kinetic_energy(&q, &qd), arm.potential_energy(&q)];
         for (name, c, f) in [
             ("M", mass(&coarse), mass(&fine)),
             ("f, g", bias(&coarse), bias(&fine)),
@@ -599,7 +599,7 @@ fn check_quadrature_convergence<const D: usize>(model: &ModalModel) -> f64 {
 fn default_quadrature_agrees_with_twice_as_many_points() {
     for_each_model(
         "40 vs 80 Gauss points, rel.",
-        |model| with_dof!(model, D => check_quadrature_convergence::<D>(model)),
+        |model| with_dof!(model, DOF => check_quadrature_convergence::<DOF>(model)),
     );
 }
 
@@ -626,7 +626,7 @@ fn wrong_number_of_coordinates_is_an_error_naming_both_sizes() {
 #[test]
 fn model_matrices_place_stiffness_and_damping_in_the_modal_block() {
     let model = modal_model(2, TipLoadPreset::Physical);
-    let matrices = ModelMatrices::<6>::from_modal(&model).expect("D = 6 for 2 modes");
+    let matrices = ModelMatrices::<6>::from_modal(&model).expect("DOF = 6 for 2 modes");
     for k in 0..6 {
         for axis in 0..2 {
             assert_eq!(matrices.stiffness[axis][k], 0.0);

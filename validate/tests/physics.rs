@@ -4,33 +4,33 @@
 //! driven run the power balance `dE/dt = G τ·θ̇ − q̇ᵀ D q̇` holds to the integrator's order; the
 //! joint angles converge at fourth order when the step is halved.
 
+use model_spec::Torque;
 use model_spec::{ModalModel, Spec};
 use validate::model::generated::GeneratedModes2;
 use validate::model::ModelMatrices;
-use validate::simulate::torque::Torque;
 use validate::simulate::{simulate, SimulationOptions, Trajectory};
 
-const D: usize = GeneratedModes2::DOF;
+const DOF: usize = GeneratedModes2::DOF;
 
 fn model() -> ModalModel {
     ModalModel::new(&Spec::paper().with_payload_mass(0.06).unwrap()).unwrap()
 }
 
 /// A deflected start at rest: both links bent in their first modes by 1 cm.
-fn deflected() -> [f64; D] {
-    let mut q = [0.0; D];
+fn deflected() -> [f64; DOF] {
+    let mut q = [0.0; DOF];
     q[2] = 0.01;
     q[4] = 0.01;
     q
 }
 
 fn run(
-    matrices: &ModelMatrices<D>,
+    matrices: &ModelMatrices<DOF>,
     torque: &Torque,
-    q0: [f64; D],
+    q0: [f64; DOF],
     step: f64,
     duration: f64,
-) -> Trajectory<D> {
+) -> Trajectory<DOF> {
     let model = model();
     let backend = GeneratedModes2::new(&model).unwrap();
     simulate(
@@ -38,19 +38,19 @@ fn run(
         matrices,
         torque,
         q0,
-        [0.0; D],
+        [0.0; DOF],
         &SimulationOptions::new(step, duration),
     )
     .unwrap()
 }
 
-fn undamped() -> ModelMatrices<D> {
-    let mut matrices = ModelMatrices::<D>::from_modal(&model()).unwrap();
-    matrices.damping = [[0.0; D]; D];
+fn undamped() -> ModelMatrices<DOF> {
+    let mut matrices = ModelMatrices::<DOF>::from_modal(&model()).unwrap();
+    matrices.damping = [[0.0; DOF]; DOF];
     matrices
 }
 
-fn max_relative_drift(t: &Trajectory<D>) -> f64 {
+fn max_relative_drift(t: &Trajectory<DOF>) -> f64 {
     let e0 = t.energy[0];
     t.energy
         .iter()
@@ -78,7 +78,7 @@ fn energy_is_conserved_without_damping_and_drift_falls_at_fourth_order() {
 
 #[test]
 fn energy_never_increases_with_damping_and_no_torque() {
-    let matrices = ModelMatrices::<D>::from_modal(&model()).unwrap();
+    let matrices = ModelMatrices::<DOF>::from_modal(&model()).unwrap();
     let t = run(&matrices, &Torque::Zero, deflected(), 1e-3, 5.0);
     let e0 = t.energy[0];
     for (k, pair) in t.energy.windows(2).enumerate() {
@@ -99,18 +99,18 @@ fn energy_never_increases_with_damping_and_no_torque() {
 /// torque is constant over each step, so its work over a step is exactly `G τ_k·Δθ`; the
 /// dissipation is integrated by Simpson's rule over pairs of steps (the torque switches at
 /// whole seconds, at pair boundaries, so the integrand is smooth inside each pair).
-fn power_balance_residual(matrices: &ModelMatrices<D>, step: f64) -> f64 {
+fn power_balance_residual(matrices: &ModelMatrices<DOF>, step: f64) -> f64 {
     let torque = Torque::BangBang {
         amplitude: [0.2, 0.2],
         width: 1.0,
     };
-    let t = run(matrices, &torque, [0.0; D], step, 3.0);
+    let t = run(matrices, &torque, [0.0; DOF], step, 3.0);
     let gear = matrices.gear_ratio;
     let dissipation = |k: usize| -> f64 {
         let qd = &t.qd[k];
-        (0..D)
+        (0..DOF)
             .map(|a| {
-                (0..D)
+                (0..DOF)
                     .map(|b| qd[a] * matrices.damping[a][b] * qd[b])
                     .sum::<f64>()
             })
@@ -134,7 +134,7 @@ fn power_balance_residual(matrices: &ModelMatrices<D>, step: f64) -> f64 {
 fn power_balance_holds_to_the_integrators_order() {
     // Asymptotic fourth order sets in below 1 ms: the fast, strongly damped second mode of
     // link 2 (|λ| ≈ 200–300 s⁻¹) makes the 1 ms → 0.5 ms ratio about 8.
-    let matrices = ModelMatrices::<D>::from_modal(&model()).unwrap();
+    let matrices = ModelMatrices::<DOF>::from_modal(&model()).unwrap();
     let residuals: Vec<f64> = [0.5e-3, 0.25e-3, 0.125e-3]
         .iter()
         .map(|&h| power_balance_residual(&matrices, h))
@@ -154,7 +154,7 @@ fn power_balance_holds_to_the_integrators_order() {
 
 #[test]
 fn joint_angles_converge_at_fourth_order() {
-    let matrices = ModelMatrices::<D>::from_modal(&model()).unwrap();
+    let matrices = ModelMatrices::<DOF>::from_modal(&model()).unwrap();
     let torque = Torque::BangBang {
         amplitude: [0.2, 0.2],
         width: 1.0,
@@ -162,7 +162,7 @@ fn joint_angles_converge_at_fourth_order() {
     let finals: Vec<[f64; 2]> = [1e-3, 0.5e-3, 0.25e-3]
         .iter()
         .map(|&h| {
-            let t = run(&matrices, &torque, [0.0; D], h, 5.0);
+            let t = run(&matrices, &torque, [0.0; DOF], h, 5.0);
             let last = t.q[t.len() - 1];
             [last[0], last[1]]
         })

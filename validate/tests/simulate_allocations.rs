@@ -5,8 +5,8 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
+use model_spec::Torque;
 use validate::model::{Dynamics, ModelMatrices};
-use validate::simulate::torque::Torque;
 use validate::simulate::{simulate, SimulationOptions};
 
 struct CountingAllocator;
@@ -57,7 +57,7 @@ impl Dynamics<4> for HubWithModes {
     fn mass_matrix(&self, _q: &[f64; 4]) -> [[f64; 4]; 4] {
         MASS
     }
-    fn velocity_terms(&self, _q: &[f64; 4], qd: &[f64; 4]) -> ([f64; 4], [f64; 4]) {
+    fn rigid_and_coupling_terms(&self, _q: &[f64; 4], qd: &[f64; 4]) -> ([f64; 4], [f64; 4]) {
         // A small quadratic velocity term so the bias path does real work.
         (
             [0.01 * qd[1] * qd[1], -0.01 * qd[0] * qd[1], 0.0, 0.0],

@@ -1,13 +1,14 @@
 //! End to end on a system with a known resonance: simulate a free hub carrying one damped
-//! spring-mass mode under the paper's bang-bang torque, take the PSD of the mode's
-//! acceleration, divide by the input's spectrum, and find the resonance at the linearised
-//! damped frequency, to within half a frequency bin (MODEL.md, Table III).
+//! spring-mass mode under the paper's bang-bang torque, take Table III's free-decay spectrum
+//! of the mode's acceleration (the record after the input ends), and find the resonance at
+//! the linearised damped frequency, to within half a frequency bin of the paper's 5 s
+//! record (MODEL.md, Table III).
 
+use model_spec::Torque;
 use validate::analysis::peaks::{find_peaks, PeakOptions};
-use validate::analysis::spectrum::{bang_bang_mask, normalise_by_input, periodogram, Window};
 use validate::linear::modal::{HubCondition, LinearisedModel};
 use validate::model::{Dynamics, ModelMatrices};
-use validate::simulate::torque::Torque;
+use validate::paper::spectra::{padded_length, record_psd};
 use validate::simulate::{simulate, SimulationOptions};
 
 /// Hub inertia `J`, modal mass `m`, inertial coupling `c`: `M = [[J, c], [c, m]]`.
@@ -28,7 +29,7 @@ impl Dynamics<2> for HubWithMode {
     fn mass_matrix(&self, _q: &[f64; 2]) -> [[f64; 2]; 2] {
         [[HUB_INERTIA, COUPLING], [COUPLING, MODAL_MASS]]
     }
-    fn velocity_terms(&self, _q: &[f64; 2], _qd: &[f64; 2]) -> ([f64; 2], [f64; 2]) {
+    fn rigid_and_coupling_terms(&self, _q: &[f64; 2], _qd: &[f64; 2]) -> ([f64; 2], [f64; 2]) {
         ([0.0; 2], [0.0; 2])
     }
     fn kinetic_energy(&self, _q: &[f64; 2], qd: &[f64; 2]) -> f64 {
@@ -87,17 +88,17 @@ fn normalised_response_peaks_at_the_linearised_damped_frequency() {
     )
     .expect("run");
     let acceleration = run.tip_acceleration_of(1).expect("link 2");
-    // Divide by the PSD of the applied torque, estimated the same way (see
-    // `normalise_by_input`), except near the input's zeros.
-    let applied_torque: Vec<f64> = run.torque.iter().map(|tau| tau[0]).collect();
-    let psd = periodogram(&acceleration, run.step, Window::Hann).expect("psd");
-    let input_psd = periodogram(&applied_torque, run.step, Window::Hann).expect("psd");
-    let keep = bang_bang_mask(&psd.frequency, 1.0, 0.1).expect("mask");
-    let normalised = normalise_by_input(&psd, &input_psd.density, &keep).expect("normalised");
-    let (frequencies, gains) = normalised.valid_bins();
+    // The torque is zero from t = 2w = 2 s on: the arm vibrates freely there, and the
+    // spectrum of that part of the record has no input comb.
+    let input_end = run.time.partition_point(|&t| t < 2.0);
+    assert!(run.torque[input_end..].iter().all(|tau| *tau == [0.0, 0.0]));
+    let free_decay = &acceleration[input_end..];
+    let padded = padded_length(free_decay.len(), run.step, 1.0, 3.0).expect("padding");
+    let (frequencies, psd) = record_psd(free_decay, run.step, padded).expect("psd");
+    // Bin 0 holds the removed mean.
     let peaks = find_peaks(
-        &frequencies,
-        &gains,
+        &frequencies[1..],
+        &psd[1..],
         &PeakOptions {
             max_peaks: Some(1),
             min_frequency: 0.5,
@@ -107,10 +108,12 @@ fn normalised_response_peaks_at_the_linearised_damped_frequency() {
     )
     .expect("peaks");
     assert_eq!(peaks.len(), 1);
+    // Half a bin of the paper's 5 s record.
+    let tolerance = 0.5 / run.time[run.len() - 1];
     assert!(
-        (peaks[0].frequency - damped_frequency).abs() < 0.5 * psd.resolution,
-        "resonance found at {} Hz, linearised damped frequency {damped_frequency} Hz (Δf = {} Hz)",
+        (peaks[0].frequency - damped_frequency).abs() < tolerance,
+        "resonance found at {} Hz, linearised damped frequency {damped_frequency} Hz \
+         (tolerance {tolerance} Hz)",
         peaks[0].frequency,
-        psd.resolution
     );
 }

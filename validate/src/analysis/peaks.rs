@@ -82,25 +82,31 @@ pub enum PeakError {
         values: usize,
     },
     /// A frequency or value is NaN or infinite.
-    #[error("peaks: {what} at index {index} is not finite ({value})")]
+    #[error("peaks: {what} at sample {} is not finite ({value})", .index + 1)]
     NotFinite {
         /// `frequency` or `value`.
         what: &'static str,
-        /// Index.
+        /// Sample index, from 0 (the message numbers samples from 1).
         index: usize,
         /// The number.
         value: f64,
     },
     /// Frequencies do not strictly increase.
-    #[error("peaks: frequency at index {index} does not exceed the previous one")]
+    #[error(
+        "peaks: frequency at sample {} does not exceed the previous one",
+        .index + 1
+    )]
     FrequenciesNotIncreasing {
-        /// Index.
+        /// Sample index, from 0 (the message numbers samples from 1).
         index: usize,
     },
     /// A value is not positive on a logarithmic scale.
-    #[error("peaks: value {value} at index {index} is not positive, so it has no logarithm")]
+    #[error(
+        "peaks: value {value} at sample {} is not positive, so it has no logarithm",
+        .index + 1
+    )]
     NonPositiveForLogarithm {
-        /// Index.
+        /// Sample index, from 0 (the message numbers samples from 1).
         index: usize,
         /// The value.
         value: f64,

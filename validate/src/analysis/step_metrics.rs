@@ -66,19 +66,22 @@ pub enum StepMetricsError {
     )]
     ZeroFinalValue,
     /// A time or value is NaN or infinite.
-    #[error("step metrics: {what} at sample {index} is not finite ({value})")]
+    #[error("step metrics: {what} at sample {} is not finite ({value})", .index + 1)]
     NotFinite {
         /// `time` or `value`.
         what: &'static str,
-        /// Sample index.
+        /// Sample index, from 0 (the message numbers samples from 1).
         index: usize,
         /// The offending number.
         value: f64,
     },
     /// Times do not strictly increase.
-    #[error("step metrics: time {time} at sample {index} does not exceed the previous time")]
+    #[error(
+        "step metrics: time {time} at sample {} does not exceed the previous time",
+        .index + 1
+    )]
     TimesNotIncreasing {
-        /// Sample index.
+        /// Sample index, from 0 (the message numbers samples from 1).
         index: usize,
         /// The offending time.
         time: f64,

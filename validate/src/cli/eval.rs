@@ -8,8 +8,8 @@ use clap::Args;
 use model_spec::ModalModel;
 use serde::Serialize;
 
-use super::CliResult;
-use super::ModelArgs;
+use super::{coordinate_names, CliResult, ModelArgs};
+use validate::model::Dynamics;
 
 /// Options of `flexarm eval`.
 #[derive(Debug, Args)]
@@ -91,17 +91,6 @@ pub enum StateError {
     },
 }
 
-/// The coordinate names `θ1, θ2, q11, …` for `modes` modes per link.
-pub fn coordinate_names(modes: usize) -> Vec<String> {
-    let mut names = vec!["θ1".to_string(), "θ2".to_string()];
-    for link in 1..=2 {
-        for mode in 1..=modes {
-            names.push(format!("q{link}{mode}"));
-        }
-    }
-    names
-}
-
 /// Parses `text` as exactly `2 + 2 · modes` finite comma-separated numbers.
 pub fn parse_state(option: &'static str, text: &str, modes: usize) -> Result<Vec<f64>, StateError> {
     let names = coordinate_names(modes);
@@ -163,10 +152,7 @@ macro_rules! evaluate_module {
         let trig = generated::JointTrig::from_angles(q[0], q[1]);
         let mut mass = [[0.0; module::DOF]; module::DOF];
         module::mass_matrix(params, &q, &trig, &mut mass);
-        let mut rigid = [0.0; module::DOF];
-        module::rigid_velocity_terms(params, &q, &qd, &trig, &mut rigid);
-        let mut coupling = [0.0; module::DOF];
-        module::coupling_terms(params, &q, &qd, &trig, &mut coupling);
+        let (rigid, coupling) = backend.rigid_and_coupling_terms(&q, &qd);
         let mut stiffness = [[0.0; module::DOF]; module::DOF];
         module::stiffness_matrix(params, &mut stiffness);
         let mut damping = [[0.0; module::DOF]; module::DOF];

@@ -1,10 +1,11 @@
-//! The subcommands of `flexarm`, one module each, and what they share: the result type and
-//! how `--spec` finds the model specification.
+//! The subcommands of `flexarm`, one module each, and what they share: the result type, how
+//! `--spec` and `--experiment` find their files, the model options and the coordinate names.
+//! Subcommands share code only through this module, never by importing each other.
 
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use model_spec::{Spec, SpecError, TipLoadPreset};
+use model_spec::{Experiment, Spec, SpecError, TipLoadPreset};
 
 pub mod eval;
 pub mod modal;
@@ -40,6 +41,26 @@ pub fn load_spec(path: Option<&Path>) -> Result<Spec, SpecError> {
                 Spec::from_path(&default)
             } else {
                 Ok(Spec::paper())
+            }
+        }
+    }
+}
+
+/// Where `--experiment` looks when it is not given, relative to the current directory.
+pub const DEFAULT_EXPERIMENT_PATH: &str = "model_spec/experiments/paper_payload_sweep.toml";
+
+/// The experiment named by `--experiment`, or, without it,
+/// `model_spec/experiments/paper_payload_sweep.toml` under the current directory if that
+/// file exists, else the embedded [`Experiment::paper`].
+pub fn load_experiment(path: Option<&Path>) -> Result<Experiment, SpecError> {
+    match path {
+        Some(path) => Experiment::from_path(path),
+        None => {
+            let default = PathBuf::from(DEFAULT_EXPERIMENT_PATH);
+            if default.is_file() {
+                Experiment::from_path(&default)
+            } else {
+                Ok(Experiment::paper())
             }
         }
     }
@@ -83,4 +104,15 @@ impl ModelArgs {
         }
         Ok(spec)
     }
+}
+
+/// The coordinate names `θ1, θ2, q11, …` for `modes` modes per link.
+pub fn coordinate_names(modes: usize) -> Vec<String> {
+    let mut names = vec!["θ1".to_string(), "θ2".to_string()];
+    for link in 1..=2 {
+        for mode in 1..=modes {
+            names.push(format!("q{link}{mode}"));
+        }
+    }
+    names
 }

@@ -126,8 +126,8 @@ pub fn run(args: &ModalArgs) -> CliResult {
     let spec = args.model.spec()?;
     let model = ModalModel::new(&spec)?;
     let modes_per_link = model.modes_per_link();
-    let summary = validate::with_model!(&model, D, |arm, matrices| {
-        let mut q = [0.0; D];
+    let summary = validate::with_model!(&model, DOF, |arm, matrices| {
+        let mut q = [0.0; DOF];
         q[1] = args.theta2;
         linear_summary(&arm, &matrices, &q, modes_per_link)
     })??;

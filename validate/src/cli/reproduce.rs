@@ -10,8 +10,7 @@ use clap::Args;
 use model_spec::TipLoadPreset;
 use rayon::prelude::*;
 
-use super::simulate::load_experiment;
-use super::{load_spec, CliResult};
+use super::{load_experiment, load_spec, CliResult};
 use validate::paper::plots::write_paper_figures;
 use validate::paper::report::{
     results_json, table2_csv, table2_markdown, table3_csv, table3_markdown, terminal_summary,

@@ -4,38 +4,16 @@
 //! form (`{:?}`), so the file reads back to the same `f64`s.
 
 use std::io::{BufWriter, Write};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
-use model_spec::{Experiment, ModalModel, SpecError};
+use model_spec::ModalModel;
 
-use super::eval::coordinate_names;
-use super::CliResult;
-use super::ModelArgs;
+use super::{coordinate_names, load_experiment, CliResult, ModelArgs};
+use model_spec::Torque;
 use validate::model::numeric::NumericModel;
 use validate::model::{Dynamics, ModelMatrices};
-use validate::simulate::torque::Torque;
 use validate::simulate::{simulate, SimulationOptions, Trajectory};
-
-/// Where `--experiment` looks when it is not given, relative to the current directory.
-pub const DEFAULT_EXPERIMENT_PATH: &str = "model_spec/experiments/paper_payload_sweep.toml";
-
-/// The experiment named by `--experiment`, or, without it,
-/// `model_spec/experiments/paper_payload_sweep.toml` under the current directory if that
-/// file exists, else the embedded [`Experiment::paper`].
-pub fn load_experiment(path: Option<&Path>) -> Result<Experiment, SpecError> {
-    match path {
-        Some(path) => Experiment::from_path(path),
-        None => {
-            let default = PathBuf::from(DEFAULT_EXPERIMENT_PATH);
-            if default.is_file() {
-                Experiment::from_path(&default)
-            } else {
-                Ok(Experiment::paper())
-            }
-        }
-    }
-}
 
 /// Which implementation of the equations of motion runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -85,9 +63,9 @@ pub fn csv_header(modes: usize) -> String {
 }
 
 /// Writes the run as CSV (see the module doc).
-pub fn write_csv<const D: usize>(
+pub fn write_csv<const DOF: usize>(
     out: &mut impl Write,
-    trajectory: &Trajectory<D>,
+    trajectory: &Trajectory<DOF>,
     modes: usize,
 ) -> std::io::Result<()> {
     writeln!(out, "{}", csv_header(modes))?;
@@ -125,16 +103,16 @@ pub fn run(args: &SimulateArgs) -> CliResult {
         args.step.unwrap_or(experiment.step),
         args.duration.unwrap_or(experiment.duration),
     );
-    let torque = Torque::try_from(&experiment.torque)?;
+    let torque = &experiment.torque;
     let backend = args.backend;
-    let written = validate::with_model!(&model, D, |arm, matrices| {
+    let written = validate::with_model!(&model, DOF, |arm, matrices| {
         match backend {
             BackendChoice::Generated => {
-                run_and_write(&arm, &matrices, &torque, &options, modes, args)
+                run_and_write(&arm, &matrices, torque, &options, modes, args)
             }
-            BackendChoice::Numeric => match NumericModel::<D>::new(&model) {
+            BackendChoice::Numeric => match NumericModel::<DOF>::new(&model) {
                 Ok(reference) => {
-                    run_and_write(&reference, &matrices, &torque, &options, modes, args)
+                    run_and_write(&reference, &matrices, torque, &options, modes, args)
                 }
                 Err(error) => Err(error.into()),
             },
@@ -153,15 +131,15 @@ pub fn run(args: &SimulateArgs) -> CliResult {
 }
 
 /// Simulates and writes the CSV to `--out` or standard output; returns the sample count.
-fn run_and_write<const D: usize, B: Dynamics<D>>(
+fn run_and_write<const DOF: usize, B: Dynamics<DOF>>(
     backend: &B,
-    matrices: &ModelMatrices<D>,
+    matrices: &ModelMatrices<DOF>,
     torque: &Torque,
     options: &SimulationOptions,
     modes: usize,
     args: &SimulateArgs,
 ) -> Result<usize, Box<dyn std::error::Error + Send + Sync>> {
-    let trajectory = simulate(backend, matrices, torque, [0.0; D], [0.0; D], options)?;
+    let trajectory = simulate(backend, matrices, torque, [0.0; DOF], [0.0; DOF], options)?;
     match &args.out {
         Some(path) => {
             let file = std::fs::File::create(path)

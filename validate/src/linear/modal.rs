@@ -59,7 +59,7 @@ pub struct NaturalMode {
     pub angular_frequency: f64,
     /// Natural frequency `ω / 2π`, Hz.
     pub frequency_hz: f64,
-    /// Mode shape in all `D` coordinates (rad for hub angles, modal units otherwise),
+    /// Mode shape in all `DOF` coordinates (rad for hub angles, modal units otherwise),
     /// mass-normalised `φᵀ M φ = 1` with the full `M`; for clamped hubs the rigid entries are
     /// zero. Sign: the entry of largest magnitude is positive.
     pub shape: Vec<f64>,
@@ -135,7 +135,7 @@ pub enum ModalError {
     TooManyRigidCoordinates {
         /// Requested number of rigid coordinates.
         rigid: usize,
-        /// Number of coordinates `D`.
+        /// Number of coordinates `DOF`.
         dof: usize,
     },
     /// `L⁻¹ K L⁻ᵀ` has a clearly negative eigenvalue: `K` is not positive semidefinite.
@@ -151,26 +151,26 @@ pub enum ModalError {
 
 /// The constant-coefficient linearisation `M Q̈ + D Q̇ + K Q = 0` at one configuration.
 #[derive(Clone, Debug, PartialEq)]
-pub struct LinearisedModel<const D: usize> {
+pub struct LinearisedModel<const DOF: usize> {
     /// Mass matrix `M` at the configuration, SI units.
-    pub mass: [[f64; D]; D],
+    pub mass: [[f64; DOF]; DOF],
     /// Stiffness `K` (zero rigid rows and columns).
-    pub stiffness: [[f64; D]; D],
+    pub stiffness: [[f64; DOF]; DOF],
     /// Damping `D` (zero rigid rows and columns).
-    pub damping: [[f64; D]; D],
+    pub damping: [[f64; DOF]; DOF],
     /// Number of leading rigid coordinates (no stiffness, no damping); the arm has
     /// [`HUB_COORDINATES`].
     pub rigid_coordinates: usize,
 }
 
-impl<const D: usize> LinearisedModel<D> {
-    /// The arm linearised at configuration `q` (at rest: velocity terms are quadratic in
-    /// `Q̇`, so they drop out of the linearisation), with [`HUB_COORDINATES`] rigid coordinates.
-    pub fn of_backend<B: Dynamics<D>>(
+impl<const DOF: usize> LinearisedModel<DOF> {
+    /// The arm linearised at configuration `q` (at rest: the bias is quadratic in `Q̇`, so
+    /// it drops out of the linearisation), with [`HUB_COORDINATES`] rigid coordinates.
+    pub fn of_backend<B: Dynamics<DOF>>(
         backend: &B,
-        matrices: &ModelMatrices<D>,
-        q: &[f64; D],
-    ) -> LinearisedModel<D> {
+        matrices: &ModelMatrices<DOF>,
+        q: &[f64; DOF],
+    ) -> LinearisedModel<DOF> {
         LinearisedModel {
             mass: backend.mass_matrix(q),
             stiffness: matrices.stiffness,
@@ -217,7 +217,7 @@ impl<const D: usize> LinearisedModel<D> {
                 return Err(ModalError::NegativeStiffness { omega_squared: w2 });
             }
             let angular_frequency = w2.max(0.0).sqrt();
-            let mut shape = vec![0.0; D];
+            let mut shape = vec![0.0; DOF];
             for (i, value) in shape.iter_mut().enumerate().take(self.rigid_coordinates) {
                 *value = shapes_rigid.as_ref().map_or(0.0, |r| r[(i, mode)]);
             }
@@ -330,10 +330,10 @@ impl<const D: usize> LinearisedModel<D> {
     fn reduce(&self, hubs: HubCondition) -> Result<Reduced, ModalError> {
         self.check_finite()?;
         let r = self.rigid_coordinates;
-        if r > D {
-            return Err(ModalError::TooManyRigidCoordinates { rigid: r, dof: D });
+        if r > DOF {
+            return Err(ModalError::TooManyRigidCoordinates { rigid: r, dof: DOF });
         }
-        let n = D - r;
+        let n = DOF - r;
         let stiffness = Mat::from_fn(n, n, |i, j| self.stiffness[r + i][r + j]);
         let damping = Mat::from_fn(n, n, |i, j| self.damping[r + i][r + j]);
         let mass_flexible = Mat::from_fn(n, n, |i, j| self.mass[r + i][r + j]);
@@ -349,7 +349,7 @@ impl<const D: usize> LinearisedModel<D> {
                 for (matrix, values) in [("stiffness", &self.stiffness), ("damping", &self.damping)]
                 {
                     for rigid in 0..r {
-                        for other in 0..D {
+                        for other in 0..DOF {
                             for (row, col) in [(rigid, other), (other, rigid)] {
                                 let value = values[row][col];
                                 if value != 0.0 {
@@ -419,8 +419,8 @@ impl Reduced {
     }
 }
 
-fn to_faer<const D: usize>(values: &[[f64; D]; D]) -> Mat<f64> {
-    Mat::from_fn(D, D, |i, j| values[i][j])
+fn to_faer<const DOF: usize>(values: &[[f64; DOF]; DOF]) -> Mat<f64> {
+    Mat::from_fn(DOF, DOF, |i, j| values[i][j])
 }
 
 /// Eigenvalues of `[[0, I], [−M⁻¹K, −M⁻¹D]]` for dense `M`, `K`, `D` of equal size.

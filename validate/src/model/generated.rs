@@ -22,7 +22,7 @@ pub enum BackendError {
         modes_per_link: usize,
         /// `2 + 2 · modes_per_link`.
         expected: usize,
-        /// The backend's `D`.
+        /// The backend's `DOF`.
         dof: usize,
     },
     /// No generated module exists for this number of modes per link.
@@ -37,10 +37,11 @@ pub enum BackendError {
     /// A link of the modal model carries a different number of modes (or modal constants)
     /// than `spec.modes_per_link` says.
     #[error(
-        "link {link} has {found} modes (or modal constants) but spec.modes_per_link is {expected}"
+        "link {} has {found} modes (or modal constants) but spec.modes_per_link is {expected}",
+        .link + 1
     )]
     ModeCountMismatch {
-        /// 0-based link index.
+        /// Link index, from 0 (the message numbers links from 1).
         link: usize,
         /// Number found in the model.
         found: usize,
@@ -69,18 +70,18 @@ fn check_dof(modes_per_link: usize, dof: usize) -> Result<(), BackendError> {
     }
 }
 
-impl<const D: usize> ModelMatrices<D> {
+impl<const DOF: usize> ModelMatrices<DOF> {
     /// `K` (`K_i,jk = ∫EI_i φ_ij'' φ_ik''`, the modal constants of `model_spec`), `D`
     /// (`diag d_ij`) in the modal block and the gear ratios `G_1`, `G_2` of the spec.
     ///
     /// # Errors
-    /// [`BackendError::DofMismatch`] if `D ≠ 2 + 2 · modes_per_link`,
+    /// [`BackendError::DofMismatch`] if `DOF ≠ 2 + 2 · modes_per_link`,
     /// [`BackendError::ModeCountMismatch`] if a link's constants have another size.
     pub fn from_modal(model: &ModalModel) -> Result<Self, BackendError> {
         let modes = model.spec.modes_per_link;
-        check_dof(modes, D)?;
-        let mut stiffness = [[0.0; D]; D];
-        let mut damping = [[0.0; D]; D];
+        check_dof(modes, DOF)?;
+        let mut stiffness = [[0.0; DOF]; DOF];
+        let mut damping = [[0.0; DOF]; DOF];
         for (link, constants) in model.constants.iter().enumerate() {
             let mismatch = |found: usize| BackendError::ModeCountMismatch {
                 link,
@@ -176,7 +177,7 @@ macro_rules! generated_backend {
                 mass
             }
 
-            fn velocity_terms(
+            fn rigid_and_coupling_terms(
                 &self,
                 q: &[f64; generated::$module::DOF],
                 qd: &[f64; generated::$module::DOF],
@@ -279,9 +280,9 @@ generated_backend!(GeneratedModes3, modes3, 3);
 /// Runs an expression with the generated backend and the constant matrices that fit a modal
 /// model's `modes_per_link`, picked at run time; the expression is compiled once per module.
 ///
-/// `with_model!(model, D, |dynamics, matrices| body)` binds the constant `D` (the number of
+/// `with_model!(model, DOF, |dynamics, matrices| body)` binds the constant `DOF` (the number of
 /// generalised coordinates), `dynamics` (a `GeneratedModes1/2/3`, which implements
-/// `Dynamics<D>`) and `matrices` (`ModelMatrices<D>`), and evaluates to
+/// `Dynamics<DOF>`) and `matrices` (`ModelMatrices<DOF>`), and evaluates to
 /// `Result<_, BackendError>`: `Ok(body)`, or
 /// [`BackendError::UnsupportedModesPerLink`] unless the model has 1, 2 or 3 modes per link.
 ///
@@ -289,8 +290,8 @@ generated_backend!(GeneratedModes3, modes3, 3);
 /// use validate::model::Dynamics;
 /// # fn main() -> Result<(), Box<dyn std::error::Error>> {
 /// let modal_model = model_spec::ModalModel::new(&model_spec::Spec::paper())?;
-/// let energy = validate::with_model!(&modal_model, D, |arm, _matrices| {
-///     arm.kinetic_energy(&[0.0; D], &[1.0; D])
+/// let energy = validate::with_model!(&modal_model, DOF, |arm, _matrices| {
+///     arm.kinetic_energy(&[0.0; DOF], &[1.0; DOF])
 /// })?;
 /// assert!(energy > 0.0);
 /// # Ok(())

@@ -3,11 +3,14 @@
 //! functions, then `M = ∂²T/∂Q̇²`, `h = Ṁ Q̇ − ∂T/∂Q` and the tip accelerations by forward-mode
 //! automatic differentiation (num-dual), never by finite differences.
 //!
-//! It shares nothing with the generated closed form but the mode shapes: no modal integral of
-//! `model_spec` is used (the quadrature rule is this module's own), so an agreement to round-off
-//! checks the derivation, the code generator and the modal constants together.
+//! It shares nothing with the generated closed form but the mode shapes and the Gauss–Legendre
+//! rule (`model_spec::gauss_legendre`, tested there): no modal integral of `model_spec` is
+//! used. Its independence lies in the integrand: the energy density `½ ρ |ṙ|²` of the moving
+//! link, from the kinematics, rather than the symbolic expansion into modal constants. So an
+//! agreement to round-off checks the derivation, the code generator and the modal constants
+//! together.
 
-use model_spec::ModalModel;
+use model_spec::{gauss_legendre, ModalModel};
 use nalgebra::SVector;
 use num_dual::{gradient, hessian, Dual, Dual2, Dual64, DualNum, DualVec};
 
@@ -20,59 +23,6 @@ use crate::model::Dynamics;
 /// 7.9 (third mode of an unloaded link 2), and 16 points already reach round-off (measured
 /// against 200 points); 40 leave a wide margin, and a test compares them with 80.
 pub const DEFAULT_QUADRATURE_POINTS: usize = 40;
-
-/// Gauss–Legendre rule on `[-1, 1]` with `n` points: `(nodes, weights)`, nodes ascending.
-///
-/// Newton's iteration on the three-term recurrence of the Legendre polynomial `P_n` from the
-/// Chebyshev-like initial guess `cos(π (i − ¼)/(n + ½))`; weights `2 / ((1 − x²) P_n'(x)²)`.
-/// Exact for polynomials of degree `≤ 2n − 1`. Written here (not taken from `model_spec`) so
-/// that the reference shares no quadrature with the modal constants it checks.
-pub fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
-    let mut nodes = vec![0.0; n];
-    let mut weights = vec![0.0; n];
-    let order = n as f64;
-    for i in 0..n.div_ceil(2) {
-        let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (order + 0.5)).cos();
-        for _ in 0..100 {
-            let (value, slope) = legendre_with_derivative(n, x);
-            let step = value / slope;
-            x -= step;
-            if step.abs() <= 1e-16 {
-                break;
-            }
-        }
-        // The weight from P_n' at the converged node.
-        let (_, slope) = legendre_with_derivative(n, x);
-        let weight = 2.0 / ((1.0 - x * x) * slope * slope);
-        // Symmetric pair: −x is a node with the same weight.
-        nodes[i] = -x;
-        nodes[n - 1 - i] = x;
-        weights[i] = weight;
-        weights[n - 1 - i] = weight;
-    }
-    if !n.is_multiple_of(2) {
-        nodes[n / 2] = 0.0;
-    }
-    (nodes, weights)
-}
-
-/// `P_n(x)` and `P_n'(x)` by Bonnet's recurrence `(k+1) P_{k+1} = (2k+1) x P_k − k P_{k−1}`
-/// and `P_n' = n (x P_n − P_{n−1}) / (x² − 1)`.
-fn legendre_with_derivative(n: usize, x: f64) -> (f64, f64) {
-    let mut previous = 1.0;
-    let mut current = x;
-    if n == 0 {
-        return (1.0, 0.0);
-    }
-    for k in 1..n {
-        let k = k as f64;
-        let next = ((2.0 * k + 1.0) * x * current - k * previous) / (k + 1.0);
-        previous = current;
-        current = next;
-    }
-    let slope = n as f64 * (x * current - previous) / (x * x - 1.0);
-    (current, slope)
-}
 
 /// One flexible link sampled at its quadrature nodes.
 #[derive(Clone, Debug)]
@@ -112,10 +62,10 @@ struct ArmPose<S> {
     payload_angle: S,
 }
 
-/// The numeric energy-based reference implementation of the model, for `D = 2 + 2 n`
+/// The numeric energy-based reference implementation of the model, for `DOF = 2 + 2 n`
 /// generalised coordinates (`n` modes per link).
 #[derive(Clone, Debug)]
-pub struct NumericModel<const D: usize> {
+pub struct NumericModel<const DOF: usize> {
     /// The two links at their quadrature nodes.
     links: [LinkSamples; 2],
     /// Hub inertias `J_h1`, `J_h2`, kg m².
@@ -126,15 +76,15 @@ pub struct NumericModel<const D: usize> {
     payload_mass: f64,
     /// Payload rotary inertia `J_p`, kg m².
     payload_inertia: f64,
-    /// Modes per link `n`, `D = 2 + 2 n`.
+    /// Modes per link `n`, `DOF = 2 + 2 n`.
     modes_per_link: usize,
 }
 
-impl<const D: usize> NumericModel<D> {
+impl<const DOF: usize> NumericModel<DOF> {
     /// The reference model of `model` with [`DEFAULT_QUADRATURE_POINTS`] points per link.
     ///
     /// # Errors
-    /// [`BackendError::DofMismatch`] if `D ≠ 2 + 2 · modes_per_link`,
+    /// [`BackendError::DofMismatch`] if `DOF ≠ 2 + 2 · modes_per_link`,
     /// [`BackendError::ModeCountMismatch`] if a link does not carry `modes_per_link` shapes.
     pub fn new(model: &ModalModel) -> Result<Self, BackendError> {
         Self::with_quadrature_points(model, DEFAULT_QUADRATURE_POINTS)
@@ -147,11 +97,11 @@ impl<const D: usize> NumericModel<D> {
     pub fn with_quadrature_points(model: &ModalModel, points: usize) -> Result<Self, BackendError> {
         let modes_per_link = model.spec.modes_per_link;
         let expected = 2 + 2 * modes_per_link;
-        if D != expected {
+        if DOF != expected {
             return Err(BackendError::DofMismatch {
                 modes_per_link,
                 expected,
-                dof: D,
+                dof: DOF,
             });
         }
         if points == 0 {
@@ -207,7 +157,7 @@ impl<const D: usize> NumericModel<D> {
         })
     }
 
-    /// Modes per link `n` (`D = 2 + 2 n`).
+    /// Modes per link `n` (`DOF = 2 + 2 n`).
     pub fn modes_per_link(&self) -> usize {
         self.modes_per_link
     }
@@ -218,14 +168,14 @@ impl<const D: usize> NumericModel<D> {
     }
 
     /// Modal coordinates `q_i1 … q_in` of link `link` inside `Q`.
-    fn modal<'a, S>(&self, coordinates: &'a [S; D], link: usize) -> &'a [S] {
+    fn modal<'a, S>(&self, coordinates: &'a [S; DOF], link: usize) -> &'a [S] {
         let start = 2 + link * self.modes_per_link;
         &coordinates[start..start + self.modes_per_link]
     }
 
     /// The pose at `Q` (MODEL.md "Coordinates and kinematics"), in any scalar type so that
     /// the same code gives positions, velocities (`Dual`) and accelerations (`Dual2`).
-    fn pose<S: DualNum<f64> + Copy>(&self, coordinates: &[S; D]) -> ArmPose<S> {
+    fn pose<S: DualNum<f64> + Copy>(&self, coordinates: &[S; DOF]) -> ArmPose<S> {
         let zero = S::from(0.0);
         let one = S::from(1.0);
         let tip_value = |link: usize, shape: &[f64]| -> S {
@@ -263,8 +213,8 @@ impl<const D: usize> NumericModel<D> {
     ///
     /// The velocities are the `ε` parts of the pose along the path `Q + Q̇ ε` (a `Dual<S>`),
     /// so `S` is free to carry derivatives with respect to `Q` or `Q̇`.
-    fn kinetic_energy_in<S: DualNum<f64> + Copy>(&self, q: &[S; D], qd: &[S; D]) -> S {
-        let path: [Dual<S, f64>; D] = std::array::from_fn(|k| Dual::new(q[k], qd[k]));
+    fn kinetic_energy_in<S: DualNum<f64> + Copy>(&self, q: &[S; DOF], qd: &[S; DOF]) -> S {
+        let path: [Dual<S, f64>; DOF] = std::array::from_fn(|k| Dual::new(q[k], qd[k]));
         let pose = self.pose(&path);
         let speed_squared = |point: &[Dual<S, f64>; 2]| -> S {
             point[0].eps * point[0].eps + point[1].eps * point[1].eps
@@ -301,12 +251,12 @@ impl<const D: usize> NumericModel<D> {
     }
 
     /// `∂T/∂Q` at `(Q, Q̇)` (gradient in `Q` by a dual vector).
-    fn kinetic_energy_gradient(&self, q: &[f64; D], qd: &[f64; D]) -> [f64; D] {
-        let rates: [DualVec<f64, f64, nalgebra::Const<D>>; D] =
+    fn kinetic_energy_gradient(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
+        let rates: [DualVec<f64, f64, nalgebra::Const<DOF>>; DOF] =
             std::array::from_fn(|k| DualVec::from_re(qd[k]));
         let (_, grad) = gradient(
-            |coordinates: SVector<DualVec<f64, f64, nalgebra::Const<D>>, D>| {
-                let coordinates: [_; D] = std::array::from_fn(|k| coordinates[k]);
+            |coordinates: SVector<DualVec<f64, f64, nalgebra::Const<DOF>>, DOF>| {
+                let coordinates: [_; DOF] = std::array::from_fn(|k| coordinates[k]);
                 self.kinetic_energy_in(&coordinates, &rates)
             },
             SVector::from(*q),
@@ -317,13 +267,13 @@ impl<const D: usize> NumericModel<D> {
     /// `Ṁ Q̇ = Σ_k ∂/∂Q_k (∂T/∂Q̇) Q̇_k`: the gradient in `Q̇` (dual vector) of `T`, whose
     /// coordinates are themselves dual numbers `Q + Q̇ s`; the `s` part of the gradient is the
     /// directional derivative of `M Q̇` along `Q̇`.
-    fn mass_matrix_rate_times_rates(&self, q: &[f64; D], qd: &[f64; D]) -> [f64; D] {
+    fn mass_matrix_rate_times_rates(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
         type Inner<const N: usize> = DualVec<Dual64, f64, nalgebra::Const<N>>;
-        let coordinates: [Inner<D>; D] =
+        let coordinates: [Inner<DOF>; DOF] =
             std::array::from_fn(|k| DualVec::from_re(Dual64::new(q[k], qd[k])));
         let (_, grad) = gradient(
-            |rates: SVector<Inner<D>, D>| {
-                let rates: [_; D] = std::array::from_fn(|k| rates[k]);
+            |rates: SVector<Inner<DOF>, DOF>| {
+                let rates: [_; DOF] = std::array::from_fn(|k| rates[k]);
                 self.kinetic_energy_in(&coordinates, &rates)
             },
             SVector::from(qd.map(Dual64::from_re)),
@@ -332,44 +282,49 @@ impl<const D: usize> NumericModel<D> {
     }
 
     /// `h = Ṁ Q̇ − ∂T/∂Q` (MODEL.md "Equations of motion").
-    fn bias(&self, q: &[f64; D], qd: &[f64; D]) -> [f64; D] {
+    fn bias(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
         let mdot_qd = self.mass_matrix_rate_times_rates(q, qd);
         let dt_dq = self.kinetic_energy_gradient(q, qd);
         std::array::from_fn(|k| mdot_qd[k] - dt_dq[k])
     }
 }
 
-impl<const D: usize> Dynamics<D> for NumericModel<D> {
+impl<const DOF: usize> Dynamics<DOF> for NumericModel<DOF> {
     /// `M_ab = ∂²T/∂Q̇_a∂Q̇_b`, the Hessian of `T` in `Q̇` (exact: `T` is quadratic in `Q̇`).
-    fn mass_matrix(&self, q: &[f64; D]) -> [[f64; D]; D] {
+    fn mass_matrix(&self, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
         type Second<const N: usize> = num_dual::Dual2Vec<f64, f64, nalgebra::Const<N>>;
-        let coordinates: [Second<D>; D] = std::array::from_fn(|k| Second::from_re(q[k]));
+        let coordinates: [Second<DOF>; DOF] = std::array::from_fn(|k| Second::from_re(q[k]));
         let (_, _, hess) = hessian(
-            |rates: SVector<Second<D>, D>| {
-                let rates: [_; D] = std::array::from_fn(|k| rates[k]);
+            |rates: SVector<Second<DOF>, DOF>| {
+                let rates: [_; DOF] = std::array::from_fn(|k| rates[k]);
                 self.kinetic_energy_in(&coordinates, &rates)
             },
-            SVector::<f64, D>::zeros(),
+            SVector::<f64, DOF>::zeros(),
         );
         std::array::from_fn(|a| std::array::from_fn(|b| hess[(a, b)]))
     }
 
     /// `f = h(θ, 0, θ̇, 0)`, `g = h − f`.
-    fn velocity_terms(&self, q: &[f64; D], qd: &[f64; D]) -> ([f64; D], [f64; D]) {
-        let rigid =
-            |v: &[f64; D]| -> [f64; D] { std::array::from_fn(|k| if k < 2 { v[k] } else { 0.0 }) };
+    fn rigid_and_coupling_terms(
+        &self,
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+    ) -> ([f64; DOF], [f64; DOF]) {
+        let rigid = |v: &[f64; DOF]| -> [f64; DOF] {
+            std::array::from_fn(|k| if k < 2 { v[k] } else { 0.0 })
+        };
         let full = self.bias(q, qd);
         let rigid_part = self.bias(&rigid(q), &rigid(qd));
         let coupling = std::array::from_fn(|k| full[k] - rigid_part[k]);
         (rigid_part, coupling)
     }
 
-    fn kinetic_energy(&self, q: &[f64; D], qd: &[f64; D]) -> f64 {
+    fn kinetic_energy(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> f64 {
         self.kinetic_energy_in(q, qd)
     }
 
     /// `U = ½ Σ_i ∫ EI_i (v_i'')² dx` by quadrature of `φ''` at the nodes.
-    fn potential_energy(&self, q: &[f64; D]) -> f64 {
+    fn potential_energy(&self, q: &[f64; DOF]) -> f64 {
         self.links
             .iter()
             .enumerate()
@@ -389,15 +344,20 @@ impl<const D: usize> Dynamics<D> for NumericModel<D> {
             .sum()
     }
 
-    fn tip_positions(&self, q: &[f64; D]) -> [[f64; 2]; 2] {
+    fn tip_positions(&self, q: &[f64; DOF]) -> [[f64; 2]; 2] {
         let pose = self.pose(q);
         [pose.origins[1], pose.tip]
     }
 
     /// Second derivative in `t` of the positions along `Q + Q̇ t + ½ Q̈ t²` at `t = 0`
     /// (a `Dual2` number): `J Q̈ + J̇ Q̇`.
-    fn tip_accelerations(&self, q: &[f64; D], qd: &[f64; D], qdd: &[f64; D]) -> [[f64; 2]; 2] {
-        let path: [Dual2<f64, f64>; D] = std::array::from_fn(|k| Dual2::new(q[k], qd[k], qdd[k]));
+    fn tip_accelerations(
+        &self,
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qdd: &[f64; DOF],
+    ) -> [[f64; 2]; 2] {
+        let path: [Dual2<f64, f64>; DOF] = std::array::from_fn(|k| Dual2::new(q[k], qd[k], qdd[k]));
         let pose = self.pose(&path);
         [
             [pose.origins[1][0].v2, pose.origins[1][1].v2],
@@ -407,7 +367,7 @@ impl<const D: usize> Dynamics<D> for NumericModel<D> {
 
     /// `n_i = T_i e_y / |T_i e_y|`: the second column of each link frame, normalised
     /// (`E_1` is not orthogonal, so `T_2 e_y` is not a unit vector).
-    fn link_normals(&self, q: &[f64; D]) -> [[f64; 2]; 2] {
+    fn link_normals(&self, q: &[f64; DOF]) -> [[f64; 2]; 2] {
         let pose = self.pose(q);
         pose.frames.map(|frame| {
             let column = [frame[0][1], frame[1][1]];
@@ -431,41 +391,4 @@ fn mat_mul<S: DualNum<f64> + Copy>(a: &[[S; 2]; 2], b: &[[S; 2]; 2]) -> [[S; 2];
 /// 2 × 2 matrix times vector `a v`.
 fn mat_vec<S: DualNum<f64> + Copy>(a: &[[S; 2]; 2], v: &[S; 2]) -> [S; 2] {
     std::array::from_fn(|i| a[i][0] * v[0] + a[i][1] * v[1])
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn gauss_legendre_integrates_polynomials_of_degree_2n_minus_1_exactly() {
-        for n in [1, 2, 5, 16, 40, 80] {
-            let (nodes, weights) = gauss_legendre(n);
-            for degree in 0..2 * n {
-                let quadrature: f64 = nodes
-                    .iter()
-                    .zip(&weights)
-                    .map(|(&x, &w)| w * x.powi(degree as i32))
-                    .sum();
-                let exact = if degree % 2 == 0 {
-                    2.0 / (degree as f64 + 1.0)
-                } else {
-                    0.0
-                };
-                assert!(
-                    (quadrature - exact).abs() <= 1e-14,
-                    "n = {n}, degree {degree}: {quadrature} vs {exact}"
-                );
-            }
-        }
-    }
-
-    #[test]
-    fn gauss_legendre_nodes_are_ascending_inside_the_interval() {
-        let (nodes, weights) = gauss_legendre(41);
-        assert!(nodes.windows(2).all(|pair| pair[0] < pair[1]));
-        assert!(nodes.iter().all(|x| x.abs() < 1.0));
-        assert!(weights.iter().all(|&w| w > 0.0));
-        assert!((weights.iter().sum::<f64>() - 2.0).abs() <= 1e-14);
-    }
 }

@@ -28,9 +28,13 @@ pub struct LinearMode {
     pub damped_hz: Option<f64>,
     /// Damping ratio `−Re λ / |λ|` of the paired damped mode; `None` if overdamped.
     pub damping_ratio: Option<f64>,
-    /// Link (0-based) that stores most of the mode's strain energy (see the module doc).
+    /// Link (0-based; numbered from 1 in JSON) that stores most of the mode's strain energy
+    /// (see the module doc).
+    #[serde(serialize_with = "super::serialize_one_based")]
     pub link: usize,
-    /// Number of the mode within its link, 0-based, ascending in frequency.
+    /// Number of the mode within its link, 0-based (numbered from 1 in JSON), ascending in
+    /// frequency.
+    #[serde(serialize_with = "super::serialize_one_based")]
     pub mode_of_link: usize,
     /// Share of the strain energy in link 1 and link 2 (sums to 1).
     pub strain_energy_share: [f64; 2],
@@ -67,11 +71,11 @@ impl LinearSummary {
 }
 
 /// The linearised analysis of `backend` at rest at configuration `q`, for `modes_per_link`
-/// modes per link (`D = 2 + 2 · modes_per_link`).
-pub fn linear_summary<const D: usize, B: Dynamics<D>>(
+/// modes per link (`DOF = 2 + 2 · modes_per_link`).
+pub fn linear_summary<const DOF: usize, B: Dynamics<DOF>>(
     backend: &B,
-    matrices: &ModelMatrices<D>,
-    q: &[f64; D],
+    matrices: &ModelMatrices<DOF>,
+    q: &[f64; DOF],
     modes_per_link: usize,
 ) -> Result<LinearSummary, ModalError> {
     let linearised = LinearisedModel::of_backend(backend, matrices, q);
@@ -147,9 +151,9 @@ pub fn linear_summary<const D: usize, B: Dynamics<D>>(
 
 /// `[U_1, U_2] / (U_1 + U_2)` with `U_i = ½ φ_iᵀ K_i φ_i` over link `i`'s modal coordinates
 /// (`Q[2 + i n .. 2 + (i + 1) n]`).
-fn strain_energy_share<const D: usize>(
+fn strain_energy_share<const DOF: usize>(
     shape: &[f64],
-    stiffness: &[[f64; D]; D],
+    stiffness: &[[f64; DOF]; DOF],
     modes_per_link: usize,
 ) -> [f64; 2] {
     let energy = |link: usize| {
@@ -196,7 +200,7 @@ mod tests {
 
     #[test]
     fn strain_energy_share_splits_by_link_coordinates() {
-        // D = 6, one unit stiffness per modal coordinate.
+        // DOF = 6, one unit stiffness per modal coordinate.
         let mut stiffness = [[0.0; 6]; 6];
         for (i, row) in stiffness.iter_mut().enumerate().skip(2) {
             row[i] = 1.0;

@@ -18,9 +18,7 @@ pub mod published;
 pub mod report;
 pub mod spectra;
 
-use model_spec::{
-    Experiment, ModalModel, ModelError, Spec, SpecError, TipLoadPreset, TorqueProfile,
-};
+use model_spec::{Experiment, ModalModel, ModelError, Spec, SpecError, TipLoadPreset, Torque};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -28,7 +26,6 @@ use crate::analysis::step_metrics::step_metrics;
 use crate::linear::modal::ModalError;
 use crate::model::generated::BackendError;
 use crate::model::{Dynamics, ModelMatrices};
-use crate::simulate::torque::{Torque, TorqueError};
 use crate::simulate::{simulate, SimulationError, SimulationOptions};
 
 use linearised::{linear_summary, LinearMode, LinearSummary};
@@ -72,9 +69,6 @@ pub enum ReproduceError {
     /// No backend for the model.
     #[error(transparent)]
     Backend(#[from] BackendError),
-    /// The experiment's torque could not be built.
-    #[error(transparent)]
-    Torque(#[from] TorqueError),
     /// The paper's tables could not be read.
     #[error(transparent)]
     PaperTables(#[from] PaperTablesError),
@@ -122,6 +116,15 @@ pub enum ReproduceError {
     },
 }
 
+/// Writes a 0-based index as the 1-based number a reader sees (links and modes are numbered
+/// from 1 in the paper and in every output).
+pub(crate) fn serialize_one_based<S: serde::Serializer>(
+    index: &usize,
+    serializer: S,
+) -> Result<S::Ok, S::Error> {
+    serializer.serialize_u64(*index as u64 + 1)
+}
+
 /// Table II of one link in one run: MATLAB `stepinfo` metrics of `θ_i(t)` with
 /// `y_f = θ_i(end)`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -143,7 +146,8 @@ pub struct StepSummary {
 /// Table III's answer for one mode of one link.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ModeAnswer {
-    /// Mode number within the link, 0-based ("mode 1" is 0).
+    /// Mode number within the link, 0-based ("mode 1" is 0; numbered from 1 in JSON).
+    #[serde(serialize_with = "serialize_one_based")]
     pub mode: usize,
     /// The hubs-free linearised mode at `Q = 0` attributed to this link and number.
     pub linearised: Option<LinearMode>,
@@ -226,11 +230,11 @@ pub fn reproduce(
     base_spec: &Spec,
     options: &ReproductionOptions,
 ) -> Result<Reproduction, ReproduceError> {
+    experiment.validate()?;
     let width = match &experiment.torque {
-        TorqueProfile::BangBang { width, .. } => *width,
+        Torque::BangBang { width, .. } => *width,
         other => return Err(ReproduceError::NotBangBang { kind: other.kind() }),
     };
-    let torque = Torque::try_from(&experiment.torque)?;
     let paper = PaperTables::embedded()?;
     let base_spec = match options.modes_per_link {
         Some(n) => base_spec.with_modes_per_link(n)?,
@@ -243,7 +247,7 @@ pub fn reproduce(
         .collect();
     let context = RunContext {
         experiment,
-        torque: &torque,
+        torque: &experiment.torque,
         width,
         settings: &options.spectrum,
         paper: &paper,
@@ -293,21 +297,21 @@ impl RunContext<'_> {
             .with_payload_mass(payload_kg)?;
         let model = ModalModel::new(&spec)?;
         let modes_per_link = model.modes_per_link();
-        crate::with_model!(&model, D, |arm, matrices| {
+        crate::with_model!(&model, DOF, |arm, matrices| {
             self.run_with(&arm, &matrices, preset, payload_kg, modes_per_link)
         })?
     }
 
-    fn run_with<const D: usize, B: Dynamics<D>>(
+    fn run_with<const DOF: usize, B: Dynamics<DOF>>(
         &self,
         arm: &B,
-        matrices: &ModelMatrices<D>,
+        matrices: &ModelMatrices<DOF>,
         preset: TipLoadPreset,
         payload_kg: f64,
         modes_per_link: usize,
     ) -> Result<PayloadRun, ReproduceError> {
         let options = SimulationOptions::new(self.experiment.step, self.experiment.duration);
-        let trajectory = simulate(arm, matrices, self.torque, [0.0; D], [0.0; D], &options)
+        let trajectory = simulate(arm, matrices, self.torque, [0.0; DOF], [0.0; DOF], &options)
             .map_err(|source| ReproduceError::Simulation {
                 preset,
                 payload_kg,
@@ -319,8 +323,8 @@ impl RunContext<'_> {
             source,
         };
         let linear_at_rest =
-            linear_summary(arm, matrices, &[0.0; D], modes_per_link).map_err(modal_error)?;
-        let final_coordinates = trajectory.q.last().copied().unwrap_or([0.0; D]);
+            linear_summary(arm, matrices, &[0.0; DOF], modes_per_link).map_err(modal_error)?;
+        let final_coordinates = trajectory.q.last().copied().unwrap_or([0.0; DOF]);
         let linear_at_final = linear_summary(arm, matrices, &final_coordinates, modes_per_link)
             .map_err(modal_error)?;
 

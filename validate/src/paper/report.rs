@@ -181,7 +181,7 @@ fn table3_legend(reproduction: &Reproduction) -> String {
 /// The bang-bang half-width `w` of the experiment, s.
 fn bang_bang_width(reproduction: &Reproduction) -> Option<f64> {
     match reproduction.experiment.torque {
-        model_spec::TorqueProfile::BangBang { width, .. } => Some(width),
+        model_spec::Torque::BangBang { width, .. } => Some(width),
         _ => None,
     }
 }

@@ -8,62 +8,64 @@ use nalgebra::{SMatrix, SVector};
 use super::SimulationError;
 use crate::model::{Dynamics, ModelMatrices};
 
-/// `B τ = [G_1 τ_1, G_2 τ_2, 0, …]`.
-pub(super) fn generalised_force<const D: usize>(
-    torque: [f64; 2],
-    gear_ratio: [f64; 2],
-) -> [f64; D] {
-    let mut force = [0.0; D];
-    for (joint, slot) in force.iter_mut().enumerate().take(2) {
-        *slot = gear_ratio[joint] * torque[joint];
-    }
-    force
+/// Forward dynamics, eq. 27 solved for the accelerations:
+/// `Q̈ = M⁻¹ (B τ − h − D Q̇ − K Q)` with `h = f + g` — one evaluation of
+/// [`Dynamics::mass_matrix_and_bias`] and one [`acceleration_from_terms`], exactly as every
+/// RK4 stage of [`crate::simulate::simulate`] does it. `force` is the generalised force `B τ`
+/// ([`ModelMatrices::generalised_force`]); `time` (s) only labels the errors (a non-finite
+/// value, a mass matrix that is not positive definite).
+pub fn joint_acceleration<const DOF: usize, B: Dynamics<DOF>>(
+    backend: &B,
+    matrices: &ModelMatrices<DOF>,
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    force: &[f64; DOF],
+    time: f64,
+) -> Result<[f64; DOF], SimulationError> {
+    let terms = backend.mass_matrix_and_bias(q, qd);
+    acceleration_from_terms(matrices, (&terms.0, &terms.1), (q, qd), force, time)
 }
 
-/// Forward dynamics, eq. 27 solved for the accelerations:
-/// `Q̈ = M⁻¹ (B τ − h − D Q̇ − K Q)` with `h = f + g` and `M` factorised by a stack
-/// Cholesky — one evaluation, exactly as every RK4 stage of [`crate::simulate::simulate`]
-/// does it. `force` is the generalised force `B τ`; `time` (s) only labels the errors (a
-/// non-finite value, a mass matrix that is not positive definite).
-pub fn joint_acceleration<const D: usize, B: Dynamics<D>>(
-    backend: &B,
-    matrices: &ModelMatrices<D>,
-    q: &[f64; D],
-    qd: &[f64; D],
-    force: &[f64; D],
+/// The linear-algebra share of [`joint_acceleration`] for given `M` and `h`: the right-hand
+/// side `B τ − h − D Q̇ − K Q` and its stack Cholesky solve, with every input and output
+/// checked to be finite.
+pub fn acceleration_from_terms<const DOF: usize>(
+    matrices: &ModelMatrices<DOF>,
+    (mass, bias): (&[[f64; DOF]; DOF], &[f64; DOF]),
+    (q, qd): (&[f64; DOF], &[f64; DOF]),
+    force: &[f64; DOF],
     time: f64,
-) -> Result<[f64; D], SimulationError> {
-    let (mass, bias) = backend.mass_matrix_and_bias(q, qd);
+) -> Result<[f64; DOF], SimulationError> {
     for (row, entries) in mass.iter().enumerate() {
         if let Some(col) = entries.iter().position(|v| !v.is_finite()) {
             return Err(SimulationError::NotFinite {
                 time,
                 quantity: "mass matrix",
-                index: row * D + col,
+                index: row * DOF + col,
             });
         }
     }
     if let Some(index) = bias.iter().position(|v| !v.is_finite()) {
         return Err(SimulationError::NotFinite {
             time,
-            quantity: "velocity terms",
+            quantity: "bias",
             index,
         });
     }
     let stiffness = &matrices.stiffness;
     let damping = &matrices.damping;
-    let rhs = SVector::<f64, D>::from_fn(|i, _| {
+    let rhs = SVector::<f64, DOF>::from_fn(|i, _| {
         let mut value = force[i] - bias[i];
-        for j in 0..D {
+        for j in 0..DOF {
             value -= damping[i][j] * qd[j] + stiffness[i][j] * q[j];
         }
         value
     });
-    let cholesky = SMatrix::<f64, D, D>::from_fn(|i, j| mass[i][j])
+    let cholesky = SMatrix::<f64, DOF, DOF>::from_fn(|i, j| mass[i][j])
         .cholesky()
         .ok_or(SimulationError::MassNotPositiveDefinite { time })?;
     let solution = cholesky.solve(&rhs);
-    let mut qdd = [0.0; D];
+    let mut qdd = [0.0; DOF];
     for (i, slot) in qdd.iter_mut().enumerate() {
         *slot = solution[i];
         if !slot.is_finite() {

@@ -5,7 +5,7 @@
 //!
 //! The pieces: [`forward`] (eq. 27 solved for `Q̈`, a stack Cholesky per stage), [`rk4`] (one
 //! integrator step), [`stability`] (RK4's stability region and the largest stable step),
-//! [`torque`] (the torque inputs). This module drives a run: it validates the options,
+//! [`torque`] (how a run samples its torque input). This module drives a run: it validates the options,
 //! checks the step, steps and records. The loop allocates nothing, since all output is
 //! preallocated before it. A run stops with a
 //! [`SimulationError`] on a non-finite value, a state beyond
@@ -25,8 +25,8 @@ pub use stability::{max_stable_step, rk4_step_limit, stability_limit_of, Stabili
 
 use crate::linear::modal::{ComplexEigenvalue, ModalError};
 use crate::model::{Dynamics, ModelMatrices};
-use forward::generalised_force;
-use torque::{Torque, TorqueError};
+use model_spec::{SpecError, Torque};
+use torque::held_over_step;
 
 /// Default bound on every `|Q_i|` and `|Q̇_i|` (rad, rad/s, modal units) beyond which a run
 /// is declared divergent. Physical motions of the arm stay many orders of magnitude below it;
@@ -34,7 +34,7 @@ use torque::{Torque, TorqueError};
 /// stability region.
 pub const DEFAULT_DIVERGENCE_BOUND: f64 = 1e6;
 
-/// Largest number of samples (steps + 1) a run may store: about 1.4 GB for `D = 6`.
+/// Largest number of samples (steps + 1) a run may store: about 1.4 GB for `DOF = 6`.
 /// Guards against an absurd step/duration pair exhausting memory.
 pub const MAX_SAMPLES: usize = 10_000_000;
 
@@ -118,15 +118,15 @@ impl Default for SimulationOptions {
 
 /// A simulated run, one entry per sample `t_k = k h`, `k = 0 … N` (including `t = 0`).
 #[derive(Clone, Debug, PartialEq)]
-pub struct Trajectory<const D: usize> {
+pub struct Trajectory<const DOF: usize> {
     /// The step `h`, s.
     pub step: f64,
     /// Sample times `t_k = k h`, s.
     pub time: Vec<f64>,
     /// Generalised coordinates `Q(t_k)` (rad for θ1, θ2; modal units for q).
-    pub q: Vec<[f64; D]>,
+    pub q: Vec<[f64; DOF]>,
     /// Velocities `Q̇(t_k)`.
-    pub qd: Vec<[f64; D]>,
+    pub qd: Vec<[f64; DOF]>,
     /// Motor torques `[τ_1, τ_2]`, N m, sampled at `t_k` and held over `[t_k, t_k + h)`.
     pub torque: Vec<[f64; 2]>,
     /// End-point transverse accelerations `[a_1, a_2]`, `a_i = n_iᵀ p̈_{i+1}`, m/s², with the
@@ -136,7 +136,7 @@ pub struct Trajectory<const D: usize> {
     pub energy: Vec<f64>,
 }
 
-impl<const D: usize> Trajectory<D> {
+impl<const DOF: usize> Trajectory<DOF> {
     /// Number of samples.
     pub fn len(&self) -> usize {
         self.time.len()
@@ -149,7 +149,7 @@ impl<const D: usize> Trajectory<D> {
 
     /// The history of coordinate `index` of `Q` (e.g. 0 for θ1), or `None` if out of range.
     pub fn coordinate(&self, index: usize) -> Option<Vec<f64>> {
-        (index < D).then(|| self.q.iter().map(|q| q[index]).collect())
+        (index < DOF).then(|| self.q.iter().map(|q| q[index]).collect())
     }
 
     /// The history of `a_i` for link `link` (0 or 1), m/s², or `None` if out of range.
@@ -187,15 +187,15 @@ pub enum SimulationError {
         /// Largest allowed number of steps.
         limit: usize,
     },
-    /// The torque definition is invalid.
+    /// The torque input breaks a rule (the error names the field).
     #[error(transparent)]
-    Torque(#[from] TorqueError),
+    Torque(#[from] SpecError),
     /// The initial state has a NaN or infinite entry.
-    #[error("initial {which}[{index}] is not finite ({value})")]
+    #[error("initial {which}[{}] is not finite ({value})", .index + 1)]
     InitialStateNotFinite {
         /// `q0` or `qd0`.
         which: &'static str,
-        /// Coordinate index.
+        /// Coordinate index, from 0 (the message numbers coordinates from 1).
         index: usize,
         /// The value.
         value: f64,
@@ -226,25 +226,30 @@ pub enum SimulationError {
         time: f64,
     },
     /// A NaN or infinity appeared.
-    #[error("{quantity} is not finite at t = {time} s (entry {index}); the run stopped")]
+    #[error(
+        "{quantity} is not finite at t = {time} s (entry {}); the run stopped",
+        .index + 1
+    )]
     NotFinite {
         /// Stage or sample time, s.
         time: f64,
-        /// `mass matrix`, `velocity terms`, `acceleration`, `position` or `velocity`.
+        /// `mass matrix`, `bias`, `acceleration`, `position` or `velocity`.
         quantity: &'static str,
-        /// Entry index (row-major for the mass matrix).
+        /// Entry index, from 0, row-major for the mass matrix (the message numbers entries
+        /// from 1).
         index: usize,
     },
     /// The state passed the divergence bound.
     #[error(
-        "the run diverged at t = {time} s: |{quantity}[{index}]| = {value:e} exceeds {bound:e}"
+        "the run diverged at t = {time} s: |{quantity}[{}]| = {value:e} exceeds {bound:e}",
+        .index + 1
     )]
     Diverged {
         /// Sample time, s.
         time: f64,
         /// `position` or `velocity`.
         quantity: &'static str,
-        /// Coordinate index.
+        /// Coordinate index, from 0 (the message numbers coordinates from 1).
         index: usize,
         /// The value.
         value: f64,
@@ -254,14 +259,14 @@ pub enum SimulationError {
 }
 
 /// Integrate the arm from `Q(0) = q0`, `Q̇(0) = qd0` under `torque` (see the module doc).
-pub fn simulate<const D: usize, B: Dynamics<D>>(
+pub fn simulate<const DOF: usize, B: Dynamics<DOF>>(
     backend: &B,
-    matrices: &ModelMatrices<D>,
+    matrices: &ModelMatrices<DOF>,
     torque: &Torque,
-    q0: [f64; D],
-    qd0: [f64; D],
+    q0: [f64; DOF],
+    qd0: [f64; DOF],
     options: &SimulationOptions,
-) -> Result<Trajectory<D>, SimulationError> {
+) -> Result<Trajectory<DOF>, SimulationError> {
     let steps = options.step_count()?;
     torque.validate()?;
     for (which, state) in [("q0", &q0), ("qd0", &qd0)] {
@@ -304,8 +309,8 @@ pub fn simulate<const D: usize, B: Dynamics<D>>(
     for k in 0..=steps {
         // k·h rather than a running sum, so times do not accumulate round-off.
         let t = k as f64 * h;
-        let held_torque = torque.held_over_step(t, h);
-        let force = generalised_force::<D>(held_torque, matrices.gear_ratio);
+        let held_torque = held_over_step(torque, t, h);
+        let force = matrices.generalised_force(held_torque);
         let qdd = joint_acceleration(backend, matrices, &q, &qd, &force, t)?;
         trajectory.time.push(t);
         trajectory.q.push(q);
@@ -329,11 +334,11 @@ pub fn simulate<const D: usize, B: Dynamics<D>>(
 }
 
 /// `[n_1ᵀ p̈_2, n_2ᵀ p̈_3]`.
-fn transverse_tip_acceleration<const D: usize, B: Dynamics<D>>(
+fn transverse_tip_acceleration<const DOF: usize, B: Dynamics<DOF>>(
     backend: &B,
-    q: &[f64; D],
-    qd: &[f64; D],
-    qdd: &[f64; D],
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
 ) -> [f64; 2] {
     let accelerations = backend.tip_accelerations(q, qd, qdd);
     let normals = backend.link_normals(q);
@@ -342,9 +347,9 @@ fn transverse_tip_acceleration<const D: usize, B: Dynamics<D>>(
     })
 }
 
-fn check_state<const D: usize>(
-    q: &[f64; D],
-    qd: &[f64; D],
+fn check_state<const DOF: usize>(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
     time: f64,
     bound: f64,
 ) -> Result<(), SimulationError> {
@@ -375,46 +380,50 @@ fn check_state<const D: usize>(
 mod tests {
     use super::*;
 
-    /// A constant-mass linear system `M Q̈ + D Q̇ + K Q = B τ` (no velocity terms). Tip stubs:
-    /// `p_2 = [Q_0, 0]`, `p_3 = [Q_{D−1}, 0]`, normals `e_x`, so `a_1 = Q̈_0`, `a_2 = Q̈_{D−1}`.
-    struct LinearSystem<const D: usize> {
-        mass: [[f64; D]; D],
-        stiffness: [[f64; D]; D],
+    /// A constant-mass linear system `M Q̈ + D Q̇ + K Q = B τ` (no bias). Tip stubs:
+    /// `p_2 = [Q_0, 0]`, `p_3 = [Q_{DOF−1}, 0]`, normals `e_x`, so `a_1 = Q̈_0`, `a_2 = Q̈_{DOF−1}`.
+    struct LinearSystem<const DOF: usize> {
+        mass: [[f64; DOF]; DOF],
+        stiffness: [[f64; DOF]; DOF],
     }
 
-    impl<const D: usize> Dynamics<D> for LinearSystem<D> {
-        fn mass_matrix(&self, _q: &[f64; D]) -> [[f64; D]; D] {
+    impl<const DOF: usize> Dynamics<DOF> for LinearSystem<DOF> {
+        fn mass_matrix(&self, _q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
             self.mass
         }
-        fn velocity_terms(&self, _q: &[f64; D], _qd: &[f64; D]) -> ([f64; D], [f64; D]) {
-            ([0.0; D], [0.0; D])
+        fn rigid_and_coupling_terms(
+            &self,
+            _q: &[f64; DOF],
+            _qd: &[f64; DOF],
+        ) -> ([f64; DOF], [f64; DOF]) {
+            ([0.0; DOF], [0.0; DOF])
         }
-        fn kinetic_energy(&self, _q: &[f64; D], qd: &[f64; D]) -> f64 {
+        fn kinetic_energy(&self, _q: &[f64; DOF], qd: &[f64; DOF]) -> f64 {
             quadratic_form(&self.mass, qd)
         }
-        fn potential_energy(&self, q: &[f64; D]) -> f64 {
+        fn potential_energy(&self, q: &[f64; DOF]) -> f64 {
             quadratic_form(&self.stiffness, q)
         }
-        fn tip_positions(&self, q: &[f64; D]) -> [[f64; 2]; 2] {
-            [[q[0], 0.0], [q[D - 1], 0.0]]
+        fn tip_positions(&self, q: &[f64; DOF]) -> [[f64; 2]; 2] {
+            [[q[0], 0.0], [q[DOF - 1], 0.0]]
         }
         fn tip_accelerations(
             &self,
-            _q: &[f64; D],
-            _qd: &[f64; D],
-            qdd: &[f64; D],
+            _q: &[f64; DOF],
+            _qd: &[f64; DOF],
+            qdd: &[f64; DOF],
         ) -> [[f64; 2]; 2] {
-            [[qdd[0], 0.0], [qdd[D - 1], 0.0]]
+            [[qdd[0], 0.0], [qdd[DOF - 1], 0.0]]
         }
-        fn link_normals(&self, _q: &[f64; D]) -> [[f64; 2]; 2] {
+        fn link_normals(&self, _q: &[f64; DOF]) -> [[f64; 2]; 2] {
             [[1.0, 0.0], [1.0, 0.0]]
         }
     }
 
-    fn quadratic_form<const D: usize>(matrix: &[[f64; D]; D], x: &[f64; D]) -> f64 {
+    fn quadratic_form<const DOF: usize>(matrix: &[[f64; DOF]; DOF], x: &[f64; DOF]) -> f64 {
         let mut sum = 0.0;
-        for i in 0..D {
-            for j in 0..D {
+        for i in 0..DOF {
+            for j in 0..DOF {
                 sum += x[i] * matrix[i][j] * x[j];
             }
         }
@@ -425,7 +434,7 @@ mod tests {
     /// "modal" spring-mass coordinates coupled to the joints by a constant inertia block `C`:
     /// `M = [[M_r(θ2), C], [Cᵀ, m I]]`, `U = ½ k Σ q²`. Only `M_r` depends on `Q`, so `h` is
     /// the rigid arm's: `h = [−b s2 (2 θ̇1 θ̇2 + θ̇2²), b s2 θ̇1², 0, …]`.
-    struct CoupledArm<const D: usize> {
+    struct CoupledArm<const DOF: usize> {
         /// `a = I1 + I2 + m1 lc1² + m2 (l1² + lc2²)`, kg m².
         a: f64,
         /// `b = m2 l1 lc2`, kg m².
@@ -442,8 +451,8 @@ mod tests {
         modal_stiffness: f64,
     }
 
-    impl<const D: usize> CoupledArm<D> {
-        fn new(coupling: [[f64; 2]; 2], modal_stiffness: f64) -> CoupledArm<D> {
+    impl<const DOF: usize> CoupledArm<DOF> {
+        fn new(coupling: [[f64; 2]; 2], modal_stiffness: f64) -> CoupledArm<DOF> {
             let (m1, m2, l1, l2) = (1.0, 0.8, 0.5, 0.4);
             let (lc1, lc2) = (0.25, 0.2);
             let (i1, i2) = (m1 * l1 * l1 / 12.0, m2 * l2 * l2 / 12.0);
@@ -458,10 +467,10 @@ mod tests {
             }
         }
 
-        fn matrices(&self, damping: f64) -> ModelMatrices<D> {
-            let mut stiffness = [[0.0; D]; D];
-            let mut damping_matrix = [[0.0; D]; D];
-            for i in 2..D {
+        fn matrices(&self, damping: f64) -> ModelMatrices<DOF> {
+            let mut stiffness = [[0.0; DOF]; DOF];
+            let mut damping_matrix = [[0.0; DOF]; DOF];
+            for i in 2..DOF {
                 stiffness[i][i] = self.modal_stiffness;
                 damping_matrix[i][i] = damping;
             }
@@ -473,8 +482,8 @@ mod tests {
         }
     }
 
-    impl<const D: usize> Dynamics<D> for CoupledArm<D> {
-        fn mass_matrix(&self, q: &[f64; D]) -> [[f64; D]; D] {
+    impl<const DOF: usize> Dynamics<DOF> for CoupledArm<DOF> {
+        fn mass_matrix(&self, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
             let cos2 = q[1].cos();
             let entry = |i: usize, j: usize| match (i, j) {
                 (0, 0) => self.a + 2.0 * self.b * cos2,
@@ -488,26 +497,35 @@ mod tests {
             };
             std::array::from_fn(|i| std::array::from_fn(|j| entry(i, j)))
         }
-        fn velocity_terms(&self, q: &[f64; D], qd: &[f64; D]) -> ([f64; D], [f64; D]) {
+        fn rigid_and_coupling_terms(
+            &self,
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
+        ) -> ([f64; DOF], [f64; DOF]) {
             let sin2 = q[1].sin();
-            let mut f = [0.0; D];
+            let mut f = [0.0; DOF];
             f[0] = -self.b * sin2 * (2.0 * qd[0] * qd[1] + qd[1] * qd[1]);
             f[1] = self.b * sin2 * qd[0] * qd[0];
-            (f, [0.0; D])
+            (f, [0.0; DOF])
         }
-        fn kinetic_energy(&self, q: &[f64; D], qd: &[f64; D]) -> f64 {
+        fn kinetic_energy(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> f64 {
             quadratic_form(&self.mass_matrix(q), qd)
         }
-        fn potential_energy(&self, q: &[f64; D]) -> f64 {
+        fn potential_energy(&self, q: &[f64; DOF]) -> f64 {
             0.5 * self.modal_stiffness * q[2..].iter().map(|x| x * x).sum::<f64>()
         }
-        fn tip_positions(&self, q: &[f64; D]) -> [[f64; 2]; 2] {
+        fn tip_positions(&self, q: &[f64; DOF]) -> [[f64; 2]; 2] {
             let [l1, l2] = self.lengths;
             let (a1, a12) = (q[0], q[0] + q[1]);
             let p2 = [l1 * a1.cos(), l1 * a1.sin()];
             [p2, [p2[0] + l2 * a12.cos(), p2[1] + l2 * a12.sin()]]
         }
-        fn tip_accelerations(&self, q: &[f64; D], qd: &[f64; D], qdd: &[f64; D]) -> [[f64; 2]; 2] {
+        fn tip_accelerations(
+            &self,
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
+            qdd: &[f64; DOF],
+        ) -> [[f64; 2]; 2] {
             let [l1, l2] = self.lengths;
             let (a1, a12) = (q[0], q[0] + q[1]);
             let (w1, w12) = (qd[0], qd[0] + qd[1]);
@@ -524,7 +542,7 @@ mod tests {
                 ],
             ]
         }
-        fn link_normals(&self, q: &[f64; D]) -> [[f64; 2]; 2] {
+        fn link_normals(&self, q: &[f64; DOF]) -> [[f64; 2]; 2] {
             let (a1, a12) = (q[0], q[0] + q[1]);
             [[-a1.sin(), a1.cos()], [-a12.sin(), a12.cos()]]
         }
@@ -793,14 +811,14 @@ mod tests {
         );
     }
 
-    /// Returns NaN velocity terms once `θ1` passes 0.5 rad.
+    /// Returns a NaN bias (rigid term) once `θ1` passes 0.5 rad.
     struct PoisonedAbove(LinearSystem<2>);
 
     impl Dynamics<2> for PoisonedAbove {
         fn mass_matrix(&self, q: &[f64; 2]) -> [[f64; 2]; 2] {
             self.0.mass_matrix(q)
         }
-        fn velocity_terms(&self, q: &[f64; 2], _qd: &[f64; 2]) -> ([f64; 2], [f64; 2]) {
+        fn rigid_and_coupling_terms(&self, q: &[f64; 2], _qd: &[f64; 2]) -> ([f64; 2], [f64; 2]) {
             let f = if q[0] > 0.5 { f64::NAN } else { 0.0 };
             ([f, 0.0], [0.0; 2])
         }
@@ -828,8 +846,8 @@ mod tests {
         fn mass_matrix(&self, q: &[f64; 2]) -> [[f64; 2]; 2] {
             [[1.0 - q[0], 0.0], [0.0, 1.0]]
         }
-        fn velocity_terms(&self, q: &[f64; 2], qd: &[f64; 2]) -> ([f64; 2], [f64; 2]) {
-            self.0.velocity_terms(q, qd)
+        fn rigid_and_coupling_terms(&self, q: &[f64; 2], qd: &[f64; 2]) -> ([f64; 2], [f64; 2]) {
+            self.0.rigid_and_coupling_terms(q, qd)
         }
         fn kinetic_energy(&self, q: &[f64; 2], qd: &[f64; 2]) -> f64 {
             self.0.kinetic_energy(q, qd)
@@ -869,7 +887,7 @@ mod tests {
         .unwrap_err();
         match error {
             SimulationError::NotFinite { time, quantity, .. } => {
-                assert_eq!(quantity, "velocity terms");
+                assert_eq!(quantity, "bias");
                 assert!((1.0..1.002).contains(&time), "t = {time}");
             }
             other => panic!("expected NotFinite, got {other}"),
@@ -883,7 +901,7 @@ mod tests {
             gear_ratio: [1.0, 1.0],
             ..matrices
         };
-        // θ1 = t (constant speed, no torque, no velocity terms) reaches 1 rad at t = 1 s.
+        // θ1 = t (constant speed, no torque, no bias) reaches 1 rad at t = 1 s.
         let error = simulate(
             &CollapsingMass(system),
             &matrices,
@@ -980,7 +998,7 @@ mod tests {
                 [0.0; 2],
                 &SimulationOptions::new(1e-3, 1.0)
             ),
-            Err(SimulationError::Torque(TorqueError::NonPositiveWidth(_)))
+            Err(SimulationError::Torque(error)) if error.field() == Some("torque.width")
         ));
     }
 }

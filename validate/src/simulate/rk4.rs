@@ -9,16 +9,16 @@ use crate::model::{Dynamics, ModelMatrices};
 /// The state `(Q, Q̇)` at `t + h` from `(q, qd)` at `t`, given the first stage
 /// `qdd = Q̈(q, qd)` (which the caller has already evaluated for its output) and the held
 /// generalised force `force`. Stage times only label errors.
-pub fn rk4_step<const D: usize, B: Dynamics<D>>(
+pub fn rk4_step<const DOF: usize, B: Dynamics<DOF>>(
     backend: &B,
-    matrices: &ModelMatrices<D>,
-    (q, qd): (&[f64; D], &[f64; D]),
-    qdd: &[f64; D],
-    force: &[f64; D],
+    matrices: &ModelMatrices<DOF>,
+    (q, qd): (&[f64; DOF], &[f64; DOF]),
+    qdd: &[f64; DOF],
+    force: &[f64; DOF],
     t: f64,
     h: f64,
-) -> Result<([f64; D], [f64; D]), SimulationError> {
-    let acceleration = |q: &[f64; D], qd: &[f64; D], time: f64| {
+) -> Result<([f64; DOF], [f64; DOF]), SimulationError> {
+    let acceleration = |q: &[f64; DOF], qd: &[f64; DOF], time: f64| {
         joint_acceleration(backend, matrices, q, qd, force, time)
     };
     let half = 0.5 * h;
@@ -31,7 +31,7 @@ pub fn rk4_step<const D: usize, B: Dynamics<D>>(
     let sixth = h / 6.0;
     let mut next_q = *q;
     let mut next_qd = *qd;
-    for i in 0..D {
+    for i in 0..DOF {
         next_q[i] += sixth * (qd[i] + 2.0 * qd2[i] + 2.0 * qd3[i] + qd4[i]);
         next_qd[i] += sixth * (qdd[i] + 2.0 * qdd2[i] + 2.0 * qdd3[i] + qdd4[i]);
     }
@@ -39,9 +39,9 @@ pub fn rk4_step<const D: usize, B: Dynamics<D>>(
 }
 
 /// `x + a y`.
-fn axpy<const D: usize>(x: &[f64; D], a: f64, y: &[f64; D]) -> [f64; D] {
+fn axpy<const DOF: usize>(x: &[f64; DOF], a: f64, y: &[f64; DOF]) -> [f64; DOF] {
     let mut out = *x;
-    for i in 0..D {
+    for i in 0..DOF {
         out[i] += a * y[i];
     }
     out

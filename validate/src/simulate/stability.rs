@@ -74,14 +74,14 @@ pub fn rk4_step_limit(lambda: ComplexEigenvalue) -> f64 {
 }
 
 /// RK4 stability limit for the arm linearised at rest at `Q = 0`: the state matrix
-/// `[[0, I], [−M⁻¹K, −M⁻¹D]]` with `M = M(0)` (velocity terms are quadratic in `Q̇` and drop
+/// `[[0, I], [−M⁻¹K, −M⁻¹D]]` with `M = M(0)` (the bias is quadratic in `Q̇` and drops
 /// out). Away from `Q = 0`, `M(Q)` and hence the eigenvalues change somewhat, so a step
 /// close to the limit may still misbehave; the divergence check catches that.
-pub fn max_stable_step<const D: usize, B: Dynamics<D>>(
+pub fn max_stable_step<const DOF: usize, B: Dynamics<DOF>>(
     backend: &B,
-    matrices: &ModelMatrices<D>,
+    matrices: &ModelMatrices<DOF>,
 ) -> Result<StabilityLimit, SimulationError> {
-    let linearised = LinearisedModel::of_backend(backend, matrices, &[0.0; D]);
+    let linearised = LinearisedModel::of_backend(backend, matrices, &[0.0; DOF]);
     let eigenvalues = linearised.state_matrix_eigenvalues()?;
     Ok(stability_limit_of(&eigenvalues))
 }

@@ -58,7 +58,7 @@ impl SplitMix64 {
     }
 
     /// A state with `|θ| ≤ π`, `|q| ≤ 0.05 m`, `|Q̇| ≤ 5` (the cross-check's range).
-    pub fn state<const D: usize>(&mut self) -> ([f64; D], [f64; D]) {
+    pub fn state<const DOF: usize>(&mut self) -> ([f64; DOF], [f64; DOF]) {
         let q = std::array::from_fn(|k| {
             if k < 2 {
                 self.symmetric(std::f64::consts::PI)
