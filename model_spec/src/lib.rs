@@ -1,4 +1,4 @@
-//! Model specification of the planar two-link flexible arm (`shared/MODEL.md`): spec and
+//! Model specification of the planar two-link flexible arm (`docs/MODEL.md`): spec and
 //! experiment files, clamped–mass mode shapes, and the constant modal integrals of the
 //! closed-form model, supplied to the generated code through [`generated::ConstantSource`].
 //!
