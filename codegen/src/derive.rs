@@ -54,7 +54,7 @@ pub struct Derivation {
     /// Mass matrix `M(Q)`, row-major upper triangle used (symmetric).
     pub mass_matrix: Vec<Vec<Atom>>,
     /// `f(θ, θ̇)`: `h` at `q = q̇ = 0`.
-    pub rigid_velocity_terms: Vec<Atom>,
+    pub rigid_terms: Vec<Atom>,
     /// `g = h − f`.
     pub coupling_terms: Vec<Atom>,
     /// Inertial `p_2`, `p_3` as `[[x, y], [x, y]]`.
@@ -68,185 +68,246 @@ pub struct Derivation {
 }
 
 impl Derivation {
+    /// The derivation in its steps: kinematics in frame 1, the energies, the Euler–Lagrange
+    /// terms, the split of the bias, and the tip kinematics in the inertial frame.
     pub fn new(s: &Symbols) -> Derivation {
-        let n = s.n;
-        let dof = s.dof();
-        let x = Atom::var(s.x);
-        let q = |i: usize, j: usize| Atom::var(s.q[s.modal_index(i, j)]);
-        let qd = |i: usize, j: usize| Atom::var(s.qd[s.modal_index(i, j)]);
-        let sum = |terms: Vec<Atom>| terms.iter().fold(num(0), |acc, t| &acc + t);
-        let dth1 = Atom::var(s.qd[0]);
-        let dth2 = Atom::var(s.qd[1]);
-
-        // Time derivative of a frame-1 expression in the coordinates (θ2 through c2, s2).
-        let time_derivative = |e: &Atom| -> Atom {
-            let mut out = num(0);
-            for k in 2..dof {
-                out = &out + &(&e.derivative(s.q[k]) * &Atom::var(s.qd[k]));
-            }
-            out = &out + &(&theta_derivative(e, s.c2, s.s2) * &dth2);
-            out = &out + &(&theta_derivative(e, s.c1, s.s1) * &dth1);
-            out
-        };
-        // Inertial velocity of a frame-1 point: ẇ + θ̇1 S w.
-        let frame1_velocity = |w: &Vec2| -> Vec2 {
-            let wd = [time_derivative(&w[0]), time_derivative(&w[1])];
-            [&wd[0] - &(&dth1 * &w[1]), &wd[1] + &(&dth1 * &w[0])]
-        };
-
-        // Deflections: v_i(x) = Σ φ_ij(x) q_ij; tip values through modal constants.
-        let deflection = |i: usize| {
-            sum((1..=n)
-                .map(|j| &Atom::var(s.shape[i - 1][j - 1]) * &q(i, j))
-                .collect())
-        };
-        let tip_deflection = |i: usize| {
-            sum((1..=n)
-                .map(|j| &s.p(&format!("tip{i}{j}")) * &q(i, j))
-                .collect())
-        };
-        let tip_slope = |i: usize| {
-            sum((1..=n)
-                .map(|j| &s.p(&format!("slope{i}{j}")) * &q(i, j))
-                .collect())
-        };
-        let tip_slope_rate = |i: usize| {
-            sum((1..=n)
-                .map(|j| &s.p(&format!("slope{i}{j}")) * &qd(i, j))
-                .collect())
-        };
-
-        // Link 1 (frame 1): w = [x, v1(x)].
-        let link1 = [x.clone(), deflection(1)];
-        let t_link1 = integrate_link(s, 1, &(&norm2(&frame1_velocity(&link1)) / &num(2)));
-
-        // E1 = [[1, −v1'(l1)], [v1'(l1), 1]], R = E1 A(θ2) is T_2 in frame 1.
-        let a = tip_slope(1);
-        let e1: Mat2 = [[num(1), -&a], [a.clone(), num(1)]];
-        let r = mat_mat(&e1, &rotation(s.c2, s.s2));
-        let p2 = [s.p("l1"), tip_deflection(1)];
-        let link2 = add2(&p2, &mat_vec(&r, &[x.clone(), deflection(2)]));
-        let t_link2 = integrate_link(s, 2, &(&norm2(&frame1_velocity(&link2)) / &num(2)));
-        let p3 = add2(&p2, &mat_vec(&r, &[s.p("l2"), tip_deflection(2)]));
-
-        let omega2 = &(&dth1 + &tip_slope_rate(1)) + &dth2;
-        let omega3 = &omega2 + &tip_slope_rate(2);
-        let half = |e: Atom| &e / &num(2);
-        let t_hubs = &(&half(&(&s.p("jh1") * &dth1) * &dth1)
-            + &half(&s.p("mh2") * &norm2(&frame1_velocity(&p2))))
-            + &half(&(&s.p("jh2") * &omega2) * &omega2);
-        let t_payload = &half(&s.p("mp") * &norm2(&frame1_velocity(&p3)))
-            + &half(&(&s.p("jp") * &omega3) * &omega3);
-        let kinetic_energy = reduce_trig(s, &(&(&t_link1 + &t_link2) + &(&t_hubs + &t_payload)));
-
-        let mut potential_energy = num(0);
-        for i in 1..=2 {
-            for j in 1..=n {
-                for k in 1..=n {
-                    let (lo, hi) = (j.min(k), j.max(k));
-                    potential_energy = &potential_energy
-                        + &(&(&s.p(&format!("k{i}{lo}{hi}")) * &q(i, j)) * &q(i, k));
-                }
-            }
-        }
-        let potential_energy = (&potential_energy / &num(2)).expand();
-
-        // M_ab = ∂²T/∂Q̇_a∂Q̇_b; h_a = Σ_k ∂(∂T/∂Q̇_a)/∂Q_k Q̇_k − ∂T/∂Q_a (eq. 26 less M Q̈).
-        let momenta: Vec<Atom> = (0..dof)
-            .map(|a| kinetic_energy.derivative(s.qd[a]).expand())
-            .collect();
-        let mass_matrix: Vec<Vec<Atom>> = (0..dof)
-            .map(|a| {
-                (0..dof)
-                    .map(|b| momenta[a].derivative(s.qd[b]).expand())
-                    .collect()
-            })
-            .collect();
-        let coordinate_derivative = |e: &Atom, k: usize| -> Atom {
-            match k {
-                0 => theta_derivative(e, s.c1, s.s1),
-                1 => theta_derivative(e, s.c2, s.s2),
-                _ => e.derivative(s.q[k]),
-            }
-        };
-        let bias: Vec<Atom> = (0..dof)
-            .map(|a| {
-                let mut h = num(0);
-                for k in 0..dof {
-                    h = &h + &(&coordinate_derivative(&momenta[a], k) * &Atom::var(s.qd[k]));
-                }
-                reduce_trig(s, &(&h - &coordinate_derivative(&kinetic_energy, a)))
-            })
-            .collect();
-        let rigid: Vec<Atom> = bias
-            .iter()
-            .map(|h| {
-                let mut f = h.clone();
-                for k in 2..dof {
-                    f = f
-                        .replace(Atom::var(s.q[k]).to_pattern())
-                        .with(num(0).to_pattern());
-                    f = f
-                        .replace(Atom::var(s.qd[k]).to_pattern())
-                        .with(num(0).to_pattern());
-                }
-                f.expand()
-            })
-            .collect();
-        let coupling: Vec<Atom> = bias
-            .iter()
-            .zip(&rigid)
-            .map(|(h, f)| (h - f).expand())
-            .collect();
-
-        // Tip kinematics in the inertial frame: P = A(θ1) p.
-        let a1 = rotation(s.c1, s.s1);
-        let tips: Vec<Vec2> = [p2, p3]
-            .iter()
-            .map(|p| mat_vec(&a1, p).map(|e| e.expand()))
-            .collect();
-        let jacobians: Vec<Vec<Vec<Atom>>> = tips
-            .iter()
-            .map(|p| {
-                p.iter()
-                    .map(|e| {
-                        (0..dof)
-                            .map(|k| coordinate_derivative(e, k).expand())
-                            .collect()
-                    })
-                    .collect()
-            })
-            .collect();
-        let velocity_products: Vec<Vec2> = jacobians
-            .iter()
-            .map(|jac| {
-                [0, 1].map(|axis| {
-                    let velocity = sum((0..dof)
-                        .map(|k| &jac[axis][k] * &Atom::var(s.qd[k]))
-                        .collect());
-                    sum((0..dof)
-                        .map(|k| &coordinate_derivative(&velocity, k) * &Atom::var(s.qd[k]))
-                        .collect())
-                    .expand()
-                })
-            })
-            .collect();
-        let ey = [num(0), num(1)];
-        let n1 = mat_vec(&a1, &ey).map(|e| e.expand());
-        let n2 = mat_vec(&a1, &mat_vec(&r, &ey)).map(|e| e.expand());
-
+        let arm = Frame1Kinematics::new(s);
+        let kinetic_energy = kinetic_energy(s, &arm);
+        let potential_energy = potential_energy(s);
+        let (mass_matrix, bias) = euler_lagrange(s, &kinetic_energy);
+        let (rigid_terms, coupling_terms) = split_bias(s, &bias);
+        let tip_positions = inertial_tip_positions(s, &arm);
+        let tip_jacobians = jacobians(s, &tip_positions);
+        let tip_velocity_products = velocity_products(s, &tip_jacobians);
+        let normal_directions = normal_directions(s, &arm);
         Derivation {
             kinetic_energy,
             potential_energy,
             mass_matrix,
-            rigid_velocity_terms: rigid,
-            coupling_terms: coupling,
-            tip_positions: tips,
-            tip_jacobians: jacobians,
-            tip_velocity_products: velocity_products,
-            normal_directions: vec![n1, n2],
+            rigid_terms,
+            coupling_terms,
+            tip_positions,
+            tip_jacobians,
+            tip_velocity_products,
+            normal_directions,
         }
     }
+}
+
+/// The arm's points in frame 1 (eqs. 1–5), as functions of the spatial coordinate `x` where
+/// they lie on a link.
+struct Frame1Kinematics {
+    /// A point of link 1: `w_1 = [x, v_1(x)]`.
+    link1: Vec2,
+    /// `T_2` in frame 1: `R = E_1 A(θ2)` with `E_1 = [[1, −v_1'(l_1)], [v_1'(l_1), 1]]`.
+    link2_rotation: Mat2,
+    /// A point of link 2: `p_2 + R [x, v_2(x)]`.
+    link2: Vec2,
+    /// Joint 2, `p_2 = [l_1, v_1(l_1)]`.
+    joint2: Vec2,
+    /// The tip, `p_3 = p_2 + R [l_2, v_2(l_2)]`.
+    tip: Vec2,
+}
+
+impl Frame1Kinematics {
+    fn new(s: &Symbols) -> Frame1Kinematics {
+        let x = Atom::var(s.x);
+        let link1 = [x.clone(), deflection(s, 1)];
+        let a = modal_sum(s, 1, &s.q, "slope");
+        let e1: Mat2 = [[num(1), -&a], [a.clone(), num(1)]];
+        let link2_rotation = mat_mat(&e1, &rotation(s.c2, s.s2));
+        let joint2 = [s.p("l1"), modal_sum(s, 1, &s.q, "tip")];
+        let link2 = add2(&joint2, &mat_vec(&link2_rotation, &[x, deflection(s, 2)]));
+        let tip = add2(
+            &joint2,
+            &mat_vec(&link2_rotation, &[s.p("l2"), modal_sum(s, 2, &s.q, "tip")]),
+        );
+        Frame1Kinematics {
+            link1,
+            link2_rotation,
+            link2,
+            joint2,
+            tip,
+        }
+    }
+}
+
+/// `Σ terms`, folded from zero.
+fn sum(terms: impl IntoIterator<Item = Atom>) -> Atom {
+    terms.into_iter().fold(num(0), |acc, t| &acc + &t)
+}
+
+/// The deflection `v_i(x) = Σ_j φ_ij(x) q_ij` of link `i` (1-based).
+fn deflection(s: &Symbols, i: usize) -> Atom {
+    sum((1..=s.n).map(|j| &Atom::var(s.shape[i - 1][j - 1]) * &Atom::var(s.q[s.modal_index(i, j)])))
+}
+
+/// `Σ_j c_ij z_ij` over the modes of link `i`, with the tip constants `c = tip` (`φ_ij(l_i)`)
+/// or `slope` (`φ_ij'(l_i)`) and `z` the modal coordinates (`s.q`) or their rates (`s.qd`).
+fn modal_sum(s: &Symbols, i: usize, z: &[Symbol], constant: &str) -> Atom {
+    sum((1..=s.n).map(|j| &s.p(&format!("{constant}{i}{j}")) * &Atom::var(z[s.modal_index(i, j)])))
+}
+
+/// Time derivative of a frame-1 expression in the coordinates (θ2 through c2, s2).
+fn time_derivative(s: &Symbols, e: &Atom) -> Atom {
+    let mut out = num(0);
+    for k in 2..s.dof() {
+        out = &out + &(&e.derivative(s.q[k]) * &Atom::var(s.qd[k]));
+    }
+    out = &out + &(&theta_derivative(e, s.c2, s.s2) * &Atom::var(s.qd[1]));
+    out = &out + &(&theta_derivative(e, s.c1, s.s1) * &Atom::var(s.qd[0]));
+    out
+}
+
+/// Inertial velocity of a frame-1 point, in frame 1: `ẇ + θ̇1 S w`.
+fn frame1_velocity(s: &Symbols, w: &Vec2) -> Vec2 {
+    let dth1 = Atom::var(s.qd[0]);
+    let wd = [time_derivative(s, &w[0]), time_derivative(s, &w[1])];
+    [&wd[0] - &(&dth1 * &w[1]), &wd[1] + &(&dth1 * &w[0])]
+}
+
+/// `∂e/∂Q_k`, by the chain rule through `c_i`, `s_i` for the joint angles.
+fn coordinate_derivative(s: &Symbols, e: &Atom, k: usize) -> Atom {
+    match k {
+        0 => theta_derivative(e, s.c1, s.s1),
+        1 => theta_derivative(e, s.c2, s.s2),
+        _ => e.derivative(s.q[k]),
+    }
+}
+
+/// `T` (eqs. 6–13): the links' `½ ∫ρ |ṙ|² dx` through modal constants, the hubs, motor 2
+/// at joint 2 and the payload at the tip, with `sin²θ` reduced.
+fn kinetic_energy(s: &Symbols, arm: &Frame1Kinematics) -> Atom {
+    let dth1 = Atom::var(s.qd[0]);
+    let dth2 = Atom::var(s.qd[1]);
+    let half = |e: Atom| &e / &num(2);
+    let t_link1 = integrate_link(s, 1, &half(norm2(&frame1_velocity(s, &arm.link1))));
+    let t_link2 = integrate_link(s, 2, &half(norm2(&frame1_velocity(s, &arm.link2))));
+    // Angular velocities of the hub of motor 2 (ω2) and of the payload (ω3).
+    let omega2 = &(&dth1 + &modal_sum(s, 1, &s.qd, "slope")) + &dth2;
+    let omega3 = &omega2 + &modal_sum(s, 2, &s.qd, "slope");
+    let t_hubs = &(&half(&(&s.p("jh1") * &dth1) * &dth1)
+        + &half(&s.p("mh2") * &norm2(&frame1_velocity(s, &arm.joint2))))
+        + &half(&(&s.p("jh2") * &omega2) * &omega2);
+    let t_payload = &half(&s.p("mp") * &norm2(&frame1_velocity(s, &arm.tip)))
+        + &half(&(&s.p("jp") * &omega3) * &omega3);
+    reduce_trig(s, &(&(&t_link1 + &t_link2) + &(&t_hubs + &t_payload)))
+}
+
+/// `U = ½ Σ_i Σ_jk K_i,jk q_ij q_ik` (eq. 14).
+fn potential_energy(s: &Symbols) -> Atom {
+    let q = |i: usize, j: usize| Atom::var(s.q[s.modal_index(i, j)]);
+    let mut potential_energy = num(0);
+    for i in 1..=2 {
+        for j in 1..=s.n {
+            for k in 1..=s.n {
+                let (lo, hi) = (j.min(k), j.max(k));
+                potential_energy =
+                    &potential_energy + &(&(&s.p(&format!("k{i}{lo}{hi}")) * &q(i, j)) * &q(i, k));
+            }
+        }
+    }
+    (&potential_energy / &num(2)).expand()
+}
+
+/// `M_ab = ∂²T/∂Q̇_a∂Q̇_b` and the bias `h_a = Σ_k ∂(∂T/∂Q̇_a)/∂Q_k Q̇_k − ∂T/∂Q_a`
+/// (eq. 26 less `M Q̈`).
+fn euler_lagrange(s: &Symbols, kinetic_energy: &Atom) -> (Vec<Vec<Atom>>, Vec<Atom>) {
+    let dof = s.dof();
+    let momenta: Vec<Atom> = (0..dof)
+        .map(|a| kinetic_energy.derivative(s.qd[a]).expand())
+        .collect();
+    let mass_matrix: Vec<Vec<Atom>> = (0..dof)
+        .map(|a| {
+            (0..dof)
+                .map(|b| momenta[a].derivative(s.qd[b]).expand())
+                .collect()
+        })
+        .collect();
+    let bias: Vec<Atom> = (0..dof)
+        .map(|a| {
+            let mut h = num(0);
+            for k in 0..dof {
+                h = &h + &(&coordinate_derivative(s, &momenta[a], k) * &Atom::var(s.qd[k]));
+            }
+            reduce_trig(s, &(&h - &coordinate_derivative(s, kinetic_energy, a)))
+        })
+        .collect();
+    (mass_matrix, bias)
+}
+
+/// `h = f + g`: the rigid terms `f` are `h` at `q = q̇ = 0`, the coupling terms `g = h − f`.
+fn split_bias(s: &Symbols, bias: &[Atom]) -> (Vec<Atom>, Vec<Atom>) {
+    let rigid: Vec<Atom> = bias
+        .iter()
+        .map(|h| {
+            let mut f = h.clone();
+            for k in 2..s.dof() {
+                f = f
+                    .replace(Atom::var(s.q[k]).to_pattern())
+                    .with(num(0).to_pattern());
+                f = f
+                    .replace(Atom::var(s.qd[k]).to_pattern())
+                    .with(num(0).to_pattern());
+            }
+            f.expand()
+        })
+        .collect();
+    let coupling: Vec<Atom> = bias
+        .iter()
+        .zip(&rigid)
+        .map(|(h, f)| (h - f).expand())
+        .collect();
+    (rigid, coupling)
+}
+
+/// Joint 2 and the tip in the inertial frame: `P = A(θ1) p`.
+fn inertial_tip_positions(s: &Symbols, arm: &Frame1Kinematics) -> Vec<Vec2> {
+    let a1 = rotation(s.c1, s.s1);
+    [&arm.joint2, &arm.tip]
+        .iter()
+        .map(|p| mat_vec(&a1, p).map(|e| e.expand()))
+        .collect()
+}
+
+/// `J_i = ∂P_i/∂Q`: `[point][axis][k]`.
+fn jacobians(s: &Symbols, points: &[Vec2]) -> Vec<Vec<Vec<Atom>>> {
+    points
+        .iter()
+        .map(|p| {
+            p.iter()
+                .map(|e| {
+                    (0..s.dof())
+                        .map(|k| coordinate_derivative(s, e, k).expand())
+                        .collect()
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// `J̇ Q̇ = Σ_k ∂(J Q̇)/∂Q_k Q̇_k` of each point.
+fn velocity_products(s: &Symbols, jacobians: &[Vec<Vec<Atom>>]) -> Vec<Vec2> {
+    let dof = s.dof();
+    let qd = |k: usize| Atom::var(s.qd[k]);
+    jacobians
+        .iter()
+        .map(|jac| {
+            [0, 1].map(|axis| {
+                let velocity = sum((0..dof).map(|k| &jac[axis][k] * &qd(k)));
+                sum((0..dof).map(|k| &coordinate_derivative(s, &velocity, k) * &qd(k))).expand()
+            })
+        })
+        .collect()
+}
+
+/// `T_i e_y` of link 1 and link 2 in the inertial frame (not normalised).
+fn normal_directions(s: &Symbols, arm: &Frame1Kinematics) -> Vec<Vec2> {
+    let a1 = rotation(s.c1, s.s1);
+    let ey = [num(0), num(1)];
+    let n1 = mat_vec(&a1, &ey).map(|e| e.expand());
+    let n2 = mat_vec(&a1, &mat_vec(&arm.link2_rotation, &ey)).map(|e| e.expand());
+    vec![n1, n2]
 }
 
 /// `∂e/∂θ = −sin θ ∂e/∂c + cos θ ∂e/∂s` for an expression in `c = cos θ`, `s = sin θ`.

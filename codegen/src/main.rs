@@ -1,9 +1,16 @@
 //! `codegen`: derives the closed-form model of MODEL.md with Symbolica and writes the
 //! `generated` crate (`generated/src/lib.rs` and one `modesN.rs` per mode count).
 //!
-//! Usage: `cargo codegen [--check] [--modes 1,2,3] [--out DIR]`. With `--check` nothing is
-//! written: the output is compared with the files on disk, a diff is printed and the exit
-//! code is 1 when they differ. Everything runs on one thread (Symbolica's restricted mode).
+//! Usage: `cargo codegen [--check] [--modes LIST] [--without PARTS] [--out DIR]`. With
+//! `--check` nothing is written: the output is compared with the files on disk, a diff is
+//! printed and the exit code is 1 when they differ. Everything runs on one thread
+//! (Symbolica's restricted mode).
+//!
+//! The committed crate's module set is [`COMMITTED_MODES`]. Into `generated/src` (the default
+//! `--out`) a run writes `lib.rs` declaring exactly that set, whatever subset `--modes`
+//! derives, so a subset run never leaves the workspace broken; a module outside the set (a
+//! mode count not committed, or a reduced structure from `--without`) is refused there and
+//! needs an explicit `--out DIR`, where `lib.rs` declares the modules derived in that run.
 //!
 //! Each module is derived in a child process of its own (`codegen --module N --to FILE`), one
 //! after the other. Derived in one process, `modes2.rs` came out different depending on
@@ -15,139 +22,246 @@ mod emit;
 mod render;
 mod symbols;
 
+use clap::builder::PossibleValuesParser;
+use clap::error::ErrorKind;
+use clap::{CommandFactory, Parser};
+use render::LibraryModule;
 use symbols::Structure;
 
-use std::path::PathBuf;
+use std::ops::RangeInclusive;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
-struct Options {
-    /// Hidden child mode: derive one module and write it to a file.
-    module: Option<(usize, PathBuf)>,
+/// Modes per link of the modules of the committed `generated` crate (every body present):
+/// the one list of them. `generated/src/lib.rs` declares these modules and emits them as
+/// `generated::MODULES` and the dispatch macro `generated::with_module!`.
+const COMMITTED_MODES: [usize; 3] = [1, 2, 3];
+
+/// Mode counts per link that `--modes` accepts.
+const DERIVABLE_MODES: RangeInclusive<usize> = 1..=4;
+
+/// Derives the closed-form model symbolically and writes (or checks) the `generated` crate.
+#[derive(Debug, Parser)]
+#[command(name = "codegen")]
+struct Cli {
+    /// Compare the output with the files on disk instead of writing it: print a diff and exit
+    /// with code 1 when they differ.
+    #[arg(long)]
     check: bool,
-    /// Optional bodies left out of the derivation (`--without`).
-    structure: Structure,
+    /// Modes per link of the modules to derive, comma-separated [default: the committed
+    /// modules].
+    #[arg(
+        long,
+        value_name = "LIST",
+        value_delimiter = ',',
+        value_parser = parse_mode_count,
+        default_values_t = COMMITTED_MODES,
+        hide_default_value = true
+    )]
     modes: Vec<usize>,
-    out: PathBuf,
+    /// Optional bodies to leave out (exactly zero in the derivation), comma-separated. The
+    /// result is a reduced module, which needs `--out`.
+    #[arg(long, value_name = "PARTS", value_delimiter = ',', value_parser = part_names())]
+    without: Vec<String>,
+    /// Directory to write to [default: the committed `generated/src`].
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Print how long each module takes.
+    #[arg(long)]
     timings: bool,
+    /// Child mode: derive the module with this many modes per link in this process.
+    #[arg(long, value_name = "N", value_parser = parse_mode_count, hide = true, requires = "to")]
+    module: Option<usize>,
+    /// Child mode: the file the module is written to.
+    #[arg(long, value_name = "FILE", hide = true, requires = "module")]
+    to: Option<PathBuf>,
 }
 
-fn parse_args() -> Result<Options, String> {
-    let mut options = Options {
-        module: None,
-        check: false,
-        structure: Structure::FULL,
-        modes: vec![1, 2, 3],
-        out: PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../generated/src"),
-        timings: false,
-    };
-    let mut args = std::env::args().skip(1);
-    while let Some(arg) = args.next() {
-        match arg.as_str() {
-            "--check" => options.check = true,
-            "--timings" => options.timings = true,
-            "--modes" => {
-                let list = args.next().ok_or("--modes needs a list such as 1,2,3")?;
-                options.modes = list
-                    .split(',')
-                    .map(|m| match m.trim().parse::<usize>() {
-                        Ok(n) if (1..=4).contains(&n) => Ok(n),
-                        _ => Err(format!("--modes: `{m}` is not a mode count in 1..=4")),
-                    })
-                    .collect::<Result<_, _>>()?;
-            }
-            "--module" => {
-                let n = args
-                    .next()
-                    .and_then(|m| m.parse::<usize>().ok())
-                    .ok_or("--module needs a mode count")?;
-                let to = args
-                    .next()
-                    .filter(|a| a == "--to")
-                    .and(args.next())
-                    .ok_or("--module N needs --to FILE")?;
-                options.module = Some((n, PathBuf::from(to)));
-            }
-            "--without" => {
-                let list = args
-                    .next()
-                    .ok_or("--without needs a list such as payload_inertia")?;
-                for part in list.split(',') {
-                    options.structure = options.structure.without(part.trim())?;
-                }
-            }
-            "--out" => options.out = PathBuf::from(args.next().ok_or("--out needs a directory")?),
-            "-h" | "--help" => {
-                println!(
-                    "usage: codegen [--check] [--modes 1,2,3] [--without PARTS] [--out DIR] [--timings]\n\
-                     PARTS: comma-separated hub_inertias, motor2_mass, payload_mass, payload_inertia"
-                );
-                std::process::exit(0);
-            }
-            other => return Err(format!("unknown argument `{other}` (try --help)")),
-        }
+fn parse_mode_count(text: &str) -> Result<usize, String> {
+    match text.trim().parse::<usize>() {
+        Ok(n) if DERIVABLE_MODES.contains(&n) => Ok(n),
+        _ => Err(format!(
+            "`{text}` is not a mode count in {}..={}",
+            DERIVABLE_MODES.start(),
+            DERIVABLE_MODES.end()
+        )),
     }
-    Ok(options)
+}
+
+fn part_names() -> PossibleValuesParser {
+    PossibleValuesParser::new(Structure::PARTS.map(|(name, _)| name))
+}
+
+/// What a run derives and where it writes.
+struct Plan {
+    /// The directory of `lib.rs` and the modules.
+    out: PathBuf,
+    /// The modules `lib.rs` declares.
+    library: Vec<LibraryModule>,
+    /// The modules this run derives, as (modes per link, module name).
+    derived: Vec<(usize, String)>,
+    structure: Structure,
+}
+
+impl Plan {
+    /// The plan of `cli`, or why it would break the committed crate.
+    fn new(cli: &Cli, structure: Structure) -> Result<Plan, String> {
+        let mut modes = cli.modes.clone();
+        modes.sort_unstable();
+        modes.dedup();
+        let derived: Vec<(usize, String)> = modes
+            .iter()
+            .map(|&n| (n, structure.module_name(n)))
+            .collect();
+        let committed = committed_modules();
+        let out = cli.out.clone().unwrap_or_else(committed_dir);
+        let library = if writes_committed_crate(&out) {
+            let foreign: Vec<String> = derived
+                .iter()
+                .filter(|(_, name)| !committed.iter().any(|m| &m.name == name))
+                .map(|(_, name)| format!("`{name}`"))
+                .collect();
+            if !foreign.is_empty() {
+                let names: Vec<&str> = committed.iter().map(|m| m.name.as_str()).collect();
+                return Err(format!(
+                    "{} is not a module of the committed `generated` crate ({}): written into {} \
+                     it would be a file that lib.rs does not declare; pass --out DIR to write it \
+                     elsewhere",
+                    foreign.join(", "),
+                    names.join(", "),
+                    out.display()
+                ));
+            }
+            committed
+        } else {
+            derived
+                .iter()
+                .map(|(n, name)| LibraryModule {
+                    name: name.clone(),
+                    modes_per_link: *n,
+                })
+                .collect()
+        };
+        Ok(Plan {
+            out,
+            library,
+            derived,
+            structure,
+        })
+    }
+
+    /// `lib.rs` and each derived module, as (file name, text).
+    fn render(&self, timings: bool) -> Result<Vec<(String, String)>, String> {
+        let mut files = vec![("lib.rs".to_string(), render::library(&self.library))];
+        for (n, name) in &self.derived {
+            let start = Instant::now();
+            let text = derive_in_child(*n, &self.structure)
+                .map_err(|message| format!("modes_per_link = {n}: {message}"))?;
+            if timings {
+                eprintln!(
+                    "modes_per_link = {n}: derived and emitted in {:.2} s",
+                    start.elapsed().as_secs_f64()
+                );
+            }
+            files.push((format!("{name}.rs"), text));
+        }
+        Ok(files)
+    }
+}
+
+/// The committed `generated/src`.
+fn committed_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../generated/src")
+}
+
+/// The modules of the committed crate, from [`COMMITTED_MODES`].
+fn committed_modules() -> Vec<LibraryModule> {
+    COMMITTED_MODES
+        .iter()
+        .map(|&n| LibraryModule {
+            name: Structure::FULL.module_name(n),
+            modes_per_link: n,
+        })
+        .collect()
+}
+
+/// Whether `out` is the committed `generated/src` (however it is spelled).
+fn writes_committed_crate(out: &Path) -> bool {
+    match (committed_dir().canonicalize(), out.canonicalize()) {
+        (Ok(committed), Ok(out)) => committed == out,
+        _ => false,
+    }
+}
+
+/// Stops with clap's usage error (`error: …`, exit code 2).
+fn usage_error(kind: ErrorKind, message: String) -> ! {
+    Cli::command().error(kind, message).exit()
 }
 
 fn main() -> ExitCode {
-    let options = match parse_args() {
-        Ok(o) => o,
+    let cli = Cli::parse();
+    let structure = cli
+        .without
+        .iter()
+        .try_fold(Structure::FULL, |structure, part| structure.without(part))
+        .unwrap_or_else(|message| usage_error(ErrorKind::InvalidValue, message));
+    if let (Some(n), Some(to)) = (cli.module, &cli.to) {
+        return derive_here(n, structure, to);
+    }
+    let plan = Plan::new(&cli, structure)
+        .unwrap_or_else(|message| usage_error(ErrorKind::ArgumentConflict, message));
+    let files = match plan.render(cli.timings) {
+        Ok(files) => files,
         Err(message) => {
             eprintln!("error: {message}");
             return ExitCode::from(2);
         }
     };
-    if let Some((n, to)) = &options.module {
-        return match std::fs::write(to, render::module(*n, options.structure)) {
-            Ok(()) => ExitCode::SUCCESS,
-            Err(e) => {
-                eprintln!("error: cannot write {}: {e}", to.display());
-                ExitCode::from(2)
-            }
-        };
+    if cli.check {
+        check(&plan.out, &files)
+    } else {
+        write(&plan.out, &files)
     }
-    let names: Vec<String> = options
-        .modes
-        .iter()
-        .map(|&n| options.structure.module_name(n))
-        .collect();
-    let mut files = vec![("lib.rs".to_string(), render::library(&names))];
-    for (&n, name) in options.modes.iter().zip(&names) {
-        let start = Instant::now();
-        let text = match derive_in_child(n, &options.structure) {
-            Ok(text) => text,
-            Err(message) => {
-                eprintln!("error: modes_per_link = {n}: {message}");
-                return ExitCode::from(2);
-            }
-        };
-        if options.timings {
-            eprintln!(
-                "modes_per_link = {n}: derived and emitted in {:.2} s",
-                start.elapsed().as_secs_f64()
-            );
+}
+
+/// Child mode: derives one module in this process and writes it to `to`.
+fn derive_here(n: usize, structure: Structure, to: &Path) -> ExitCode {
+    match std::fs::write(to, render::module(n, structure)) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: cannot write {}: {e}", to.display());
+            ExitCode::from(2)
         }
-        files.push((format!("{name}.rs"), text));
     }
-    let mut stale = false;
-    for (name, text) in &files {
-        let path = options.out.join(name);
-        if options.check {
-            let current = std::fs::read_to_string(&path).unwrap_or_default();
-            if &current != text {
-                stale = true;
-                eprintln!(
-                    "stale: {} differs from the generator's output",
-                    path.display()
-                );
-                print_diff(&current, text);
-            }
-        } else if let Err(e) = std::fs::write(&path, text) {
+}
+
+/// Writes `files` into `out`.
+fn write(out: &Path, files: &[(String, String)]) -> ExitCode {
+    for (name, text) in files {
+        let path = out.join(name);
+        if let Err(e) = std::fs::write(&path, text) {
             eprintln!("error: cannot write {}: {e}", path.display());
             return ExitCode::from(2);
-        } else {
-            eprintln!("wrote {}", path.display());
+        }
+        eprintln!("wrote {}", path.display());
+    }
+    ExitCode::SUCCESS
+}
+
+/// Compares `files` with those in `out`: exit code 1 and a diff of each stale file.
+fn check(out: &Path, files: &[(String, String)]) -> ExitCode {
+    let mut stale = false;
+    for (name, text) in files {
+        let path = out.join(name);
+        let current = std::fs::read_to_string(&path).unwrap_or_default();
+        if &current != text {
+            stale = true;
+            eprintln!(
+                "stale: {} differs from the generator's output",
+                path.display()
+            );
+            print_diff(&current, text);
         }
     }
     if stale {

@@ -131,140 +131,25 @@ pub struct Symbols {
 }
 
 impl Symbols {
+    /// The symbols of the model with `n` modes per link and the given structure, created in
+    /// one fixed order (coordinates, mode shapes, parameters, trigonometric values, `x`): the
+    /// optimised instruction order was measured to depend on the process's history (see
+    /// `main.rs`), so this order is part of what makes the output reproducible.
     pub fn new(n: usize, structure: Structure) -> Symbols {
-        let mut q = vec![symbol!("th1"), symbol!("th2")];
-        let mut qd = vec![symbol!("dth1"), symbol!("dth2")];
-        for i in 1..=2 {
-            for j in 1..=n {
-                q.push(sym(&format!("q{i}{j}")));
-                qd.push(sym(&format!("dq{i}{j}")));
-            }
-        }
+        let (q, qd) = coordinates(n);
         let shape = [1, 2].map(|i| {
             (1..=n)
                 .map(|j| sym(&format!("phi{i}{j}")))
                 .collect::<Vec<_>>()
         });
-        let mut params = Vec::new();
-        let mut add = |field: String, doc: String, constant: String| {
-            if structure.omits(&field) {
-                return;
-            }
-            let symbol = sym(&field);
-            params.push(Parameter {
-                field,
-                doc,
-                constant,
-                symbol,
-            });
+        let mut params = ParameterList {
+            structure,
+            params: Vec::new(),
         };
         for i in 1..=2 {
-            let li = i - 1;
-            add(
-                format!("l{i}"),
-                format!("Length of link {i}, `l_{i}`, m."),
-                format!("Constant::Length {{ link: {li} }}"),
-            );
-            add(
-                format!("m{i}"),
-                format!("Mass of link {i}, `m_{i} = ∫ρ_{i} dx`, kg."),
-                format!("Constant::LinkMass {{ link: {li} }}"),
-            );
-            add(
-                format!("sx{i}"),
-                format!("First mass moment of link {i} about its base, `∫ρ_{i} x dx`, kg m."),
-                format!("Constant::LinkFirstMoment {{ link: {li} }}"),
-            );
-            add(
-                format!("sxx{i}"),
-                format!("Second mass moment of link {i} about its base, `∫ρ_{i} x² dx`, kg m²."),
-                format!("Constant::LinkSecondMoment {{ link: {li} }}"),
-            );
-            for j in 1..=n {
-                let mj = j - 1;
-                add(
-                    format!("a{i}{j}"),
-                    format!("`∫ρ_{i} φ_{i}{j} dx`, kg."),
-                    format!("Constant::ModalFirstMoment {{ link: {li}, mode: {mj} }}"),
-                );
-                add(
-                    format!("b{i}{j}"),
-                    format!("`∫ρ_{i} x φ_{i}{j} dx`, kg m."),
-                    format!("Constant::ModalSecondMoment {{ link: {li}, mode: {mj} }}"),
-                );
-            }
-            for j in 1..=n {
-                for k in j..=n {
-                    add(
-                        format!("e{i}{j}{k}"),
-                        format!("`∫ρ_{i} φ_{i}{j} φ_{i}{k} dx` (link only, no tip terms), kg."),
-                        format!(
-                            "Constant::ModalMass {{ link: {li}, row: {}, col: {} }}",
-                            j - 1,
-                            k - 1
-                        ),
-                    );
-                }
-            }
-            for j in 1..=n {
-                for k in j..=n {
-                    add(format!("k{i}{j}{k}"), format!("Modal stiffness `K_{i},{j}{k} = ∫EI_{i} φ_{i}{j}'' φ_{i}{k}'' dx`, N/m."), format!("Constant::ModalStiffness {{ link: {li}, row: {}, col: {} }}", j - 1, k - 1));
-                }
-            }
-            for j in 1..=n {
-                let mj = j - 1;
-                add(
-                    format!("d{i}{j}"),
-                    format!("Structural damping of mode {j} of link {i}, `d_{i}{j}`, N s/m."),
-                    format!("Constant::ModalDamping {{ link: {li}, mode: {mj} }}"),
-                );
-                add(
-                    format!("tip{i}{j}"),
-                    format!("Tip deflection `φ_{i}{j}(l_{i})`, dimensionless."),
-                    format!("Constant::TipDeflection {{ link: {li}, mode: {mj} }}"),
-                );
-                add(
-                    format!("slope{i}{j}"),
-                    format!("Tip slope `φ_{i}{j}'(l_{i})`, 1/m."),
-                    format!("Constant::TipSlope {{ link: {li}, mode: {mj} }}"),
-                );
-            }
+            params.link(i, n);
         }
-        add(
-            "jh1".into(),
-            "Hub inertia at joint 1, `J_h1`, kg m².".into(),
-            "Constant::HubInertia { joint: 0 }".into(),
-        );
-        add(
-            "jh2".into(),
-            "Hub inertia at joint 2, `J_h2`, kg m².".into(),
-            "Constant::HubInertia { joint: 1 }".into(),
-        );
-        add(
-            "g1".into(),
-            "Gear ratio of motor 1, `G_1`, dimensionless.".into(),
-            "Constant::GearRatio { joint: 0 }".into(),
-        );
-        add(
-            "g2".into(),
-            "Gear ratio of motor 2, `G_2`, dimensionless.".into(),
-            "Constant::GearRatio { joint: 1 }".into(),
-        );
-        add(
-            "mh2".into(),
-            "Mass of motor 2 at joint 2, `M_h2`, kg.".into(),
-            "Constant::Motor2Mass".into(),
-        );
-        add(
-            "mp".into(),
-            "Payload mass at the tip of link 2, `M_p`, kg.".into(),
-            "Constant::PayloadMass".into(),
-        );
-        add(
-            "jp".into(),
-            "Payload rotary inertia, `J_p`, kg m².".into(),
-            "Constant::PayloadInertia".into(),
-        );
+        params.hubs_and_payload();
         Symbols {
             n,
             q,
@@ -275,7 +160,7 @@ impl Symbols {
             s2: symbol!("s2"),
             x: symbol!("x"),
             shape,
-            params,
+            params: params.params,
             structure,
         }
     }
@@ -301,6 +186,188 @@ impl Symbols {
     /// Index of modal coordinate `q_ij` (1-based link and mode) in `Q`.
     pub fn modal_index(&self, link: usize, mode: usize) -> usize {
         2 + (link - 1) * self.n + (mode - 1)
+    }
+}
+
+/// `Q = [θ1, θ2, q11…q1n, q21…q2n]` and `Q̇`.
+fn coordinates(n: usize) -> (Vec<Symbol>, Vec<Symbol>) {
+    let mut q = vec![symbol!("th1"), symbol!("th2")];
+    let mut qd = vec![symbol!("dth1"), symbol!("dth2")];
+    for i in 1..=2 {
+        for j in 1..=n {
+            q.push(sym(&format!("q{i}{j}")));
+            qd.push(sym(&format!("dq{i}{j}")));
+        }
+    }
+    (q, qd)
+}
+
+/// The runtime parameters in `Params` field order, without those of absent bodies.
+struct ParameterList {
+    structure: Structure,
+    params: Vec<Parameter>,
+}
+
+impl ParameterList {
+    /// Appends a parameter unless its body is absent.
+    fn add(&mut self, field: String, doc: String, constant: String) {
+        if self.structure.omits(&field) {
+            return;
+        }
+        let symbol = sym(&field);
+        self.params.push(Parameter {
+            field,
+            doc,
+            constant,
+            symbol,
+        });
+    }
+
+    /// The parameters of link `i` (1-based) with `n` modes: length and mass moments, then
+    /// the modal constants of `model_spec`.
+    fn link(&mut self, i: usize, n: usize) {
+        let li = i - 1;
+        self.add(
+            format!("l{i}"),
+            format!("Length of link {i}, `l_{i}`, m."),
+            format!("Constant::Length {{ link: {li} }}"),
+        );
+        self.add(
+            format!("m{i}"),
+            format!("Mass of link {i}, `m_{i} = ∫ρ_{i} dx`, kg."),
+            format!("Constant::LinkMass {{ link: {li} }}"),
+        );
+        self.add(
+            format!("sx{i}"),
+            format!("First mass moment of link {i} about its base, `∫ρ_{i} x dx`, kg m."),
+            format!("Constant::LinkFirstMoment {{ link: {li} }}"),
+        );
+        self.add(
+            format!("sxx{i}"),
+            format!("Second mass moment of link {i} about its base, `∫ρ_{i} x² dx`, kg m²."),
+            format!("Constant::LinkSecondMoment {{ link: {li} }}"),
+        );
+        self.modal_moments(i, n);
+        self.modal_matrices(i, n);
+        self.mode_values(i, n);
+    }
+
+    /// `∫ρ φ_ij dx` and `∫ρ x φ_ij dx` of each mode.
+    fn modal_moments(&mut self, i: usize, n: usize) {
+        let li = i - 1;
+        for j in 1..=n {
+            let mj = j - 1;
+            self.add(
+                format!("a{i}{j}"),
+                format!("`∫ρ_{i} φ_{i}{j} dx`, kg."),
+                format!("Constant::ModalFirstMoment {{ link: {li}, mode: {mj} }}"),
+            );
+            self.add(
+                format!("b{i}{j}"),
+                format!("`∫ρ_{i} x φ_{i}{j} dx`, kg m."),
+                format!("Constant::ModalSecondMoment {{ link: {li}, mode: {mj} }}"),
+            );
+        }
+    }
+
+    /// The upper triangles of the modal mass and stiffness matrices, the mass first.
+    fn modal_matrices(&mut self, i: usize, n: usize) {
+        let li = i - 1;
+        for j in 1..=n {
+            for k in j..=n {
+                self.add(
+                    format!("e{i}{j}{k}"),
+                    format!("`∫ρ_{i} φ_{i}{j} φ_{i}{k} dx` (link only, no tip terms), kg."),
+                    format!(
+                        "Constant::ModalMass {{ link: {li}, row: {}, col: {} }}",
+                        j - 1,
+                        k - 1
+                    ),
+                );
+            }
+        }
+        for j in 1..=n {
+            for k in j..=n {
+                self.add(
+                    format!("k{i}{j}{k}"),
+                    format!(
+                        "Modal stiffness `K_{i},{j}{k} = ∫EI_{i} φ_{i}{j}'' φ_{i}{k}'' dx`, N/m."
+                    ),
+                    format!(
+                        "Constant::ModalStiffness {{ link: {li}, row: {}, col: {} }}",
+                        j - 1,
+                        k - 1
+                    ),
+                );
+            }
+        }
+    }
+
+    /// Per mode: its damping, tip deflection and tip slope.
+    fn mode_values(&mut self, i: usize, n: usize) {
+        let li = i - 1;
+        for j in 1..=n {
+            let mj = j - 1;
+            self.add(
+                format!("d{i}{j}"),
+                format!("Structural damping of mode {j} of link {i}, `d_{i}{j}`, N s/m."),
+                format!("Constant::ModalDamping {{ link: {li}, mode: {mj} }}"),
+            );
+            self.add(
+                format!("tip{i}{j}"),
+                format!("Tip deflection `φ_{i}{j}(l_{i})`, dimensionless."),
+                format!("Constant::TipDeflection {{ link: {li}, mode: {mj} }}"),
+            );
+            self.add(
+                format!("slope{i}{j}"),
+                format!("Tip slope `φ_{i}{j}'(l_{i})`, 1/m."),
+                format!("Constant::TipSlope {{ link: {li}, mode: {mj} }}"),
+            );
+        }
+    }
+
+    /// Hub inertias, gear ratios, motor 2 and the payload.
+    fn hubs_and_payload(&mut self) {
+        let bodies: [(&str, &str, &str); 7] = [
+            (
+                "jh1",
+                "Hub inertia at joint 1, `J_h1`, kg m².",
+                "Constant::HubInertia { joint: 0 }",
+            ),
+            (
+                "jh2",
+                "Hub inertia at joint 2, `J_h2`, kg m².",
+                "Constant::HubInertia { joint: 1 }",
+            ),
+            (
+                "g1",
+                "Gear ratio of motor 1, `G_1`, dimensionless.",
+                "Constant::GearRatio { joint: 0 }",
+            ),
+            (
+                "g2",
+                "Gear ratio of motor 2, `G_2`, dimensionless.",
+                "Constant::GearRatio { joint: 1 }",
+            ),
+            (
+                "mh2",
+                "Mass of motor 2 at joint 2, `M_h2`, kg.",
+                "Constant::Motor2Mass",
+            ),
+            (
+                "mp",
+                "Payload mass at the tip of link 2, `M_p`, kg.",
+                "Constant::PayloadMass",
+            ),
+            (
+                "jp",
+                "Payload rotary inertia, `J_p`, kg m².",
+                "Constant::PayloadInertia",
+            ),
+        ];
+        for (field, doc, constant) in bodies {
+            self.add(field.into(), doc.into(), constant.into());
+        }
     }
 }
 

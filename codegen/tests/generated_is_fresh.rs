@@ -1,10 +1,11 @@
-//! The committed `generated` crate is exactly what the generator produces now, and the
-//! generator is deterministic.
+//! The committed `generated` crate is exactly what the generator produces now, the generator
+//! is deterministic, and no subset run can leave the committed crate broken.
 //!
 //! The generator runs as a subprocess, and the runs follow one another inside a single test:
 //! Symbolica's restricted mode allows one Symbolica thread per user at a time, so two
 //! generators must never run in parallel test threads.
 
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn codegen(args: &[&str]) -> Output {
@@ -14,38 +15,97 @@ fn codegen(args: &[&str]) -> Output {
         .expect("the codegen binary runs")
 }
 
+fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+fn committed_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../generated/src")
+}
+
+/// The names of the files in `dir`, sorted.
+fn file_names(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|entry| entry.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
 #[test]
 fn generator_checks() {
-    // Bad arguments are an error with exit code 2, not a panic.
+    // Bad arguments are an error with exit code 2 naming the option, not a panic.
     let bad = codegen(&["--modes", "7"]);
     assert_eq!(bad.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&bad.stderr).contains("--modes"));
+    assert!(stderr(&bad).contains("--modes"), "{}", stderr(&bad));
+    let bad = codegen(&["--without", "gearbox"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(stderr(&bad).contains("--without"), "{}", stderr(&bad));
+
+    // A module the committed crate does not declare is refused in generated/src (before any
+    // derivation), with the way out named; nothing is written there.
+    let before = file_names(&committed_dir());
+    for args in [
+        &["--modes", "1", "--without", "payload_inertia"][..],
+        &["--modes", "4"][..],
+        &["--check", "--modes", "1", "--without", "hub_inertias"][..],
+    ] {
+        let refused = codegen(args);
+        assert_eq!(
+            refused.status.code(),
+            Some(2),
+            "{args:?}: {}",
+            stderr(&refused)
+        );
+        assert!(
+            stderr(&refused).contains("not a module of the committed `generated` crate")
+                && stderr(&refused).contains("--out DIR"),
+            "{args:?}: {}",
+            stderr(&refused)
+        );
+    }
+    assert_eq!(file_names(&committed_dir()), before);
 
     // The committed code is fresh.
     let check = codegen(&["--check"]);
     assert!(
         check.status.success(),
         "generated/ is stale (run `cargo codegen` and commit):\n{}",
-        String::from_utf8_lossy(&check.stderr)
+        stderr(&check)
     );
 
-    // Two runs give byte-identical files.
-    let dir = std::env::temp_dir().join(format!("flexarm-codegen-{}", std::process::id()));
-    let mut texts = Vec::new();
-    for run in 0..2 {
-        let out = dir.join(run.to_string());
-        std::fs::create_dir_all(&out).unwrap();
-        let result = codegen(&["--modes", "2", "--out", out.to_str().unwrap()]);
-        assert!(
-            result.status.success(),
-            "{}",
-            String::from_utf8_lossy(&result.stderr)
-        );
-        texts.push(std::fs::read_to_string(out.join("modes2.rs")).unwrap());
-    }
-    std::fs::remove_dir_all(&dir).ok();
+    // A subset run writes the committed lib.rs (all modules) and the module it derives: the
+    // check of a subset passes. Its modes2.rs is a second derivation in a fresh process,
+    // byte-identical to the committed one, so the generator is deterministic.
+    let subset = codegen(&["--check", "--modes", "2"]);
     assert!(
-        texts[0] == texts[1],
-        "two runs of the generator gave different modes2.rs"
+        subset.status.success(),
+        "`--check --modes 2` reports the committed crate as stale:\n{}",
+        stderr(&subset)
     );
+
+    // Elsewhere (--out), lib.rs declares the modules derived in that run, so the directory is
+    // a crate source of its own, reduced structures included.
+    let dir = std::env::temp_dir().join(format!("flexarm-codegen-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.to_str().unwrap();
+    let full = codegen(&["--modes", "1", "--out", out]);
+    assert!(full.status.success(), "{}", stderr(&full));
+    let library = std::fs::read_to_string(dir.join("lib.rs")).unwrap();
+    assert!(library.contains("pub mod modes1;") && !library.contains("pub mod modes2;"));
+    assert!(library.contains("pub const MODULES: [usize; 1] = [1];"));
+    assert_eq!(
+        std::fs::read_to_string(dir.join("modes1.rs")).unwrap(),
+        std::fs::read_to_string(committed_dir().join("modes1.rs")).unwrap(),
+        "modes1.rs written with --out differs from the committed one"
+    );
+    let reduced = codegen(&["--modes", "1", "--without", "payload_inertia", "--out", out]);
+    assert!(reduced.status.success(), "{}", stderr(&reduced));
+    let library = std::fs::read_to_string(dir.join("lib.rs")).unwrap();
+    assert!(library.contains("pub mod modes1_without_payload_inertia;"));
+    assert!(library.contains("use $crate::modes1_without_payload_inertia as $module;"));
+    let module = std::fs::read_to_string(dir.join("modes1_without_payload_inertia.rs")).unwrap();
+    assert!(!module.contains("pub jp: f64"), "J_p is still a parameter");
+    std::fs::remove_dir_all(&dir).ok();
 }

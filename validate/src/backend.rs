@@ -6,8 +6,12 @@ use model_spec::ModalModel;
 
 use crate::dynamics::{Dynamics, ModelMatrices};
 
-/// Modes per link for which a generated closed-form module exists.
-pub const SUPPORTED_MODES_PER_LINK: [usize; 3] = [1, 2, 3];
+/// The `generated` crate, re-exported so that [`with_model!`] expands in crates that do not
+/// depend on it.
+pub use generated;
+
+/// Modes per link for which a generated closed-form module exists (`generated::MODULES`).
+pub const SUPPORTED_MODES_PER_LINK: [usize; generated::MODULES.len()] = generated::MODULES;
 
 /// Why a backend cannot be built for a modal model.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
@@ -131,9 +135,20 @@ fn joint_trig(q: &[f64]) -> generated::JointTrig {
     generated::JointTrig::from_angles(q[0], q[1])
 }
 
+/// The [`Dynamics`] backend of the generated module whose `Params` this is: how
+/// [`with_model!`] finds the backend of the module that `generated::with_module!` picks.
+pub trait GeneratedParams {
+    /// The backend of the module.
+    type Backend;
+}
+
 /// Writes the [`Dynamics`] wrapper of one generated module.
 macro_rules! generated_backend {
     ($name:ident, $module:ident, $modes:literal) => {
+        impl GeneratedParams for generated::$module::Params {
+            type Backend = $name;
+        }
+
         #[doc = concat!("The generated closed form `generated::", stringify!($module), "` (")]
         #[doc = concat!(stringify!($modes), " mode(s) per link) behind [`Dynamics`].")]
         #[derive(Clone, Debug)]
@@ -187,7 +202,7 @@ macro_rules! generated_backend {
                 let trig = joint_trig(q);
                 let mut rigid = [0.0; generated::$module::DOF];
                 let mut coupling = [0.0; generated::$module::DOF];
-                generated::$module::rigid_velocity_terms(&self.params, q, qd, &trig, &mut rigid);
+                generated::$module::rigid_terms(&self.params, q, qd, &trig, &mut rigid);
                 generated::$module::coupling_terms(&self.params, q, qd, &trig, &mut coupling);
                 (rigid, coupling)
             }
@@ -277,13 +292,15 @@ generated_backend!(GeneratedModes2, modes2, 2);
 generated_backend!(GeneratedModes3, modes3, 3);
 
 /// Runs an expression with the generated backend and the constant matrices that fit a modal
-/// model's `modes_per_link`, picked at run time; the expression is compiled once per module.
+/// model's `modes_per_link`, picked at run time by `generated::with_module!`; the expression
+/// is compiled once per module.
 ///
 /// `with_model!(model, D, |dynamics, matrices| body)` binds the constant `D` (the number of
-/// generalised coordinates), `dynamics` (a `GeneratedModes1/2/3`, which implements
-/// `Dynamics<D>`) and `matrices` (`ModelMatrices<D>`), and evaluates to
-/// `Result<_, BackendError>`: `Ok(body)`, or
-/// [`BackendError::UnsupportedModesPerLink`] unless the model has 1, 2 or 3 modes per link.
+/// generalised coordinates), `dynamics` (the module's backend, for example
+/// [`GeneratedModes2`], which implements `Dynamics<D>`) and `matrices` (`ModelMatrices<D>`),
+/// and evaluates to `Result<_, BackendError>`: `Ok(body)`, or
+/// [`BackendError::UnsupportedModesPerLink`] unless [`SUPPORTED_MODES_PER_LINK`]
+/// (`generated::MODULES`) has the model's modes per link.
 ///
 /// ```
 /// use validate::dynamics::Dynamics;
@@ -300,28 +317,25 @@ generated_backend!(GeneratedModes3, modes3, 3);
 macro_rules! with_model {
     ($model:expr, $dof:ident, |$dynamics:ident, $matrices:ident| $body:expr) => {{
         let modal_model = $model;
-        match modal_model.spec.modes_per_link {
-            1 => $crate::with_model!(@arm modal_model, GeneratedModes1, $dof, $dynamics, $matrices, $body),
-            2 => $crate::with_model!(@arm modal_model, GeneratedModes2, $dof, $dynamics, $matrices, $body),
-            3 => $crate::with_model!(@arm modal_model, GeneratedModes3, $dof, $dynamics, $matrices, $body),
-            other => ::core::result::Result::Err($crate::backend::BackendError::UnsupportedModesPerLink {
-                modes_per_link: other,
-            }),
-        }
-    }};
-    (@arm $model:ident, $backend:ident, $dof:ident, $dynamics:ident, $matrices:ident, $body:expr) => {{
-        #[allow(non_upper_case_globals, reason = "the caller names the constant")]
-        const $dof: usize = $crate::backend::$backend::DOF;
-        match (
-            $crate::backend::$backend::new($model),
-            $crate::dynamics::ModelMatrices::<$dof>::from_modal($model),
-        ) {
-            (::core::result::Result::Ok($dynamics), ::core::result::Result::Ok($matrices)) => {
-                ::core::result::Result::Ok($body)
+        let modes_per_link = modal_model.spec.modes_per_link;
+        $crate::backend::generated::with_module!(modes_per_link, module => {
+            #[allow(non_upper_case_globals, reason = "the caller names the constant")]
+            const $dof: usize = module::DOF;
+            match (
+                <module::Params as $crate::backend::GeneratedParams>::Backend::new(modal_model),
+                $crate::dynamics::ModelMatrices::<$dof>::from_modal(modal_model),
+            ) {
+                (::core::result::Result::Ok($dynamics), ::core::result::Result::Ok($matrices)) => {
+                    ::core::result::Result::Ok($body)
+                }
+                (::core::result::Result::Err(error), _)
+                | (_, ::core::result::Result::Err(error)) => ::core::result::Result::Err(error),
             }
-            (::core::result::Result::Err(error), _) | (_, ::core::result::Result::Err(error)) => {
-                ::core::result::Result::Err(error)
-            }
-        }
+        })
+        .unwrap_or_else(|| {
+            ::core::result::Result::Err($crate::backend::BackendError::UnsupportedModesPerLink {
+                modes_per_link,
+            })
+        })
     }};
 }

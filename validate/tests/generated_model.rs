@@ -75,7 +75,7 @@ macro_rules! generated_model_tests {
             }
 
             #[test]
-            fn rigid_velocity_terms_vanish_without_joint_rates() {
+            fn rigid_terms_vanish_without_joint_rates() {
                 let p = params();
                 let mut rng = Rng(2);
                 for _ in 0..100 {
@@ -83,7 +83,7 @@ macro_rules! generated_model_tests {
                     qd[0] = 0.0;
                     qd[1] = 0.0;
                     let mut f = [1.0; DOF];
-                    rigid_velocity_terms(&p, &q, &qd, &trig(&q), &mut f);
+                    rigid_terms(&p, &q, &qd, &trig(&q), &mut f);
                     assert!(f.iter().all(|&v| v == 0.0), "f = {f:?} at θ̇ = 0");
                 }
             }
@@ -147,7 +147,7 @@ macro_rules! generated_model_tests {
                         "{block:?} vs {expected:?}"
                     );
                     let mut f = [0.0; DOF];
-                    rigid_velocity_terms(&p, &q, &qd, &trig(&q), &mut f);
+                    rigid_terms(&p, &q, &qd, &trig(&q), &mut f);
                     assert!(
                         relative_difference(&f[..2], &f_rigid) < 1e-13,
                         "{f:?} vs {f_rigid:?}"
@@ -187,7 +187,7 @@ macro_rules! generated_model_tests {
                     }
                     let mut f = [0.0; DOF];
                     let mut g = [0.0; DOF];
-                    rigid_velocity_terms(&p, &q, &qd, &trig(&q), &mut f);
+                    rigid_terms(&p, &q, &qd, &trig(&q), &mut f);
                     coupling_terms(&p, &q, &qd, &trig(&q), &mut g);
                     let power: f64 = (0..DOF).map(|a| qd[a] * (f[a] + g[a])).sum();
                     let half_mdot: f64 = (0..DOF)

@@ -164,7 +164,7 @@ macro_rules! evaluate_module {
         let mut mass = [[0.0; module::DOF]; module::DOF];
         module::mass_matrix(params, &q, &trig, &mut mass);
         let mut rigid = [0.0; module::DOF];
-        module::rigid_velocity_terms(params, &q, &qd, &trig, &mut rigid);
+        module::rigid_terms(params, &q, &qd, &trig, &mut rigid);
         let mut coupling = [0.0; module::DOF];
         module::coupling_terms(params, &q, &qd, &trig, &mut coupling);
         let mut stiffness = [[0.0; module::DOF]; module::DOF];
