@@ -244,7 +244,9 @@ impl Torque {
     }
 }
 
-/// The rules of a sampled record (see [`Torque::validate`]).
+/// The rules of a sampled record (see [`Torque::validate`]). A field's name is formatted only
+/// when it breaks a rule, so that a valid record is checked without allocating (a run
+/// validates its torque, and `validate/tests/simulate_allocations.rs` counts every allocation).
 fn validate_samples(times: &[f64], values: &[[f64; 2]]) -> Result<(), SpecError> {
     if times.is_empty() {
         return Err(SpecError::invalid(
@@ -262,12 +264,16 @@ fn validate_samples(times: &[f64], values: &[[f64; 2]]) -> Result<(), SpecError>
     }
     for (index, (&time, value)) in times.iter().zip(values).enumerate() {
         let number = index + 1;
-        check_finite(&format!("torque.times[{number}]"), time)?;
+        if !time.is_finite() {
+            return check_finite(&format!("torque.times[{number}]"), time);
+        }
         for (motor, &component) in value.iter().enumerate() {
-            check_finite(
-                &format!("torque.values[{number}][{}]", motor + 1),
-                component,
-            )?;
+            if !component.is_finite() {
+                return check_finite(
+                    &format!("torque.values[{number}][{}]", motor + 1),
+                    component,
+                );
+            }
         }
         if index > 0 && time <= times[index - 1] {
             return Err(SpecError::invalid(

@@ -397,14 +397,14 @@ fn check_power_identity<const DOF: usize>(model: &ModalModel) -> f64 {
 }
 
 #[test]
-fn power_of_velocity_terms_equals_half_qdot_mdot_qdot() {
+fn power_of_the_bias_equals_half_qdot_mdot_qdot() {
     for_each_model(
         "|Q̇ᵀh − ½Q̇ᵀṀQ̇| / (‖Ṁ‖_F |Q̇|²)",
         |model| with_dof!(model, DOF => check_power_identity::<DOF>(model)),
     );
 }
 
-fn check_velocity_terms_by_finite_differences<const DOF: usize>(model: &ModalModel) -> f64 {
+fn check_bias_by_finite_differences<const DOF: usize>(model: &ModalModel) -> f64 {
     let arm = numeric::<DOF>(model);
     let mut rng = SplitMix64(0x5eed_0009);
     let mut worst = 0.0_f64;
@@ -443,10 +443,10 @@ fn check_velocity_terms_by_finite_differences<const DOF: usize>(model: &ModalMod
 }
 
 #[test]
-fn velocity_terms_equal_finite_difference_lagrange_terms() {
+fn bias_equals_finite_difference_lagrange_terms() {
     for_each_model(
         "‖h − h_FD‖ / ‖h_FD‖",
-        |model| with_dof!(model, DOF => check_velocity_terms_by_finite_differences::<DOF>(model)),
+        |model| with_dof!(model, DOF => check_bias_by_finite_differences::<DOF>(model)),
     );
 }
 
@@ -606,7 +606,7 @@ fn default_quadrature_agrees_with_twice_as_many_points() {
 #[test]
 fn wrong_number_of_coordinates_is_an_error_naming_both_sizes() {
     let model = modal_model(2, TipLoadPreset::Physical);
-    let error = NumericModel::<4>::new(&model).expect_err("2 modes per link need D = 6");
+    let error = NumericModel::<4>::new(&model).expect_err("2 modes per link need DOF = 6");
     assert_eq!(
         error,
         BackendError::DofMismatch {

@@ -292,7 +292,7 @@ impl<const DOF: usize> LinearisedModel<DOF> {
         })
     }
 
-    /// All `2D` eigenvalues of the full state matrix `[[0, I], [−M⁻¹K, −M⁻¹D]]`, 1/s, in
+    /// All `2 DOF` eigenvalues of the full state matrix `[[0, I], [−M⁻¹K, −M⁻¹D]]`, 1/s, in
     /// faer's order (rigid coordinates give zero eigenvalues, perturbed by round-off).
     pub fn state_matrix_eigenvalues(&self) -> Result<Vec<ComplexEigenvalue>, ModalError> {
         self.check_finite()?;
