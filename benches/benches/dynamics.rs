@@ -1,11 +1,12 @@
 //! Per-call cost of the equations of motion on the paper's arm at a representative state,
-//! for 1, 2 and 3 modes per link, on the generated closed form and on the numeric
-//! energy-based model: `M(Q)`, `f + g` (`Dynamics::rigid_and_coupling_terms`) and the full forward
-//! dynamics `Q̈` (one `mass_matrix_and_bias`, Cholesky solve, as every RK4 stage of
-//! `validate::simulate` does); plus the single generated calls `dynamics_terms` and
-//! `mass_matrix_and_bias` for 2 modes, and the linear-algebra share of `Q̈` (right-hand side
-//! and Cholesky solve for a given `M`, `h`). After the run it prints the numeric / generated ratio
-//! of each median.
+//! for the mode count of every generated module (`generated::MODULES`), on the generated
+//! closed form and on the numeric energy-based model: `M(Q)`, the bias `f + g`
+//! (`Dynamics::rigid_and_coupling_terms`) and the full forward dynamics `Q̈`
+//! (`validate::simulate::joint_acceleration`, as every RK4 stage evaluates it); plus the
+//! single generated calls `dynamics_terms` and `mass_matrix_and_bias` for 2 modes, and the
+//! linear-algebra share of `Q̈` (`validate::simulate::forward::acceleration_from_terms`: the
+//! right-hand side and Cholesky solve for a given `M`, `h`). After the run it prints the
+//! numeric / generated ratio of each median.
 //!
 //! `cargo bench -p benches --bench dynamics`
 
@@ -15,7 +16,6 @@ use std::time::{Duration, SystemTime};
 use benches::{joint_acceleration, measuring, paper_model, print_ratios, representative_state};
 use criterion::{criterion_group, BenchmarkId, Criterion};
 use generated::JointTrig;
-use validate::model::generated::{GeneratedModes1, GeneratedModes2, GeneratedModes3};
 use validate::model::numeric::NumericModel;
 use validate::model::{Dynamics, ModelMatrices};
 use validate::simulate::forward::acceleration_from_terms;
@@ -88,26 +88,20 @@ fn bench_solve<const DOF: usize, B: Dynamics<DOF>>(
         });
 }
 
-/// Both backends for one number of modes per link.
-fn bench_modes<const DOF: usize, G: Dynamics<DOF>>(
-    c: &mut Criterion,
-    modes: usize,
-    build: impl Fn(&model_spec::ModalModel) -> Result<G, validate::model::generated::BackendError>,
-) {
-    let model = paper_model(modes).expect("the paper's spec with 1 to 3 modes per link is valid");
-    let matrices = ModelMatrices::<DOF>::from_modal(&model).expect("matrices fit the model");
-    let generated = build(&model).expect("generated backend fits the model");
-    let numeric = NumericModel::<DOF>::new(&model).expect("numeric backend fits the model");
-    bench_backend(c, "generated", modes, &generated, &matrices);
-    bench_solve(c, modes, &generated, &matrices);
-    bench_backend(c, "numeric", modes, &numeric, &matrices);
-}
-
-/// Per-call comparisons for 1, 2 and 3 modes per link.
+/// Per-call comparisons of both backends for the mode count of every generated module
+/// (`generated::MODULES`).
 fn per_call(c: &mut Criterion) {
-    bench_modes::<4, _>(c, 1, GeneratedModes1::new);
-    bench_modes::<6, _>(c, 2, GeneratedModes2::new);
-    bench_modes::<8, _>(c, 3, GeneratedModes3::new);
+    for modes in generated::MODULES {
+        let model =
+            paper_model(modes).expect("the paper's spec with a generated mode count is valid");
+        validate::with_model!(&model, DOF, |arm, matrices| {
+            let numeric = NumericModel::<DOF>::new(&model).expect("numeric backend fits the model");
+            bench_backend(c, "generated", modes, &arm, &matrices);
+            bench_solve(c, modes, &arm, &matrices);
+            bench_backend(c, "numeric", modes, &numeric, &matrices);
+        })
+        .expect("every generated module fits the paper's spec");
+    }
 }
 
 /// The generated single-call functions for 2 modes per link, trig of the angles included.
@@ -158,6 +152,6 @@ fn main() {
     Criterion::default().configure_from_args().final_summary();
     let args: Vec<String> = std::env::args().collect();
     if measuring(&args) {
-        print_ratios(&COMPARED_GROUPS, &[1, 2, 3], start);
+        print_ratios(&COMPARED_GROUPS, &generated::MODULES, start);
     }
 }

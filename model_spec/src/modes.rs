@@ -116,11 +116,6 @@ impl ModeShape {
     pub fn ddphi(&self, x: f64) -> f64 {
         self.derivatives(x)[2]
     }
-
-    /// `φ'''(x)`, 1/m³.
-    pub fn dddphi(&self, x: f64) -> f64 {
-        self.derivatives(x)[3]
-    }
 }
 
 /// `[φ, φ'/β, φ''/β², φ'''/β³]` of the bracket `cos y − cosh y + γ (sin y − sinh y)` at

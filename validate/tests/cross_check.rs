@@ -1,4 +1,4 @@
-//! The generated closed form (`generated::modes1/2/3`) agrees with the independent numeric
+//! The generated closed form (`generated::modesN`) agrees with the independent numeric
 //! energy-based model (`validate::model::numeric`, quadrature plus automatic differentiation) to
 //! round-off: `M`, `f`, `g`, `T`, `U`, tip positions, tip accelerations and link normals at
 //! 1000 seeded random states for every mode count, both tip-load presets and payloads 0 and
@@ -11,7 +11,9 @@
 mod common;
 use common::SplitMix64;
 use model_spec::{ModalModel, Spec, TipLoadPreset};
-use validate::model::generated::{BackendError, GeneratedModes2, GeneratedModes3};
+use validate::model::generated::{
+    supported_modes_text, BackendError, GeneratedModes2, GeneratedModes3, SUPPORTED_MODES_PER_LINK,
+};
 use validate::model::numeric::NumericModel;
 use validate::model::Dynamics;
 use validate::with_model;
@@ -117,13 +119,13 @@ fn compare<const DOF: usize>(
 fn generated_closed_form_agrees_with_numeric_energy_model_at_random_states() {
     let mut failures = Vec::new();
     let mut overall = [0.0_f64; QUANTITIES.len()];
-    for modes in 1..=3 {
+    for modes in SUPPORTED_MODES_PER_LINK {
         for preset in [TipLoadPreset::Physical, TipLoadPreset::AsPrinted] {
             for payload in [0.0, 0.1] {
                 let spec = Spec::paper()
                     .with_modes_per_link(modes)
                     .and_then(|spec| spec.with_payload_mass(payload))
-                    .expect("the paper's spec accepts 1–3 modes and payloads up to 0.1 kg")
+                    .expect("the paper's spec accepts the generated mode counts and payloads up to 0.1 kg")
                     .with_tip_loads(preset);
                 let model = ModalModel::new(&spec).expect("the paper's spec has mode shapes");
                 let seed = 0xc0ff_ee00 + 10 * modes as u64 + u64::from(payload > 0.0);
@@ -131,7 +133,7 @@ fn generated_closed_form_agrees_with_numeric_energy_model_at_random_states() {
                     let numeric = NumericModel::<DOF>::new(&model).expect("DOF fits the model");
                     compare::<DOF>(&generated, &numeric, seed)
                 })
-                .expect("1–3 modes per link have generated code");
+                .expect("every count of SUPPORTED_MODES_PER_LINK has generated code");
                 let label = format!("{modes} mode(s), {preset:?}, payload {payload} kg");
                 let summary: Vec<String> = QUANTITIES
                     .iter()
@@ -165,25 +167,32 @@ fn with_model_refuses_mode_counts_without_generated_code() {
     let spec = Spec::paper();
     let mut model = ModalModel::new(&spec).expect("the paper's spec has mode shapes");
     // A count no module exists for; the dispatcher must refuse it before building anything.
-    model.spec.modes_per_link = 4;
+    let unsupported = SUPPORTED_MODES_PER_LINK.iter().max().expect("some module") + 1;
+    model.spec.modes_per_link = unsupported;
     let result = with_model!(&model, DOF, |_generated, _matrices| DOF);
     assert_eq!(
         result,
-        Err(BackendError::UnsupportedModesPerLink { modes_per_link: 4 })
+        Err(BackendError::UnsupportedModesPerLink {
+            modes_per_link: unsupported
+        })
     );
-    let message = result.expect_err("4 modes are unsupported").to_string();
+    // The message names the counts that do have a module.
+    let message = result.expect_err("the count is unsupported").to_string();
     assert!(
-        message.contains("modes_per_link` must be 1, 2 or 3"),
+        message.contains(&format!(
+            "modes_per_link` must be {}",
+            supported_modes_text()
+        )),
         "{message}"
     );
 }
 
 #[test]
 fn with_model_binds_the_module_of_the_models_mode_count() {
-    for modes in 1..=3 {
+    for modes in SUPPORTED_MODES_PER_LINK {
         let spec = Spec::paper()
             .with_modes_per_link(modes)
-            .expect("the paper's spec accepts 1–3 modes");
+            .expect("the paper's spec accepts the generated mode counts");
         let model = ModalModel::new(&spec).expect("the paper's spec has mode shapes");
         let dof = with_model!(&model, DOF, |_generated, matrices| {
             assert_eq!(matrices.stiffness.len(), DOF);

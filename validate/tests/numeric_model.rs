@@ -20,7 +20,7 @@ fn modal_model(modes: usize, preset: TipLoadPreset) -> ModalModel {
     let mut spec = Spec::paper()
         .with_modes_per_link(modes)
         .and_then(|spec| spec.with_payload_mass(0.1))
-        .expect("the paper's spec accepts 1–3 modes and a 0.1 kg payload");
+        .expect("the paper's spec accepts the generated mode counts and a 0.1 kg payload");
     spec.tip_loads = preset;
     spec.payload.inertia = 2e-4;
     ModalModel::new(&spec).expect("the paper's spec has mode shapes")
@@ -36,37 +36,29 @@ fn quadratic_form<const DOF: usize>(m: &[[f64; DOF]; DOF], x: &[f64; DOF], y: &[
         .sum()
 }
 
-/// Runs `check` for both tip-load presets and 1–3 modes per link; each check asserts its
+/// Runs `check` for both tip-load presets and the mode count of every generated module
+/// (`generated::MODULES`, whose `DOF` constants [`with_dof!`] dispatches on); each check asserts its
 /// claim state by state and returns the worst discrepancy it saw, which is printed
 /// (`--nocapture`) under `claim`.
 fn for_each_model(claim: &str, check: impl Fn(&ModalModel) -> f64) {
     let mut worst = 0.0_f64;
     for preset in [TipLoadPreset::Physical, TipLoadPreset::AsPrinted] {
-        for modes in 1..=3 {
+        for modes in generated::MODULES {
             worst = worst.max(check(&modal_model(modes, preset)));
         }
     }
     eprintln!("{claim}: worst {worst:.2e}");
 }
 
-/// Runs `$body` with the const `DOF` of the model's modes per link.
+/// Runs `$body` with the const `DOF` of the model's modes per link (a generated module's
+/// count: `generated::with_module!` picks the module whose `DOF` it is).
 macro_rules! with_dof {
-    ($model:expr, $d:ident => $body:expr) => {
-        match $model.spec.modes_per_link {
-            1 => {
-                const $d: usize = 4;
-                $body
-            }
-            2 => {
-                const $d: usize = 6;
-                $body
-            }
-            3 => {
-                const $d: usize = 8;
-                $body
-            }
-            other => panic!("test models have 1–3 modes per link, not {other}"),
-        }
+    ($model:expr, $dof:ident => $body:expr) => {
+        generated::with_module!($model.spec.modes_per_link, module => {
+            const $dof: usize = module::DOF;
+            $body
+        })
+        .expect("test models have the mode count of a generated module")
     };
 }
 
@@ -317,7 +309,7 @@ fn physical_preset_modes_are_mass_normalised_in_the_numeric_mass_matrix() {
     // tip, so at zero deflection and θ2 = ±π/2 (where link 2's first moment does not couple
     // to link 1's tip translation) the modal blocks of M are m_i I (MODEL.md normalisation).
     let mut worst = 0.0_f64;
-    for modes in 1..=3 {
+    for modes in generated::MODULES {
         let model = modal_model(modes, TipLoadPreset::Physical);
         let masses = [0, 1].map(|link| model.spec.links[link].rho * model.spec.links[link].length);
         for theta2 in [std::f64::consts::FRAC_PI_2, -std::f64::consts::FRAC_PI_2] {

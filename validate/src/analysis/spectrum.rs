@@ -48,24 +48,6 @@ pub struct Psd {
     pub window: Window,
 }
 
-impl Psd {
-    /// `Σ_k P_k Δf`, signal unit²: the (window-weighted) mean square of the signal.
-    pub fn total_power(&self) -> f64 {
-        self.density.iter().sum::<f64>() * self.resolution
-    }
-
-    /// `Σ P_k Δf` over the bins with `low ≤ f_k ≤ high` (Hz), signal unit².
-    pub fn band_power(&self, low: f64, high: f64) -> f64 {
-        self.frequency
-            .iter()
-            .zip(&self.density)
-            .filter(|(&f, _)| f >= low && f <= high)
-            .map(|(_, &p)| p)
-            .sum::<f64>()
-            * self.resolution
-    }
-}
-
 /// Why a spectrum could not be computed.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum SpectrumError {
@@ -160,6 +142,22 @@ pub(crate) mod tests {
         4.0 * (0.8 * sum_squares).sqrt() / sum
     }
 
+    /// `Σ_k P_k Δf`, signal unit²: the (window-weighted) mean square of the signal.
+    fn total_power(psd: &Psd) -> f64 {
+        psd.density.iter().sum::<f64>() * psd.resolution
+    }
+
+    /// `Σ P_k Δf` over the bins with `low ≤ f_k ≤ high` (Hz), signal unit².
+    fn band_power(psd: &Psd, low: f64, high: f64) -> f64 {
+        psd.frequency
+            .iter()
+            .zip(&psd.density)
+            .filter(|(&f, _)| f >= low && f <= high)
+            .map(|(_, &p)| p)
+            .sum::<f64>()
+            * psd.resolution
+    }
+
     fn variance(x: &[f64]) -> f64 {
         let mean = x.iter().sum::<f64>() / x.len() as f64;
         x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / x.len() as f64
@@ -170,7 +168,7 @@ pub(crate) mod tests {
         for n in [1000, 1001] {
             let signal: Vec<f64> = lcg_noise(n, 7).iter().map(|v| 3.0 + 2.0 * v).collect();
             let psd = periodogram(&signal, 1e-3, Window::Rectangular).expect("psd");
-            let power = psd.total_power();
+            let power = total_power(&psd);
             assert!(
                 (power - variance(&signal)).abs() < 1e-12 * variance(&signal),
                 "n = {n}: Σ P Δf = {power}, variance = {}",
@@ -191,11 +189,11 @@ pub(crate) mod tests {
             .map(|(x, w)| (w * (x - mean)).powi(2))
             .sum::<f64>()
             / w.iter().map(|w| w * w).sum::<f64>();
-        assert!((psd.total_power() - weighted).abs() < 1e-12 * weighted);
+        assert!((total_power(&psd) - weighted).abs() < 1e-12 * weighted);
         // For white noise the window weighting only adds sampling scatter: within four
         // standard deviations of the variance.
         let squared_window: Vec<f64> = w.iter().map(|w| w * w).collect();
-        let relative = (psd.total_power() - variance(&signal)).abs() / variance(&signal);
+        let relative = (total_power(&psd) - variance(&signal)).abs() / variance(&signal);
         let tolerance = noise_power_tolerance(&squared_window);
         assert!(
             relative < tolerance,
@@ -216,7 +214,7 @@ pub(crate) mod tests {
                 .collect();
             let psd = periodogram(&signal, interval, Window::Hann).expect("psd");
             assert!((psd.resolution - 0.2).abs() < 1e-12);
-            let power = psd.band_power(frequency - 2.0, frequency + 2.0);
+            let power = band_power(&psd, frequency - 2.0, frequency + 2.0);
             let expected = amplitude * amplitude / 2.0;
             assert!(
                 (power - expected).abs() < tolerance * expected,

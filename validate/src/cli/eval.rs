@@ -1,5 +1,5 @@
 //! `flexarm eval`: the terms of eq. 27 at one state `(Q, Q̇)`, straight from the generated
-//! closed form of the model's mode count (`generated::modes1/2/3`): `M(Q)`, `f(θ, θ̇)`,
+//! closed form of the model's mode count (the module `generated::with_module!` picks): `M(Q)`, `f(θ, θ̇)`,
 //! `g(Q, Q̇)`, `K`, `D`, `T`, `U` and the positions of `p_2`, `p_3`; as JSON or readable.
 
 use std::io::Write;
@@ -9,6 +9,7 @@ use model_spec::ModalModel;
 use serde::Serialize;
 
 use super::{coordinate_names, CliResult, ModelArgs};
+use validate::model::generated::{generated_dof, BackendError};
 use validate::model::Dynamics;
 
 /// Options of `flexarm eval`.
@@ -139,34 +140,34 @@ pub fn parse_state(option: &'static str, text: &str, modes: usize) -> Result<Vec
         .collect()
 }
 
-/// Evaluates one generated module at `(q, qd)`.
+/// Evaluates the generated module `module` at `(q, qd)`.
 macro_rules! evaluate_module {
-    ($module:ident, $backend:ident, $model:expr, $q:expr, $qd:expr) => {{
-        use generated::$module as module;
-        let backend = validate::model::generated::$backend::new($model)?;
+    ($module:ident, $model:expr, $q:expr, $qd:expr) => {{
+        use validate::model::generated::GeneratedParams;
+        let backend = <$module::Params as GeneratedParams>::Backend::new($model)?;
         let params = backend.params();
-        let mut q = [0.0; module::DOF];
+        let mut q = [0.0; $module::DOF];
         q.copy_from_slice($q);
-        let mut qd = [0.0; module::DOF];
+        let mut qd = [0.0; $module::DOF];
         qd.copy_from_slice($qd);
         let trig = generated::JointTrig::from_angles(q[0], q[1]);
-        let mut mass = [[0.0; module::DOF]; module::DOF];
-        module::mass_matrix(params, &q, &trig, &mut mass);
+        let mut mass = [[0.0; $module::DOF]; $module::DOF];
+        $module::mass_matrix(params, &q, &trig, &mut mass);
         let (rigid, coupling) = backend.rigid_and_coupling_terms(&q, &qd);
-        let mut stiffness = [[0.0; module::DOF]; module::DOF];
-        module::stiffness_matrix(params, &mut stiffness);
-        let mut damping = [[0.0; module::DOF]; module::DOF];
-        module::damping_matrix(params, &mut damping);
+        let mut stiffness = [[0.0; $module::DOF]; $module::DOF];
+        $module::stiffness_matrix(params, &mut stiffness);
+        let mut damping = [[0.0; $module::DOF]; $module::DOF];
+        $module::damping_matrix(params, &mut damping);
         let mut tips = [[0.0; 2]; 2];
-        module::tip_positions(params, &q, &trig, &mut tips);
+        $module::tip_positions(params, &q, &trig, &mut tips);
         EvalJson {
             mass_matrix: mass.iter().map(|row| row.to_vec()).collect(),
             f: rigid.to_vec(),
             g: coupling.to_vec(),
             stiffness: stiffness.iter().map(|row| row.to_vec()).collect(),
             damping: damping.iter().map(|row| row.to_vec()).collect(),
-            kinetic_energy: module::kinetic_energy(params, &q, &qd, &trig),
-            potential_energy: module::potential_energy(params, &q, &trig),
+            kinetic_energy: $module::kinetic_energy(params, &q, &qd, &trig),
+            potential_energy: $module::potential_energy(params, &q, &trig),
             tip_positions: tips.to_vec(),
         }
     }};
@@ -178,22 +179,13 @@ pub fn run(args: &EvalArgs) -> CliResult {
     let model = ModalModel::new(&spec)?;
     let modes = model.modes_per_link();
     // Check the mode count before the vectors, so that an unsupported count is named as such.
-    validate::model::generated::generated_dof(modes)?;
+    generated_dof(modes)?;
     let q = parse_state("q", &args.q, modes)?;
     let qd = parse_state("qdot", &args.qdot, modes)?;
-    let terms = match modes {
-        1 => evaluate_module!(modes1, GeneratedModes1, &model, &q, &qd),
-        2 => evaluate_module!(modes2, GeneratedModes2, &model, &q, &qd),
-        3 => evaluate_module!(modes3, GeneratedModes3, &model, &q, &qd),
-        other => {
-            return Err(
-                validate::model::generated::BackendError::UnsupportedModesPerLink {
-                    modes_per_link: other,
-                }
-                .into(),
-            )
-        }
-    };
+    let terms = generated::with_module!(modes, module => evaluate_module!(module, &model, &q, &qd))
+        .ok_or(BackendError::UnsupportedModesPerLink {
+            modes_per_link: modes,
+        })?;
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     if args.json {

@@ -5,7 +5,8 @@
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use model_spec::{Experiment, Spec, SpecError, TipLoadPreset};
+use model_spec::{Experiment, Spec, SpecError, TipLoadPreset, MAX_MODES_PER_LINK};
+use validate::model::generated::supported_modes_text;
 
 pub mod eval;
 pub mod modal;
@@ -76,13 +77,30 @@ pub struct ModelArgs {
     /// Payload mass M_p in kg, replacing the spec's.
     #[arg(long, value_name = "M", allow_negative_numbers = true)]
     pub payload_kg: Option<f64>,
-    /// Number of modes per link, replacing the spec's (1 to 6 for `modes`; the generated
-    /// closed form exists for 1, 2, 3).
-    #[arg(long, value_name = "N")]
+    /// Number of modes per link, replacing the spec's (see [`model_modes_help`]).
+    #[arg(long, value_name = "N", help = model_modes_help())]
     pub modes: Option<usize>,
     /// Tip-load preset of the mode shapes (`physical` or `as_printed`), replacing the spec's.
     #[arg(long, value_name = "PRESET", value_parser = parse_preset)]
     pub tip_loads: Option<TipLoadPreset>,
+}
+
+/// The help of `--modes` in [`ModelArgs`]: the mode counts of the mode shapes
+/// (`model_spec::MAX_MODES_PER_LINK`) and of the generated modules (`generated::MODULES`).
+pub fn model_modes_help() -> String {
+    format!(
+        "Number of modes per link, replacing the spec's (1 to {MAX_MODES_PER_LINK} for `modes`; \
+         the generated closed form exists for {})",
+        supported_modes_text()
+    )
+}
+
+/// The help of a `--modes` that needs the generated closed form (`generated::MODULES`).
+pub fn generated_modes_help() -> String {
+    format!(
+        "Number of modes per link, replacing the spec's ({})",
+        supported_modes_text()
+    )
 }
 
 fn parse_preset(name: &str) -> Result<TipLoadPreset, String> {

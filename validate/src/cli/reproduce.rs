@@ -10,7 +10,7 @@ use clap::Args;
 use model_spec::TipLoadPreset;
 use rayon::prelude::*;
 
-use super::{load_experiment, load_spec, CliResult};
+use super::{generated_modes_help, load_experiment, load_spec, CliResult};
 use validate::paper::plots::write_paper_figures;
 use validate::paper::report::{
     results_json, table2_csv, table2_markdown, table3_csv, table3_markdown, terminal_summary,
@@ -31,8 +31,8 @@ pub struct ReproduceArgs {
     /// model_spec/experiments/paper_payload_sweep.toml if it exists, else the embedded one].
     #[arg(long, value_name = "FILE")]
     pub experiment: Option<PathBuf>,
-    /// Number of modes per link, replacing the spec's (1, 2 or 3).
-    #[arg(long, value_name = "N")]
+    /// Number of modes per link, replacing the spec's (see [`generated_modes_help`]).
+    #[arg(long, value_name = "N", help = generated_modes_help())]
     pub modes: Option<usize>,
     /// Skip the figures (tables and results.json only).
     #[arg(long)]

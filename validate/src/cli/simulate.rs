@@ -18,7 +18,7 @@ use validate::simulate::{simulate, SimulationOptions, Trajectory};
 /// Which implementation of the equations of motion runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum BackendChoice {
-    /// The generated closed form (`generated::modes1/2/3`).
+    /// The generated closed form (`generated::modesN`).
     Generated,
     /// The numeric energy-based reference (quadrature and automatic differentiation; slow).
     Numeric,

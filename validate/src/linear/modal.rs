@@ -98,13 +98,13 @@ pub struct ModalAnalysis {
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum ModalError {
     /// An input matrix entry is NaN or infinite.
-    #[error("{matrix}[{row}][{col}] is not finite ({value})")]
+    #[error("{matrix}[{}][{}] is not finite ({value})", .row + 1, .col + 1)]
     NotFinite {
         /// `mass`, `stiffness` or `damping`.
         matrix: &'static str,
-        /// Row index.
+        /// Row index, from 0 (the message numbers rows and columns from 1).
         row: usize,
-        /// Column index.
+        /// Column index, from 0.
         col: usize,
         /// The entry.
         value: f64,
@@ -117,15 +117,20 @@ pub enum ModalError {
     },
     /// Stiffness or damping acts on a rigid coordinate, so the exact elimination of the hub
     /// angles does not apply.
-    #[error("{matrix}[{row}][{col}] = {value} couples rigid coordinate {rigid}; hub rows and columns must be zero")]
+    #[error(
+        "{matrix}[{}][{}] = {value} couples rigid coordinate {}; hub rows and columns must be zero",
+        .row + 1,
+        .col + 1,
+        .rigid + 1
+    )]
     RigidCoordinateLoaded {
         /// `stiffness` or `damping`.
         matrix: &'static str,
-        /// The rigid coordinate.
+        /// The rigid coordinate, from 0 (the message numbers coordinates from 1).
         rigid: usize,
-        /// Row index.
+        /// Row index, from 0.
         row: usize,
-        /// Column index.
+        /// Column index, from 0.
         col: usize,
         /// The non-zero entry.
         value: f64,
@@ -701,6 +706,21 @@ mod tests {
                 ..
             })
         ));
+        // A person reads the entry numbered from 1, as in the paper.
+        assert_eq!(
+            model
+                .natural_modes(HubCondition::Free)
+                .unwrap_err()
+                .to_string(),
+            "mass[2][2] is not finite (NaN)"
+        );
+        assert_eq!(
+            loaded
+                .natural_modes(HubCondition::Free)
+                .unwrap_err()
+                .to_string(),
+            "stiffness[1][1] = 5 couples rigid coordinate 1; hub rows and columns must be zero"
+        );
         // Clamped hubs ignore the rigid rows, so the load on them does not matter there.
         assert!(loaded.natural_modes(HubCondition::Clamped).is_ok());
         let indefinite_mass = LinearisedModel {

@@ -1,4 +1,4 @@
-//! Backends of the equations of motion: the generated closed form (`generated::modes1/2/3`)
+//! Backends of the equations of motion: the generated closed form (`generated::modesN`)
 //! behind [`Dynamics`], the run-time choice of module by modes per link ([`with_model!`]), and
 //! the constant matrices of eq. 27 (`K`, `D`, `G`) built from a [`ModalModel`].
 
@@ -12,6 +12,22 @@ pub use generated;
 
 /// Modes per link for which a generated closed-form module exists (`generated::MODULES`).
 pub const SUPPORTED_MODES_PER_LINK: [usize; generated::MODULES.len()] = generated::MODULES;
+
+/// [`SUPPORTED_MODES_PER_LINK`] as a person reads it in a message or a help text:
+/// `1, 2 or 3`.
+pub fn supported_modes_text() -> String {
+    or_list(&SUPPORTED_MODES_PER_LINK)
+}
+
+/// `a, b or c` (`a` alone, `a or b`).
+fn or_list(counts: &[usize]) -> String {
+    let words: Vec<String> = counts.iter().map(usize::to_string).collect();
+    match words.split_last() {
+        None => String::new(),
+        Some((last, [])) => last.clone(),
+        Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
+    }
+}
 
 /// Why a backend cannot be built for a modal model.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
@@ -32,7 +48,8 @@ pub enum BackendError {
     /// No generated module exists for this number of modes per link.
     #[error(
         "no generated closed-form module for {modes_per_link} modes per link \
-         (`modes_per_link` must be 1, 2 or 3)"
+         (`modes_per_link` must be {})",
+        supported_modes_text()
     )]
     UnsupportedModesPerLink {
         /// The requested `spec.modes_per_link`.
@@ -121,7 +138,7 @@ impl<const DOF: usize> ModelMatrices<DOF> {
 /// link.
 ///
 /// # Errors
-/// [`BackendError::UnsupportedModesPerLink`] unless `n` is 1, 2 or 3.
+/// [`BackendError::UnsupportedModesPerLink`] unless [`SUPPORTED_MODES_PER_LINK`] has `n`.
 pub fn generated_dof(modes_per_link: usize) -> Result<usize, BackendError> {
     if SUPPORTED_MODES_PER_LINK.contains(&modes_per_link) {
         Ok(2 + 2 * modes_per_link)
@@ -159,8 +176,6 @@ macro_rules! generated_backend {
         }
 
         impl $name {
-            /// Modes per link of this module.
-            pub const MODES_PER_LINK: usize = generated::$module::N_MODES;
             /// Generalised coordinates of this module, `2 + 2 n`.
             pub const DOF: usize = generated::$module::DOF;
 
@@ -339,4 +354,16 @@ macro_rules! with_model {
             })
         })
     }};
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn supported_counts_read_as_a_list_with_or() {
+        assert_eq!(or_list(&[1, 2, 3]), "1, 2 or 3");
+        assert_eq!(or_list(&[2, 4]), "2 or 4");
+        assert_eq!(or_list(&[2]), "2");
+    }
 }
