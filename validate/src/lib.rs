@@ -2,6 +2,7 @@
 pub mod analysis;
 pub mod backend;
 pub mod dynamics;
+pub mod figures;
 pub mod modal;
 pub mod numeric;
 pub mod plots;

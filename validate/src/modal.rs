@@ -27,6 +27,9 @@ use faer::{Mat, Side};
 /// Number of rigid (hub-angle) coordinates leading `Q` in the arm model (θ1, θ2).
 pub const HUB_COORDINATES: usize = 2;
 
+/// A damped mode pairs with a natural mode if `| |λ| − ω | ≤ PAIRING_TOLERANCE · ω`.
+pub const PAIRING_TOLERANCE: f64 = 0.2;
+
 /// Boundary condition at the hubs for the modal analysis.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum HubCondition {
@@ -92,6 +95,36 @@ pub struct ModalAnalysis {
     /// Real eigenvalues (overdamped, non-oscillatory motions), 1/s, ascending in magnitude.
     /// Empty for light damping.
     pub overdamped: Vec<f64>,
+}
+
+impl ModalAnalysis {
+    /// The damped mode of each natural mode, in the order of `natural`: each damped mode, in
+    /// ascending `|λ|`, takes the natural mode not yet taken that is nearest in `ω` to its
+    /// `|λ|`, if within [`PAIRING_TOLERANCE`]; a natural mode left without one is
+    /// overdamped (`None`).
+    pub fn damped_partners(&self) -> Vec<Option<DampedMode>> {
+        let mut paired = vec![None; self.natural.len()];
+        for damped in &self.damped {
+            let candidate = self
+                .natural
+                .iter()
+                .enumerate()
+                .filter(|(index, _)| paired[*index].is_none())
+                .map(|(index, natural)| {
+                    let mismatch = (damped.undamped_angular_frequency - natural.angular_frequency)
+                        .abs()
+                        / natural.angular_frequency.max(f64::MIN_POSITIVE);
+                    (index, mismatch)
+                })
+                .min_by(|a, b| a.1.total_cmp(&b.1));
+            if let Some((index, mismatch)) = candidate {
+                if mismatch <= PAIRING_TOLERANCE {
+                    paired[index] = Some(*damped);
+                }
+            }
+        }
+        paired
+    }
 }
 
 /// Why a modal analysis failed.

@@ -7,17 +7,15 @@
 //! coordinates. With `n` modes per link, link 1 takes the `n` modes with the largest share
 //! `U_1 / (U_1 + U_2)` (which maximises the total share of the split), link 2 the rest;
 //! within a link the modes are numbered by ascending frequency ("mode 1", "mode 2", …).
-//! Damped modes are paired with the natural mode nearest in `|λ|` (within 20 %); a natural
-//! mode without a partner is overdamped.
+//! Damped modes are paired with the natural mode nearest in `|λ|` (within 20 %,
+//! [`ModalAnalysis::damped_partners`](crate::modal::ModalAnalysis::damped_partners)); a
+//! natural mode without a partner is overdamped.
 
 use serde::Serialize;
 
 use crate::dynamics::{Dynamics, ModelMatrices};
 use crate::modal::{HubCondition, LinearisedModel, ModalError, HUB_COORDINATES};
 use crate::simulate::{stability_limit_of, StabilityLimit};
-
-/// A damped mode pairs with a natural mode if `| |λ| − ω | ≤ PAIRING_TOLERANCE · ω`.
-const PAIRING_TOLERANCE: f64 = 0.2;
 
 /// One hubs-free flexible mode of the linearised arm.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -87,26 +85,7 @@ pub fn linear_summary<const D: usize, B: Dynamics<D>>(
         .collect();
     let links = attribute_to_links(&shares, modes_per_link);
 
-    let mut paired = vec![None; free.natural.len()];
-    for damped in &free.damped {
-        let candidate = free
-            .natural
-            .iter()
-            .enumerate()
-            .filter(|(index, _)| paired[*index].is_none())
-            .map(|(index, natural)| {
-                let mismatch = (damped.undamped_angular_frequency - natural.angular_frequency)
-                    .abs()
-                    / natural.angular_frequency.max(f64::MIN_POSITIVE);
-                (index, mismatch)
-            })
-            .min_by(|a, b| a.1.total_cmp(&b.1));
-        if let Some((index, mismatch)) = candidate {
-            if mismatch <= PAIRING_TOLERANCE {
-                paired[index] = Some(*damped);
-            }
-        }
-    }
+    let paired = free.damped_partners();
 
     let mut counts = [0usize; 2];
     let hubs_free = free

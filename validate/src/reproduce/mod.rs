@@ -108,6 +108,12 @@ pub enum ReproduceError {
         #[source]
         source: ModalError,
     },
+    /// A figure could not be drawn or written.
+    #[error(transparent)]
+    Plot(#[from] crate::figures::PlotError),
+    /// The arm could not be drawn at a sample.
+    #[error("arm drawing: {0}")]
+    Arm(#[from] crate::figures::arm::ArmError),
     /// A spectrum could not be analysed.
     #[error("{preset} tip loads, payload {payload_kg} kg: {source}")]
     Spectra {
@@ -191,6 +197,9 @@ pub struct PayloadRun {
     /// `θ_1(t)`, `θ_2(t)`, rad (not in JSON).
     #[serde(skip)]
     pub joint_angles: [Vec<f64>; 2],
+    /// `Q(t)` at every sample, for the arm drawings (not in JSON).
+    #[serde(skip)]
+    pub coordinates: Vec<Vec<f64>>,
 }
 
 /// One sweep over the experiment's payloads with one tip-load preset.
@@ -407,6 +416,7 @@ impl RunContext<'_> {
             linear_at_final,
             final_coordinates: final_coordinates.to_vec(),
             energy_growth_after_input,
+            coordinates: trajectory.q.iter().map(|q| q.to_vec()).collect(),
             time_s: trajectory.time,
             joint_angles,
         })
