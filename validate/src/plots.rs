@@ -14,7 +14,8 @@ use std::path::{Path, PathBuf};
 use model_spec::{ModalModel, TorqueProfile};
 
 use crate::figures::arm::{
-    ArmDrawing, ArmGeometry, ArmPanel, ArmPlot, Bodies, LegendEntry, Pen, POINTS_PER_LINK,
+    deflection_note, ArmDrawing, ArmGeometry, ArmPanel, ArmPlot, Bodies, LegendEntry, Pen,
+    POINTS_PER_LINK,
 };
 use crate::figures::chart::{Curve, Figure, LegendPosition};
 use crate::figures::modes::mode_shape_figures;
@@ -38,9 +39,9 @@ pub const DOCS_FIGURES: [&str; 12] = [
     "modes_link1",
 ];
 
-/// The modal coordinates in the snapshot figure are drawn multiplied by this factor: at
-/// scale the links' deflection (a few mm on a 1 m arm) would not show.
-pub const SNAPSHOT_DEFLECTION_SCALE: f64 = 10.0;
+/// The modal coordinates in the snapshot figure are drawn multiplied by this factor (1: to
+/// scale; the Table I links bend by centimetres, which shows at scale).
+pub const SNAPSHOT_DEFLECTION_SCALE: f64 = 5.0;
 
 /// Size of the snapshot figure, px.
 const SNAPSHOT_SIZE: (u32, u32) = (900, 820);
@@ -251,11 +252,10 @@ pub fn arm_snapshot_figure(
             "The arm under the bang-bang torque (tip loads: {})",
             preset.preset
         ),
-        notes: vec![
-            format!(
-                "deflection exaggerated: modal coordinates drawn × {SNAPSHOT_DEFLECTION_SCALE};                  hubs as rings, payload as a disc"
-            ),
-        ],
+        notes: vec![format!(
+            "{}; hubs as rings, payload as a disc",
+            deflection_note(SNAPSHOT_DEFLECTION_SCALE)
+        )],
         panels: vec![ArmPanel {
             caption: String::new(),
             drawings,

@@ -13,8 +13,8 @@ use std::path::{Path, PathBuf};
 use plotters::prelude::*;
 
 use super::arm::{
-    draw_arm, draw_heading, plane_chart, ArmDrawing, ArmError, ArmGeometry, ArmShape, Bodies, Pen,
-    View,
+    deflection_note, draw_arm, draw_heading, plane_chart, ArmDrawing, ArmError, ArmGeometry,
+    ArmShape, Bodies, Pen, View,
 };
 use super::text::Typeset;
 use super::{colour, register_fonts, DrawError, PlotError, GREY};
@@ -249,11 +249,7 @@ pub fn write_animation<const D: usize>(
         margin,
     )
     .ok_or(AnimationError::EmptyRun)?;
-    let scale_note = if scale == 1.0 {
-        "deflection drawn to scale".to_string()
-    } else {
-        format!("deflection exaggerated: modal coordinates drawn × {scale}")
-    };
+    let scale_note = deflection_note(scale);
     let scene = Scene {
         trajectory,
         shapes,

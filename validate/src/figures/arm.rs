@@ -190,6 +190,15 @@ impl ArmGeometry {
     }
 }
 
+/// The line that states how the deflection is drawn.
+pub fn deflection_note(deflection_scale: f64) -> String {
+    if deflection_scale == 1.0 {
+        "deflection drawn to scale".to_string()
+    } else {
+        format!("deflection exaggerated: modal coordinates drawn × {deflection_scale}")
+    }
+}
+
 /// How one arm is drawn.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Pen {
