@@ -1,5 +1,5 @@
 //! Line charts: labelled curves on linear or logarithmic axes, with a legend. The paper's
-//! Figures 2–5 (`paper/plots.rs`) and the mode-shape figures ([`super::modes`]) are charts.
+//! Figures 2–5 (`paper::plots`) and the mode-shape figures ([`super::modes`]) are charts.
 
 use std::ops::Range;
 

@@ -1,6 +1,6 @@
 //! Figures of the linearised modes (`flexarm modal --plot`): for hubs free (the arm as
 //! simulated) and hubs clamped, one panel per flexible mode of `M Q̈ + D Q̇ + K Q = 0` at
-//! the linearisation configuration `Q_0` ([`crate::modal`]), drawn as the deflected arm
+//! the linearisation configuration `Q_0` ([`crate::linear::modal`]), drawn as the deflected arm
 //! at `Q_0 + a φ` over the undeformed arm at `Q_0` in grey, with the natural frequency and
 //! the damping ratio of the mode.
 //!
@@ -9,7 +9,7 @@
 //! undeformed arm is [`DISPLAY_FRACTION`] of the reach `l_1 + l_2` (found by bisection on
 //! the drawn geometry itself, so the figure's statement holds as drawn).
 
-use crate::modal::{HubCondition, LinearisedModel, ModalError, NaturalMode};
+use crate::linear::modal::{HubCondition, LinearisedModel, ModalError, NaturalMode};
 
 use super::arm::{ArmDrawing, ArmError, ArmGeometry, ArmPanel, ArmPlot, ArmShape, Bodies, Pen};
 use super::colour;

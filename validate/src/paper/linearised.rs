@@ -8,13 +8,13 @@
 //! `U_1 / (U_1 + U_2)` (which maximises the total share of the split), link 2 the rest;
 //! within a link the modes are numbered by ascending frequency ("mode 1", "mode 2", …).
 //! Damped modes are paired with the natural mode nearest in `|λ|` (within 20 %,
-//! [`ModalAnalysis::damped_partners`](crate::modal::ModalAnalysis::damped_partners)); a
+//! [`ModalAnalysis::damped_partners`](crate::linear::modal::ModalAnalysis::damped_partners)); a
 //! natural mode without a partner is overdamped.
 
 use serde::Serialize;
 
-use crate::dynamics::{Dynamics, ModelMatrices};
-use crate::modal::{HubCondition, LinearisedModel, ModalError, HUB_COORDINATES};
+use crate::linear::modal::{HubCondition, LinearisedModel, ModalError, HUB_COORDINATES};
+use crate::model::{Dynamics, ModelMatrices};
 use crate::simulate::{stability_limit_of, StabilityLimit};
 
 /// One hubs-free flexible mode of the linearised arm.

@@ -20,7 +20,7 @@ use crate::figures::arm::{
 use crate::figures::chart::{Curve, Figure, LegendPosition};
 use crate::figures::modes::mode_shape_figures;
 use crate::figures::{colour, write_svg_and_png, PlotError};
-use crate::reproduce::{PresetReproduction, ReproduceError, Reproduction};
+use crate::paper::{PresetReproduction, ReproduceError, Reproduction};
 
 /// The figures the documentation embeds (README.md, REPRODUCTION.md), as file stems; each is
 /// written as `<stem>.svg` and `<stem>.png` by [`write_docs_figures`].
