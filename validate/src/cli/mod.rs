@@ -1,5 +1,5 @@
-//! The subcommands of `flexarm`, one module each, and what they share: the result type and
-//! how `--spec` finds the model specification.
+//! The subcommands of `flexarm`, one module each, and what they share: the result type, how
+//! `--spec` finds the model specification, and how written files are reported.
 
 use std::path::{Path, PathBuf};
 
@@ -23,6 +23,23 @@ pub fn is_broken_pipe(error: &(dyn std::error::Error + 'static)) -> bool {
     error
         .downcast_ref::<std::io::Error>()
         .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+}
+
+/// `wrote N files to DIR: a.svg, a.png, …` for `files` written into `directory`.
+pub fn written_summary(directory: &Path, files: &[PathBuf]) -> String {
+    let names: Vec<String> = files
+        .iter()
+        .filter_map(|path| {
+            path.file_name()
+                .map(|name| name.to_string_lossy().into_owned())
+        })
+        .collect();
+    format!(
+        "wrote {} files to {}: {}",
+        files.len(),
+        directory.display(),
+        names.join(", ")
+    )
 }
 
 /// Where `--spec` looks when it is not given, relative to the current directory.

@@ -1,14 +1,20 @@
 //! `flexarm modal`: the linearised modal analysis of the arm at rest at `θ1 = 0`,
 //! `θ2 = --theta2`, `q = 0` (`M(Q) Q̈ + D Q̇ + K Q = 0`), hubs free and clamped, flexible
-//! modes only, ascending; as a table or as JSON.
+//! modes only, ascending; as a table or as JSON; with `--plot DIR`, also the mode shapes drawn
+//! as the deflected arm (`modal_hubs_free`, `modal_hubs_clamped`, SVG and PNG).
 
 use std::io::Write;
+use std::path::PathBuf;
 
 use clap::Args;
 use model_spec::{ModalModel, Spec};
 use serde::Serialize;
 
-use super::{CliResult, ModelArgs};
+use super::{written_summary, CliResult, ModelArgs};
+use validate::figures::arm::{ArmGeometry, POINTS_PER_LINK};
+use validate::figures::modal::modal_figures;
+use validate::figures::write_svg_and_png;
+use validate::linear::modal::LinearisedModel;
 use validate::paper::linearised::{linear_summary, LinearSummary};
 
 /// Options of `flexarm modal`.
@@ -30,6 +36,10 @@ pub struct ModalArgs {
     /// damping_ratio}, max_stable_step_s; flexible modes only, ascending.
     #[arg(long)]
     pub json: bool,
+    /// Also draw each hubs-free and hubs-clamped mode as the deflected arm into DIR (created
+    /// if missing): modal_hubs_free.svg/.png and modal_hubs_clamped.svg/.png.
+    #[arg(long, value_name = "DIR")]
+    pub plot: Option<PathBuf>,
 }
 
 /// `hubs_free` in the JSON.
@@ -126,11 +136,22 @@ pub fn run(args: &ModalArgs) -> CliResult {
     let spec = args.model.spec()?;
     let model = ModalModel::new(&spec)?;
     let modes_per_link = model.modes_per_link();
-    let summary = validate::with_model!(&model, D, |arm, matrices| {
+    let geometry = ArmGeometry::new(&model, POINTS_PER_LINK);
+    let reach = spec.links[0].length + spec.links[1].length;
+    let configuration = configuration_line(&spec, args.theta2);
+    let (summary, figures) = validate::with_model!(&model, D, |arm, matrices| {
         let mut q = [0.0; D];
         q[1] = args.theta2;
-        linear_summary(&arm, &matrices, &q, modes_per_link)
-    })??;
+        let summary = linear_summary(&arm, &matrices, &q, modes_per_link)?;
+        let figures = match &args.plot {
+            Some(_) => {
+                let linearised = LinearisedModel::of_backend(&arm, &matrices, &q);
+                modal_figures(&linearised, &q, &geometry, reach, &configuration)?
+            }
+            None => Vec::new(),
+        };
+        (summary, figures)
+    })?;
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     if args.json {
@@ -138,8 +159,27 @@ pub fn run(args: &ModalArgs) -> CliResult {
     } else {
         write_table(&mut out, &spec, args.theta2, &summary)?;
     }
+    if let Some(directory) = &args.plot {
+        let written = write_svg_and_png(&figures, directory)?;
+        let summary = written_summary(directory, &written);
+        // Standard output stays pure JSON under --json.
+        if args.json {
+            eprintln!("{summary}");
+        } else {
+            writeln!(out, "\n{summary}")?;
+        }
+    }
     out.flush()?;
     Ok(())
+}
+
+/// The configuration and model of the analysis, one line.
+fn configuration_line(spec: &Spec, theta2: f64) -> String {
+    format!(
+        "linearised at rest at θ1 = 0, θ2 = {theta2} rad, q = 0; tip loads {}, payload M_p = {} \
+         kg, {} modes per link",
+        spec.tip_loads, spec.payload.mass, spec.modes_per_link
+    )
 }
 
 fn write_table(
@@ -149,12 +189,7 @@ fn write_table(
     summary: &LinearSummary,
 ) -> std::io::Result<()> {
     writeln!(out, "{}", spec.name)?;
-    writeln!(
-        out,
-        "linearised at rest at θ1 = 0, θ2 = {theta2} rad, q = 0; tip loads {}, payload M_p = {} kg, \
-         {} modes per link",
-        spec.tip_loads, spec.payload.mass, spec.modes_per_link
-    )?;
+    writeln!(out, "{}", configuration_line(spec, theta2))?;
     writeln!(out)?;
     writeln!(out, "hubs free (as simulated):")?;
     writeln!(

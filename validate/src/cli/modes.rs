@@ -1,13 +1,17 @@
 //! `flexarm modes`: the clamped–mass modes of both links of a spec (MODEL.md "Mode shapes"),
-//! as a table or as JSON.
+//! as a table or as JSON; with `--plot DIR`, also one figure per link of the mode shapes
+//! (`modes_link1`, `modes_link2`, SVG and PNG).
 
 use std::io::Write;
+use std::path::PathBuf;
 
 use clap::Args;
 use model_spec::ModalModel;
 use serde::Serialize;
 
-use super::{CliResult, ModelArgs};
+use super::{written_summary, CliResult, ModelArgs};
+use validate::figures::modes::mode_shape_figures;
+use validate::figures::write_svg_and_png;
 
 /// Options of `flexarm modes`.
 #[derive(Debug, Args)]
@@ -18,6 +22,10 @@ pub struct ModesArgs {
     /// modes[].beta (1/m), omega (rad/s), frequency_hz, phi_tip, dphi_tip (1/m).
     #[arg(long)]
     pub json: bool,
+    /// Also draw the mode shapes φ_ij(x) of each link into DIR (created if missing) as
+    /// modes_link1.svg/.png and modes_link2.svg/.png.
+    #[arg(long, value_name = "DIR")]
+    pub plot: Option<PathBuf>,
 }
 
 /// The JSON form of one mode.
@@ -62,6 +70,16 @@ pub fn run(args: &ModesArgs) -> CliResult {
         writeln!(out, "{text}")?;
     } else {
         write_table(&mut out, &model)?;
+    }
+    if let Some(directory) = &args.plot {
+        let written = write_svg_and_png(&mode_shape_figures(&model), directory)?;
+        let summary = written_summary(directory, &written);
+        // Standard output stays pure JSON under --json.
+        if args.json {
+            eprintln!("{summary}");
+        } else {
+            writeln!(out, "\n{summary}")?;
+        }
     }
     out.flush()?;
     Ok(())

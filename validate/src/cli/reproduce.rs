@@ -1,7 +1,9 @@
 //! `flexarm reproduce`: the paper's experiment (Section IV) for both tip-load presets, and
-//! its outputs in one directory: `table2.md/.csv`, `table3.md/.csv`, `fig2`–`fig5` (`.svg`,
-//! `.png`; the first preset's, the others' with a `_<preset>` suffix) and `results.json`;
-//! a summary on the terminal.
+//! its outputs in one directory: `table2.md/.csv`, `table3.md/.csv`, `fig2`–`fig5` and
+//! `arm_snapshots` (`.svg`, `.png`; the first preset's, the others' with a `_<preset>`
+//! suffix) and `results.json`; a summary on the terminal. With `--docs`, exactly the figures
+//! the documentation embeds, into `docs/figures/` (`validate::paper::plots::DOCS_FIGURES`),
+//! and nothing else.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -11,8 +13,11 @@ use model_spec::TipLoadPreset;
 use rayon::prelude::*;
 
 use super::simulate::load_experiment;
-use super::{load_spec, CliResult};
-use validate::paper::plots::write_paper_figures;
+use super::{load_spec, written_summary, CliResult};
+use validate::figures::write_svg_and_png;
+use validate::paper::plots::{
+    arm_snapshot_figure, preset_suffix, write_docs_figures, write_paper_figures,
+};
 use validate::paper::report::{
     results_json, table2_csv, table2_markdown, table3_csv, table3_markdown, terminal_summary,
 };
@@ -21,9 +26,9 @@ use validate::paper::{reproduce, ReproductionOptions};
 /// Options of `flexarm reproduce`.
 #[derive(Debug, Args)]
 pub struct ReproduceArgs {
-    /// Output directory (created if missing).
-    #[arg(long, value_name = "DIR", default_value = "out")]
-    pub out: PathBuf,
+    /// Output directory (created if missing) [default: out, with --docs: docs/figures].
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
     /// Spec file every run starts from (TOML) [default: model_spec/specs/paper.toml if it
     /// exists, else the embedded Table I spec]; payload and tip loads are set per run.
     #[arg(long, value_name = "FILE")]
@@ -38,7 +43,16 @@ pub struct ReproduceArgs {
     /// Skip the figures (tables and results.json only).
     #[arg(long)]
     pub no_figures: bool,
+    /// Write exactly the figures the documentation embeds (SVG and PNG) into --out
+    /// [default: docs/figures], and no tables or JSON; run from the repository root.
+    #[arg(long, conflicts_with = "no_figures")]
+    pub docs: bool,
 }
+
+/// `--out` without `--docs`.
+const DEFAULT_OUT: &str = "out";
+/// `--out` with `--docs`, relative to the repository root.
+const DOCS_OUT: &str = "docs/figures";
 
 fn write(path: &Path, text: &str) -> Result<(), String> {
     std::fs::write(path, text).map_err(|error| format!("cannot write {}: {error}", path.display()))
@@ -56,9 +70,19 @@ pub fn run(args: &ReproduceArgs) -> CliResult {
     };
     let reproduction = reproduce(&experiment, &spec, &options)?;
     let compute_time_s = start.elapsed().as_secs_f64();
+    let default_out = if args.docs { DOCS_OUT } else { DEFAULT_OUT };
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(default_out));
+    if args.docs {
+        let written = write_docs_figures(&reproduction, &out)?;
+        println!("{}", written_summary(&out, &written));
+        return Ok(());
+    }
 
-    std::fs::create_dir_all(&args.out)
-        .map_err(|error| format!("cannot create {}: {error}", args.out.display()))?;
+    std::fs::create_dir_all(&out)
+        .map_err(|error| format!("cannot create {}: {error}", out.display()))?;
     let mut written: Vec<PathBuf> = Vec::new();
     for (name, text) in [
         ("table2.md", table2_markdown(&reproduction)),
@@ -66,28 +90,28 @@ pub fn run(args: &ReproduceArgs) -> CliResult {
         ("table3.md", table3_markdown(&reproduction)),
         ("table3.csv", table3_csv(&reproduction)),
     ] {
-        let path = args.out.join(name);
+        let path = out.join(name);
         write(&path, &text)?;
         written.push(path);
     }
     if !args.no_figures {
-        let figures: Vec<Vec<PathBuf>> = reproduction
-            .presets
-            .par_iter()
-            .enumerate()
-            .map(|(index, preset)| {
-                let suffix = if index == 0 {
-                    String::new()
-                } else {
-                    format!("_{}", preset.preset)
-                };
-                write_paper_figures(preset, &args.out, &suffix)
+        let figures: Vec<Vec<PathBuf>> = (0..reproduction.presets.len())
+            .into_par_iter()
+            .map(|index| {
+                let suffix = preset_suffix(&reproduction, index);
+                let mut written = write_paper_figures(&reproduction.presets[index], &out, &suffix)?;
+                let snapshots = arm_snapshot_figure(&reproduction, index)?;
+                written.extend(write_svg_and_png(
+                    &[(format!("arm_snapshots{suffix}"), snapshots)],
+                    &out,
+                )?);
+                Ok(written)
             })
-            .collect::<Result<_, _>>()?;
+            .collect::<Result<_, Box<dyn std::error::Error + Send + Sync>>>()?;
         written.extend(figures.into_iter().flatten());
     }
     let wall_time_s = start.elapsed().as_secs_f64();
-    let json_path = args.out.join("results.json");
+    let json_path = out.join("results.json");
     write(
         &json_path,
         &results_json(&reproduction, wall_time_s, compute_time_s)?,
@@ -95,16 +119,7 @@ pub fn run(args: &ReproduceArgs) -> CliResult {
     written.push(json_path);
 
     print!("{}", terminal_summary(&reproduction));
-    println!(
-        "\nwrote {} files to {}: {}",
-        written.len(),
-        args.out.display(),
-        written
-            .iter()
-            .filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
+    println!("\n{}", written_summary(&out, &written));
     println!(
         "{} runs ({} presets × {} payloads, {} modes per link, h = {} s, {} s); \
          simulation and analysis {:.3} s, total {:.3} s",

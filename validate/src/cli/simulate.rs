@@ -1,7 +1,9 @@
 //! `flexarm simulate`: one run of an experiment (RK4 at the experiment's step from rest at
 //! `Q = 0` under its torque) on the generated closed form or the numeric reference, written
 //! as CSV, one row per sample including `t = 0`, every number in Rust's shortest round-trip
-//! form (`{:?}`), so the file reads back to the same `f64`s.
+//! form (`{:?}`), so the file reads back to the same `f64`s. With `--animate FILE.gif`, also
+//! an animated GIF of the run (`validate::figures::animation`); the CSV then goes only to
+//! `--out`, if given.
 
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -12,6 +14,8 @@ use model_spec::{Experiment, ModalModel, SpecError};
 use super::eval::coordinate_names;
 use super::CliResult;
 use super::ModelArgs;
+use validate::figures::animation::{write_animation, AnimationOptions, AnimationSummary};
+use validate::figures::arm::{ArmGeometry, POINTS_PER_LINK};
 use validate::model::numeric::NumericModel;
 use validate::model::{Dynamics, ModelMatrices};
 use validate::simulate::torque::Torque;
@@ -65,9 +69,87 @@ pub struct SimulateArgs {
     /// Backend of the equations of motion.
     #[arg(long, value_enum, default_value_t = BackendChoice::Generated)]
     pub backend: BackendChoice,
-    /// CSV file to write [default: standard output].
+    /// CSV file to write [default: standard output, unless --animate is given].
     #[arg(long, value_name = "FILE.csv")]
     pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub animation: AnimateArgs,
+}
+
+/// The options of the animation.
+#[derive(Debug, Args)]
+pub struct AnimateArgs {
+    /// Write an animated GIF of the run: the deflected links, the hubs, the payload, the tip's
+    /// trace, the time and the torques, one frame per 1/fps of simulated time.
+    #[arg(long, value_name = "FILE.gif")]
+    pub animate: Option<PathBuf>,
+    /// Frames per second of the animation, 1 to 50 (GIF delays are whole centiseconds:
+    /// playback is in real time when 100/N is whole).
+    #[arg(long, value_name = "N", default_value_t = 25, requires = "animate")]
+    pub fps: u32,
+    /// Draw the modal coordinates multiplied by S (> 0; 1: to scale); the frame says so.
+    #[arg(
+        long,
+        value_name = "S",
+        default_value_t = 1.0,
+        allow_negative_numbers = true,
+        requires = "animate"
+    )]
+    pub scale: f64,
+    /// Frame size in px, WIDTHxHEIGHT, each side 160 to 3840.
+    #[arg(
+        long,
+        value_name = "WxH",
+        default_value = "720x540",
+        value_parser = parse_frame_size,
+        requires = "animate"
+    )]
+    pub size: (u32, u32),
+}
+
+/// `WIDTHxHEIGHT` in px.
+fn parse_frame_size(text: &str) -> Result<(u32, u32), String> {
+    let (width, height) = text
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("expected WIDTHxHEIGHT in px, e.g. 720x540, got {text:?}"))?;
+    let side = |value: &str| {
+        value
+            .trim()
+            .parse::<u32>()
+            .map_err(|_| format!("expected WIDTHxHEIGHT in whole px, got {text:?}"))
+    };
+    Ok((side(width)?, side(height)?))
+}
+
+impl AnimateArgs {
+    /// The animation's options, checked, and its file, whose directory must exist; `None`
+    /// without `--animate`.
+    fn checked(
+        &self,
+    ) -> Result<Option<(&Path, AnimationOptions)>, Box<dyn std::error::Error + Send + Sync>> {
+        let Some(path) = self.animate.as_deref() else {
+            return Ok(None);
+        };
+        let options = AnimationOptions {
+            fps: self.fps,
+            deflection_scale: self.scale,
+            size: self.size,
+        };
+        options.validate()?;
+        let directory = match path.parent() {
+            Some(parent) if !parent.as_os_str().is_empty() => parent,
+            _ => Path::new("."),
+        };
+        if !directory.is_dir() {
+            return Err(format!(
+                "cannot create {}: the directory {} does not exist",
+                path.display(),
+                directory.display()
+            )
+            .into());
+        }
+        Ok(Some((path, options)))
+    }
 }
 
 /// The CSV header for `modes` modes per link: `t`, the coordinates, their rates, the
@@ -112,6 +194,7 @@ pub fn write_csv<const D: usize>(
 
 /// Runs `flexarm simulate`.
 pub fn run(args: &SimulateArgs) -> CliResult {
+    let animation = args.animation.checked()?;
     let experiment = load_experiment(args.experiment.as_deref())?;
     let mut spec = args.model.spec()?;
     let payload_kg = match args.model.payload_kg {
@@ -127,19 +210,42 @@ pub fn run(args: &SimulateArgs) -> CliResult {
     );
     let torque = Torque::try_from(&experiment.torque)?;
     let backend = args.backend;
-    let written = validate::with_model!(&model, D, |arm, matrices| {
+    let output = Output {
+        csv: args.out.as_deref(),
+        csv_to_stdout: args.out.is_none() && animation.is_none(),
+        animation: animation.map(|(path, options)| Animation {
+            path,
+            options,
+            geometry: ArmGeometry::new(&model, POINTS_PER_LINK),
+            title: format!(
+                "M_p = {:.0} g, tip loads {}, {modes} modes per link",
+                payload_kg * 1e3,
+                spec.tip_loads
+            ),
+            payload: payload_kg > 0.0,
+        }),
+        modes,
+    };
+    let (written, animated) = validate::with_model!(&model, D, |arm, matrices| {
         match backend {
-            BackendChoice::Generated => {
-                run_and_write(&arm, &matrices, &torque, &options, modes, args)
-            }
+            BackendChoice::Generated => run_and_write(&arm, &matrices, &torque, &options, &output),
             BackendChoice::Numeric => match NumericModel::<D>::new(&model) {
-                Ok(reference) => {
-                    run_and_write(&reference, &matrices, &torque, &options, modes, args)
-                }
+                Ok(reference) => run_and_write(&reference, &matrices, &torque, &options, &output),
                 Err(error) => Err(error.into()),
             },
         }
     })??;
+    if let Some(summary) = animated {
+        println!(
+            "wrote {} frames of {}x{} px, {} cs each ({} bytes) to {}",
+            summary.frames,
+            args.animation.size.0,
+            args.animation.size.1,
+            summary.frame_delay_cs,
+            summary.bytes,
+            summary.path.display()
+        );
+    }
     if let Some(path) = &args.out {
         println!(
             "wrote {written} samples ({} tip loads, payload {payload_kg} kg, {modes} modes per \
@@ -152,33 +258,63 @@ pub fn run(args: &SimulateArgs) -> CliResult {
     Ok(())
 }
 
-/// Simulates and writes the CSV to `--out` or standard output; returns the sample count.
+/// Where a run goes.
+struct Output<'a> {
+    /// The CSV file, if any.
+    csv: Option<&'a Path>,
+    /// Write the CSV to standard output.
+    csv_to_stdout: bool,
+    /// The animation, if any.
+    animation: Option<Animation<'a>>,
+    /// Modes per link (for the CSV header).
+    modes: usize,
+}
+
+/// An animation to write.
+struct Animation<'a> {
+    path: &'a Path,
+    options: AnimationOptions,
+    geometry: ArmGeometry,
+    title: String,
+    payload: bool,
+}
+
+/// Simulates, writes the CSV and the animation; returns the sample count and what the
+/// animation wrote.
 fn run_and_write<const D: usize, B: Dynamics<D>>(
     backend: &B,
     matrices: &ModelMatrices<D>,
     torque: &Torque,
     options: &SimulationOptions,
-    modes: usize,
-    args: &SimulateArgs,
-) -> Result<usize, Box<dyn std::error::Error + Send + Sync>> {
+    output: &Output<'_>,
+) -> Result<(usize, Option<AnimationSummary>), Box<dyn std::error::Error + Send + Sync>> {
     let trajectory = simulate(backend, matrices, torque, [0.0; D], [0.0; D], options)?;
-    match &args.out {
-        Some(path) => {
-            let file = std::fs::File::create(path)
-                .map_err(|error| format!("cannot create {}: {error}", path.display()))?;
-            let mut out = BufWriter::new(file);
-            write_csv(&mut out, &trajectory, modes)
-                .and_then(|()| out.flush())
-                .map_err(|error| format!("cannot write {}: {error}", path.display()))?;
-        }
-        None => {
-            let stdout = std::io::stdout();
-            let mut out = BufWriter::new(stdout.lock());
-            write_csv(&mut out, &trajectory, modes)?;
-            out.flush()?;
-        }
+    if let Some(path) = output.csv {
+        let file = std::fs::File::create(path)
+            .map_err(|error| format!("cannot create {}: {error}", path.display()))?;
+        let mut out = BufWriter::new(file);
+        write_csv(&mut out, &trajectory, output.modes)
+            .and_then(|()| out.flush())
+            .map_err(|error| format!("cannot write {}: {error}", path.display()))?;
     }
-    Ok(trajectory.len())
+    if output.csv_to_stdout {
+        let stdout = std::io::stdout();
+        let mut out = BufWriter::new(stdout.lock());
+        write_csv(&mut out, &trajectory, output.modes)?;
+        out.flush()?;
+    }
+    let animated = match &output.animation {
+        Some(animation) => Some(write_animation(
+            animation.path,
+            &animation.geometry,
+            &trajectory,
+            &animation.title,
+            animation.payload,
+            &animation.options,
+        )?),
+        None => None,
+    };
+    Ok((trajectory.len(), animated))
 }
 
 #[cfg(test)]
