@@ -8,8 +8,8 @@
 mod common;
 use common::SplitMix64;
 use model_spec::{ModalModel, Spec, TipLoadPreset};
-use validate::dynamics::Dynamics;
 use validate::figures::arm::{ArmGeometry, POINTS_PER_LINK};
+use validate::model::Dynamics;
 use validate::with_model;
 
 /// Round-off bound on a position of a 1 m arm, m (some 45 ulps of 1).
