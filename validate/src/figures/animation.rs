@@ -3,21 +3,24 @@
 //! run included). Each frame draws the deflected links from the mode shapes ([`ArmGeometry`],
 //! the kinematics of the generated `tip_positions`), the hubs, the payload, the trace of the
 //! tip so far, the time and the motor torques; a deflection scale other than 1 is stated in
-//! the frame. Written with plotters' GIF backend (the `gif` crate's encoder).
+//! the frame. The frames are drawn with plotters into RGB buffers and quantised to 256
+//! colours in parallel, then written in order by the `gif` crate's encoder.
 //!
 //! GIF frame delays are whole centiseconds: a frame is shown for `round(100 / fps)` cs, so
 //! playback is in real time when `100 / fps` is whole (25 fps: 4 cs).
 
+use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
+use rayon::prelude::*;
 
 use super::arm::{
     deflection_note, draw_arm, draw_heading, plane_chart, ArmDrawing, ArmError, ArmGeometry,
     ArmShape, Bodies, Pen, View,
 };
 use super::text::Typeset;
-use super::{colour, register_fonts, DrawError, PlotError, GREY};
+use super::{colour, register_fonts, DrawError, PlotError};
 use crate::simulate::Trajectory;
 
 /// The frame rates accepted, frames per second (a GIF delay of 2 … 100 cs).
@@ -119,9 +122,9 @@ impl AnimationOptions {
         Ok(())
     }
 
-    /// The GIF frame delay, ms (plotters rounds it to centiseconds).
-    fn frame_delay_ms(&self) -> u32 {
-        (1000 + self.fps / 2) / self.fps
+    /// The GIF frame delay `round(100 / fps)`, cs.
+    pub fn frame_delay_cs(&self) -> u32 {
+        (100 + self.fps / 2) / self.fps
     }
 }
 
@@ -194,12 +197,12 @@ impl<const D: usize> Scene<'_, D> {
             .chain(std::iter::once(&self.tips[sample]))
             .copied()
             .collect();
-        chart.draw_series(LineSeries::new(trace, GREY.stroke_width(1)))?;
+        chart.draw_series(LineSeries::new(trace, colour(2).stroke_width(1)))?;
         draw_arm(
             &mut chart,
             &ArmDrawing {
                 shape: self.shapes[frame].clone(),
-                pen: Pen::solid(colour(1), 3),
+                pen: Pen::solid(colour(1), 2),
                 bodies: Bodies::Shown {
                     payload: self.payload,
                 },
@@ -260,22 +263,7 @@ pub fn write_animation<const D: usize>(
         payload,
     };
 
-    let frames = samples.len();
-    {
-        let backend =
-            BitMapBackend::gif(path, options.size, options.frame_delay_ms()).map_err(|error| {
-                AnimationError::Create {
-                    path: path.to_path_buf(),
-                    message: error.to_string(),
-                }
-            })?;
-        let root = Typeset::raster(backend).into_area();
-        let failed = |error: DrawError| AnimationError::Draw(error.in_file(path));
-        for (frame, &sample) in samples.iter().enumerate() {
-            scene.draw(&root, frame, sample).map_err(failed)?;
-            root.present().map_err(|error| failed(error.into()))?;
-        }
-    }
+    encode(path, &scene, &samples, options)?;
     let bytes = std::fs::metadata(path)
         .map_err(|error| AnimationError::Create {
             path: path.to_path_buf(),
@@ -284,11 +272,72 @@ pub fn write_animation<const D: usize>(
         .len();
     Ok(AnimationSummary {
         path: path.to_path_buf(),
-        frames,
-        // plotters' rounding of the delay to centiseconds.
-        frame_delay_cs: (options.frame_delay_ms() + 5) / 10,
+        frames: samples.len(),
+        frame_delay_cs: options.frame_delay_cs(),
         bytes,
     })
+}
+
+/// Frames drawn and quantised in parallel at a time; the encoder writes each batch in order.
+const FRAMES_PER_BATCH: usize = 16;
+
+/// The colour quantiser's speed (1 … 30, fastest): the frames have a few flat colours, so 30
+/// loses nothing visible, and the 126 frames of a 5 s run took 2.5 s of user CPU time at 30
+/// against 4.4 s at the `gif` crate's suggested 10 (dev build).
+const QUANTISER_SPEED: i32 = 30;
+
+/// Draws every frame into an RGB buffer, quantises it to a 256-colour palette (both in
+/// parallel, a batch at a time) and writes the frames in order to the GIF file, looping.
+fn encode<const D: usize>(
+    path: &Path,
+    scene: &Scene<'_, D>,
+    samples: &[usize],
+    options: &AnimationOptions,
+) -> Result<(), AnimationError> {
+    let failed = |message: String| AnimationError::Create {
+        path: path.to_path_buf(),
+        message,
+    };
+    let (width, height) = options.size;
+    // FRAME_SIDES keeps both sides within a GIF's u16.
+    let (gif_width, gif_height) = (width as u16, height as u16);
+    let file = std::fs::File::create(path).map_err(|error| failed(error.to_string()))?;
+    let mut encoder = gif::Encoder::new(BufWriter::new(file), gif_width, gif_height, &[])
+        .map_err(|error| failed(error.to_string()))?;
+    encoder
+        .set_repeat(gif::Repeat::Infinite)
+        .map_err(|error| failed(error.to_string()))?;
+    let delay = options.frame_delay_cs() as u16;
+    for (batch, batch_samples) in samples.chunks(FRAMES_PER_BATCH).enumerate() {
+        let frames: Vec<gif::Frame<'static>> = batch_samples
+            .par_iter()
+            .enumerate()
+            .map(|(offset, &sample)| {
+                let mut rgb = vec![255u8; 3 * width as usize * height as usize];
+                {
+                    let root =
+                        Typeset::raster(BitMapBackend::with_buffer(&mut rgb, options.size))
+                            .into_area();
+                    scene.draw(&root, batch * FRAMES_PER_BATCH + offset, sample)?;
+                    root.present()?;
+                }
+                let mut frame =
+                    gif::Frame::from_rgb_speed(gif_width, gif_height, &rgb, QUANTISER_SPEED);
+                frame.delay = delay;
+                Ok(frame)
+            })
+            .collect::<Result<_, DrawError>>()
+            .map_err(|error| AnimationError::Draw(error.in_file(path)))?;
+        for frame in &frames {
+            encoder
+                .write_frame(frame)
+                .map_err(|error| failed(error.to_string()))?;
+        }
+    }
+    encoder
+        .into_inner()
+        .and_then(|mut file| file.flush())
+        .map_err(|error| failed(error.to_string()))
 }
 
 #[cfg(test)]

@@ -64,21 +64,40 @@ fn face(style: FontStyle) -> Result<&'static FontRef<'static>, FontUnavailable> 
     })
 }
 
-/// One line of text laid out along its baseline.
-struct Line {
-    /// Each glyph and the pen position of its origin, px from the start of the line.
-    glyphs: Vec<(GlyphId, f32)>,
-    /// Advance width of the whole line, px (what plotters measures).
-    width: f32,
+/// The vertical measures of a face at plotters' size `size` (the font's ascent − descent in
+/// px).
+#[derive(Clone, Copy, Debug)]
+struct Measures {
     /// The em, px.
     em: f32,
     /// The x-height, px (`ex`).
     ex: f32,
 }
 
+impl Measures {
+    fn of(font: &FontRef<'static>, size: f64) -> Measures {
+        let scaled = font.as_scaled(PxScale::from(size as f32));
+        let factor = scaled.v_scale_factor();
+        let em = font.units_per_em().unwrap_or(scaled.height() / factor) * factor;
+        // The x-height is the top of the outline of `x` (font units, y up).
+        let ex = font
+            .outline(font.glyph_id('x'))
+            .map_or(0.5 * em, |outline| outline.bounds.min.y * factor);
+        Measures { em, ex }
+    }
+}
+
+/// One line of text laid out along its baseline.
+struct Line {
+    /// Each glyph and the pen position of its origin, px from the start of the line.
+    glyphs: Vec<(GlyphId, f32)>,
+    /// Advance width of the whole line, px (what plotters measures).
+    width: f32,
+}
+
 impl Line {
-    /// Lays `text` out at plotters' size `size` (the font's ascent − descent in px), with
-    /// advances and pair kerning, as plotters' own measure does.
+    /// Lays `text` out at plotters' size `size` with advances and pair kerning, as plotters'
+    /// own measure does.
     fn new(font: &FontRef<'static>, size: f64, text: &str) -> Line {
         let scaled = font.as_scaled(PxScale::from(size as f32));
         let mut glyphs = Vec::with_capacity(text.len());
@@ -93,18 +112,7 @@ impl Line {
             pen += scaled.h_advance(id);
             previous = Some(id);
         }
-        let factor = scaled.v_scale_factor();
-        let em = font.units_per_em().unwrap_or(scaled.height() / factor) * factor;
-        // The x-height is the top of the outline of `x` (font units, y up).
-        let ex = font
-            .outline(font.glyph_id('x'))
-            .map_or(0.5 * em, |outline| outline.bounds.min.y * factor);
-        Line {
-            glyphs,
-            width: pen,
-            em,
-            ex,
-        }
+        Line { glyphs, width: pen }
     }
 }
 
@@ -159,6 +167,7 @@ impl<B: DrawingBackend> Typeset<B> {
         }
         let font = face(style.style()).map_err(font_error)?;
         let line = Line::new(font, style.size(), text);
+        let measures = Measures::of(font, style.size());
         let anchor = style.anchor();
         let start = match anchor.h_pos {
             HPos::Left => 0.0,
@@ -166,9 +175,9 @@ impl<B: DrawingBackend> Typeset<B> {
             HPos::Right => -line.width,
         };
         let baseline = match anchor.v_pos {
-            VPos::Top => 0.76 * line.em,
-            VPos::Center => 0.5 * line.ex,
-            VPos::Bottom => -0.5 * line.ex,
+            VPos::Top => 0.76 * measures.em,
+            VPos::Center => 0.5 * measures.ex,
+            VPos::Bottom => -0.5 * measures.ex,
         };
         let transform = style.transform();
         let (width, height) = self.inner.get_size();
@@ -338,7 +347,7 @@ impl<B: DrawingBackend> DrawingBackend for Typeset<B> {
             Output::Raster => self.rasterise(text, style, pos),
             Output::Vector => {
                 let font = face(style.style()).map_err(font_error)?;
-                let em = f64::from(Line::new(font, style.size(), "").em);
+                let em = f64::from(Measures::of(font, style.size()).em);
                 let resized = Resized {
                     style,
                     size: em * SVG_SIZE_DIVISOR,
@@ -487,7 +496,7 @@ mod tests {
             root.present().expect("present");
         }
         let font = face(FontStyle::Normal).expect("font");
-        let em = Line::new(font, 30.0, "").em;
+        let em = Measures::of(font, 30.0).em;
         // DejaVu Sans: unitsPerEm 2048, ascent − descent 2384 font units.
         assert!((em - 30.0 * 2048.0 / 2384.0).abs() < 1e-3, "em {em}");
         let size: f64 = svg
