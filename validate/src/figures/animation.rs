@@ -315,9 +315,8 @@ fn encode<const D: usize>(
             .map(|(offset, &sample)| {
                 let mut rgb = vec![255u8; 3 * width as usize * height as usize];
                 {
-                    let root =
-                        Typeset::raster(BitMapBackend::with_buffer(&mut rgb, options.size))
-                            .into_area();
+                    let root = Typeset::raster(BitMapBackend::with_buffer(&mut rgb, options.size))
+                        .into_area();
                     scene.draw(&root, batch * FRAMES_PER_BATCH + offset, sample)?;
                     root.present()?;
                 }
