@@ -52,7 +52,7 @@ impl Dynamics<2> for HubWithMode {
 }
 
 #[test]
-fn normalised_response_peaks_at_the_linearised_damped_frequency() {
+fn free_decay_spectrum_peaks_at_the_linearised_damped_frequency() {
     let omega = std::f64::consts::TAU * NATURAL_FREQUENCY_HZ;
     let stiffness = omega * omega * REDUCED_MASS;
     let damping = 2.0 * DAMPING_RATIO * (stiffness * REDUCED_MASS).sqrt();
