@@ -52,17 +52,7 @@ pub const DEFAULT_SPEC_PATH: &str = "model_spec/specs/paper.toml";
 /// current directory if that file exists, else the embedded [`Spec::paper`]. A given path
 /// that cannot be read or is invalid is an error naming the path.
 pub fn load_spec(path: Option<&Path>) -> Result<Spec, SpecError> {
-    match path {
-        Some(path) => Spec::from_path(path),
-        None => {
-            let default = PathBuf::from(DEFAULT_SPEC_PATH);
-            if default.is_file() {
-                Spec::from_path(&default)
-            } else {
-                Ok(Spec::paper())
-            }
-        }
-    }
+    load_or_default(path, DEFAULT_SPEC_PATH, Spec::from_path, Spec::paper)
 }
 
 /// Where `--experiment` looks when it is not given, relative to the current directory.
@@ -72,16 +62,26 @@ pub const DEFAULT_EXPERIMENT_PATH: &str = "model_spec/experiments/paper_payload_
 /// `model_spec/experiments/paper_payload_sweep.toml` under the current directory if that
 /// file exists, else the embedded [`Experiment::paper`].
 pub fn load_experiment(path: Option<&Path>) -> Result<Experiment, SpecError> {
+    load_or_default(
+        path,
+        DEFAULT_EXPERIMENT_PATH,
+        Experiment::from_path,
+        Experiment::paper,
+    )
+}
+
+/// `read(path)` if a path is given; else `read(default)` if that file exists under the
+/// current directory; else the `embedded` value.
+fn load_or_default<T>(
+    path: Option<&Path>,
+    default: &str,
+    read: impl Fn(&Path) -> Result<T, SpecError>,
+    embedded: impl FnOnce() -> T,
+) -> Result<T, SpecError> {
     match path {
-        Some(path) => Experiment::from_path(path),
-        None => {
-            let default = PathBuf::from(DEFAULT_EXPERIMENT_PATH);
-            if default.is_file() {
-                Experiment::from_path(&default)
-            } else {
-                Ok(Experiment::paper())
-            }
-        }
+        Some(path) => read(path),
+        None if Path::new(default).is_file() => read(Path::new(default)),
+        None => Ok(embedded()),
     }
 }
 
