@@ -57,23 +57,38 @@ pub(crate) fn beam_functions_series(y: f64) -> [f64; 4] {
     ]
 }
 
-/// Products of `sin s, cos s` with `sinh s, cosh s`, each multiplied by `e^{−s}`.
-#[derive(Clone, Copy, Debug)]
-struct ScaledProducts {
+/// The functions of `s = βl` that the exact (dynamic) stiffness of a uniform
+/// Euler–Bernoulli member is made of: the products of `sin s, cos s` with `sinh s, cosh s`
+/// and the sums `sinh s ± sin s`, `cosh s ± cos s`, each multiplied by `e^{−s}` so that
+/// nothing overflows, and each free of cancellation (from series below `s = 1`, from
+/// `cosh s e^{−s} = (1 + e^{−2s})/2`, `sinh s e^{−s} = (1 − e^{−2s})/2` above).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ScaledBeamFunctions {
+    /// The argument `s = βl ≥ 0`.
+    pub s: f64,
     /// `(1 + cos s cosh s) e^{−s}`.
-    one_plus_cc: f64,
+    pub one_plus_cc: f64,
     /// `(1 − cos s cosh s) e^{−s}`; its zeros are the clamped–clamped frequencies.
-    one_minus_cc: f64,
+    pub one_minus_cc: f64,
     /// `(sin s cosh s − cos s sinh s) e^{−s}`.
-    sc_minus_cs: f64,
+    pub sc_minus_cs: f64,
     /// `(sin s cosh s + cos s sinh s) e^{−s}`.
-    sc_plus_cs: f64,
+    pub sc_plus_cs: f64,
     /// `sin s sinh s e^{−s}`.
-    ss: f64,
+    pub ss: f64,
+    /// `(sinh s + sin s) e^{−s}`.
+    pub sinh_plus_sin: f64,
+    /// `(sinh s − sin s) e^{−s}`.
+    pub sinh_minus_sin: f64,
+    /// `(cosh s − cos s) e^{−s}`.
+    pub cosh_minus_cos: f64,
+    /// `(cosh s + cos s) e^{−s}`.
+    pub cosh_plus_cos: f64,
 }
 
-impl ScaledProducts {
-    fn at(s: f64) -> ScaledProducts {
+impl ScaledBeamFunctions {
+    /// The functions at `s ≥ 0`.
+    pub fn at(s: f64) -> ScaledBeamFunctions {
         let decay = (-s).exp();
         if s < SERIES_BELOW {
             // With p = sin·sinh, q = cos·cosh, f = sin·cosh − cos·sinh, g = sin·cosh + cos·sinh:
@@ -81,26 +96,44 @@ impl ScaledProducts {
             // values at 0: q = Σ(−4)^k s^{4k}/(4k)!, f = 4Σ(−4)^k s^{4k+3}/(4k+3)!,
             // g = 2Σ(−4)^k s^{4k+1}/(4k+1)!, p = 2Σ(−4)^k s^{4k+2}/(4k+2)!.
             let one_minus_cc = -quartic_series(s, 0, -4.0, 1);
-            ScaledProducts {
+            let [c_plus, s_plus, c_minus, s_minus] = beam_functions_series(s);
+            ScaledBeamFunctions {
+                s,
                 one_plus_cc: (2.0 - one_minus_cc) * decay,
                 one_minus_cc: one_minus_cc * decay,
                 sc_minus_cs: 4.0 * quartic_series(s, 3, -4.0, 0) * decay,
                 sc_plus_cs: 2.0 * quartic_series(s, 1, -4.0, 0) * decay,
                 ss: 2.0 * quartic_series(s, 2, -4.0, 0) * decay,
+                sinh_plus_sin: s_plus * decay,
+                sinh_minus_sin: s_minus * decay,
+                cosh_minus_cos: c_minus * decay,
+                cosh_plus_cos: c_plus * decay,
             }
         } else {
             let e2 = decay * decay;
             let cosh_scaled = 0.5 * (1.0 + e2);
             let sinh_scaled = 0.5 * (1.0 - e2);
             let (sin, cos) = s.sin_cos();
-            ScaledProducts {
+            ScaledBeamFunctions {
+                s,
                 one_plus_cc: decay + cos * cosh_scaled,
                 one_minus_cc: decay - cos * cosh_scaled,
                 sc_minus_cs: sin * cosh_scaled - cos * sinh_scaled,
                 sc_plus_cs: sin * cosh_scaled + cos * sinh_scaled,
                 ss: sin * sinh_scaled,
+                sinh_plus_sin: sinh_scaled + sin * decay,
+                sinh_minus_sin: sinh_scaled - sin * decay,
+                cosh_minus_cos: cosh_scaled - cos * decay,
+                cosh_plus_cos: cosh_scaled + cos * decay,
             }
         }
+    }
+
+    /// `J₀(s)`: the number of eigenvalues of the clamped–clamped member below `s` (the poles
+    /// of its dynamic stiffness; see `eigenvalue_count`), consistent with the sign of
+    /// [`ScaledBeamFunctions::one_minus_cc`] that divides that stiffness.
+    pub fn clamped_clamped_count(&self) -> usize {
+        clamped_count(self.s, self.one_minus_cc)
     }
 }
 
@@ -110,7 +143,7 @@ impl ScaledProducts {
 /// `inertia_ratio = I_E/(ρl³)`.
 pub fn frequency_function(beta_l: f64, mass_ratio: f64, inertia_ratio: f64) -> f64 {
     let s = beta_l;
-    let p = ScaledProducts::at(s);
+    let p = ScaledBeamFunctions::at(s);
     let b = mass_ratio * s;
     let a = inertia_ratio * s * s * s;
     (p.one_plus_cc - b * p.sc_minus_cs - a * p.sc_plus_cs + a * b * p.one_minus_cc)
@@ -139,12 +172,12 @@ pub fn eigenvalue_count(beta_l: f64, mass_ratio: f64, inertia_ratio: f64) -> usi
     if s <= 0.0 {
         return 0;
     }
-    let mut p = ScaledProducts::at(s);
+    let mut p = ScaledBeamFunctions::at(s);
     while p.one_minus_cc == 0.0 {
         // Exactly on a pole of K: count just above it (the count is right-continuous there
         // unless the pole is itself a root, which it cannot be: see `clamped_count`).
         s = s.next_up();
-        p = ScaledProducts::at(s);
+        p = ScaledBeamFunctions::at(s);
     }
     let den = p.one_minus_cc;
     // K |1 − cos s cosh s| e^{-s}, which has the same inertia as K.
@@ -294,8 +327,9 @@ mod tests {
 
     #[test]
     fn series_and_closed_forms_agree_at_the_switch() {
-        // Just below and just above s = 1 the two branches must give the same products.
-        let below = ScaledProducts::at(1.0 - 1e-12);
+        // Just below s = 1 the series must give what the closed forms give there (and the
+        // closed-form branch just above, checked against the same direct values).
+        let below = ScaledBeamFunctions::at(1.0 - 1e-12);
         let s: f64 = 1.0 - 1e-12;
         let (sin, cos) = s.sin_cos();
         let (sinh, cosh) = (s.sinh(), s.cosh());
@@ -306,6 +340,10 @@ mod tests {
             (sin * cosh - cos * sinh) * decay,
             (sin * cosh + cos * sinh) * decay,
             sin * sinh * decay,
+            (sinh + sin) * decay,
+            (sinh - sin) * decay,
+            (cosh - cos) * decay,
+            (cosh + cos) * decay,
         ];
         let series = [
             below.one_plus_cc,
@@ -313,9 +351,28 @@ mod tests {
             below.sc_minus_cs,
             below.sc_plus_cs,
             below.ss,
+            below.sinh_plus_sin,
+            below.sinh_minus_sin,
+            below.cosh_minus_cos,
+            below.cosh_plus_cos,
         ];
         for (d, s) in direct.iter().zip(series) {
             assert!((d - s).abs() < 1e-14, "{d} vs {s}");
+        }
+        let above = ScaledBeamFunctions::at(1.0);
+        let closed = [
+            above.one_plus_cc,
+            above.one_minus_cc,
+            above.sc_minus_cs,
+            above.sc_plus_cs,
+            above.ss,
+            above.sinh_plus_sin,
+            above.sinh_minus_sin,
+            above.cosh_minus_cos,
+            above.cosh_plus_cos,
+        ];
+        for (d, c) in direct.iter().zip(closed) {
+            assert!((d - c).abs() < 1e-12, "{d} vs {c}");
         }
         let [cp, sp, cm, sm] = beam_functions_series(0.7);
         let y: f64 = 0.7;
@@ -329,7 +386,7 @@ mod tests {
     fn small_argument_products_keep_relative_precision() {
         // 1 − cos s cosh s = s⁴/6 − s⁸/2520 + …, which the direct form loses at s = 1e-3.
         let s = 1e-3;
-        let p = ScaledProducts::at(s);
+        let p = ScaledBeamFunctions::at(s);
         let expected = (s.powi(4) / 6.0 - s.powi(8) / 2520.0) * (-s).exp();
         assert!((p.one_minus_cc - expected).abs() < 1e-15 * expected);
     }
@@ -337,7 +394,7 @@ mod tests {
     #[test]
     fn clamped_count_steps_at_the_clamped_clamped_roots() {
         // Clamped–clamped roots: 4.730041, 7.853205, 10.995608.
-        let at = |s: f64| clamped_count(s, ScaledProducts::at(s).one_minus_cc);
+        let at = |s: f64| clamped_count(s, ScaledBeamFunctions::at(s).one_minus_cc);
         assert_eq!(at(3.0), 0);
         assert_eq!(at(4.7300), 0);
         assert_eq!(at(4.7301), 1);

@@ -29,14 +29,27 @@ pub enum TipLoadPreset {
     Physical,
     /// Eqs. 24–25 of the paper literally: no `M_h2` on link 1, and `M_p l_2²` in `I_E2`.
     AsPrinted,
+    /// For an arm whose joints turn freely: link 1's tip carries the translating mass
+    /// `M_h2 + m_2 + M_p` but no rotary inertia (a free joint transmits no moment, so
+    /// neither `J_h2` nor link 2 nor the payload resists the slope of link 1's tip); link 2
+    /// as in `physical`.
+    Hinged,
 }
 
 impl TipLoadPreset {
-    /// The name used in spec files: `"physical"` or `"as_printed"`.
+    /// Every preset, in the order the reports list them.
+    pub const ALL: [TipLoadPreset; 3] = [
+        TipLoadPreset::Physical,
+        TipLoadPreset::AsPrinted,
+        TipLoadPreset::Hinged,
+    ];
+
+    /// The name used in spec files: `"physical"`, `"as_printed"` or `"hinged"`.
     pub fn as_str(self) -> &'static str {
         match self {
             TipLoadPreset::Physical => "physical",
             TipLoadPreset::AsPrinted => "as_printed",
+            TipLoadPreset::Hinged => "hinged",
         }
     }
 
@@ -45,9 +58,10 @@ impl TipLoadPreset {
         match name {
             "physical" => Ok(TipLoadPreset::Physical),
             "as_printed" => Ok(TipLoadPreset::AsPrinted),
+            "hinged" => Ok(TipLoadPreset::Hinged),
             other => Err(SpecError::invalid(
                 "tip_loads",
-                "unknown preset; must be \"physical\" or \"as_printed\"",
+                "unknown preset; must be \"physical\", \"as_printed\" or \"hinged\"",
                 format!("{other:?}"),
             )),
         }
@@ -453,6 +467,16 @@ impl Spec {
                     inertia: payload_inertia_at_joint2,
                 },
             ],
+            TipLoadPreset::Hinged => [
+                TipLoad {
+                    mass: self.hub.motor2_mass + m2 + payload.mass,
+                    inertia: 0.0,
+                },
+                TipLoad {
+                    mass: payload.mass,
+                    inertia: payload.inertia,
+                },
+            ],
         }
     }
 
@@ -557,6 +581,30 @@ mod tests {
         assert!((first.inertia - (0.025 / 3.0 + 0.02 + 0.025)).abs() < 1e-15);
         assert!((second.mass - 0.1).abs() < 1e-15);
         assert!((second.inertia - 0.025).abs() < 1e-15);
+    }
+
+    #[test]
+    fn hinged_tip_loads_of_table_one_with_100_g_payload_and_inertia() {
+        let mut spec = Spec::paper()
+            .with_payload_mass(0.1)
+            .unwrap()
+            .with_tip_loads(TipLoadPreset::Hinged);
+        spec.payload.inertia = 3e-4;
+        let [first, second] = spec.tip_loads();
+        // Link 1: M_h2 + m_2 + M_p = 1 + 0.1 + 0.1 translating, no rotary inertia at all.
+        assert!((first.mass - 1.2).abs() < 1e-15);
+        assert_eq!(first.inertia, 0.0);
+        // Link 2 exactly as `physical`.
+        let physical = spec.with_tip_loads(TipLoadPreset::Physical).tip_loads();
+        assert_eq!(second, physical[1]);
+        assert_eq!(first.mass, physical[0].mass);
+    }
+
+    #[test]
+    fn every_preset_round_trips_through_its_name() {
+        for preset in TipLoadPreset::ALL {
+            assert_eq!(TipLoadPreset::from_name(preset.as_str()).unwrap(), preset);
+        }
     }
 
     #[test]

@@ -6,7 +6,7 @@ use model_spec::{GaussLegendre, LinkConstants, ModalModel, Spec, TipLoadPreset};
 
 fn models() -> Vec<ModalModel> {
     let mut out = Vec::new();
-    for preset in [TipLoadPreset::Physical, TipLoadPreset::AsPrinted] {
+    for preset in TipLoadPreset::ALL {
         for payload in [0.0, 0.1] {
             let spec = Spec::paper()
                 .with_tip_loads(preset)

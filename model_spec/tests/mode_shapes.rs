@@ -59,7 +59,7 @@ fn free_tip_frequencies_follow_beta_squared() {
 fn paper_spec_modes_satisfy_every_condition_for_all_mode_counts_presets_and_payloads() {
     let rule = GaussLegendre::modal();
     let mut worst = common::Residuals::default();
-    for preset in [TipLoadPreset::Physical, TipLoadPreset::AsPrinted] {
+    for preset in TipLoadPreset::ALL {
         for payload in [0.0, 0.1] {
             for n in 1..=6 {
                 let spec = Spec::paper()
@@ -97,7 +97,7 @@ fn fewer_modes_are_a_prefix_of_more_modes() {
 
 #[test]
 fn every_mode_has_positive_base_curvature() {
-    for preset in [TipLoadPreset::Physical, TipLoadPreset::AsPrinted] {
+    for preset in TipLoadPreset::ALL {
         let spec = Spec::paper()
             .with_tip_loads(preset)
             .with_modes_per_link(6)
@@ -259,7 +259,7 @@ fn tip_loads_lower_every_root() {
 #[test]
 fn paper_spec_frequencies() {
     // Printed for the report; the checks are the residual tests above.
-    for preset in [TipLoadPreset::Physical, TipLoadPreset::AsPrinted] {
+    for preset in TipLoadPreset::ALL {
         for payload in [0.0, 0.1] {
             let spec = Spec::paper()
                 .with_tip_loads(preset)

@@ -37,7 +37,8 @@ fn valid_spec() -> impl Strategy<Value = Spec> {
         1usize..=6,
         prop_oneof![
             Just(TipLoadPreset::Physical),
-            Just(TipLoadPreset::AsPrinted)
+            Just(TipLoadPreset::AsPrinted),
+            Just(TipLoadPreset::Hinged)
         ],
         0.0..0.5f64,
     )

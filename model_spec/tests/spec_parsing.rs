@@ -168,17 +168,17 @@ fn unknown_preset_is_rejected() {
     let message = spec_error(&edited(PAPER, "tip_loads", 0, "tip_loads = \"heavy\""));
     assert_eq!(
         message,
-        "tip_loads: unknown preset; must be \"physical\" or \"as_printed\", got \"heavy\""
+        "tip_loads: unknown preset; must be \"physical\", \"as_printed\" or \"hinged\", got \"heavy\""
     );
 }
 
 #[test]
 fn presets_parse() {
-    let text = edited(PAPER, "tip_loads", 0, "tip_loads = \"as_printed\"");
-    assert_eq!(
-        Spec::from_toml_str(&text).unwrap().tip_loads,
-        TipLoadPreset::AsPrinted
-    );
+    for preset in TipLoadPreset::ALL {
+        let line = format!("tip_loads = \"{}\"", preset.as_str());
+        let text = edited(PAPER, "tip_loads", 0, &line);
+        assert_eq!(Spec::from_toml_str(&text).unwrap().tip_loads, preset);
+    }
 }
 
 #[test]

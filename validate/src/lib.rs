@@ -2,6 +2,7 @@
 pub mod analysis;
 pub mod backend;
 pub mod dynamics;
+pub mod linear;
 pub mod modal;
 pub mod numeric;
 pub mod plots;

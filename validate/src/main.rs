@@ -32,6 +32,12 @@ enum Command {
     Reproduce(cli::reproduce::ReproduceArgs),
     /// The terms of eq. 27 at one state from the generated code: M, f, g, K, D, T, U, tips.
     Eval(cli::eval::EvalArgs),
+    /// Exact natural frequencies of the continuous arm at rest (no assumed modes), hubs free
+    /// and clamped.
+    Exact(cli::exact::ExactArgs),
+    /// The assumed-modes frequencies for every tip-load preset and 1 to 6 modes per link
+    /// against the exact ones: relative errors, largest stable RK4 step, error figure.
+    Convergence(cli::convergence::ConvergenceArgs),
 }
 
 fn main() -> ExitCode {
@@ -42,6 +48,8 @@ fn main() -> ExitCode {
         Command::Modal(args) => cli::modal::run(args),
         Command::Reproduce(args) => cli::reproduce::run(args),
         Command::Eval(args) => cli::eval::run(args),
+        Command::Exact(args) => cli::exact::run(args),
+        Command::Convergence(args) => cli::convergence::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

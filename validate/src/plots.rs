@@ -1,6 +1,7 @@
 //! Figures 2–5 of the paper from a reproduced payload sweep: the joint angles `θ_1(t)`,
 //! `θ_2(t)` and the PSDs of the end-point accelerations `a_1`, `a_2` (log scale), one curve
-//! per payload, as SVG and PNG with plotters. Text is set in DejaVu Sans, embedded from the
+//! per payload, as SVG and PNG with plotters; and figures of several panels (the accuracy
+//! study's error figure). Text is set in DejaVu Sans, embedded from the
 //! `dejavu` crate and registered with plotters' `ab_glyph` font table, so no system font or
 //! library is needed.
 
@@ -260,6 +261,62 @@ pub fn render_png(figure: &Figure, path: &Path) -> Result<(), PlotError> {
     let root = BitMapBackend::new(path, FIGURE_SIZE).into_drawing_area();
     draw(&root, figure, path)?;
     root.present().map_err(|error| draw_error(path, error))
+}
+
+/// Size of a figure of several panels, pixels (PNG) and user units (SVG).
+pub const PANEL_FIGURE_SIZE: (u32, u32) = (1400, 1000);
+
+/// Several charts in a grid under one title.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PanelFigure {
+    /// Title above the grid.
+    pub title: String,
+    /// Panels per row (the rows follow from the panel count).
+    pub columns: usize,
+    /// The charts, row by row.
+    pub panels: Vec<Figure>,
+}
+
+/// Draws `figure` as an SVG file.
+pub fn render_panels_svg(figure: &PanelFigure, path: &Path) -> Result<(), PlotError> {
+    register_fonts()?;
+    let root = SVGBackend::new(path, PANEL_FIGURE_SIZE).into_drawing_area();
+    draw_panels(&root, figure, path)?;
+    root.present().map_err(|error| draw_error(path, error))
+}
+
+/// Draws `figure` as a PNG file.
+pub fn render_panels_png(figure: &PanelFigure, path: &Path) -> Result<(), PlotError> {
+    register_fonts()?;
+    let root = BitMapBackend::new(path, PANEL_FIGURE_SIZE).into_drawing_area();
+    draw_panels(&root, figure, path)?;
+    root.present().map_err(|error| draw_error(path, error))
+}
+
+fn draw_panels<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    figure: &PanelFigure,
+    path: &Path,
+) -> Result<(), PlotError> {
+    if figure.panels.is_empty() {
+        return Err(PlotError::NoData {
+            title: figure.title.clone(),
+        });
+    }
+    let failed = |error: DrawingAreaErrorKind<DB::ErrorType>| draw_error(path, error);
+    root.fill(&WHITE).map_err(failed)?;
+    let body = root
+        .titled(
+            &figure.title,
+            (FONT, 26).into_font().style(FontStyle::Bold),
+        )
+        .map_err(failed)?;
+    let columns = figure.columns.max(1);
+    let rows = figure.panels.len().div_ceil(columns);
+    for (area, panel) in body.split_evenly((rows, columns)).iter().zip(&figure.panels) {
+        draw(area, panel, path)?;
+    }
+    Ok(())
 }
 
 fn draw_error(path: &Path, error: impl std::fmt::Display) -> PlotError {

@@ -118,7 +118,7 @@ fn generated_closed_form_agrees_with_numeric_energy_model_at_random_states() {
     let mut failures = Vec::new();
     let mut overall = [0.0_f64; QUANTITIES.len()];
     for modes in 1..=3 {
-        for preset in [TipLoadPreset::Physical, TipLoadPreset::AsPrinted] {
+        for preset in TipLoadPreset::ALL {
             for payload in [0.0, 0.1] {
                 let spec = Spec::paper()
                     .with_modes_per_link(modes)

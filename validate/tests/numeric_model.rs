@@ -41,7 +41,7 @@ fn quadratic_form<const D: usize>(m: &[[f64; D]; D], x: &[f64; D], y: &[f64; D])
 /// (`--nocapture`) under `claim`.
 fn for_each_model(claim: &str, check: impl Fn(&ModalModel) -> f64) {
     let mut worst = 0.0_f64;
-    for preset in [TipLoadPreset::Physical, TipLoadPreset::AsPrinted] {
+    for preset in TipLoadPreset::ALL {
         for modes in 1..=3 {
             worst = worst.max(check(&modal_model(modes, preset)));
         }

@@ -6,7 +6,9 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use model_spec::{Spec, SpecError, TipLoadPreset};
 
+pub mod convergence;
 pub mod eval;
+pub mod exact;
 pub mod modal;
 pub mod modes;
 pub mod reproduce;
@@ -45,9 +47,9 @@ pub fn load_spec(path: Option<&Path>) -> Result<Spec, SpecError> {
     }
 }
 
-/// The options that pick the model: spec file, payload, modes per link, tip-load preset.
+/// The options that pick the arm: spec file and payload.
 #[derive(Debug, Args)]
-pub struct ModelArgs {
+pub struct ArmArgs {
     /// Spec file (TOML) [default: model_spec/specs/paper.toml if it exists, else the embedded
     /// Table I spec].
     #[arg(long, value_name = "FILE")]
@@ -55,11 +57,30 @@ pub struct ModelArgs {
     /// Payload mass M_p in kg, replacing the spec's.
     #[arg(long, value_name = "M", allow_negative_numbers = true)]
     pub payload_kg: Option<f64>,
+}
+
+impl ArmArgs {
+    /// The spec with the payload override applied, validated.
+    pub fn spec(&self) -> Result<Spec, SpecError> {
+        let spec = load_spec(self.spec.as_deref())?;
+        match self.payload_kg {
+            Some(kg) => spec.with_payload_mass(kg),
+            None => Ok(spec),
+        }
+    }
+}
+
+/// The options that pick the model: spec file, payload, modes per link, tip-load preset.
+#[derive(Debug, Args)]
+pub struct ModelArgs {
+    #[command(flatten)]
+    pub arm: ArmArgs,
     /// Number of modes per link, replacing the spec's (1 to 6 for `modes`; the generated
     /// closed form exists for 1, 2, 3).
     #[arg(long, value_name = "N")]
     pub modes: Option<usize>,
-    /// Tip-load preset of the mode shapes (`physical` or `as_printed`), replacing the spec's.
+    /// Tip-load preset of the mode shapes (`physical`, `as_printed` or `hinged`), replacing
+    /// the spec's.
     #[arg(long, value_name = "PRESET", value_parser = parse_preset)]
     pub tip_loads: Option<TipLoadPreset>,
 }
@@ -71,10 +92,7 @@ fn parse_preset(name: &str) -> Result<TipLoadPreset, String> {
 impl ModelArgs {
     /// The spec with the overrides applied (payload, modes, tip loads), validated.
     pub fn spec(&self) -> Result<Spec, SpecError> {
-        let mut spec = load_spec(self.spec.as_deref())?;
-        if let Some(kg) = self.payload_kg {
-            spec = spec.with_payload_mass(kg)?;
-        }
+        let mut spec = self.arm.spec()?;
         if let Some(n) = self.modes {
             spec = spec.with_modes_per_link(n)?;
         }
@@ -82,5 +100,14 @@ impl ModelArgs {
             spec = spec.with_tip_loads(preset);
         }
         Ok(spec)
+    }
+}
+
+/// `--theta2`: a finite joint angle in rad.
+pub fn parse_angle(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(angle) if angle.is_finite() => Ok(angle),
+        Ok(angle) => Err(format!("must be a finite angle in rad, got {angle}")),
+        Err(_) => Err(format!("must be an angle in rad, got {text:?}")),
     }
 }

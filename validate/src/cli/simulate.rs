@@ -114,7 +114,7 @@ pub fn write_csv<const D: usize>(
 pub fn run(args: &SimulateArgs) -> CliResult {
     let experiment = load_experiment(args.experiment.as_deref())?;
     let mut spec = args.model.spec()?;
-    let payload_kg = match args.model.payload_kg {
+    let payload_kg = match args.model.arm.payload_kg {
         Some(kg) => kg,
         None => experiment.payloads_kg[0],
     };
