@@ -19,7 +19,10 @@ fn exact_call(c: &mut Criterion) {
         .with_payload_mass(0.1)
         .expect("the paper's spec accepts 100 g");
     let mut group = c.benchmark_group("exact_frequencies");
-    for (name, spec, theta2) in [("paper_0g_theta0", &bare, 0.0), ("paper_100g_theta1", &loaded, 1.0)] {
+    for (name, spec, theta2) in [
+        ("paper_0g_theta0", &bare, 0.0),
+        ("paper_100g_theta1", &loaded, 1.0),
+    ] {
         group.bench_function(BenchmarkId::new(name, DEFAULT_FREQUENCY_COUNT), |b| {
             b.iter(|| {
                 exact_frequencies(black_box(spec), black_box(theta2), DEFAULT_FREQUENCY_COUNT)

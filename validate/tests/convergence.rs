@@ -6,12 +6,12 @@ mod common;
 use common::SplitMix64;
 
 use model_spec::{ModalModel, Spec, TipLoadPreset, MAX_MODES_PER_LINK};
-use validate::dynamics::{Dynamics, ModelMatrices};
 use validate::linear::convergence::{convergence_study, linearised_frequencies};
 use validate::linear::exact::exact_frequencies;
-use validate::modal::{HubCondition, LinearisedModel, HUB_COORDINATES};
-use validate::numeric::NumericModel;
-use validate::reproduce::linearised::linear_summary;
+use validate::linear::modal::{HubCondition, LinearisedModel, HUB_COORDINATES};
+use validate::model::numeric::NumericModel;
+use validate::model::{Dynamics, ModelMatrices};
+use validate::paper::linearised::linear_summary;
 
 /// Relative round-off allowed in the Rayleigh–Ritz inequalities: the assumed-modes side
 /// carries the quadrature of the mode shapes and two eigensolvers, the exact side its
@@ -31,7 +31,9 @@ fn assumed_modes_frequencies_bound_the_exact_ones_from_above_and_fall_as_modes_a
     }
     let mut checked = 0;
     for (payload, theta2) in configurations {
-        let spec = Spec::paper().with_payload_mass(payload).expect("valid payload");
+        let spec = Spec::paper()
+            .with_payload_mass(payload)
+            .expect("valid payload");
         let exact = exact_frequencies(&spec, theta2, 2 * MAX_MODES_PER_LINK).expect("exact");
         for preset in TipLoadPreset::ALL {
             let mut previous: Option<(Vec<f64>, Vec<f64>)> = None;
@@ -90,7 +92,9 @@ fn the_numeric_route_gives_the_generated_model_s_frequencies_where_both_exist() 
             .with_modes_per_link(n)
             .unwrap();
         let theta2 = 0.9;
-        let study = linearised_frequencies(&spec, theta2).expect("linearised").frequencies;
+        let study = linearised_frequencies(&spec, theta2)
+            .expect("linearised")
+            .frequencies;
         let model = ModalModel::new(&spec).unwrap();
         let summary = validate::with_model!(&model, D, |arm, matrices| {
             let mut q = [0.0; D];

@@ -7,7 +7,7 @@ use model_spec::{LinkSpec, Spec};
 use validate::linear::exact::{
     exact_frequencies, BeamStructure, ContinuousArm, ExactError, Member, RigidBody,
 };
-use validate::modal::HubCondition;
+use validate::linear::modal::HubCondition;
 
 /// Every closed-form comparison below holds to this relative error.
 const CLOSED_FORM_TOLERANCE: f64 = 1e-9;
@@ -91,7 +91,12 @@ fn clamped_mass_beam(link: LinkSpec, tip_mass: f64, tip_inertia: f64) -> BeamStr
         2,
         vec![Member {
             link,
-            ends: [row(2, &[]), row(2, &[]), row(2, &[(0, 1.0)]), row(2, &[(1, 1.0)])],
+            ends: [
+                row(2, &[]),
+                row(2, &[]),
+                row(2, &[(0, 1.0)]),
+                row(2, &[(1, 1.0)]),
+            ],
         }],
         vec![
             RigidBody {
@@ -168,7 +173,10 @@ fn a_clamped_mass_beam_has_the_project_s_own_clamped_mass_roots() {
             6,
         )
         .expect("roots");
-        for (k, (root, expected)) in beta_ls(&structure, &link, 6).iter().zip(expected).enumerate()
+        for (k, (root, expected)) in beta_ls(&structure, &link, 6)
+            .iter()
+            .zip(expected)
+            .enumerate()
         {
             assert_relative(
                 *root,
@@ -309,11 +317,20 @@ fn a_vanishing_payload_tends_to_the_arm_without_payload() {
 
 #[test]
 fn the_arm_has_two_rigid_modes_with_free_hubs_and_none_with_clamped_hubs() {
-    for theta2 in [0.0, 0.4, std::f64::consts::FRAC_PI_2, 2.5, std::f64::consts::PI] {
+    for theta2 in [
+        0.0,
+        0.4,
+        std::f64::consts::FRAC_PI_2,
+        2.5,
+        std::f64::consts::PI,
+    ] {
         let arm = ContinuousArm::new(&Spec::paper().with_payload_mass(0.05).unwrap(), theta2)
             .expect("arm");
         assert_eq!(arm.structure(HubCondition::Free).unwrap().rigid_modes(), 2);
-        assert_eq!(arm.structure(HubCondition::Clamped).unwrap().rigid_modes(), 0);
+        assert_eq!(
+            arm.structure(HubCondition::Clamped).unwrap().rigid_modes(),
+            0
+        );
     }
 }
 
@@ -355,7 +372,12 @@ fn the_count_steps_by_one_at_each_reported_frequency() {
         for (k, &root) in roots.iter().enumerate() {
             let below = structure.eigenvalue_count(root * (1.0 - 1e-9)).unwrap();
             let above = structure.eigenvalue_count(root * (1.0 + 1e-9)).unwrap();
-            assert_eq!(below, structure.rigid_modes() + k, "{hubs:?} root {}", k + 1);
+            assert_eq!(
+                below,
+                structure.rigid_modes() + k,
+                "{hubs:?} root {}",
+                k + 1
+            );
             assert_eq!(above, below + 1, "{hubs:?} root {}", k + 1);
         }
     }
@@ -373,7 +395,10 @@ fn bad_input_is_an_error_naming_the_cause() {
     let error = BeamStructure::new(
         1,
         vec![Member {
-            link: LinkSpec { rho: f64::NAN, ..BEAM },
+            link: LinkSpec {
+                rho: f64::NAN,
+                ..BEAM
+            },
             ends: [row(1, &[]), row(1, &[]), row(1, &[(0, 1.0)]), row(1, &[])],
         }],
         vec![],

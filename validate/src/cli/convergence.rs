@@ -14,8 +14,8 @@ use super::{parse_angle, ArmArgs, CliResult};
 use validate::linear::convergence::{
     convergence_study, error_figure, ConvergenceStudy, REPORTED_FREQUENCIES,
 };
-use validate::modal::HubCondition;
-use validate::plots::{render_panels_png, render_panels_svg};
+use validate::linear::modal::HubCondition;
+use validate::paper::plots::{render_panels_png, render_panels_svg};
 
 /// Options of `flexarm convergence`.
 #[derive(Debug, Args)]
@@ -81,11 +81,7 @@ fn signed(error: f64) -> String {
     format!("{error:+.3e}")
 }
 
-fn write_tables(
-    out: &mut impl Write,
-    name: &str,
-    study: &ConvergenceStudy,
-) -> std::io::Result<()> {
+fn write_tables(out: &mut impl Write, name: &str, study: &ConvergenceStudy) -> std::io::Result<()> {
     writeln!(
         out,
         "Convergence of the assumed-modes model, {name}: payload M_p = {} kg, θ2 = {} rad",
@@ -94,7 +90,9 @@ fn write_tables(
     writeln!(out)?;
     writeln!(out, "Exact natural frequencies of the continuous arm (Hz):")?;
     writeln!(out)?;
-    let columns: Vec<String> = (1..=REPORTED_FREQUENCIES).map(|k| format!("f{k}")).collect();
+    let columns: Vec<String> = (1..=REPORTED_FREQUENCIES)
+        .map(|k| format!("f{k}"))
+        .collect();
     writeln!(out, "| hubs | {} |", columns.join(" | "))?;
     writeln!(out, "|---|{}", "---:|".repeat(REPORTED_FREQUENCIES))?;
     for (case, exact) in [

@@ -8,9 +8,7 @@ use std::io::Write;
 use clap::Args;
 
 use super::{parse_angle, ArmArgs, CliResult};
-use validate::linear::exact::{
-    exact_frequencies, DEFAULT_FREQUENCY_COUNT, MAX_FREQUENCY_COUNT,
-};
+use validate::linear::exact::{exact_frequencies, DEFAULT_FREQUENCY_COUNT, MAX_FREQUENCY_COUNT};
 
 /// Options of `flexarm exact`.
 #[derive(Debug, Args)]

@@ -24,11 +24,11 @@ use model_spec::{ModalModel, ModelError, Spec, TipLoadPreset, MAX_MODES_PER_LINK
 use serde::Serialize;
 
 use super::exact::{exact_frequencies, ExactError};
-use crate::backend::BackendError;
-use crate::dynamics::{Dynamics, ModelMatrices};
-use crate::modal::{HubCondition, LinearisedModel, ModalError};
-use crate::numeric::NumericModel;
-use crate::plots::{Curve, Figure, LegendPosition, PanelFigure};
+use super::modal::{HubCondition, LinearisedModel, ModalError};
+use crate::model::generated::BackendError;
+use crate::model::numeric::NumericModel;
+use crate::model::{Dynamics, ModelMatrices};
+use crate::paper::plots::{Curve, Figure, LegendPosition, PanelFigure};
 use crate::simulate::{max_stable_step, SimulationError};
 
 /// Why the study could not be made.
@@ -149,7 +149,7 @@ fn linearised_frequencies_of<const DOF: usize>(
         mass: numeric.mass_matrix(&rest),
         stiffness: matrices.stiffness,
         damping: matrices.damping,
-        rigid_coordinates: crate::modal::HUB_COORDINATES,
+        rigid_coordinates: super::modal::HUB_COORDINATES,
     };
     let limit = max_stable_step(&numeric, &matrices)?;
     Ok(LinearisedFrequencies {

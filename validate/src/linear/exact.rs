@@ -72,7 +72,7 @@ use model_spec::frequency::ScaledBeamFunctions;
 use model_spec::{LinkSpec, Spec, SpecError};
 use serde::Serialize;
 
-use crate::modal::HubCondition;
+use super::modal::HubCondition;
 
 /// The largest number of frequencies one call may ask for (a guard against a runaway
 /// search, far above what any report uses).
@@ -139,12 +139,7 @@ pub fn member_dynamic_stiffness(sigma: f64) -> ([[f64; 4]; 4], usize) {
     let cross_moment = sigma * b.sinh_minus_sin / delta;
     (
         [
-            [
-                direct_shear,
-                shear_moment,
-                cross_shear,
-                cross_shear_moment,
-            ],
+            [direct_shear, shear_moment, cross_shear, cross_shear_moment],
             [
                 shear_moment,
                 direct_moment,
@@ -207,7 +202,12 @@ fn basis_end_derivatives(sigma: f64, basis: SolutionBasis) -> [[[f64; 4]; 4]; 2]
                 let columns = [
                     [c, -sigma * s, -sigma * sigma * c, sigma.powi(3) * s],
                     [s, sigma * c, -sigma * sigma * s, -sigma.powi(3) * c],
-                    [near, -sigma * near, sigma * sigma * near, -sigma.powi(3) * near],
+                    [
+                        near,
+                        -sigma * near,
+                        sigma * sigma * near,
+                        -sigma.powi(3) * near,
+                    ],
                     [far, sigma * far, sigma * sigma * far, sigma.powi(3) * far],
                 ];
                 for (k, column) in columns.iter().enumerate() {
@@ -259,10 +259,7 @@ pub fn member_boundary_matrices(sigma: f64) -> ([[f64; 4]; 4], [[f64; 4]; 4]) {
     member_boundary_matrices_in(sigma, SolutionBasis::at(sigma))
 }
 
-fn member_boundary_matrices_in(
-    sigma: f64,
-    basis: SolutionBasis,
-) -> ([[f64; 4]; 4], [[f64; 4]; 4]) {
+fn member_boundary_matrices_in(sigma: f64, basis: SolutionBasis) -> ([[f64; 4]; 4], [[f64; 4]; 4]) {
     let [base, tip] = basis_end_derivatives(sigma, basis);
     let coordinates = [base[0], base[1], tip[0], tip[1]];
     let mut forces = [[0.0; 4]; 4];
@@ -397,9 +394,7 @@ impl BeamStructure {
             rigid_modes: 0,
         };
         let static_stiffness = structure.assemble(|_| (STATIC_MEMBER_STIFFNESS, 0), 0.0).0;
-        structure.static_diagonal = (0..coordinates)
-            .map(|i| static_stiffness[(i, i)])
-            .collect();
+        structure.static_diagonal = (0..coordinates).map(|i| static_stiffness[(i, i)]).collect();
         let scale = structure.scaling(0.0);
         let scaled = Mat::from_fn(coordinates, coordinates, |i, j| {
             static_stiffness[(i, j)] * scale[i] * scale[j]
@@ -544,11 +539,7 @@ impl BeamStructure {
     /// [`ExactError::RootSearch`] if no bracket is found, [`ExactError::Eigen`].
     pub fn natural_frequencies(&self, count: usize) -> Result<Vec<f64>, ExactError> {
         if count == 0 || count > MAX_FREQUENCY_COUNT {
-            return Err(invalid(
-                "count",
-                "must be between 1 and 200",
-                count as f64,
-            ));
+            return Err(invalid("count", "must be between 1 and 200", count as f64));
         }
         let rigid = self.rigid_modes;
         let target = rigid + count;

@@ -14,7 +14,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use rayon::prelude::*;
 
-use crate::reproduce::PresetReproduction;
+use crate::paper::PresetReproduction;
 
 /// The font family name the figures use (registered by [`register_fonts`]).
 const FONT: &str = "sans-serif";
@@ -306,14 +306,15 @@ fn draw_panels<DB: DrawingBackend>(
     let failed = |error: DrawingAreaErrorKind<DB::ErrorType>| draw_error(path, error);
     root.fill(&WHITE).map_err(failed)?;
     let body = root
-        .titled(
-            &figure.title,
-            (FONT, 26).into_font().style(FontStyle::Bold),
-        )
+        .titled(&figure.title, (FONT, 26).into_font().style(FontStyle::Bold))
         .map_err(failed)?;
     let columns = figure.columns.max(1);
     let rows = figure.panels.len().div_ceil(columns);
-    for (area, panel) in body.split_evenly((rows, columns)).iter().zip(&figure.panels) {
+    for (area, panel) in body
+        .split_evenly((rows, columns))
+        .iter()
+        .zip(&figure.panels)
+    {
         draw(area, panel, path)?;
     }
     Ok(())
