@@ -27,7 +27,7 @@ enum Command {
     /// Linearised modal analysis at rest: natural and damped frequencies, hubs free and
     /// clamped.
     Modal(cli::modal::ModalArgs),
-    /// The paper's experiment for both tip-load presets: Tables II and III beside the paper's
+    /// The paper's experiment for every tip-load preset: Tables II and III beside the paper's
     /// values, Figures 2–5, results.json.
     Reproduce(cli::reproduce::ReproduceArgs),
     /// The terms of eq. 27 at one state from the generated code: M, f, g, K, D, T, U, tips.

@@ -7,7 +7,11 @@ use common::flexarm;
 
 use std::path::{Path, PathBuf};
 
+use model_spec::TipLoadPreset;
 use serde_json::Value;
+
+/// Every preset is swept: `physical`, `as_printed`, `hinged`.
+const PRESETS: usize = TipLoadPreset::ALL.len();
 
 fn temporary_directory(name: &str) -> PathBuf {
     let path = std::env::temp_dir().join(format!("flexarm_{name}_{}", std::process::id()));
@@ -32,6 +36,7 @@ fn reproduce_writes_tables_figures_and_results() {
     for text in [
         "tip loads `physical`",
         "tip loads `as_printed`",
+        "tip loads `hinged`",
         "Table II",
         "Table III",
     ] {
@@ -49,24 +54,25 @@ fn reproduce_writes_tables_figures_and_results() {
              overshoot_difference_percent"
         )
     );
-    assert_eq!(lines.count(), 2 * 2 * 6, "presets × links × payloads");
+    assert_eq!(lines.count(), PRESETS * 2 * 6, "presets × links × payloads");
     let table3 = read(&out, "table3.csv");
     assert_eq!(
         table3.lines().count(),
-        1 + 2 * 6 * 2 * 2,
+        1 + PRESETS * 6 * 2 * 2,
         "presets × payloads × links × modes"
     );
     for name in ["table2.md", "table3.md"] {
         let markdown = read(&out, name);
         assert!(markdown.contains("## Tip loads `physical`"), "{name}");
         assert!(markdown.contains("## Tip loads `as_printed`"), "{name}");
+        assert!(markdown.contains("## Tip loads `hinged`"), "{name}");
     }
     // The paper's first link-1 row stands beside the reproduction.
     assert!(read(&out, "table2.md").contains("| 1 | 0 | "));
     assert!(table2.contains(",0.652,"));
 
     for stem in ["fig2", "fig3", "fig4", "fig5"] {
-        for suffix in ["", "_as_printed"] {
+        for suffix in ["", "_as_printed", "_hinged"] {
             let svg = read(&out, &format!("{stem}{suffix}.svg"));
             assert!(svg.starts_with("<svg"), "{stem}{suffix}.svg");
             assert!(
@@ -84,7 +90,7 @@ fn reproduce_writes_tables_figures_and_results() {
     let presets = results["reproduction"]["presets"]
         .as_array()
         .expect("presets");
-    assert_eq!(presets.len(), 2);
+    assert_eq!(presets.len(), PRESETS);
     for preset in presets {
         assert_eq!(preset["runs"].as_array().map(Vec::len), Some(6));
     }

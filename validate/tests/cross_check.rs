@@ -1,7 +1,7 @@
 //! The generated closed form (`generated::modes1/2/3`) agrees with the independent numeric
 //! energy-based model (`validate::model::numeric`, quadrature plus automatic differentiation) to
 //! round-off: `M`, `f`, `g`, `T`, `U`, tip positions, tip accelerations and link normals at
-//! 1000 seeded random states for every mode count, both tip-load presets and payloads 0 and
+//! 1000 seeded random states for every mode count, every tip-load preset and payloads 0 and
 //! 0.1 kg.
 //!
 //! Norm: for each quantity at each state, `‖generated − numeric‖_F / ‖numeric‖_F` (Frobenius,

@@ -36,7 +36,7 @@ fn quadratic_form<const D: usize>(m: &[[f64; D]; D], x: &[f64; D], y: &[f64; D])
         .sum()
 }
 
-/// Runs `check` for both tip-load presets and 1–3 modes per link; each check asserts its
+/// Runs `check` for every tip-load preset and 1–3 modes per link; each check asserts its
 /// claim state by state and returns the worst discrepancy it saw, which is printed
 /// (`--nocapture`) under `claim`.
 fn for_each_model(claim: &str, check: impl Fn(&ModalModel) -> f64) {

@@ -1,5 +1,5 @@
 //! The reproduced Tables II and III and the linearised modal frequencies of the paper's
-//! experiment, for both tip-load presets, pinned by named insta snapshots
+//! experiment, for every tip-load preset, pinned by named insta snapshots
 //! (`tests/snapshots/reproduce__*.snap`). Every float is rounded to 4 significant digits by
 //! [`sig4`], so a snapshot changes only when a result does, not with round-off.
 //!
@@ -30,7 +30,7 @@ fn preset(preset: TipLoadPreset) -> &'static PresetReproduction {
         .presets
         .iter()
         .find(|p| p.preset == preset)
-        .expect("both presets are reproduced")
+        .expect("every preset is reproduced")
 }
 
 /// `x` rounded to 4 significant digits, in plain decimal notation.
@@ -201,6 +201,24 @@ fn modal_frequencies_as_printed() {
     insta::assert_snapshot!(
         "modal_frequencies_as_printed",
         modal_text(preset(TipLoadPreset::AsPrinted))
+    );
+}
+
+#[test]
+fn table2_hinged() {
+    insta::assert_snapshot!("table2_hinged", table2_text(preset(TipLoadPreset::Hinged)));
+}
+
+#[test]
+fn table3_hinged() {
+    insta::assert_snapshot!("table3_hinged", table3_text(preset(TipLoadPreset::Hinged)));
+}
+
+#[test]
+fn modal_frequencies_hinged() {
+    insta::assert_snapshot!(
+        "modal_frequencies_hinged",
+        modal_text(preset(TipLoadPreset::Hinged))
     );
 }
 

@@ -1,4 +1,4 @@
-//! `flexarm reproduce`: the paper's experiment (Section IV) for both tip-load presets, and
+//! `flexarm reproduce`: the paper's experiment (Section IV) for every tip-load preset, and
 //! its outputs in one directory: `table2.md/.csv`, `table3.md/.csv`, `fig2`–`fig5` (`.svg`,
 //! `.png`; the first preset's, the others' with a `_<preset>` suffix) and `results.json`;
 //! a summary on the terminal.
@@ -50,7 +50,7 @@ pub fn run(args: &ReproduceArgs) -> CliResult {
     let spec = load_spec(args.spec.as_deref())?;
     let experiment = load_experiment(args.experiment.as_deref())?;
     let options = ReproductionOptions {
-        presets: vec![TipLoadPreset::Physical, TipLoadPreset::AsPrinted],
+        presets: TipLoadPreset::ALL.to_vec(),
         modes_per_link: args.modes,
         ..ReproductionOptions::default()
     };

@@ -50,10 +50,11 @@ pub struct ReproductionOptions {
 }
 
 impl Default for ReproductionOptions {
-    /// Both presets (physical first), the spec's modes, the default spectrum settings.
+    /// Every preset ([`TipLoadPreset::ALL`]: physical first), the spec's modes, the default
+    /// spectrum settings.
     fn default() -> Self {
         ReproductionOptions {
-            presets: vec![TipLoadPreset::Physical, TipLoadPreset::AsPrinted],
+            presets: TipLoadPreset::ALL.to_vec(),
             modes_per_link: None,
             spectrum: SpectrumSettings::default(),
         }
