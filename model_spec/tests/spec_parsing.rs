@@ -60,6 +60,20 @@ fn shipped_files_parse() {
 }
 
 #[test]
+fn the_hinged_spec_is_table_one_with_the_hinged_basis() {
+    let hinged = Spec::from_path(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("specs/hinged.toml")
+            .as_path(),
+    )
+    .unwrap();
+    assert_eq!(hinged.tip_loads, TipLoadPreset::Hinged);
+    let mut as_paper = hinged.with_tip_loads(TipLoadPreset::Physical);
+    as_paper.name = Spec::paper().name;
+    assert_eq!(as_paper, Spec::paper());
+}
+
+#[test]
 fn negative_length_names_the_link_and_field() {
     let text = edited(PAPER, "length", 1, "length = -0.5");
     assert_eq!(spec_error(&text), "link[2].length: must be > 0, got -0.5");

@@ -192,3 +192,49 @@ fn the_study_has_every_preset_and_mode_count_with_signed_relative_errors() {
     }
     assert!(convergence_study(&spec, f64::NAN).is_err());
 }
+
+#[test]
+fn hinged_converges_for_free_hubs_and_physical_for_clamped_hubs() {
+    // The claims of docs/ACCURACY.md, at 0 and 100 g and two joint angles: with 2 modes per
+    // link the hinged basis has the four lowest hubs-free frequencies within 1e-4, where
+    // physical misses one of them by more than 5 %; with the hubs held it is the other way
+    // round, and hinged stays a percent off even with 6 modes.
+    for payload in [0.0, 0.1] {
+        for theta2 in [0.0, 1.0] {
+            let spec = Spec::paper().with_payload_mass(payload).unwrap();
+            let study = convergence_study(&spec, theta2).expect("study");
+            let worst = |preset: TipLoadPreset, n: usize, free: bool| {
+                let row = study.row(preset, n).expect("row");
+                let errors = if free {
+                    &row.hubs_free_error
+                } else {
+                    &row.hubs_clamped_error
+                };
+                errors[..4].iter().fold(0.0_f64, |a, &e| a.max(e.abs()))
+            };
+            let label = format!("{payload} kg, θ2 = {theta2}");
+            assert!(worst(TipLoadPreset::Hinged, 2, true) < 1e-4, "{label}");
+            assert!(worst(TipLoadPreset::Physical, 2, true) > 5e-2, "{label}");
+            assert!(worst(TipLoadPreset::Physical, 3, false) < 1e-5, "{label}");
+            assert!(worst(TipLoadPreset::Hinged, 6, false) > 1e-2, "{label}");
+        }
+    }
+}
+
+#[test]
+fn the_hinged_basis_keeps_the_papers_step_stable_with_three_modes() {
+    // simulate's check refuses 1 ms for physical with 3 modes per link (limit 0.72 ms); with
+    // the hinged basis the same check allows it (limit 5.3 ms).
+    let step = |preset: TipLoadPreset| {
+        let spec = Spec::paper()
+            .with_tip_loads(preset)
+            .with_modes_per_link(3)
+            .unwrap();
+        linearised_frequencies(&spec, 0.0)
+            .unwrap()
+            .max_stable_step_s
+            .expect("limited")
+    };
+    assert!(step(TipLoadPreset::Physical) < 1e-3);
+    assert!(step(TipLoadPreset::Hinged) > 1e-3);
+}

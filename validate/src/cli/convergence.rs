@@ -84,7 +84,8 @@ fn signed(error: f64) -> String {
 fn write_tables(out: &mut impl Write, name: &str, study: &ConvergenceStudy) -> std::io::Result<()> {
     writeln!(
         out,
-        "Convergence of the assumed-modes model, {name}: payload M_p = {} kg, θ2 = {} rad",
+        "Convergence of the assumed-modes model (spec: {name}) at payload M_p = {} kg, \
+         θ2 = {} rad",
         study.payload_kg, study.theta2
     )?;
     writeln!(out)?;
