@@ -4,6 +4,7 @@
 //! (linearised modal analysis) → [`analysis`] (signal analysis of the runs) → [`paper`] (the
 //! paper's experiment, its report and figures).
 pub mod analysis;
+pub mod figures;
 pub mod linear;
 pub mod model;
 pub mod paper;

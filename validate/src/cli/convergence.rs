@@ -10,12 +10,10 @@ use std::path::PathBuf;
 use clap::Args;
 use model_spec::{TipLoadPreset, MAX_MODES_PER_LINK};
 
-use super::{parse_angle, ArmArgs, CliResult};
-use validate::linear::convergence::{
-    convergence_study, error_figure, ConvergenceStudy, REPORTED_FREQUENCIES,
-};
-use validate::linear::modal::HubCondition;
-use validate::paper::plots::{render_panels_png, render_panels_svg};
+use super::{parse_angle, written_summary, ArmArgs, CliResult};
+use validate::figures::accuracy::accuracy_figures;
+use validate::figures::write_svg_and_png;
+use validate::linear::convergence::{convergence_study, ConvergenceStudy, REPORTED_FREQUENCIES};
 
 /// Options of `flexarm convergence`.
 #[derive(Debug, Args)]
@@ -46,30 +44,21 @@ pub struct ConvergenceArgs {
 pub fn run(args: &ConvergenceArgs) -> CliResult {
     let spec = args.arm.spec()?;
     let study = convergence_study(&spec, args.theta2)?;
-    let mut written = Vec::new();
-    if let Some(directory) = &args.plot {
-        std::fs::create_dir_all(directory)
-            .map_err(|error| format!("cannot create {}: {error}", directory.display()))?;
-        for (hubs, stem) in [
-            (HubCondition::Free, "accuracy_hubs_free"),
-            (HubCondition::Clamped, "accuracy_hubs_clamped"),
-        ] {
-            let figure = error_figure(&study, hubs);
-            let svg = directory.join(format!("{stem}.svg"));
-            let png = directory.join(format!("{stem}.png"));
-            render_panels_svg(&figure, &svg)?;
-            render_panels_png(&figure, &png)?;
-            written.extend([svg, png]);
-        }
-    }
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     if args.json {
         writeln!(out, "{}", serde_json::to_string(&study)?)?;
     } else {
         write_tables(&mut out, &spec.name, &study)?;
-        for path in &written {
-            writeln!(out, "wrote {}", path.display())?;
+    }
+    if let Some(directory) = &args.plot {
+        let written = write_svg_and_png(&accuracy_figures(&study), directory)?;
+        let summary = written_summary(directory, &written);
+        // Standard output stays pure JSON under --json.
+        if args.json {
+            eprintln!("{summary}");
+        } else {
+            writeln!(out, "\n{summary}")?;
         }
     }
     out.flush()?;

@@ -28,7 +28,6 @@ use super::modal::{HubCondition, LinearisedModel, ModalError};
 use crate::model::generated::BackendError;
 use crate::model::numeric::NumericModel;
 use crate::model::{Dynamics, ModelMatrices};
-use crate::paper::plots::{Curve, Figure, LegendPosition, PanelFigure};
 use crate::simulate::{max_stable_step, SimulationError};
 
 /// Why the study could not be made.
@@ -243,56 +242,3 @@ pub fn convergence_study(spec: &Spec, theta2: f64) -> Result<ConvergenceStudy, C
 
 /// How many of the lowest frequencies the error figure and the tables show.
 pub const REPORTED_FREQUENCIES: usize = 4;
-
-/// The study's error figure for one hub condition: one panel for each of the
-/// [`REPORTED_FREQUENCIES`] lowest frequencies, the relative error `(assumed − exact)/exact`
-/// against modes per link on a log scale, one line per preset (the 1-mode model has only
-/// two frequencies; a non-positive error, which Rayleigh–Ritz allows only at round-off,
-/// is left off the log scale).
-pub fn error_figure(study: &ConvergenceStudy, hubs: HubCondition) -> PanelFigure {
-    let (case, exact) = match hubs {
-        HubCondition::Free => ("hubs free", &study.exact.hubs_free_hz),
-        HubCondition::Clamped => ("hubs clamped", &study.exact.hubs_clamped_hz),
-    };
-    let panels = (0..REPORTED_FREQUENCIES)
-        .map(|k| Figure {
-            title: format!("frequency {} (exact {:.4} Hz)", k + 1, exact[k]),
-            x_label: "modes per link".to_string(),
-            y_label: "(assumed − exact) / exact".to_string(),
-            log_y: true,
-            legend: LegendPosition::UpperRight,
-            markers: true,
-            curves: TipLoadPreset::ALL
-                .iter()
-                .map(|&preset| {
-                    let (x, y) = study
-                        .assumed_modes
-                        .iter()
-                        .filter(|row| row.tip_loads == preset)
-                        .filter_map(|row| {
-                            let errors = match hubs {
-                                HubCondition::Free => &row.hubs_free_error,
-                                HubCondition::Clamped => &row.hubs_clamped_error,
-                            };
-                            errors.get(k).map(|&e| (row.modes_per_link as f64, e))
-                        })
-                        .unzip();
-                    Curve {
-                        label: preset.to_string(),
-                        x,
-                        y,
-                    }
-                })
-                .collect(),
-        })
-        .collect();
-    PanelFigure {
-        title: format!(
-            "Assumed-modes frequencies against the exact arm, {case} (payload {} g, θ2 = {} rad)",
-            study.payload_kg * 1e3,
-            study.theta2
-        ),
-        columns: 2,
-        panels,
-    }
-}
