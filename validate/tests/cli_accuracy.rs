@@ -159,6 +159,30 @@ fn bad_input_exits_with_two_and_names_the_cause() {
 }
 
 #[test]
+fn a_spec_file_with_an_unknown_preset_is_refused_by_exact_and_convergence() {
+    let paper = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../model_spec/specs/paper.toml"),
+    )
+    .expect("paper.toml");
+    assert!(paper.contains("tip_loads = \"physical\""));
+    let path = std::env::temp_dir().join(format!("flexarm_heavy_{}.toml", std::process::id()));
+    std::fs::write(
+        &path,
+        paper.replace("tip_loads = \"physical\"", "tip_loads = \"heavy\""),
+    )
+    .expect("write spec");
+    for command in ["exact", "convergence"] {
+        let output = flexarm(&[command, "--spec", path.to_str().unwrap()]);
+        assert_eq!(output.status.code(), Some(2), "{command}");
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        for cause in ["error", "tip_loads", "unknown preset", "hinged"] {
+            assert!(stderr.contains(cause), "{command}: {cause}: {stderr}");
+        }
+    }
+    let _ = std::fs::remove_file(&path);
+}
+
+#[test]
 fn the_hinged_preset_is_accepted_on_the_command_line() {
     let document = json(&["modal", "--json", "--tip-loads", "hinged"]);
     let free = numbers(&document["hubs_free"]["undamped_hz"]);
