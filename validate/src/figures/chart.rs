@@ -307,7 +307,11 @@ mod tests {
         let panels = Panels {
             title: "Grid title".to_string(),
             columns: 2,
-            charts: vec![chart("first chart"), chart("second chart"), chart("third chart")],
+            charts: vec![
+                chart("first chart"),
+                chart("second chart"),
+                chart("third chart"),
+            ],
         };
         let path =
             std::env::temp_dir().join(format!("flexarm_panels_test_{}.svg", std::process::id()));

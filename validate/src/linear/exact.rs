@@ -925,28 +925,12 @@ mod tests {
         ]
     }
 
-    /// Solves the 4 × 4 system `A c = r` by Gaussian elimination with partial pivoting.
-    fn solve4(mut a: [[f64; 4]; 4], mut r: [f64; 4]) -> [f64; 4] {
-        for col in 0..4 {
-            let pivot = (col..4)
-                .max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))
-                .unwrap();
-            a.swap(col, pivot);
-            r.swap(col, pivot);
-            for row in col + 1..4 {
-                let factor = a[row][col] / a[col][col];
-                for k in col..4 {
-                    a[row][k] -= factor * a[col][k];
-                }
-                r[row] -= factor * r[col];
-            }
-        }
-        let mut x = [0.0; 4];
-        for row in (0..4).rev() {
-            let tail: f64 = (row + 1..4).map(|k| a[row][k] * x[k]).sum();
-            x[row] = (r[row] - tail) / a[row][row];
-        }
-        x
+    /// Solves the 4 × 4 system `A c = r` (faer's LU with partial pivoting).
+    fn solve4(a: [[f64; 4]; 4], r: [f64; 4]) -> [f64; 4] {
+        use faer::prelude::Solve;
+        let lu = Mat::from_fn(4, 4, |i, j| a[i][j]).partial_piv_lu();
+        let x = lu.solve(Mat::from_fn(4, 1, |i, _| r[i]));
+        std::array::from_fn(|i| x[(i, 0)])
     }
 
     #[test]
@@ -961,14 +945,12 @@ mod tests {
             let matrix = {
                 let at0 = |j: usize| beam_solution(unit4(j), sigma, 0.0);
                 let at1 = |j: usize| beam_solution(unit4(j), sigma, 1.0);
-                let mut m = [[0.0; 4]; 4];
-                for j in 0..4 {
-                    m[0][j] = at0(j)[0];
-                    m[1][j] = at0(j)[1];
-                    m[2][j] = at1(j)[0];
-                    m[3][j] = at1(j)[1];
-                }
-                m
+                // Row i: the end coordinate i of each unit coefficient vector (column j).
+                let column: [[f64; 4]; 4] = std::array::from_fn(|j| {
+                    let (start, end) = (at0(j), at1(j));
+                    [start[0], start[1], end[0], end[1]]
+                });
+                std::array::from_fn(|i| std::array::from_fn(|j| column[j][i]))
             };
             for u in [
                 [1.0, 0.0, 0.0, 0.0],
