@@ -87,7 +87,24 @@ impl Picture for Figure {
     }
 }
 
+/// Abscissae that are all whole numbers spanning at most this much get one tick per whole
+/// number (a mode count is never 1.5).
+const MAX_INTEGER_TICK_SPAN: f64 = 20.0;
+
 impl Figure {
+    /// One x tick per whole number when every abscissa is a whole number and they span at
+    /// most [`MAX_INTEGER_TICK_SPAN`]; `None` leaves the ticks to plotters.
+    fn integer_x_ticks(&self) -> Option<usize> {
+        let (low, high) = extent(self.curves.iter().flat_map(|c| c.x.iter()), false)?;
+        let whole = self
+            .curves
+            .iter()
+            .flat_map(|c| c.x.iter())
+            .all(|x| !x.is_finite() || x.fract() == 0.0);
+        let span = high - low;
+        (whole && (1.0..=MAX_INTEGER_TICK_SPAN).contains(&span)).then(|| span as usize + 1)
+    }
+
     fn draw_chart<DB, Y>(
         &self,
         root: &DrawingArea<DB, Shift>,
@@ -116,9 +133,11 @@ impl Figure {
         } else {
             &linear_label
         };
-        chart
-            .configure_mesh()
-            .x_label_formatter(&x_label)
+        let mut mesh = chart.configure_mesh();
+        if let Some(count) = self.integer_x_ticks() {
+            mesh.x_labels(count);
+        }
+        mesh.x_label_formatter(&x_label)
             .x_desc(self.x_label.as_str())
             .y_desc(self.y_label.as_str())
             .label_style((FONT, 15))
@@ -329,5 +348,48 @@ mod tests {
             render_svg(&empty, &path),
             Err(PlotError::NoData { .. })
         ));
+    }
+    #[test]
+    fn whole_number_abscissae_get_one_tick_per_whole_number() {
+        let figure = Figure {
+            title: "ticks".to_string(),
+            x_label: String::new(),
+            y_label: String::new(),
+            log_y: false,
+            legend: LegendPosition::UpperRight,
+            markers: false,
+            curves: vec![Curve {
+                label: "curve".to_string(),
+                x: vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0],
+                y: vec![0.5, 0.25, 0.125, 0.0625, 0.03125, 0.015625],
+            }],
+        };
+        assert_eq!(figure.integer_x_ticks(), Some(6));
+        let path =
+            std::env::temp_dir().join(format!("flexarm_ticks_test_{}.svg", std::process::id()));
+        render_svg(&figure, &path).expect("svg");
+        let text = std::fs::read_to_string(&path).expect("svg text");
+        let _ = std::fs::remove_file(&path);
+        // The text nodes, one per label.
+        let labels: Vec<&str> = text
+            .split("<text")
+            .skip(1)
+            .filter_map(|node| node.split_once('>'))
+            .filter_map(|(_, rest)| rest.split_once("</text>"))
+            .map(|(content, _)| content.trim())
+            .collect();
+        for whole in ["1", "2", "3", "4", "5", "6"] {
+            assert!(labels.contains(&whole), "no tick {whole}: {labels:?}");
+        }
+        assert!(!labels.contains(&"1.5"), "{labels:?}");
+        let times = Figure {
+            curves: vec![Curve {
+                label: "curve".to_string(),
+                x: vec![0.0, 0.5, 1.0],
+                y: vec![0.0, 1.0, 0.0],
+            }],
+            ..figure
+        };
+        assert_eq!(times.integer_x_ticks(), None);
     }
 }
