@@ -1,7 +1,7 @@
 //! The generated closed form (`generated::modesN`) agrees with the independent numeric
 //! energy-based model (`validate::model::numeric`, quadrature plus automatic differentiation) to
 //! round-off: `M`, `f`, `g`, `T`, `U`, tip positions, tip accelerations and link normals at
-//! 1000 seeded random states for every mode count, both tip-load presets and payloads 0 and
+//! 1000 seeded random states for every mode count, every tip-load preset and payloads 0 and
 //! 0.1 kg.
 //!
 //! Norm: for each quantity at each state, `‖generated − numeric‖_F / ‖numeric‖_F` (Frobenius,
@@ -120,7 +120,7 @@ fn generated_closed_form_agrees_with_numeric_energy_model_at_random_states() {
     let mut failures = Vec::new();
     let mut overall = [0.0_f64; QUANTITIES.len()];
     for modes in SUPPORTED_MODES_PER_LINK {
-        for preset in [TipLoadPreset::Physical, TipLoadPreset::AsPrinted] {
+        for preset in TipLoadPreset::ALL {
             for payload in [0.0, 0.1] {
                 let spec = Spec::paper()
                     .with_modes_per_link(modes)

@@ -36,13 +36,13 @@ fn quadratic_form<const DOF: usize>(m: &[[f64; DOF]; DOF], x: &[f64; DOF], y: &[
         .sum()
 }
 
-/// Runs `check` for both tip-load presets and the mode count of every generated module
+/// Runs `check` for every tip-load preset and the mode count of every generated module
 /// (`generated::MODULES`, whose `DOF` constants [`with_dof!`] dispatches on); each check asserts its
 /// claim state by state and returns the worst discrepancy it saw, which is printed
 /// (`--nocapture`) under `claim`.
 fn for_each_model(claim: &str, check: impl Fn(&ModalModel) -> f64) {
     let mut worst = 0.0_f64;
-    for preset in [TipLoadPreset::Physical, TipLoadPreset::AsPrinted] {
+    for preset in TipLoadPreset::ALL {
         for modes in generated::MODULES {
             worst = worst.max(check(&modal_model(modes, preset)));
         }

@@ -1,5 +1,7 @@
-//! Line charts: labelled curves on linear or logarithmic axes, with a legend. The paper's
-//! Figures 2–5 (`paper::plots`) and the mode-shape figures ([`super::modes`]) are charts.
+//! Line charts: labelled curves on linear or logarithmic axes, with a legend, alone or as a
+//! grid of charts under one title ([`Panels`]). The paper's Figures 2–5 (`paper::plots`) and
+//! the mode-shape figures ([`super::modes`]) are charts; the accuracy study's error figures
+//! ([`super::accuracy`]) are grids of them.
 
 use std::ops::Range;
 
@@ -85,7 +87,24 @@ impl Picture for Figure {
     }
 }
 
+/// Abscissae that are all whole numbers spanning at most this much get one tick per whole
+/// number (a mode count is never 1.5).
+const MAX_INTEGER_TICK_SPAN: f64 = 20.0;
+
 impl Figure {
+    /// One x tick per whole number when every abscissa is a whole number and they span at
+    /// most [`MAX_INTEGER_TICK_SPAN`]; `None` leaves the ticks to plotters.
+    fn integer_x_ticks(&self) -> Option<usize> {
+        let (low, high) = extent(self.curves.iter().flat_map(|c| c.x.iter()), false)?;
+        let whole = self
+            .curves
+            .iter()
+            .flat_map(|c| c.x.iter())
+            .all(|x| !x.is_finite() || x.fract() == 0.0);
+        let span = high - low;
+        (whole && (1.0..=MAX_INTEGER_TICK_SPAN).contains(&span)).then(|| span as usize + 1)
+    }
+
     fn draw_chart<DB, Y>(
         &self,
         root: &DrawingArea<DB, Shift>,
@@ -114,9 +133,11 @@ impl Figure {
         } else {
             &linear_label
         };
-        chart
-            .configure_mesh()
-            .x_label_formatter(&x_label)
+        let mut mesh = chart.configure_mesh();
+        if let Some(count) = self.integer_x_ticks() {
+            mesh.x_labels(count);
+        }
+        mesh.x_label_formatter(&x_label)
             .x_desc(self.x_label.as_str())
             .y_desc(self.y_label.as_str())
             .label_style((FONT, 15))
@@ -157,6 +178,40 @@ impl Figure {
             .background_style(WHITE.mix(0.9))
             .border_style(BLACK)
             .draw()?;
+        Ok(())
+    }
+}
+
+/// Size of a grid of charts, pixels (PNG) and user units (SVG).
+pub const PANELS_SIZE: (u32, u32) = (1400, 1000);
+
+/// Several charts in a grid under one title (the accuracy study's error figure).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Panels {
+    /// Title above the grid.
+    pub title: String,
+    /// Charts per row (the rows follow from the chart count).
+    pub columns: usize,
+    /// The charts, row by row.
+    pub charts: Vec<Figure>,
+}
+
+impl Picture for Panels {
+    fn size(&self) -> (u32, u32) {
+        PANELS_SIZE
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError> {
+        if self.charts.is_empty() {
+            return Err(DrawError::NoData(self.title.clone()));
+        }
+        root.fill(&WHITE)?;
+        let body = root.titled(&self.title, (FONT, 26).into_font().style(FontStyle::Bold))?;
+        let columns = self.columns.max(1);
+        let rows = self.charts.len().div_ceil(columns);
+        for (area, chart) in body.split_evenly((rows, columns)).iter().zip(&self.charts) {
+            chart.draw(area)?;
+        }
         Ok(())
     }
 }
@@ -252,5 +307,89 @@ mod tests {
             render_svg(&figure, &path),
             Err(PlotError::NoData { .. })
         ));
+    }
+    #[test]
+    fn panels_render_every_chart_under_one_title() {
+        let chart = |title: &str| Figure {
+            title: title.to_string(),
+            x_label: "modes per link".to_string(),
+            y_label: "error".to_string(),
+            log_y: true,
+            legend: LegendPosition::UpperRight,
+            markers: true,
+            curves: vec![Curve {
+                label: "physical".to_string(),
+                x: vec![1.0, 2.0, 3.0],
+                y: vec![1e-1, 1e-3, 1e-5],
+            }],
+        };
+        let panels = Panels {
+            title: "Grid title".to_string(),
+            columns: 2,
+            charts: vec![
+                chart("first chart"),
+                chart("second chart"),
+                chart("third chart"),
+            ],
+        };
+        let path =
+            std::env::temp_dir().join(format!("flexarm_panels_test_{}.svg", std::process::id()));
+        render_svg(&panels, &path).expect("svg");
+        let text = std::fs::read_to_string(&path).expect("svg text");
+        let _ = std::fs::remove_file(&path);
+        for expected in ["Grid title", "first chart", "second chart", "third chart"] {
+            assert!(text.contains(expected), "missing {expected:?}");
+        }
+        let empty = Panels {
+            charts: vec![],
+            ..panels
+        };
+        assert!(matches!(
+            render_svg(&empty, &path),
+            Err(PlotError::NoData { .. })
+        ));
+    }
+    #[test]
+    fn whole_number_abscissae_get_one_tick_per_whole_number() {
+        let figure = Figure {
+            title: "ticks".to_string(),
+            x_label: String::new(),
+            y_label: String::new(),
+            log_y: false,
+            legend: LegendPosition::UpperRight,
+            markers: false,
+            curves: vec![Curve {
+                label: "curve".to_string(),
+                x: vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0],
+                y: vec![0.5, 0.25, 0.125, 0.0625, 0.03125, 0.015625],
+            }],
+        };
+        assert_eq!(figure.integer_x_ticks(), Some(6));
+        let path =
+            std::env::temp_dir().join(format!("flexarm_ticks_test_{}.svg", std::process::id()));
+        render_svg(&figure, &path).expect("svg");
+        let text = std::fs::read_to_string(&path).expect("svg text");
+        let _ = std::fs::remove_file(&path);
+        // The text nodes, one per label.
+        let labels: Vec<&str> = text
+            .split("<text")
+            .skip(1)
+            .filter_map(|node| node.split_once('>'))
+            .filter_map(|(_, rest)| rest.split_once("</text>"))
+            .map(|(content, _)| content.trim())
+            .collect();
+        for whole in ["1", "2", "3", "4", "5", "6"] {
+            assert!(labels.contains(&whole), "no tick {whole}: {labels:?}");
+        }
+        assert!(!labels.contains(&"1.5"), "{labels:?}");
+        let times = Figure {
+            curves: vec![Curve {
+                label: "curve".to_string(),
+                x: vec![0.0, 0.5, 1.0],
+                y: vec![0.0, 1.0, 0.0],
+            }],
+            ..figure
+        };
+        assert_eq!(times.integer_x_ticks(), None);
     }
 }
