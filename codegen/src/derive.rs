@@ -1,7 +1,8 @@
 //! The Lagrangian derivation of MODEL.md, done symbolically: kinematics (eqs. 1–5), kinetic
 //! and strain energy (eqs. 6–14) with the spatial integrals replaced by modal constants, and
 //! the Euler–Lagrange terms `M(Q)`, `h = Ṁ Q̇ − ∂T/∂Q`, `f`, `g` (eq. 27), plus the tip
-//! kinematics.
+//! kinematics, and the exact first derivatives of eq. 27 that its linearisation needs
+//! ([`AccelerationJacobianTerms`]).
 //!
 //! The link kinematics are written in frame 1 (the frame that turns with θ1): the kinetic
 //! energy is invariant under the rotation `A(θ1)`, so θ1 drops out of `T` exactly and only
@@ -90,6 +91,61 @@ impl Derivation {
             tip_jacobians,
             tip_velocity_products,
             normal_directions,
+        }
+    }
+
+    /// The bias `h = f + g`, expanded.
+    pub fn bias(&self) -> Vec<Atom> {
+        self.rigid_terms
+            .iter()
+            .zip(&self.coupling_terms)
+            .map(|(f, g)| (f + g).expand())
+            .collect()
+    }
+}
+
+/// The state-dependent first derivatives of eq. 27 for its linearisation
+/// `M δQ̈ + (∂(M a)/∂Q |_(a = Q̈) + ∂h/∂Q + K) δQ + (∂h/∂Q̇ + D) δQ̇ = B δτ`, with the
+/// acceleration `a` held as the symbols `w`. Taken by Symbolica's `derivative` of the
+/// expressions of [`Derivation`] (through `c_i`, `s_i` for the joint angles, then reduced
+/// with `s_i² = 1 − c_i²` again).
+pub struct AccelerationJacobianTerms {
+    /// `∂(M(Q) w + h)_a/∂Q_k`, `[a][k]`.
+    pub by_coordinates: Vec<Vec<Atom>>,
+    /// `∂h_a/∂Q̇_k`, `[a][k]`.
+    pub by_rates: Vec<Vec<Atom>>,
+}
+
+impl AccelerationJacobianTerms {
+    /// The derivatives of `M w + h` by `Q` and of `h` by `Q̇`, one expression per entry.
+    pub fn new(s: &Symbols, d: &Derivation, w: &[Symbol]) -> AccelerationJacobianTerms {
+        let dof = s.dof();
+        let bias = d.bias();
+        let generalised_inertia_and_bias: Vec<Atom> = d
+            .mass_matrix
+            .iter()
+            .zip(&bias)
+            .map(|(row, h)| {
+                let inertia = sum(row.iter().zip(w).map(|(m, &w)| m * &Atom::var(w)));
+                (&inertia + h).expand()
+            })
+            .collect();
+        let by_coordinate = |e: &Atom, k: usize| {
+            if k < 2 {
+                reduce_trig(s, &coordinate_derivative(s, e, k))
+            } else {
+                coordinate_derivative(s, e, k).expand()
+            }
+        };
+        AccelerationJacobianTerms {
+            by_coordinates: generalised_inertia_and_bias
+                .iter()
+                .map(|e| (0..dof).map(|k| by_coordinate(e, k)).collect())
+                .collect(),
+            by_rates: bias
+                .iter()
+                .map(|h| (0..dof).map(|k| h.derivative(s.qd[k]).expand()).collect())
+                .collect(),
         }
     }
 }

@@ -3,14 +3,46 @@
 //! out as `let` statements of plain `f64` arithmetic. Sums and products of many terms are
 //! emitted as balanced trees, since closed-form dynamics is latency-bound: a balanced tree of
 //! `n` terms has depth `⌈log2 n⌉` instead of `n − 1`.
+//!
+//! The statements are scalar-generic: every value that depends on the state (`Q`, `Q̇`, the
+//! joint trigonometry, a given vector) has the caller's type `S`, every value that depends on
+//! parameters and literals alone stays `f64`. A binary node whose left operand is `f64` and
+//! right operand `S` is written with its operands swapped (`S + f64`, `S * f64`): IEEE
+//! addition and multiplication are commutative, so the `S = f64` instance performs exactly the
+//! operations of the instruction stream, in the same tree, bit for bit (checked against the
+//! plain `f64` emission it replaced: bit-identical outputs of every function).
+
+use std::collections::HashMap;
 
 use symbolica::evaluate::Slot;
 use symbolica::prelude::*;
 
-/// One input of an evaluator: its Symbolica symbol and the Rust expression that reads it.
+/// The Rust type of a value in the scalar-generic body.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// `f64`: a parameter, a literal, or a value computed from those alone.
+    Real,
+    /// `S`: a value that depends on the state.
+    Scalar,
+}
+
+impl Kind {
+    /// The kind of `a op b`: `S` as soon as one operand is.
+    fn of_pair(a: Kind, b: Kind) -> Kind {
+        if a == Kind::Scalar || b == Kind::Scalar {
+            Kind::Scalar
+        } else {
+            Kind::Real
+        }
+    }
+}
+
+/// One input of an evaluator: its Symbolica symbol, the Rust expression that reads it, and
+/// whether it is a parameter (`f64`) or part of the state (`S`).
 pub struct Input {
     pub symbol: Symbol,
     pub rust: String,
+    pub kind: Kind,
 }
 
 /// Arithmetic operation count of an emitted function.
@@ -29,12 +61,14 @@ impl OpCount {
 
 /// The emitted body of one function.
 pub struct Body {
-    /// Statements, one per line, without indentation.
+    /// Statements over the scalar type `S` (see the module doc), one per line, without
+    /// indentation.
     pub lines: Vec<String>,
     pub ops: OpCount,
 }
 
-/// Emits `outputs[i] = exprs[i]` as Rust statements.
+/// Emits `outputs[i] = exprs[i]` as Rust statements over `S`: Symbolica's instruction stream,
+/// each instruction one `let` of the kind of its value.
 pub fn emit(
     exprs: &[Atom],
     inputs: &[Input],
@@ -52,84 +86,106 @@ pub fn emit(
     let exported = evaluator.export_instructions();
     let mut lines = Vec::new();
     let mut ops = OpCount::default();
-    let slot = |s: &Slot| -> String {
+    // The kind of each temporary and output as last written: the evaluator reuses names, and
+    // shadowing keeps the code SSA-like, each `let` with the kind of its value.
+    let mut kinds: HashMap<String, Kind> = HashMap::new();
+    let slot = |s: &Slot, kinds: &HashMap<String, Kind>| -> (String, Kind) {
         match s {
-            Slot::Param(i) => inputs[*i].rust.clone(),
-            Slot::Const(i) => float_literal(exported.constants[*i]),
-            Slot::Temp(i) => format!("t{i}"),
-            Slot::Out(i) => format!("o{i}"),
+            Slot::Param(i) => (inputs[*i].rust.clone(), inputs[*i].kind),
+            Slot::Const(i) => (float_literal(exported.constants[*i]), Kind::Real),
+            Slot::Temp(_) | Slot::Out(_) => {
+                let name = target(s);
+                let kind = *kinds
+                    .get(&name)
+                    .unwrap_or_else(|| panic!("{name} is read before it is written"));
+                (name, kind)
+            }
         }
-    };
-    let target = |s: &Slot| -> String {
-        match s {
-            Slot::Temp(i) => format!("t{i}"),
-            Slot::Out(i) => format!("o{i}"),
-            other => panic!("instruction writes to {other:?}"),
-        }
-    };
-    let mut assigned = std::collections::HashSet::new();
-    let mut bind = |lines: &mut Vec<String>, out: &Slot, value: String| {
-        let name = target(out);
-        // Temporaries may be reused by the evaluator; shadowing keeps the code SSA-like.
-        lines.push(format!("let {name} = {value};"));
-        assigned.insert(name);
     };
     for instruction in &exported.instructions {
-        match instruction {
+        let (out, value, kind) = match instruction {
             Instruction::Add(out, args, _) => {
-                let terms: Vec<String> = args.iter().map(&slot).collect();
+                let terms: Vec<(String, Kind)> = args.iter().map(|a| slot(a, &kinds)).collect();
                 ops.additions += terms.len() - 1;
-                bind(&mut lines, out, balanced(&terms, " + "));
+                let (value, kind) = balanced(&terms, " + ");
+                (out, value, kind)
             }
             Instruction::Mul(out, args, _) => {
-                let factors: Vec<String> = args.iter().map(&slot).collect();
+                let factors: Vec<(String, Kind)> = args.iter().map(|a| slot(a, &kinds)).collect();
                 ops.multiplications += factors.len() - 1;
-                bind(&mut lines, out, balanced(&factors, " * "));
+                let (value, kind) = balanced(&factors, " * ");
+                (out, value, kind)
             }
             Instruction::Pow(out, base, exponent, _) => {
-                let b = slot(base);
+                let (b, kind) = slot(base, &kinds);
                 let e = *exponent;
                 assert!(e != 0, "zero exponent");
                 let k = e.unsigned_abs() as usize;
-                let power = if k == 1 {
-                    b.clone()
-                } else {
-                    balanced(&vec![b.clone(); k], " * ")
-                };
+                let (power, _) = balanced(&vec![(b, kind); k], " * ");
                 ops.multiplications += k - 1;
                 if e < 0 {
+                    // `Scalar` has no division: only parameters are ever divided by.
+                    assert!(kind == Kind::Real, "division by a state-dependent value");
                     ops.divisions += 1;
-                    bind(&mut lines, out, format!("1.0 / ({power})"));
+                    (out, format!("1.0 / ({power})"), kind)
                 } else {
-                    bind(&mut lines, out, power);
+                    (out, power, kind)
                 }
             }
             Instruction::Assign(out, value) => {
-                bind(&mut lines, out, slot(value));
+                let (value, kind) = slot(value, &kinds);
+                (out, value, kind)
             }
             other => panic!("instruction {other:?} is not supported by the emitter"),
-        }
+        };
+        let name = target(out);
+        lines.push(format!("let {name} = {value};"));
+        kinds.insert(name, kind);
     }
     for (i, lvalue) in outputs.iter().enumerate() {
         let name = format!("o{i}");
-        if assigned.contains(&name) {
-            lines.push(format!("{lvalue} = {name};"));
-        } else {
-            panic!("output {i} was never written");
+        match kinds.get(&name) {
+            Some(Kind::Scalar) => lines.push(format!("{lvalue} = {name};")),
+            Some(Kind::Real) => lines.push(format!("{lvalue} = S::from({name});")),
+            None => panic!("output {i} was never written"),
         }
     }
     Body { lines, ops }
 }
 
-/// A sum or product as a balanced binary tree (pairing neighbours), fully parenthesised.
-fn balanced(terms: &[String], op: &str) -> String {
+/// The name of a temporary or an output.
+fn target(s: &Slot) -> String {
+    match s {
+        Slot::Temp(i) => format!("t{i}"),
+        Slot::Out(i) => format!("o{i}"),
+        other => panic!("instruction writes to {other:?}"),
+    }
+}
+
+/// A sum or product as a balanced binary tree (pairing neighbours), fully parenthesised, and
+/// its kind. A node whose left operand is `f64` and right operand `S` has them swapped, so
+/// that every node is `S op S`, `S op f64` or `f64 op f64`.
+fn balanced(terms: &[(String, Kind)], op: &str) -> (String, Kind) {
+    let join = |(l, lk): (String, Kind), (r, rk): (String, Kind), wrap: bool| {
+        let (l, r) = if wrap {
+            (format!("({l})"), format!("({r})"))
+        } else {
+            (l, r)
+        };
+        let kind = Kind::of_pair(lk, rk);
+        if lk == Kind::Real && rk == Kind::Scalar {
+            (format!("{r}{op}{l}"), kind)
+        } else {
+            (format!("{l}{op}{r}"), kind)
+        }
+    };
     match terms.len() {
         0 => unreachable!("empty sum or product"),
         1 => terms[0].clone(),
-        2 => format!("{}{op}{}", terms[0], terms[1]),
+        2 => join(terms[0].clone(), terms[1].clone(), false),
         n => {
             let (left, right) = terms.split_at(n.div_ceil(2));
-            format!("({}){op}({})", balanced(left, op), balanced(right, op))
+            join(balanced(left, op), balanced(right, op), true)
         }
     }
 }

@@ -1,7 +1,11 @@
 //! Renders the derivation into Rust source through the askama templates in `templates/`.
+//!
+//! Each state-dependent function is emitted once, over a scalar type `S` (the module's
+//! `generic` submodule, see `emit`); its `f64` function calls that body at `S = f64`, so the
+//! two cannot drift apart and the `f64` code is the same arithmetic as before it was generic.
 
-use crate::derive::Derivation;
-use crate::emit::{emit, Input, OpCount};
+use crate::derive::{AccelerationJacobianTerms, Derivation};
+use crate::emit::{emit, Input, Kind, OpCount};
 use crate::symbols::{Parameter, Structure, Symbols};
 use askama::Template;
 use symbolica::prelude::*;
@@ -15,10 +19,47 @@ const HORNER_ITERATIONS: usize = 200;
 pub struct Function {
     pub name: String,
     pub doc: String,
+    /// The `f64` signature.
     pub signature: String,
     pub returns: bool,
     pub lines: Vec<String>,
     pub ops: OpCount,
+    /// The scalar-generic body that the `f64` function calls, if the function depends on the
+    /// state.
+    pub generic: Option<GenericFunction>,
+}
+
+/// The scalar-generic twin of a function, in the module's `generic` submodule.
+pub struct GenericFunction {
+    /// The signature over `S: Scalar`.
+    pub signature: String,
+    pub lines: Vec<String>,
+}
+
+/// A signature template (`{S}` stands for the scalar type) with the scalar type `scalar`.
+fn instantiate(signature: &str, scalar: &str) -> String {
+    if scalar == "f64" {
+        signature
+            .replace("JointTrig<{S}>", "JointTrig")
+            .replace("{S}", "f64")
+    } else {
+        signature.replace("{S}", scalar)
+    }
+}
+
+/// The call of the generic body with the arguments of `signature`, as the `f64` function's
+/// body.
+fn generic_call(name: &str, signature: &str, returns: bool) -> String {
+    let arguments: Vec<&str> = signature
+        .split(", ")
+        .map(|argument| argument.split(':').next().unwrap_or(argument).trim())
+        .collect();
+    let call = format!("generic::{name}({})", arguments.join(", "));
+    if returns {
+        call
+    } else {
+        format!("{call};")
+    }
 }
 
 #[derive(Template)]
@@ -65,6 +106,7 @@ pub fn module(n: usize, structure: Structure) -> String {
     functions.dynamics(&d);
     functions.energies(&d);
     functions.tip_kinematics(&d);
+    functions.linearisation(&s, &d);
     let mut functions = functions.functions;
     functions.extend(constant_matrices(&s));
     let (structure_text, command_text) = provenance(n, structure);
@@ -83,9 +125,10 @@ pub fn module(n: usize, structure: Structure) -> String {
     .expect("module template renders")
 }
 
-/// Argument lists of the emitted functions: the configuration, and configuration and rate.
-const STATE: &str = "p: &Params, q: &[f64; DOF], trig: &JointTrig";
-const STATE_RATE: &str = "p: &Params, q: &[f64; DOF], qd: &[f64; DOF], trig: &JointTrig";
+/// Argument lists of the emitted functions (templates, `{S}` the scalar type): the
+/// configuration, and configuration and rate.
+const STATE: &str = "p: &Params, q: &[{S}; DOF], trig: &JointTrig<{S}>";
+const STATE_RATE: &str = "p: &Params, q: &[{S}; DOF], qd: &[{S}; DOF], trig: &JointTrig<{S}>";
 
 /// The functions emitted from symbolic expressions through Symbolica's evaluator.
 struct ClosedForms {
@@ -124,8 +167,8 @@ impl MassMatrixOutputs {
 }
 
 impl ClosedForms {
-    /// The evaluator inputs: every parameter `p.*`, then `q[k]`, `qd[k]` interleaved, then the
-    /// joint-angle cosines and sines.
+    /// The evaluator inputs: every parameter `p.*` (`f64`), then `q[k]`, `qd[k]` interleaved,
+    /// then the joint-angle cosines and sines (all of type `S`).
     fn new(s: &Symbols) -> ClosedForms {
         let mut inputs: Vec<Input> = s
             .params
@@ -133,16 +176,19 @@ impl ClosedForms {
             .map(|p| Input {
                 symbol: p.symbol,
                 rust: format!("p.{}", p.field),
+                kind: Kind::Real,
             })
             .collect();
         for k in 0..s.dof() {
             inputs.push(Input {
                 symbol: s.q[k],
                 rust: format!("q[{k}]"),
+                kind: Kind::Scalar,
             });
             inputs.push(Input {
                 symbol: s.qd[k],
                 rust: format!("qd[{k}]"),
+                kind: Kind::Scalar,
             });
         }
         for (symbol, rust) in [
@@ -154,6 +200,7 @@ impl ClosedForms {
             inputs.push(Input {
                 symbol,
                 rust: rust.into(),
+                kind: Kind::Scalar,
             });
         }
         ClosedForms {
@@ -163,7 +210,9 @@ impl ClosedForms {
         }
     }
 
-    /// Emits a function that writes `outputs[i] = exprs[i]`, then the statements `extra`.
+    /// Emits a function that writes `outputs[i] = exprs[i]`, then the statements `extra`:
+    /// its generic body and the `f64` function that calls it. `signature` is a template
+    /// (`{S}` the scalar type).
     fn push(
         &mut self,
         name: &str,
@@ -176,14 +225,7 @@ impl ClosedForms {
         let body = emit(&exprs, &self.inputs, &outputs, HORNER_ITERATIONS);
         let mut lines = body.lines;
         lines.extend(extra.iter().cloned());
-        self.functions.push(Function {
-            name: name.into(),
-            doc: doc_comment(doc),
-            signature,
-            returns: false,
-            lines,
-            ops: body.ops,
-        });
+        self.push_generic(name, doc, &signature, false, lines, body.ops);
     }
 
     /// Emits a function that returns the value of `expr`.
@@ -196,13 +238,30 @@ impl ClosedForms {
         );
         let mut lines = body.lines;
         lines.push("out".into());
+        self.push_generic(name, doc, signature, true, lines, body.ops);
+    }
+
+    /// The generic function with body `lines`, and its `f64` instance.
+    fn push_generic(
+        &mut self,
+        name: &str,
+        doc: &str,
+        signature: &str,
+        returns: bool,
+        lines: Vec<String>,
+        ops: OpCount,
+    ) {
         self.functions.push(Function {
             name: name.into(),
             doc: doc_comment(doc),
-            signature: signature.into(),
-            returns: true,
-            lines,
-            ops: body.ops,
+            signature: instantiate(signature, "f64"),
+            returns,
+            lines: vec![generic_call(name, signature, returns)],
+            ops,
+            generic: Some(GenericFunction {
+                signature: instantiate(signature, "S"),
+                lines,
+            }),
         });
     }
 
@@ -218,7 +277,7 @@ impl ClosedForms {
         self.push(
             "mass_matrix",
             "Mass matrix `M(Q)` of eq. 27, `M_ab = ∂²T/∂Q̇_a∂Q̇_b` (symmetric, positive definite).\n\n- `q`: `Q` (rad for θ, m for the modal coordinates); `trig`: cos and sin of θ1, θ2.\n- `m`: out, `DOF × DOF`, kg / kg m / kg m² by block.",
-            format!("{STATE}, m: &mut [[f64; DOF]; DOF]"),
+            format!("{STATE}, m: &mut [[{{S}}; DOF]; DOF]"),
             mass.exprs.clone(),
             mass.outputs.clone(),
             &mass.mirror,
@@ -226,7 +285,7 @@ impl ClosedForms {
         self.push(
             "rigid_terms",
             "Rigid terms `f(θ, θ̇)` of eq. 27: the bias `h` at `q = q̇ = 0` (the Coriolis and\ncentrifugal forces of the rigid arm).\n\n- `qd`: `Q̇` (only θ̇ is read); `f`: out, N m in the joint rows, N in the modal rows.",
-            format!("{STATE_RATE}, f: &mut [f64; DOF]"),
+            format!("{STATE_RATE}, f: &mut [{{S}}; DOF]"),
             d.rigid_terms.clone(),
             self.vector_outputs("f"),
             &[],
@@ -234,7 +293,7 @@ impl ClosedForms {
         self.push(
             "coupling_terms",
             "Coupling terms `g(Q, Q̇) = h − f` of eq. 27, with the bias `h = Ṁ Q̇ − ∂T/∂Q`.\n\n- `g`: out, N m in the joint rows, N in the modal rows.",
-            format!("{STATE_RATE}, g: &mut [f64; DOF]"),
+            format!("{STATE_RATE}, g: &mut [{{S}}; DOF]"),
             d.coupling_terms.clone(),
             self.vector_outputs("g"),
             &[],
@@ -248,25 +307,19 @@ impl ClosedForms {
         self.push(
             "dynamics_terms",
             "`M(Q)`, the rigid terms `f(θ, θ̇)` and the coupling terms `g(Q, Q̇)` of eq. 27 together,\nsharing common subexpressions.\n\nSame units as [`mass_matrix`], [`rigid_terms`], [`coupling_terms`].",
-            format!("{STATE_RATE}, m: &mut [[f64; DOF]; DOF], f: &mut [f64; DOF], g: &mut [f64; DOF]"),
+            format!("{STATE_RATE}, m: &mut [[{{S}}; DOF]; DOF], f: &mut [{{S}}; DOF], g: &mut [{{S}}; DOF]"),
             all_exprs,
             all_outputs,
             &mass.mirror,
         );
-        let bias: Vec<Atom> = d
-            .rigid_terms
-            .iter()
-            .zip(&d.coupling_terms)
-            .map(|(f, g)| (f + g).expand())
-            .collect();
         let mut mh_exprs = mass.exprs;
-        mh_exprs.extend(bias);
+        mh_exprs.extend(d.bias());
         let mut mh_outputs = mass.outputs;
         mh_outputs.extend(self.vector_outputs("h"));
         self.push(
             "mass_matrix_and_bias",
             "`M(Q)` and the bias `h(Q, Q̇) = f + g = Ṁ Q̇ − ∂T/∂Q` together: what forward dynamics\nneeds.\n\n- `m`: out, as [`mass_matrix`]; `h`: out, N m in the joint rows, N in the modal rows.",
-            format!("{STATE_RATE}, m: &mut [[f64; DOF]; DOF], h: &mut [f64; DOF]"),
+            format!("{STATE_RATE}, m: &mut [[{{S}}; DOF]; DOF], h: &mut [{{S}}; DOF]"),
             mh_exprs,
             mh_outputs,
             &mass.mirror,
@@ -299,7 +352,7 @@ impl ClosedForms {
         self.push(
             "tip_positions",
             "Inertial positions `[p_2, p_3]` of joint 2 and of the tip (eq. 5), m.",
-            format!("{STATE}, out: &mut [[f64; 2]; 2]"),
+            format!("{STATE}, out: &mut [[{{S}}; 2]; 2]"),
             d.tip_positions
                 .iter()
                 .flat_map(|p| p.iter().cloned())
@@ -310,7 +363,7 @@ impl ClosedForms {
         self.push(
             "tip_jacobians",
             "Jacobians `J_i = ∂p_i/∂Q` of `p_2`, `p_3`: `out[tip][axis][k]`, m/rad or m/m.",
-            format!("{STATE}, out: &mut [[[f64; DOF]; 2]; 2]"),
+            format!("{STATE}, out: &mut [[[{{S}}; DOF]; 2]; 2]"),
             d.tip_jacobians
                 .iter()
                 .flat_map(|j| j.iter().flat_map(|row| row.iter().cloned()))
@@ -325,7 +378,7 @@ impl ClosedForms {
         self.push(
             "tip_velocity_products",
             "Velocity-product terms `J̇ Q̇` of `p_2`, `p_3`, so that `p̈ = J Q̈ + J̇ Q̇`, m/s².",
-            format!("{STATE_RATE}, out: &mut [[f64; 2]; 2]"),
+            format!("{STATE_RATE}, out: &mut [[{{S}}; 2]; 2]"),
             d.tip_velocity_products
                 .iter()
                 .flat_map(|p| p.iter().cloned())
@@ -336,7 +389,7 @@ impl ClosedForms {
         self.push(
             "link_normal_directions",
             "Transverse directions `T_i e_y` of link 1 and link 2 (not normalised: `|T_2 e_y| = √(1 + v_1'(l_1)²)`\nwith the linearised `E_1`), dimensionless.",
-            format!("{STATE}, out: &mut [[f64; 2]; 2]"),
+            format!("{STATE}, out: &mut [[{{S}}; 2]; 2]"),
             d.normal_directions
                 .iter()
                 .flat_map(|p| p.iter().cloned())
@@ -344,6 +397,43 @@ impl ClosedForms {
             tip_outputs,
             &[],
         );
+    }
+
+    /// The exact derivatives of eq. 27 for the linearisation, in one function (one call is
+    /// faster than separate `∂h` and `∂(M w)` functions: they share subexpressions). Derived
+    /// after every other function is emitted, so that their text does not depend on this
+    /// work; the vector `w` is an input of this function alone.
+    fn linearisation(&mut self, s: &Symbols, d: &Derivation) {
+        let dof = self.dof;
+        let w: Vec<Symbol> = (0..dof)
+            .map(|k| crate::symbols::sym(&format!("w{k}")))
+            .collect();
+        let terms = AccelerationJacobianTerms::new(s, d, &w);
+        let matrix_outputs = |name: &str| -> Vec<String> {
+            (0..dof)
+                .flat_map(|a| (0..dof).map(move |k| format!("{name}[{a}][{k}]")))
+                .collect()
+        };
+        let mut exprs: Vec<Atom> = terms.by_coordinates.into_iter().flatten().collect();
+        exprs.extend(terms.by_rates.into_iter().flatten());
+        let mut outputs = matrix_outputs("by_q");
+        outputs.extend(matrix_outputs("by_qd"));
+        let base_inputs = self.inputs.len();
+        self.inputs
+            .extend(w.iter().enumerate().map(|(k, &symbol)| Input {
+                symbol,
+                rust: format!("w[{k}]"),
+                kind: Kind::Scalar,
+            }));
+        self.push(
+            "acceleration_jacobian_terms",
+            "Exact first derivatives of eq. 27 for its linearisation (Symbolica's `derivative` of the\nexpressions of [`mass_matrix_and_bias`]): `by_q[a][k] = ∂(M(Q) w + h)_a/∂Q_k` and\n`by_qd[a][k] = ∂h_a/∂Q̇_k`. With `w = Q̈` these are the Jacobians of eq. 27 less `K`, `D`\n(what the state matrix `A` needs); with `w = 0`, `by_q = ∂h/∂Q`, so\n`∂(M w)/∂Q = by_q(w) − by_q(0)`.\n\n- `w`: a vector of accelerations (rad/s², m/s²); `by_q`, `by_qd`: out, `DOF × DOF`.",
+            format!("{STATE_RATE}, w: &[{{S}}; DOF], by_q: &mut [[{{S}}; DOF]; DOF], by_qd: &mut [[{{S}}; DOF]; DOF]"),
+            exprs,
+            outputs,
+            &[],
+        );
+        self.inputs.truncate(base_inputs);
     }
 }
 
@@ -379,6 +469,7 @@ fn constant_matrices(s: &Symbols) -> Vec<Function> {
             returns: false,
             lines: k_lines,
             ops: OpCount::default(),
+            generic: None,
         },
         Function {
             name: "damping_matrix".into(),
@@ -387,6 +478,7 @@ fn constant_matrices(s: &Symbols) -> Vec<Function> {
             returns: false,
             lines: d_lines,
             ops: OpCount::default(),
+            generic: None,
         },
         Function {
             name: "generalized_forces".into(),
@@ -403,6 +495,7 @@ fn constant_matrices(s: &Symbols) -> Vec<Function> {
                 multiplications: 2,
                 divisions: 0,
             },
+            generic: None,
         },
     ]
 }

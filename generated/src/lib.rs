@@ -9,6 +9,7 @@
 //! caller (for example `model_spec::ModalModel`) supplies its value, so that each module's
 //! `Params::from_source` is the single list of fields. [`JointTrig`] carries the cosines and
 //! sines of the joint angles, since a `no_std` crate has no trigonometric functions.
+//! [`Scalar`] is the number type of each module's `generic` functions.
 //! [`MODULES`] lists the modes per link of the modules, and [`with_module!`] picks the module
 //! for a mode count known only at run time.
 #![no_std]
@@ -97,6 +98,30 @@ pub enum Constant {
     PayloadInertia,
 }
 
+/// The number type the `generic` functions of each module compute in: `f64`, or any type with
+/// `+` and `×` among its values and with `f64` (dual numbers carry derivatives through the
+/// closed form, SIMD lanes evaluate several states at once). Parameters stay `f64`. A blanket
+/// implementation covers every such type, so a caller needs no `impl` of its own.
+pub trait Scalar:
+    Copy
+    + core::ops::Add<Output = Self>
+    + core::ops::Mul<Output = Self>
+    + core::ops::Add<f64, Output = Self>
+    + core::ops::Mul<f64, Output = Self>
+    + From<f64>
+{
+}
+
+impl<T> Scalar for T where
+    T: Copy
+        + core::ops::Add<Output = T>
+        + core::ops::Mul<Output = T>
+        + core::ops::Add<f64, Output = T>
+        + core::ops::Mul<f64, Output = T>
+        + From<f64>
+{
+}
+
 /// Supplies the value of each [`Constant`]; implemented by the model builder.
 pub trait ConstantSource {
     /// The value of `constant` in SI units.
@@ -104,16 +129,16 @@ pub trait ConstantSource {
 }
 
 /// Cosines and sines of the joint angles θ1 (absolute hub-1 angle) and θ2 (joint-2 angle
-/// from the tangent at link 1's tip).
+/// from the tangent at link 1's tip), in the scalar type of the call (`f64` by default).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct JointTrig {
+pub struct JointTrig<S = f64> {
     /// `[cos θ1, cos θ2]`.
-    pub cos: [f64; 2],
+    pub cos: [S; 2],
     /// `[sin θ1, sin θ2]`.
-    pub sin: [f64; 2],
+    pub sin: [S; 2],
 }
 
-impl JointTrig {
+impl JointTrig<f64> {
     /// From the joint angles, rad.
     #[cfg(feature = "std")]
     pub fn from_angles(theta1: f64, theta2: f64) -> JointTrig {
