@@ -54,13 +54,10 @@ pub fn representative_state<const D: usize>() -> ([f64; D], [f64; D]) {
     (q, qd)
 }
 
-/// `B τ = [G_1 τ_1, G_2 τ_2, 0, …]` for motor torques `torque`, N m.
+/// `B τ = [G_1 τ_1, G_2 τ_2, 0, …]` for motor torques `torque`, N m
+/// (`validate::model::generalised_force` at `f64`).
 pub fn generalised_force<const D: usize>(torque: [f64; 2], gear_ratio: [f64; 2]) -> [f64; D] {
-    let mut force = [0.0; D];
-    for (joint, slot) in force.iter_mut().enumerate().take(2) {
-        *slot = gear_ratio[joint] * torque[joint];
-    }
-    force
+    validate::model::generalised_force(torque, gear_ratio)
 }
 
 /// `Q̈ = M⁻¹ (B τ − h − D Q̇ − K Q)`: `validate::simulate::joint_acceleration`, the function

@@ -32,6 +32,9 @@ enum Command {
     Reproduce(cli::reproduce::ReproduceArgs),
     /// The terms of eq. 27 at one state from the generated code: M, f, g, K, D, T, U, tips.
     Eval(cli::eval::EvalArgs),
+    /// Exact linearisation at an operating point (Q, Q̇, τ): A, B, C, D, eigenvalues,
+    /// optionally discretised by zero-order hold.
+    Linearise(cli::linearise::LineariseArgs),
 }
 
 fn main() -> ExitCode {
@@ -42,6 +45,7 @@ fn main() -> ExitCode {
         Command::Modal(args) => cli::modal::run(args),
         Command::Reproduce(args) => cli::reproduce::run(args),
         Command::Eval(args) => cli::eval::run(args),
+        Command::Linearise(args) => cli::linearise::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -8,8 +8,7 @@ use clap::Args;
 use model_spec::ModalModel;
 use serde::Serialize;
 
-use super::CliResult;
-use super::ModelArgs;
+use super::{coordinate_names, parse_state, CliResult, ModelArgs};
 
 /// Options of `flexarm eval`.
 #[derive(Debug, Args)]
@@ -47,107 +46,6 @@ struct EvalJson {
     potential_energy: f64,
     /// `[p_2, p_3]`, m.
     tip_positions: Vec<[f64; 2]>,
-}
-
-/// Why the state vectors were rejected.
-#[derive(Debug, thiserror::Error, PartialEq)]
-pub enum StateError {
-    /// Wrong number of values.
-    #[error(
-        "--{option}: expected {expected} comma-separated values ({names}) for {modes} mode(s) \
-         per link, got {found}"
-    )]
-    Count {
-        /// `q` or `qdot`.
-        option: &'static str,
-        /// `2 + 2 n`.
-        expected: usize,
-        /// The coordinate names.
-        names: String,
-        /// Modes per link.
-        modes: usize,
-        /// Number of values given.
-        found: usize,
-    },
-    /// A value is not a number.
-    #[error("--{option}: value {index} `{text}` is not a number")]
-    NotANumber {
-        /// `q` or `qdot`.
-        option: &'static str,
-        /// 1-based position.
-        index: usize,
-        /// The text.
-        text: String,
-    },
-    /// A value is NaN or infinite.
-    #[error("--{option}: value {index} is not finite ({value})")]
-    NotFinite {
-        /// `q` or `qdot`.
-        option: &'static str,
-        /// 1-based position.
-        index: usize,
-        /// The value.
-        value: f64,
-    },
-}
-
-/// The coordinate names `θ1, θ2, q11, …` for `modes` modes per link.
-pub fn coordinate_names(modes: usize) -> Vec<String> {
-    let mut names = vec!["θ1".to_string(), "θ2".to_string()];
-    for link in 1..=2 {
-        for mode in 1..=modes {
-            names.push(format!("q{link}{mode}"));
-        }
-    }
-    names
-}
-
-/// Parses `text` as exactly `2 + 2 · modes` finite comma-separated numbers.
-pub fn parse_state(option: &'static str, text: &str, modes: usize) -> Result<Vec<f64>, StateError> {
-    let names = coordinate_names(modes);
-    let fields: Vec<&str> = if text.trim().is_empty() {
-        Vec::new()
-    } else {
-        text.split(',').map(str::trim).collect()
-    };
-    if fields.len() != names.len() {
-        let listed = if option == "qdot" {
-            names
-                .iter()
-                .map(|n| format!("d{n}"))
-                .collect::<Vec<_>>()
-                .join(", ")
-        } else {
-            names.join(", ")
-        };
-        return Err(StateError::Count {
-            option,
-            expected: names.len(),
-            names: listed,
-            modes,
-            found: fields.len(),
-        });
-    }
-    fields
-        .iter()
-        .enumerate()
-        .map(|(index, field)| {
-            let value: f64 = field.parse().map_err(|_| StateError::NotANumber {
-                option,
-                index: index + 1,
-                text: (*field).to_string(),
-            })?;
-            if value.is_finite() {
-                Ok(value)
-            } else {
-                Err(StateError::NotFinite {
-                    option,
-                    index: index + 1,
-                    value,
-                })
-            }
-        })
-        .collect()
 }
 
 /// Evaluates one generated module at `(q, qd)`.
@@ -257,6 +155,7 @@ fn write_readable(out: &mut impl Write, terms: &EvalJson, modes: usize) -> std::
 
 #[cfg(test)]
 mod tests {
+    use super::super::StateError;
     use super::*;
 
     #[test]

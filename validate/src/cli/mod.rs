@@ -1,5 +1,5 @@
-//! The subcommands of `flexarm`, one module each, and what they share: the result type and
-//! how `--spec` finds the model specification.
+//! The subcommands of `flexarm`, one module each, and what they share: the result type, how
+//! `--spec` finds the model specification, and how state and torque vectors are parsed.
 
 use std::path::{Path, PathBuf};
 
@@ -7,6 +7,7 @@ use clap::Args;
 use model_spec::{Spec, SpecError, TipLoadPreset};
 
 pub mod eval;
+pub mod linearise;
 pub mod modal;
 pub mod modes;
 pub mod reproduce;
@@ -83,4 +84,146 @@ impl ModelArgs {
         }
         Ok(spec)
     }
+}
+
+/// Why the state vectors were rejected.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum StateError {
+    /// Wrong number of values.
+    #[error(
+        "--{option}: expected {expected} comma-separated values ({names}) for {modes} mode(s) \
+         per link, got {found}"
+    )]
+    Count {
+        /// `q` or `qdot`.
+        option: &'static str,
+        /// `2 + 2 n`.
+        expected: usize,
+        /// The coordinate names.
+        names: String,
+        /// Modes per link.
+        modes: usize,
+        /// Number of values given.
+        found: usize,
+    },
+    /// Wrong number of values for a list of fixed names.
+    #[error("--{option}: expected {expected} comma-separated values ({names}), got {found}")]
+    CountOf {
+        /// The option without dashes.
+        option: &'static str,
+        /// The number of names.
+        expected: usize,
+        /// The names.
+        names: String,
+        /// Number of values given.
+        found: usize,
+    },
+    /// A value is not a number.
+    #[error("--{option}: value {index} `{text}` is not a number")]
+    NotANumber {
+        /// `q` or `qdot`.
+        option: &'static str,
+        /// 1-based position.
+        index: usize,
+        /// The text.
+        text: String,
+    },
+    /// A value is NaN or infinite.
+    #[error("--{option}: value {index} is not finite ({value})")]
+    NotFinite {
+        /// `q` or `qdot`.
+        option: &'static str,
+        /// 1-based position.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+}
+
+/// The coordinate names `θ1, θ2, q11, …` for `modes` modes per link.
+pub fn coordinate_names(modes: usize) -> Vec<String> {
+    let mut names = vec!["θ1".to_string(), "θ2".to_string()];
+    for link in 1..=2 {
+        for mode in 1..=modes {
+            names.push(format!("q{link}{mode}"));
+        }
+    }
+    names
+}
+
+/// Parses `text` as exactly `2 + 2 · modes` finite comma-separated numbers.
+pub fn parse_state(option: &'static str, text: &str, modes: usize) -> Result<Vec<f64>, StateError> {
+    let names = coordinate_names(modes);
+    let fields = split_list(text);
+    if fields.len() != names.len() {
+        let listed = if option == "qdot" {
+            names
+                .iter()
+                .map(|n| format!("d{n}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        } else {
+            names.join(", ")
+        };
+        return Err(StateError::Count {
+            option,
+            expected: names.len(),
+            names: listed,
+            modes,
+            found: fields.len(),
+        });
+    }
+    parse_fields(option, &fields)
+}
+
+/// The comma-separated fields of `text` (none for blank text).
+fn split_list(text: &str) -> Vec<&str> {
+    if text.trim().is_empty() {
+        Vec::new()
+    } else {
+        text.split(',').map(str::trim).collect()
+    }
+}
+
+/// Parses `text` as exactly `names.len()` finite comma-separated numbers (`names` for the
+/// message).
+pub fn parse_values(
+    option: &'static str,
+    text: &str,
+    names: &[&str],
+) -> Result<Vec<f64>, StateError> {
+    let fields = split_list(text);
+    if fields.len() != names.len() {
+        return Err(StateError::CountOf {
+            option,
+            expected: names.len(),
+            names: names.join(", "),
+            found: fields.len(),
+        });
+    }
+    parse_fields(option, &fields)
+}
+
+/// Each field as a finite number, errors naming its 1-based position.
+fn parse_fields(option: &'static str, fields: &[&str]) -> Result<Vec<f64>, StateError> {
+    fields
+        .iter()
+        .enumerate()
+        .map(|(index, field)| {
+            let value: f64 = field.parse().map_err(|_| StateError::NotANumber {
+                option,
+                index: index + 1,
+                text: (*field).to_string(),
+            })?;
+            if value.is_finite() {
+                Ok(value)
+            } else {
+                Err(StateError::NotFinite {
+                    option,
+                    index: index + 1,
+                    value,
+                })
+            }
+        })
+        .collect()
 }

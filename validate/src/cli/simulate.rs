@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use clap::{Args, ValueEnum};
 use model_spec::{Experiment, ModalModel, SpecError};
 
-use super::eval::coordinate_names;
+use super::coordinate_names;
 use super::CliResult;
 use super::ModelArgs;
 use validate::model::numeric::NumericModel;

@@ -1,4 +1,7 @@
-//! Linear analysis of the arm about a fixed configuration: the linearised equations
-//! `M(Q₀) Q̈ + D Q̇ + K Q = 0` and their modes ([`modal`]).
+//! Linear analysis of the arm: the linearised equations `M(Q₀) Q̈ + D Q̇ + K Q = 0` about a
+//! fixed configuration and their modes ([`modal`]), and the exact state-space linearisation
+//! `δẋ = A δx + B δu`, `δy = C δx + D δu` at any operating point `(Q, Q̇, τ)`, with its
+//! zero-order-hold discretisation ([`state_space`]).
 
 pub mod modal;
+pub mod state_space;

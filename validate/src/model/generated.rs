@@ -1,10 +1,15 @@
 //! Backends of the equations of motion: the generated closed form (`generated::modes1/2/3`)
 //! behind [`Dynamics`], the run-time choice of module by modes per link ([`with_model!`]), and
-//! the constant matrices of eq. 27 (`K`, `D`, `G`) built from a [`ModalModel`].
+//! the constant matrices of eq. 27 (`K`, `D`, `G`) built from a [`ModalModel`]. Each backend
+//! also implements [`Linearisable`]: the closed-form derivatives of eq. 27
+//! (`acceleration_jacobian_terms`), and forward-mode AD (num-dual) through the modules'
+//! scalar-generic tip kinematics for the output rows.
 
 use model_spec::ModalModel;
+use nalgebra::SVector;
+use num_dual::{Derivative, DualNum, DualSVec64};
 
-use crate::model::{Dynamics, ModelMatrices};
+use crate::model::{Dynamics, Linearisable, ModelMatrices, TransverseAccelerationJacobian};
 
 /// The `generated` crate, re-exported so that [`with_model!`] expands in crates that do not
 /// depend on it.
@@ -133,6 +138,69 @@ pub fn generated_dof(modes_per_link: usize) -> Result<usize, BackendError> {
 /// generated code takes as input.
 fn joint_trig(q: &[f64]) -> generated::JointTrig {
     generated::JointTrig::from_angles(q[0], q[1])
+}
+
+/// Cosines and sines of `θ1 = Q[0]`, `θ2 = Q[1]` in a dual-number type.
+fn dual_joint_trig<S: DualNum<f64> + Copy>(q: &[S]) -> generated::JointTrig<S> {
+    generated::JointTrig {
+        cos: [q[0].cos(), q[1].cos()],
+        sin: [q[0].sin(), q[1].sin()],
+    }
+}
+
+/// `a_i = n_iᵀ (J_i w + J̇_i Q̇)` with `n_i = T_i e_y / |T_i e_y|`, in any dual type: `p_2` with
+/// link 1's normal, `p_3` with link 2's (MODEL.md, Table III).
+fn transverse_accelerations<S: DualNum<f64> + Copy, const DOF: usize>(
+    jacobians: &[[[S; DOF]; 2]; 2],
+    velocity_products: &[[S; 2]; 2],
+    directions: &[[S; 2]; 2],
+    w: &[S; DOF],
+) -> [S; 2] {
+    std::array::from_fn(|point| {
+        let direction = directions[point];
+        let length = (direction[0] * direction[0] + direction[1] * direction[1]).sqrt();
+        let acceleration: [S; 2] = std::array::from_fn(|axis| {
+            jacobians[point][axis]
+                .iter()
+                .zip(w)
+                .fold(velocity_products[point][axis], |sum, (&j, &a)| sum + j * a)
+        });
+        (direction[0] * acceleration[0] + direction[1] * acceleration[1]) / length
+    })
+}
+
+/// The partial derivatives of `a(Q, Q̇, w)` by forward-mode AD: three passes with `DOF`
+/// directions each (`Q`, then `Q̇`, then `w` seeded), exact to round-off.
+fn transverse_acceleration_jacobians_by_ad<const DOF: usize>(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    w: &[f64; DOF],
+    accelerations: impl Fn(
+        &[DualSVec64<DOF>; DOF],
+        &[DualSVec64<DOF>; DOF],
+        &[DualSVec64<DOF>; DOF],
+    ) -> [DualSVec64<DOF>; 2],
+) -> [TransverseAccelerationJacobian<DOF>; 2] {
+    let constant = |v: &[f64; DOF]| v.map(DualSVec64::<DOF>::from_re);
+    let seeded = |v: &[f64; DOF]| -> [DualSVec64<DOF>; DOF] {
+        std::array::from_fn(|k| {
+            let unit = SVector::from_fn(|i, _| if i == k { 1.0 } else { 0.0 });
+            DualSVec64::new(v[k], Derivative::some(unit))
+        })
+    };
+    let gradient = |a: &DualSVec64<DOF>| -> [f64; DOF] {
+        let eps = a.eps.unwrap_generic(nalgebra::Const::<DOF>, nalgebra::U1);
+        std::array::from_fn(|k| eps[k])
+    };
+    let by_q = accelerations(&seeded(q), &constant(qd), &constant(w));
+    let by_qd = accelerations(&constant(q), &seeded(qd), &constant(w));
+    let by_qdd = accelerations(&constant(q), &constant(qd), &seeded(w));
+    std::array::from_fn(|i| TransverseAccelerationJacobian {
+        value: by_q[i].re,
+        by_q: gradient(&by_q[i]),
+        by_qd: gradient(&by_qd[i]),
+        by_qdd: gradient(&by_qdd[i]),
+    })
 }
 
 /// The [`Dynamics`] backend of the generated module whose `Params` this is: how
@@ -282,6 +350,63 @@ macro_rules! generated_backend {
                 let mut normals = [[0.0; 2]; 2];
                 generated::$module::link_normals(&self.params, q, &joint_trig(q), &mut normals);
                 normals
+            }
+        }
+
+        impl Linearisable<{ generated::$module::DOF }> for $name {
+            /// The closed-form `acceleration_jacobian_terms` (symbolic derivatives).
+            fn acceleration_jacobian_terms(
+                &self,
+                q: &[f64; generated::$module::DOF],
+                qd: &[f64; generated::$module::DOF],
+                w: &[f64; generated::$module::DOF],
+            ) -> (
+                [[f64; generated::$module::DOF]; generated::$module::DOF],
+                [[f64; generated::$module::DOF]; generated::$module::DOF],
+            ) {
+                let mut by_q = [[0.0; generated::$module::DOF]; generated::$module::DOF];
+                let mut by_qd = [[0.0; generated::$module::DOF]; generated::$module::DOF];
+                generated::$module::acceleration_jacobian_terms(
+                    &self.params,
+                    q,
+                    qd,
+                    &joint_trig(q),
+                    w,
+                    &mut by_q,
+                    &mut by_qd,
+                );
+                (by_q, by_qd)
+            }
+
+            fn tip_jacobians(
+                &self,
+                q: &[f64; generated::$module::DOF],
+            ) -> [[[f64; generated::$module::DOF]; 2]; 2] {
+                let mut jacobians = [[[0.0; generated::$module::DOF]; 2]; 2];
+                generated::$module::tip_jacobians(&self.params, q, &joint_trig(q), &mut jacobians);
+                jacobians
+            }
+
+            /// Forward-mode AD (num-dual, `DOF` directions per pass) through the generic
+            /// `tip_jacobians`, `tip_velocity_products` and `link_normal_directions`.
+            fn transverse_acceleration_jacobians(
+                &self,
+                q: &[f64; generated::$module::DOF],
+                qd: &[f64; generated::$module::DOF],
+                w: &[f64; generated::$module::DOF],
+            ) -> [TransverseAccelerationJacobian<{ generated::$module::DOF }>; 2] {
+                transverse_acceleration_jacobians_by_ad(q, qd, w, |q, qd, w| {
+                    use generated::$module::{generic, DOF};
+                    let trig = dual_joint_trig(q);
+                    let zero = DualSVec64::<DOF>::from_re(0.0);
+                    let mut jacobians = [[[zero; DOF]; 2]; 2];
+                    let mut products = [[zero; 2]; 2];
+                    let mut directions = [[zero; 2]; 2];
+                    generic::tip_jacobians(&self.params, q, &trig, &mut jacobians);
+                    generic::tip_velocity_products(&self.params, q, qd, &trig, &mut products);
+                    generic::link_normal_directions(&self.params, q, &trig, &mut directions);
+                    transverse_accelerations(&jacobians, &products, &directions, w)
+                })
             }
         }
     };

@@ -5,7 +5,15 @@
 //! `Q = [θ1, θ2, q11, …, q1n, q21, …, q2n]`.
 //!
 //! Two backends implement it: [`generated`] (the closed form of the `generated` crate) and
-//! [`numeric`] (the independent energy-based reference).
+//! [`numeric`] (the independent energy-based reference). The generated backends also
+//! implement [`Linearisable`]: the exact first derivatives that the state-space
+//! linearisation (`crate::linear::state_space`) needs.
+//!
+//! Shared by every user of eq. 27: the generalised force `B τ` ([`generalised_force`]) and
+//! the net applied force `B τ − h − D Q̇ − K Q` ([`ModelMatrices::net_force`]), in any scalar
+//! type (`f64`, or a dual number carrying derivatives).
+
+use std::ops::{Add, Mul, Sub};
 
 pub mod generated;
 pub mod numeric;
@@ -50,4 +58,82 @@ pub struct ModelMatrices<const D: usize> {
     pub damping: [[f64; D]; D],
     /// Gear ratios `G_1`, `G_2`: the generalised force is `[G_1 τ_1, G_2 τ_2, 0, …]`.
     pub gear_ratio: [f64; 2],
+}
+
+/// `B τ = [G_1 τ_1, G_2 τ_2, 0, …]` (eq. 27) for motor torques `torque` (N m), in any scalar
+/// type `S`: the one place where the motor torques enter the equations of motion.
+pub fn generalised_force<S, const DOF: usize>(torque: [S; 2], gear_ratio: [f64; 2]) -> [S; DOF]
+where
+    S: Copy + From<f64> + Mul<f64, Output = S>,
+{
+    std::array::from_fn(|k| {
+        if k < 2 {
+            torque[k] * gear_ratio[k]
+        } else {
+            S::from(0.0)
+        }
+    })
+}
+
+impl<const DOF: usize> ModelMatrices<DOF> {
+    /// The net applied force `B τ − h − D Q̇ − K Q` of eq. 27 (so that `M Q̈` equals it), in
+    /// any scalar type `S`, from the generalised force `force = B τ` and the bias `h`.
+    pub fn net_force<S>(
+        &self,
+        q: &[S; DOF],
+        qd: &[S; DOF],
+        force: &[S; DOF],
+        bias: &[S; DOF],
+    ) -> [S; DOF]
+    where
+        S: Copy + Add<Output = S> + Sub<Output = S> + Mul<f64, Output = S>,
+    {
+        std::array::from_fn(|i| {
+            let mut value = force[i] - bias[i];
+            for j in 0..DOF {
+                value = value - (qd[j] * self.damping[i][j] + q[j] * self.stiffness[i][j]);
+            }
+            value
+        })
+    }
+}
+
+/// The exact first derivatives of the equations of motion and of the tip kinematics, for the
+/// linearisation of `crate::linear::state_space`. The generated backends supply them in closed
+/// form: codegen differentiates `M w + h` symbolically; the small tip kinematics are
+/// differentiated by forward-mode AD through the modules' scalar-generic functions.
+pub trait Linearisable<const DOF: usize>: Dynamics<DOF> {
+    /// `(∂(M(Q) w + h)/∂Q, ∂h/∂Q̇)` at `(Q, Q̇)`, indexed `[row][k]`: with `w = Q̈` the
+    /// Jacobians of eq. 27 less the constant `K Q` and `D Q̇`.
+    fn acceleration_jacobian_terms(
+        &self,
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        w: &[f64; DOF],
+    ) -> ([[f64; DOF]; DOF], [[f64; DOF]; DOF]);
+    /// `J_i = ∂p_i/∂Q` of `p_2`, `p_3`: `[point][axis][k]`, m/rad or m/m.
+    fn tip_jacobians(&self, q: &[f64; DOF]) -> [[[f64; DOF]; 2]; 2];
+    /// The transverse end-point accelerations `a_i = n_iᵀ (J_i w + J̇_i Q̇)` (`n_i` the unit
+    /// normal of link `i`; `p_2` for link 1 and `p_3` for link 2) and their partial
+    /// derivatives, with `w` (the accelerations `Q̈`) held as an independent argument.
+    fn transverse_acceleration_jacobians(
+        &self,
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        w: &[f64; DOF],
+    ) -> [TransverseAccelerationJacobian<DOF>; 2];
+}
+
+/// A transverse end-point acceleration `a(Q, Q̇, w) = nᵀ(J w + J̇ Q̇)` and its partial
+/// derivatives (see [`Linearisable::transverse_acceleration_jacobians`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TransverseAccelerationJacobian<const DOF: usize> {
+    /// `a`, m/s².
+    pub value: f64,
+    /// `∂a/∂Q` at fixed `Q̇`, `w`.
+    pub by_q: [f64; DOF],
+    /// `∂a/∂Q̇` at fixed `Q`, `w`.
+    pub by_qd: [f64; DOF],
+    /// `∂a/∂w = nᵀ J`.
+    pub by_qdd: [f64; DOF],
 }

@@ -12,7 +12,7 @@ use nalgebra::SVector;
 use num_dual::{gradient, hessian, Dual, Dual2, Dual64, DualNum, DualVec};
 
 use crate::model::generated::BackendError;
-use crate::model::Dynamics;
+use crate::model::{generalised_force, Dynamics, ModelMatrices};
 
 /// Gauss–Legendre points per link used by [`NumericModel::new`]. The link integrands are
 /// products of two mode shapes (or of a mode shape and `x`, `x²`), entire functions that
@@ -300,12 +300,12 @@ impl<const D: usize> NumericModel<D> {
         energy
     }
 
-    /// `∂T/∂Q` at `(Q, Q̇)` (gradient in `Q` by a dual vector).
-    fn kinetic_energy_gradient(&self, q: &[f64; D], qd: &[f64; D]) -> [f64; D] {
-        let rates: [DualVec<f64, f64, nalgebra::Const<D>>; D] =
+    /// `∂T/∂Q` at `(Q, Q̇)` (gradient in `Q` by a dual vector), in any scalar type `S`.
+    fn kinetic_energy_gradient<S: DualNum<f64> + Copy>(&self, q: &[S; D], qd: &[S; D]) -> [S; D] {
+        let rates: [DualVec<S, f64, nalgebra::Const<D>>; D] =
             std::array::from_fn(|k| DualVec::from_re(qd[k]));
         let (_, grad) = gradient(
-            |coordinates: SVector<DualVec<f64, f64, nalgebra::Const<D>>, D>| {
+            |coordinates: SVector<DualVec<S, f64, nalgebra::Const<D>>, D>| {
                 let coordinates: [_; D] = std::array::from_fn(|k| coordinates[k]);
                 self.kinetic_energy_in(&coordinates, &rates)
             },
@@ -317,22 +317,92 @@ impl<const D: usize> NumericModel<D> {
     /// `Ṁ Q̇ = Σ_k ∂/∂Q_k (∂T/∂Q̇) Q̇_k`: the gradient in `Q̇` (dual vector) of `T`, whose
     /// coordinates are themselves dual numbers `Q + Q̇ s`; the `s` part of the gradient is the
     /// directional derivative of `M Q̇` along `Q̇`.
-    fn mass_matrix_rate_times_rates(&self, q: &[f64; D], qd: &[f64; D]) -> [f64; D] {
-        type Inner<const N: usize> = DualVec<Dual64, f64, nalgebra::Const<N>>;
-        let coordinates: [Inner<D>; D] =
-            std::array::from_fn(|k| DualVec::from_re(Dual64::new(q[k], qd[k])));
+    fn mass_matrix_rate_times_rates<S: DualNum<f64> + Copy>(
+        &self,
+        q: &[S; D],
+        qd: &[S; D],
+    ) -> [S; D] {
+        type Inner<S, const N: usize> = DualVec<Dual<S, f64>, f64, nalgebra::Const<N>>;
+        let coordinates: [Inner<S, D>; D] =
+            std::array::from_fn(|k| DualVec::from_re(Dual::new(q[k], qd[k])));
         let (_, grad) = gradient(
-            |rates: SVector<Inner<D>, D>| {
+            |rates: SVector<Inner<S, D>, D>| {
                 let rates: [_; D] = std::array::from_fn(|k| rates[k]);
                 self.kinetic_energy_in(&coordinates, &rates)
             },
-            SVector::from(qd.map(Dual64::from_re)),
+            SVector::from(qd.map(Dual::from_re)),
         );
         std::array::from_fn(|k| grad[k].eps)
     }
 
-    /// `h = Ṁ Q̇ − ∂T/∂Q` (MODEL.md "Equations of motion").
-    fn bias(&self, q: &[f64; D], qd: &[f64; D]) -> [f64; D] {
+    /// `M(Q)` in any scalar type `S` (for example a dual number that carries a derivative by
+    /// the state): the Hessian of `T` in `Q̇` (exact: `T` is quadratic in `Q̇`).
+    pub fn mass_matrix_in<S: DualNum<f64> + Copy>(&self, q: &[S; D]) -> [[S; D]; D] {
+        type Second<S, const N: usize> = num_dual::Dual2Vec<S, f64, nalgebra::Const<N>>;
+        let coordinates: [Second<S, D>; D] = std::array::from_fn(|k| Second::from_re(q[k]));
+        let (_, _, hess) = hessian(
+            |rates: SVector<Second<S, D>, D>| {
+                let rates: [_; D] = std::array::from_fn(|k| rates[k]);
+                self.kinetic_energy_in(&coordinates, &rates)
+            },
+            SVector::from([S::from(0.0); D]),
+        );
+        std::array::from_fn(|a| std::array::from_fn(|b| hess[(a, b)]))
+    }
+
+    /// `Q̈ = M⁻¹(B τ − h − D Q̇ − K Q)` of this model in any dual type `S`: `M`, `h` as in
+    /// [`NumericModel::mass_matrix_in`], [`NumericModel::bias_in`], the force terms of eq. 27
+    /// as everywhere ([`generalised_force`], [`ModelMatrices::net_force`]), the solve by
+    /// nalgebra's Cholesky factorisation in `S`. `None` if `M` is not positive definite.
+    pub fn acceleration_in<S: DualNum<f64> + Copy + nalgebra::RealField>(
+        &self,
+        matrices: &ModelMatrices<D>,
+        q: &[S; D],
+        qd: &[S; D],
+        tau: &[S; 2],
+    ) -> Option<[S; D]> {
+        let mass = self.mass_matrix_in(q);
+        let bias = self.bias_in(q, qd);
+        let force = generalised_force(*tau, matrices.gear_ratio);
+        let rhs = SVector::<S, D>::from(matrices.net_force(q, qd, &force, &bias));
+        let solution = nalgebra::SMatrix::<S, D, D>::from_fn(|i, j| mass[i][j])
+            .cholesky()?
+            .solve(&rhs);
+        Some(std::array::from_fn(|i| solution[i]))
+    }
+
+    /// `[∂Q̈/∂Q | ∂Q̈/∂Q̇ | ∂Q̈/∂τ]` (`D × (2D + 2)`) of this model by forward-mode AD: one
+    /// `Dual64` direction per column through [`NumericModel::acceleration_in`]. The independent
+    /// reference for the closed-form linearisation. `None` if `M` is not positive definite.
+    pub fn acceleration_jacobian_by_ad(
+        &self,
+        matrices: &ModelMatrices<D>,
+        q: &[f64; D],
+        qd: &[f64; D],
+        tau: &[f64; 2],
+    ) -> Option<nalgebra::DMatrix<f64>> {
+        let mut jacobian = nalgebra::DMatrix::zeros(D, 2 * D + 2);
+        for column in 0..2 * D + 2 {
+            let seed = |index: usize, value: f64| {
+                if index == column {
+                    Dual64::new(value, 1.0)
+                } else {
+                    Dual64::from_re(value)
+                }
+            };
+            let q: [Dual64; D] = std::array::from_fn(|k| seed(k, q[k]));
+            let qd: [Dual64; D] = std::array::from_fn(|k| seed(D + k, qd[k]));
+            let tau: [Dual64; 2] = std::array::from_fn(|k| seed(2 * D + k, tau[k]));
+            let qdd = self.acceleration_in(matrices, &q, &qd, &tau)?;
+            for (i, value) in qdd.iter().enumerate() {
+                jacobian[(i, column)] = value.eps;
+            }
+        }
+        Some(jacobian)
+    }
+
+    /// `h = Ṁ Q̇ − ∂T/∂Q` (MODEL.md "Equations of motion") in any scalar type `S`.
+    pub fn bias_in<S: DualNum<f64> + Copy>(&self, q: &[S; D], qd: &[S; D]) -> [S; D] {
         let mdot_qd = self.mass_matrix_rate_times_rates(q, qd);
         let dt_dq = self.kinetic_energy_gradient(q, qd);
         std::array::from_fn(|k| mdot_qd[k] - dt_dq[k])
@@ -342,24 +412,15 @@ impl<const D: usize> NumericModel<D> {
 impl<const D: usize> Dynamics<D> for NumericModel<D> {
     /// `M_ab = ∂²T/∂Q̇_a∂Q̇_b`, the Hessian of `T` in `Q̇` (exact: `T` is quadratic in `Q̇`).
     fn mass_matrix(&self, q: &[f64; D]) -> [[f64; D]; D] {
-        type Second<const N: usize> = num_dual::Dual2Vec<f64, f64, nalgebra::Const<N>>;
-        let coordinates: [Second<D>; D] = std::array::from_fn(|k| Second::from_re(q[k]));
-        let (_, _, hess) = hessian(
-            |rates: SVector<Second<D>, D>| {
-                let rates: [_; D] = std::array::from_fn(|k| rates[k]);
-                self.kinetic_energy_in(&coordinates, &rates)
-            },
-            SVector::<f64, D>::zeros(),
-        );
-        std::array::from_fn(|a| std::array::from_fn(|b| hess[(a, b)]))
+        self.mass_matrix_in(q)
     }
 
     /// `f = h(θ, 0, θ̇, 0)`, `g = h − f`.
     fn velocity_terms(&self, q: &[f64; D], qd: &[f64; D]) -> ([f64; D], [f64; D]) {
         let rigid =
             |v: &[f64; D]| -> [f64; D] { std::array::from_fn(|k| if k < 2 { v[k] } else { 0.0 }) };
-        let full = self.bias(q, qd);
-        let rigid_part = self.bias(&rigid(q), &rigid(qd));
+        let full = self.bias_in(q, qd);
+        let rigid_part = self.bias_in(&rigid(q), &rigid(qd));
         let coupling = std::array::from_fn(|k| full[k] - rigid_part[k]);
         (rigid_part, coupling)
     }

@@ -1,23 +1,21 @@
 //! Forward dynamics: eq. 27 solved for the accelerations,
 //! `Q̈ = M⁻¹ (B τ − f − g − D Q̇ − K Q)` (MODEL.md), with `M` factorised by Cholesky on the
 //! stack (nalgebra `SMatrix`), so that an evaluation allocates nothing. Every RK4 stage of
-//! [`crate::simulate::simulate`] is one call of [`joint_acceleration`].
+//! [`crate::simulate::simulate`] is one call of [`joint_acceleration`]; the linearisation
+//! (`crate::linear::state_space`) calls [`solve_accelerations`] to reuse the factor of `M`.
 
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{Cholesky, Const, SMatrix, SVector};
 
 use super::SimulationError;
 use crate::model::{Dynamics, ModelMatrices};
 
-/// `B τ = [G_1 τ_1, G_2 τ_2, 0, …]`.
-pub(super) fn generalised_force<const D: usize>(
-    torque: [f64; 2],
-    gear_ratio: [f64; 2],
-) -> [f64; D] {
-    let mut force = [0.0; D];
-    for (joint, slot) in force.iter_mut().enumerate().take(2) {
-        *slot = gear_ratio[joint] * torque[joint];
-    }
-    force
+/// `Q̈` at a state, with the Cholesky factor of the `M(Q)` it was solved with.
+#[derive(Clone, Debug)]
+pub struct Accelerations<const D: usize> {
+    /// `Q̈`, rad/s² and modal units per s².
+    pub qdd: [f64; D],
+    /// `M(Q) = L Lᵀ`.
+    pub mass_factor: Cholesky<f64, Const<D>>,
 }
 
 /// Forward dynamics, eq. 27 solved for the accelerations:
@@ -33,6 +31,23 @@ pub fn joint_acceleration<const D: usize, B: Dynamics<D>>(
     force: &[f64; D],
     time: f64,
 ) -> Result<[f64; D], SimulationError> {
+    solve_accelerations(backend, matrices, q, qd, force, time).map(|solved| solved.qdd)
+}
+
+/// [`joint_acceleration`], keeping the Cholesky factor of `M`: one evaluation of
+/// `M` and `h` (`mass_matrix_and_bias`), checked, then one factorisation and solve.
+///
+/// # Errors
+/// [`SimulationError::NotFinite`] for a non-finite `M`, `h` or `Q̈`,
+/// [`SimulationError::MassNotPositiveDefinite`] if the factorisation fails.
+pub fn solve_accelerations<const D: usize, B: Dynamics<D>>(
+    backend: &B,
+    matrices: &ModelMatrices<D>,
+    q: &[f64; D],
+    qd: &[f64; D],
+    force: &[f64; D],
+    time: f64,
+) -> Result<Accelerations<D>, SimulationError> {
     let (mass, bias) = backend.mass_matrix_and_bias(q, qd);
     for (row, entries) in mass.iter().enumerate() {
         if let Some(col) = entries.iter().position(|v| !v.is_finite()) {
@@ -50,19 +65,11 @@ pub fn joint_acceleration<const D: usize, B: Dynamics<D>>(
             index,
         });
     }
-    let stiffness = &matrices.stiffness;
-    let damping = &matrices.damping;
-    let rhs = SVector::<f64, D>::from_fn(|i, _| {
-        let mut value = force[i] - bias[i];
-        for j in 0..D {
-            value -= damping[i][j] * qd[j] + stiffness[i][j] * q[j];
-        }
-        value
-    });
-    let cholesky = SMatrix::<f64, D, D>::from_fn(|i, j| mass[i][j])
+    let rhs = SVector::<f64, D>::from(matrices.net_force(q, qd, force, &bias));
+    let mass_factor = SMatrix::<f64, D, D>::from_fn(|i, j| mass[i][j])
         .cholesky()
         .ok_or(SimulationError::MassNotPositiveDefinite { time })?;
-    let solution = cholesky.solve(&rhs);
+    let solution = mass_factor.solve(&rhs);
     let mut qdd = [0.0; D];
     for (i, slot) in qdd.iter_mut().enumerate() {
         *slot = solution[i];
@@ -74,5 +81,5 @@ pub fn joint_acceleration<const D: usize, B: Dynamics<D>>(
             });
         }
     }
-    Ok(qdd)
+    Ok(Accelerations { qdd, mass_factor })
 }

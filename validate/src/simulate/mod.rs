@@ -19,13 +19,12 @@ pub mod rk4;
 pub mod stability;
 pub mod torque;
 
-pub use forward::joint_acceleration;
+pub use forward::{joint_acceleration, solve_accelerations, Accelerations};
 pub use rk4::rk4_step;
 pub use stability::{max_stable_step, rk4_step_limit, stability_limit_of, StabilityLimit};
 
 use crate::linear::modal::{ComplexEigenvalue, ModalError};
-use crate::model::{Dynamics, ModelMatrices};
-use forward::generalised_force;
+use crate::model::{generalised_force, Dynamics, ModelMatrices};
 use torque::{Torque, TorqueError};
 
 /// Default bound on every `|Q_i|` and `|Q̇_i|` (rad, rad/s, modal units) beyond which a run
@@ -305,7 +304,7 @@ pub fn simulate<const D: usize, B: Dynamics<D>>(
         // k·h rather than a running sum, so times do not accumulate round-off.
         let t = k as f64 * h;
         let held_torque = torque.held_over_step(t, h);
-        let force = generalised_force::<D>(held_torque, matrices.gear_ratio);
+        let force = generalised_force::<f64, D>(held_torque, matrices.gear_ratio);
         let qdd = joint_acceleration(backend, matrices, &q, &qd, &force, t)?;
         trajectory.time.push(t);
         trajectory.q.push(q);
