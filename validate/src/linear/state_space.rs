@@ -25,7 +25,7 @@
 //! `B_d = ∫₀^h e^{As} ds B` (nalgebra's matrix exponential).
 //!
 //! Eigenvalues ([`StateSpace::eigenvalues`]): an exactly zero column `j` of `A` (θ1 always,
-//! since `M` and `h` do not depend on θ1; at rest with free hubs also θ2 and both hub rates)
+//! since `M` and `h` do not depend on θ1; at rest with no torque also θ2 and both hub rates)
 //! is an exact eigenvalue `0` with eigenvector `e_j`, and expanding `det(A − λI)` along that
 //! column leaves the eigenvalues of `A` without row and column `j`. These are removed before
 //! the eigensolver, since their Jordan blocks would perturb the other eigenvalues at the `√ε`
