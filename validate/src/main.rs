@@ -38,6 +38,9 @@ enum Command {
     /// The assumed-modes frequencies for every tip-load preset and 1 to 6 modes per link
     /// against the exact ones: relative errors, largest stable RK4 step, error figure.
     Convergence(cli::convergence::ConvergenceArgs),
+    /// Exact linearisation at an operating point (Q, Q̇, τ): A, B, C, D, eigenvalues,
+    /// optionally discretised by zero-order hold.
+    Linearise(cli::linearise::LineariseArgs),
 }
 
 fn main() -> ExitCode {
@@ -50,6 +53,7 @@ fn main() -> ExitCode {
         Command::Eval(args) => cli::eval::run(args),
         Command::Exact(args) => cli::exact::run(args),
         Command::Convergence(args) => cli::convergence::run(args),
+        Command::Linearise(args) => cli::linearise::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -162,8 +162,8 @@ pub fn frame_samples(time: &[f64], fps: u32) -> Vec<usize> {
 }
 
 /// What every frame shares.
-struct Scene<'a, const D: usize> {
-    trajectory: &'a Trajectory<D>,
+struct Scene<'a, const DOF: usize> {
+    trajectory: &'a Trajectory<DOF>,
     /// The drawn arm at every frame.
     shapes: Vec<ArmShape>,
     /// The drawn tip at every sample.
@@ -174,7 +174,7 @@ struct Scene<'a, const D: usize> {
     payload: bool,
 }
 
-impl<const D: usize> Scene<'_, D> {
+impl<const DOF: usize> Scene<'_, DOF> {
     /// Draws frame `frame` (showing sample `sample`).
     fn draw<DB: DrawingBackend>(
         &self,
@@ -214,10 +214,10 @@ impl<const D: usize> Scene<'_, D> {
 
 /// Writes the animation of `trajectory` to `path` (see the module doc); `title` heads every
 /// frame and `payload` says whether the arm carries a payload (drawn as a disc).
-pub fn write_animation<const D: usize>(
+pub fn write_animation<const DOF: usize>(
     path: &Path,
     geometry: &ArmGeometry,
-    trajectory: &Trajectory<D>,
+    trajectory: &Trajectory<DOF>,
     title: &str,
     payload: bool,
     options: &AnimationOptions,
@@ -288,9 +288,9 @@ const QUANTISER_SPEED: i32 = 30;
 
 /// Draws every frame into an RGB buffer, quantises it to a 256-colour palette (both in
 /// parallel, a batch at a time) and writes the frames in order to the GIF file, looping.
-fn encode<const D: usize>(
+fn encode<const DOF: usize>(
     path: &Path,
-    scene: &Scene<'_, D>,
+    scene: &Scene<'_, DOF>,
     samples: &[usize],
     options: &AnimationOptions,
 ) -> Result<(), AnimationError> {

@@ -92,9 +92,9 @@ fn display_amplitude(
 
 /// The figures `modal_hubs_free` and `modal_hubs_clamped` of `linearised` at `q0`;
 /// `context` (the model and configuration, one line) goes under each title.
-pub fn modal_figures<const D: usize>(
-    linearised: &LinearisedModel<D>,
-    q0: &[f64; D],
+pub fn modal_figures<const DOF: usize>(
+    linearised: &LinearisedModel<DOF>,
+    q0: &[f64; DOF],
     geometry: &ArmGeometry,
     reach: f64,
     context: &str,
@@ -213,8 +213,8 @@ mod tests {
         let mut q0 = vec![0.0; 6];
         q0[1] = 0.4;
         let reach = model.spec.links[0].length + model.spec.links[1].length;
-        let figures = crate::with_model!(&model, D, |arm, matrices| {
-            let q: [f64; D] = std::array::from_fn(|k| q0[k]);
+        let figures = crate::with_model!(&model, DOF, |arm, matrices| {
+            let q: [f64; DOF] = std::array::from_fn(|k| q0[k]);
             let linearised = LinearisedModel::of_backend(&arm, &matrices, &q);
             modal_figures(&linearised, &q, &geometry, reach, "test")
         })

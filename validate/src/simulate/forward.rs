@@ -1,12 +1,22 @@
 //! Forward dynamics: eq. 27 solved for the accelerations,
 //! `Q̈ = M⁻¹ (B τ − f − g − D Q̇ − K Q)` (MODEL.md), with `M` factorised by Cholesky on the
 //! stack (nalgebra `SMatrix`), so that an evaluation allocates nothing. Every RK4 stage of
-//! [`crate::simulate::simulate`] is one call of [`joint_acceleration`].
+//! [`crate::simulate::simulate`] is one call of [`joint_acceleration`]; the linearisation
+//! (`crate::linear::state_space`) calls [`solve_accelerations`] to reuse the factor of `M`.
 
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{Cholesky, Const, SMatrix, SVector};
 
 use super::SimulationError;
 use crate::model::{Dynamics, ModelMatrices};
+
+/// `Q̈` at a state, with the Cholesky factor of the `M(Q)` it was solved with.
+#[derive(Clone, Debug)]
+pub struct Accelerations<const DOF: usize> {
+    /// `Q̈`, rad/s² and modal units per s².
+    pub qdd: [f64; DOF],
+    /// `M(Q) = L Lᵀ`.
+    pub mass_factor: Cholesky<f64, Const<DOF>>,
+}
 
 /// Forward dynamics, eq. 27 solved for the accelerations:
 /// `Q̈ = M⁻¹ (B τ − h − D Q̇ − K Q)` with `h = f + g` — one evaluation of
@@ -22,20 +32,37 @@ pub fn joint_acceleration<const DOF: usize, B: Dynamics<DOF>>(
     force: &[f64; DOF],
     time: f64,
 ) -> Result<[f64; DOF], SimulationError> {
-    let terms = backend.mass_matrix_and_bias(q, qd);
-    acceleration_from_terms(matrices, (&terms.0, &terms.1), (q, qd), force, time)
+    solve_accelerations(backend, matrices, q, qd, force, time).map(|solved| solved.qdd)
+}
+
+/// [`joint_acceleration`], keeping the Cholesky factor of `M`: one evaluation of `M` and `h`
+/// (`mass_matrix_and_bias`), then [`acceleration_from_terms`].
+///
+/// # Errors
+/// [`SimulationError::NotFinite`] for a non-finite `M`, `h` or `Q̈`,
+/// [`SimulationError::MassNotPositiveDefinite`] if the factorisation fails.
+pub fn solve_accelerations<const DOF: usize, B: Dynamics<DOF>>(
+    backend: &B,
+    matrices: &ModelMatrices<DOF>,
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    force: &[f64; DOF],
+    time: f64,
+) -> Result<Accelerations<DOF>, SimulationError> {
+    let (mass, bias) = backend.mass_matrix_and_bias(q, qd);
+    acceleration_from_terms(matrices, (&mass, &bias), (q, qd), force, time)
 }
 
 /// The linear-algebra share of [`joint_acceleration`] for given `M` and `h`: the right-hand
-/// side `B τ − h − D Q̇ − K Q` and its stack Cholesky solve, with every input and output
-/// checked to be finite.
+/// side `B τ − h − D Q̇ − K Q` ([`ModelMatrices::net_force`]) and its stack Cholesky solve,
+/// with every input and output checked to be finite.
 pub fn acceleration_from_terms<const DOF: usize>(
     matrices: &ModelMatrices<DOF>,
     (mass, bias): (&[[f64; DOF]; DOF], &[f64; DOF]),
     (q, qd): (&[f64; DOF], &[f64; DOF]),
     force: &[f64; DOF],
     time: f64,
-) -> Result<[f64; DOF], SimulationError> {
+) -> Result<Accelerations<DOF>, SimulationError> {
     for (row, entries) in mass.iter().enumerate() {
         if let Some(col) = entries.iter().position(|v| !v.is_finite()) {
             return Err(SimulationError::NotFinite {
@@ -52,19 +79,11 @@ pub fn acceleration_from_terms<const DOF: usize>(
             index,
         });
     }
-    let stiffness = &matrices.stiffness;
-    let damping = &matrices.damping;
-    let rhs = SVector::<f64, DOF>::from_fn(|i, _| {
-        let mut value = force[i] - bias[i];
-        for j in 0..DOF {
-            value -= damping[i][j] * qd[j] + stiffness[i][j] * q[j];
-        }
-        value
-    });
-    let cholesky = SMatrix::<f64, DOF, DOF>::from_fn(|i, j| mass[i][j])
+    let rhs = SVector::<f64, DOF>::from(matrices.net_force(q, qd, force, bias));
+    let mass_factor = SMatrix::<f64, DOF, DOF>::from_fn(|i, j| mass[i][j])
         .cholesky()
         .ok_or(SimulationError::MassNotPositiveDefinite { time })?;
-    let solution = cholesky.solve(&rhs);
+    let solution = mass_factor.solve(&rhs);
     let mut qdd = [0.0; DOF];
     for (i, slot) in qdd.iter_mut().enumerate() {
         *slot = solution[i];
@@ -76,5 +95,5 @@ pub fn acceleration_from_terms<const DOF: usize>(
             });
         }
     }
-    Ok(qdd)
+    Ok(Accelerations { qdd, mass_factor })
 }

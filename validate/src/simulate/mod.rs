@@ -19,7 +19,7 @@ pub mod rk4;
 pub mod stability;
 pub mod torque;
 
-pub use forward::joint_acceleration;
+pub use forward::{joint_acceleration, solve_accelerations, Accelerations};
 pub use rk4::rk4_step;
 pub use stability::{max_stable_step, rk4_step_limit, stability_limit_of, StabilityLimit};
 
