@@ -7,7 +7,8 @@
 //!   every mode count up to six is available: `M(Q₀)` is the numeric energy-based model's
 //!   (`numeric.rs`, quadrature of `½ρ|ṙ|²` and automatic differentiation), `K` the modal
 //!   stiffness of `model_spec`. The numeric model is the project's reference for `M` and is
-//!   cross-checked against the generated closed form to 1e-10 for 1–3 modes; writing a
+//!   cross-checked against the generated closed form to 1e-10 for the mode counts of the
+//!   generated modules (`generated::MODULES`); writing a
 //!   third formula for `M(Q₀)` out of the modal constants would be one more implementation of
 //!   the same thing to keep in step.
 //! - **Rayleigh–Ritz.** `M(Q₀)` and `K` are the continuous arm's linearised kinetic and
