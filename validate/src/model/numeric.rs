@@ -251,7 +251,11 @@ impl<const DOF: usize> NumericModel<DOF> {
     }
 
     /// `∂T/∂Q` at `(Q, Q̇)` (gradient in `Q` by a dual vector), in any scalar type `S`.
-    fn kinetic_energy_gradient<S: DualNum<f64> + Copy>(&self, q: &[S; DOF], qd: &[S; DOF]) -> [S; DOF] {
+    fn kinetic_energy_gradient<S: DualNum<f64> + Copy>(
+        &self,
+        q: &[S; DOF],
+        qd: &[S; DOF],
+    ) -> [S; DOF] {
         let rates: [DualVec<S, f64, nalgebra::Const<DOF>>; DOF] =
             std::array::from_fn(|k| DualVec::from_re(qd[k]));
         let (_, grad) = gradient(
@@ -366,9 +370,14 @@ impl<const DOF: usize> Dynamics<DOF> for NumericModel<DOF> {
     }
 
     /// `f = h(θ, 0, θ̇, 0)`, `g = h − f`.
-    fn rigid_and_coupling_terms(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> ([f64; DOF], [f64; DOF]) {
-        let rigid =
-            |v: &[f64; DOF]| -> [f64; DOF] { std::array::from_fn(|k| if k < 2 { v[k] } else { 0.0 }) };
+    fn rigid_and_coupling_terms(
+        &self,
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+    ) -> ([f64; DOF], [f64; DOF]) {
+        let rigid = |v: &[f64; DOF]| -> [f64; DOF] {
+            std::array::from_fn(|k| if k < 2 { v[k] } else { 0.0 })
+        };
         let full = self.bias_in(q, qd);
         let rigid_part = self.bias_in(&rigid(q), &rigid(qd));
         let coupling = std::array::from_fn(|k| full[k] - rigid_part[k]);
