@@ -1,9 +1,547 @@
-//! The Python module `flexarm`: the closed-form model of the two-link flexible arm from
-//! Python, numpy in and numpy out.
-use pyo3::prelude::*;
+//! The Python module `flexarm`: the closed-form model of the planar two-link flexible arm
+//! (docs/MODEL.md, eq. 27: `M(Q) Q̈ + f + g + D Q̇ + K Q = B τ`) from Python, numpy in and
+//! numpy out, on the generated code of `generated::modes1/2/3` through `validate`, exactly as
+//! the `flexarm` command evaluates it.
+//!
+//! - [`Model`]: the terms of eq. 27 at a state or a batch of states, energies, tip
+//!   positions, forward dynamics, RK4 runs (open-loop or under a Python controller) and the
+//!   linearised modal analysis.
+//! - `flexarm.reproduce`: the paper's experiment into a directory.
+//!
+//! Errors are `ValueError`s carrying the messages of the `flexarm` command.
 
+mod arm;
+mod convert;
+
+use std::path::PathBuf;
+
+use model_spec::{Experiment, ModalModel, Spec, TipLoadPreset};
+use numpy::{AllowTypeChange, PyArray1, PyArrayLikeDyn, PyUntypedArrayMethods};
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyString};
+use validate::model::coordinate_names;
+use validate::simulate::torque::Torque;
+use validate::simulate::{SimulationError, SimulationOptions};
+
+use arm::{arm_of, Arm, Run};
+use convert::{array, common_rows, dict_to_toml, json_to_py, toml_to_py, value_error, Batch, Layout};
+
+/// The names of the two motor torques.
+const TORQUE_NAMES: [&str; 2] = ["tau1", "tau2"];
+
+/// The arm model of a spec: Table I of the paper unless another spec is given.
+///
+/// ``Model(spec=None, payload_kg=None, modes_per_link=None, tip_loads=None)``
+///
+/// - ``spec``: ``None`` (the paper's Table I, ``model_spec/specs/paper.toml``), the path of a
+///   spec file (TOML), or a dict with the spec file's keys (``name``, ``modes_per_link``,
+///   ``tip_loads``, ``link`` (a list of two dicts ``rho``, ``ei``, ``length``), ``hub``,
+///   ``payload``, ``damping``).
+/// - ``payload_kg``, ``modes_per_link`` (1, 2 or 3), ``tip_loads`` (``"physical"`` or
+///   ``"as_printed"``) replace the spec's values, as ``--payload-kg``, ``--modes`` and
+///   ``--tip-loads`` do for the ``flexarm`` command. ``None`` keeps the spec's: for the
+///   paper's spec, 0.0 kg, 2 modes per link and ``"physical"``.
+///
+/// Coordinates ``Q = [θ1, θ2, q11, …, q1n, q21, …, q2n]`` (rad, rad, modal units), ``dof =
+/// 2 + 2 n`` of them; SI units throughout. Every method that takes a state accepts one state,
+/// shape ``(dof,)``, or a batch, shape ``(k, dof)``, and returns one result or a batch of
+/// ``k`` (the loop runs in Rust); a single state broadcasts against a batch.
+///
+/// Raises ``ValueError`` with the ``flexarm`` command's message for an invalid spec or
+/// option.
+#[pyclass(frozen, module = "flexarm")]
+struct Model {
+    /// The generated module and constant matrices of the spec.
+    arm: Box<dyn Arm>,
+    /// The spec with the overrides applied.
+    spec: Spec,
+    /// `θ1, θ2, q11, …`.
+    coordinates: Vec<String>,
+    /// `dθ1, dθ2, dq11, …`.
+    rates: Vec<String>,
+}
+
+/// The spec named by the `spec` argument.
+fn spec_of(spec: Option<&Bound<'_, PyAny>>) -> PyResult<Spec> {
+    let Some(spec) = spec else {
+        return Ok(Spec::paper());
+    };
+    if let Ok(dict) = spec.cast::<PyDict>() {
+        return Spec::from_toml_str(&dict_to_toml(dict)?).map_err(value_error);
+    }
+    let path: PathBuf = spec.extract().map_err(|_| {
+        PyTypeError::new_err("spec: expected None, a path of a spec file or a dict of its keys")
+    })?;
+    Spec::from_path(&path).map_err(value_error)
+}
+
+impl Model {
+    fn layout<'a>(&'a self, name: &'a str, entries: &'a [String]) -> Layout<'a> {
+        Layout {
+            name,
+            entries,
+            modes_per_link: Some(self.spec.modes_per_link),
+        }
+    }
+
+    fn read_q(&self, q: &Bound<'_, PyAny>) -> PyResult<Batch> {
+        Batch::read(q, &self.layout("q", &self.coordinates))
+    }
+
+    fn read_qd(&self, qd: &Bound<'_, PyAny>) -> PyResult<Batch> {
+        Batch::read(qd, &self.layout("qd", &self.rates))
+    }
+
+    /// A state argument that must be a single vector (an initial state).
+    fn read_single(&self, name: &str, value: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<f64>> {
+        let dof = self.arm.dof();
+        let Some(value) = value else {
+            return Ok(vec![0.0; dof]);
+        };
+        let entries = if name == "qd0" {
+            &self.rates
+        } else {
+            &self.coordinates
+        };
+        let batch = Batch::read(value, &self.layout(name, entries))?;
+        if common_rows(&[(name, &batch)])?.is_some() {
+            return Err(value_error(format!(
+                "{name}: expected one state of shape ({dof},), got a batch"
+            )));
+        }
+        Ok(batch.row(0).to_vec())
+    }
+
+    /// Evaluates `each` on every vector of the batch, writing `width` outputs per vector
+    /// into an array of `shape`, batched like the inputs.
+    fn map_states<'py>(
+        py: Python<'py>,
+        batches: &[(&str, &Batch)],
+        shape: &[usize],
+        mut each: impl FnMut(usize, &mut [f64]) -> PyResult<()>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let rows = common_rows(batches)?;
+        let width: usize = shape.iter().product();
+        let count = rows.unwrap_or(1);
+        let mut values = vec![0.0; count * width];
+        for (k, out) in values.chunks_exact_mut(width.max(1)).enumerate().take(count) {
+            each(k, out)?;
+        }
+        array(py, values, rows, shape)
+    }
+
+    /// The columns of a run as a dict of arrays.
+    fn run_dict<'py>(&self, py: Python<'py>, run: Run) -> PyResult<Bound<'py, PyDict>> {
+        let dof = self.arm.dof();
+        let samples = run.time.len();
+        let dict = PyDict::new(py);
+        dict.set_item("t", PyArray1::from_vec(py, run.time))?;
+        dict.set_item("q", array(py, run.q, Some(samples), &[dof])?)?;
+        dict.set_item("qd", array(py, run.qd, Some(samples), &[dof])?)?;
+        dict.set_item("tau", array(py, run.torque, Some(samples), &[2])?)?;
+        dict.set_item("a", array(py, run.tip_acceleration, Some(samples), &[2])?)?;
+        dict.set_item("energy", PyArray1::from_vec(py, run.energy))?;
+        Ok(dict)
+    }
+}
+
+#[pymethods]
+impl Model {
+    #[new]
+    #[pyo3(signature = (spec=None, payload_kg=None, modes_per_link=None, tip_loads=None))]
+    fn new(
+        spec: Option<&Bound<'_, PyAny>>,
+        payload_kg: Option<f64>,
+        modes_per_link: Option<usize>,
+        tip_loads: Option<&str>,
+    ) -> PyResult<Model> {
+        let mut spec = spec_of(spec)?;
+        if let Some(kg) = payload_kg {
+            spec = spec.with_payload_mass(kg).map_err(value_error)?;
+        }
+        if let Some(n) = modes_per_link {
+            spec = spec.with_modes_per_link(n).map_err(value_error)?;
+        }
+        if let Some(name) = tip_loads {
+            let preset = TipLoadPreset::from_name(name).map_err(value_error)?;
+            spec = spec.with_tip_loads(preset);
+        }
+        let modal_model = ModalModel::new(&spec).map_err(value_error)?;
+        let arm = arm_of(&modal_model).map_err(value_error)?;
+        let coordinates = coordinate_names(spec.modes_per_link);
+        let rates = coordinates.iter().map(|name| format!("d{name}")).collect();
+        Ok(Model {
+            arm,
+            spec,
+            coordinates,
+            rates,
+        })
+    }
+
+    /// Number of generalised coordinates, ``2 + 2 n`` for ``n`` modes per link.
+    #[getter]
+    fn dof(&self) -> usize {
+        self.arm.dof()
+    }
+
+    /// Assumed modes per link ``n``.
+    #[getter]
+    fn modes_per_link(&self) -> usize {
+        self.spec.modes_per_link
+    }
+
+    /// The coordinate names ``["θ1", "θ2", "q11", …, "q2n"]``, in the order of ``Q``.
+    #[getter]
+    fn coordinates(&self) -> Vec<String> {
+        self.coordinates.clone()
+    }
+
+    /// The model's spec as a dict with the spec file's keys (overrides applied);
+    /// ``Model(spec=model.params)`` is the same model.
+    #[getter]
+    fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let table: toml::Table = toml::from_str(&self.spec.to_toml())
+            .map_err(|error| value_error(format!("spec as TOML: {error}")))?;
+        toml_to_py(py, &toml::Value::Table(table))
+    }
+
+    /// ``M(Q)``, symmetric positive definite, SI units: shape ``(dof, dof)`` for ``q`` of
+    /// shape ``(dof,)``, ``(k, dof, dof)`` for ``(k, dof)``.
+    fn mass_matrix<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let q = self.read_q(q)?;
+        let dof = self.arm.dof();
+        Self::map_states(py, &[("q", &q)], &[dof, dof], |k, out| {
+            self.arm.mass_matrix(q.row(k), out);
+            Ok(())
+        })
+    }
+
+    /// The bias ``h(Q, Q̇) = f + g``: shape ``(dof,)`` or ``(k, dof)``.
+    fn bias<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (q, qd) = (self.read_q(q)?, self.read_qd(qd)?);
+        Self::map_states(py, &[("q", &q), ("qd", &qd)], &[self.arm.dof()], |k, out| {
+            self.arm.bias(q.row(k), qd.row(k), out);
+            Ok(())
+        })
+    }
+
+    /// The rigid terms ``f(θ, θ̇)`` (``h`` at ``q = q̇ = 0``: rigid Coriolis and
+    /// centrifugal): shape ``(dof,)`` or ``(k, dof)``.
+    fn rigid_terms<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (q, qd) = (self.read_q(q)?, self.read_qd(qd)?);
+        let mut coupling = vec![0.0; self.arm.dof()];
+        Self::map_states(py, &[("q", &q), ("qd", &qd)], &[self.arm.dof()], |k, out| {
+            self.arm
+                .rigid_and_coupling_terms(q.row(k), qd.row(k), out, &mut coupling);
+            Ok(())
+        })
+    }
+
+    /// The coupling terms ``g(Q, Q̇) = h − f`` (joint–modal interaction): shape ``(dof,)``
+    /// or ``(k, dof)``.
+    fn coupling_terms<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (q, qd) = (self.read_q(q)?, self.read_qd(qd)?);
+        let mut rigid = vec![0.0; self.arm.dof()];
+        Self::map_states(py, &[("q", &q), ("qd", &qd)], &[self.arm.dof()], |k, out| {
+            self.arm
+                .rigid_and_coupling_terms(q.row(k), qd.row(k), &mut rigid, out);
+            Ok(())
+        })
+    }
+
+    /// The stiffness matrix ``K``, shape ``(dof, dof)`` (zero rigid rows and columns).
+    #[getter]
+    fn stiffness<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let dof = self.arm.dof();
+        array(py, self.arm.stiffness(), None, &[dof, dof])
+    }
+
+    /// The damping matrix ``D``, shape ``(dof, dof)`` (zero rigid rows and columns).
+    #[getter]
+    fn damping<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let dof = self.arm.dof();
+        array(py, self.arm.damping(), None, &[dof, dof])
+    }
+
+    /// Forward dynamics ``Q̈ = M⁻¹ (B τ − h − D Q̇ − K Q)`` with ``B τ = [G1 τ1, G2 τ2, 0,
+    /// …]``, exactly as each RK4 stage of ``simulate`` evaluates it: ``tau`` (motor torques,
+    /// N m) of shape ``(2,)`` or ``(k, 2)``; returns shape ``(dof,)`` or ``(k, dof)``.
+    fn acceleration<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        tau: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (q, qd) = (self.read_q(q)?, self.read_qd(qd)?);
+        let names = TORQUE_NAMES.map(String::from);
+        let tau = Batch::read(
+            tau,
+            &Layout {
+                name: "tau",
+                entries: &names,
+                modes_per_link: None,
+            },
+        )?;
+        let batches = [("q", &q), ("qd", &qd), ("tau", &tau)];
+        Self::map_states(py, &batches, &[self.arm.dof()], |k, out| {
+            let torque = [tau.row(k)[0], tau.row(k)[1]];
+            self.arm
+                .acceleration(q.row(k), qd.row(k), torque, out)
+                .map_err(value_error)
+        })
+    }
+
+    /// Kinetic energy ``T(Q, Q̇)``, J: a float, or shape ``(k,)`` for a batch.
+    fn kinetic_energy<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (q, qd) = (self.read_q(q)?, self.read_qd(qd)?);
+        let energies = Self::map_states(py, &[("q", &q), ("qd", &qd)], &[], |k, out| {
+            out[0] = self.arm.kinetic_energy(q.row(k), qd.row(k));
+            Ok(())
+        })?;
+        scalar_if_single(energies)
+    }
+
+    /// Strain energy ``U(q) = ½ qᵀ K q``, J: a float, or shape ``(k,)`` for a batch.
+    fn potential_energy<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let q = self.read_q(q)?;
+        let energies = Self::map_states(py, &[("q", &q)], &[], |k, out| {
+            out[0] = self.arm.potential_energy(q.row(k));
+            Ok(())
+        })?;
+        scalar_if_single(energies)
+    }
+
+    /// Inertial positions ``[p2, p3]`` of the joint-2 origin and of the tip, m: shape
+    /// ``(2, 2)`` (rows p2, p3; columns x, y) or ``(k, 2, 2)``.
+    fn tip_positions<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let q = self.read_q(q)?;
+        Self::map_states(py, &[("q", &q)], &[2, 2], |k, out| {
+            out.copy_from_slice(self.arm.tip_positions(q.row(k)).as_flattened());
+            Ok(())
+        })
+    }
+
+    /// One RK4 run from ``(q0, qd0)`` (default rest at ``Q = 0``) at a fixed ``step`` (s)
+    /// for ``duration`` (s), the torque sampled at the start of each step and held over it,
+    /// as ``flexarm simulate`` runs it (same checks: the step against RK4's stability
+    /// region, divergence).
+    ///
+    /// ``torque``:
+    ///
+    /// - ``"paper"``: the paper's bang-bang profile (the experiment
+    ///   ``model_spec/experiments/paper_payload_sweep.toml``);
+    /// - an array of shape ``(n, 2)``: sample ``k`` is held over ``[k step, (k+1) step)``,
+    ///   the last one to the end (so ``simulate(torque=run["tau"])`` repeats a run);
+    /// - a callable ``(t, q, qd) -> (2,)``: called at the start of every step with the time
+    ///   and the state there (arrays of shape ``(dof,)``, copies); its result is held over
+    ///   the step, so a feedback controller runs as it would at the sample rate
+    ///   ``1 / step``. An exception it raises stops the run and propagates.
+    ///
+    /// Returns a dict of arrays, the columns of ``flexarm simulate``'s CSV, one row per
+    /// sample ``t_k = k step`` including ``t = 0``: ``t`` ``(N,)``, ``q`` and ``qd``
+    /// ``(N, dof)``, ``tau`` ``(N, 2)`` (the held torques), ``a`` ``(N, 2)`` (the end-point
+    /// transverse accelerations ``a1``, ``a2``, m/s²), ``energy`` ``(N,)`` (``T + U``, J).
+    #[pyo3(signature = (duration=5.0, step=1e-3, torque=None, q0=None, qd0=None))]
+    fn simulate<'py>(
+        &self,
+        py: Python<'py>,
+        duration: f64,
+        step: f64,
+        torque: Option<&Bound<'py, PyAny>>,
+        q0: Option<&Bound<'py, PyAny>>,
+        qd0: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let options = SimulationOptions::new(step, duration);
+        let q0 = self.read_single("q0", q0)?;
+        let qd0 = self.read_single("qd0", qd0)?;
+        let run = match torque {
+            Some(callable) if callable.is_callable() => {
+                self.simulate_with_callable(py, callable, &q0, &qd0, &options)?
+            }
+            _ => {
+                let torque = open_loop_torque(torque, step)?;
+                py.detach(|| self.arm.simulate(&torque, &q0, &qd0, &options))
+                    .map_err(value_error)?
+            }
+        };
+        self.run_dict(py, run)
+    }
+
+    /// The linearised modal analysis at rest at ``θ1 = 0``, ``θ2 = theta2`` (rad),
+    /// ``q = 0`` (``M(Q) Q̈ + D Q̇ + K Q = 0``), flexible modes only, as ``flexarm modal
+    /// --json`` reports it, with the mode shapes:
+    ///
+    /// - ``hubs_free`` (the arm as simulated): ``undamped_hz``, ``damped_hz``,
+    ///   ``damping_ratio``, ``overdamped_per_s``, ``link`` (1 or 2, the link that stores
+    ///   most of each mode's strain energy), ``strain_energy_share_link1``, and
+    ///   ``mode_shapes`` of shape ``(modes, dof)``, one row per ``undamped_hz``,
+    ///   mass-normalised (``φᵀ M φ = 1``);
+    /// - ``hubs_clamped``: ``undamped_hz``, ``damped_hz``, ``damping_ratio``,
+    ///   ``mode_shapes`` (rigid entries zero);
+    /// - ``max_stable_step_s``: the largest stable RK4 step, s (``None`` if unlimited).
+    #[pyo3(signature = (theta2=0.0))]
+    fn modal<'py>(&self, py: Python<'py>, theta2: f64) -> PyResult<Bound<'py, PyAny>> {
+        if !theta2.is_finite() {
+            return Err(value_error(format!(
+                "theta2 must be a finite angle in rad, got {theta2}"
+            )));
+        }
+        let modal = self
+            .arm
+            .modal(theta2, self.spec.modes_per_link)
+            .map_err(value_error)?;
+        let report = serde_json::to_value(&modal.report).map_err(value_error)?;
+        let result = json_to_py(py, &report)?;
+        let dof = self.arm.dof();
+        for (key, shapes) in [
+            ("hubs_free", modal.hubs_free_shapes),
+            ("hubs_clamped", modal.hubs_clamped_shapes),
+        ] {
+            let count = shapes.len();
+            result
+                .get_item(key)?
+                .set_item("mode_shapes", array(py, shapes.concat(), Some(count), &[dof])?)?;
+        }
+        Ok(result)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Model(spec={:?}, payload_kg={:?}, modes_per_link={}, tip_loads={:?})",
+            self.spec.name,
+            self.spec.payload.mass,
+            self.spec.modes_per_link,
+            self.spec.tip_loads.as_str()
+        )
+    }
+}
+
+impl Model {
+    /// A run under a Python controller (see `simulate`).
+    fn simulate_with_callable(
+        &self,
+        py: Python<'_>,
+        callable: &Bound<'_, PyAny>,
+        q0: &[f64],
+        qd0: &[f64],
+        options: &SimulationOptions,
+    ) -> PyResult<Run> {
+        let names = TORQUE_NAMES.map(String::from);
+        let layout = Layout {
+            name: "the torque callable's result",
+            entries: &names,
+            modes_per_link: None,
+        };
+        // The controller's own exception, re-raised as it is once the run has stopped.
+        let mut raised: Option<PyErr> = None;
+        let mut feedback = |t: f64, q: &[f64], qd: &[f64]| -> Result<[f64; 2], String> {
+            let result = callable
+                .call1((t, PyArray1::from_slice(py, q), PyArray1::from_slice(py, qd)))
+                .map_err(|error| {
+                    let message = error.to_string();
+                    raised = Some(error);
+                    message
+                })?;
+            let torque = Batch::read(&result, &layout).map_err(|error| error.to_string())?;
+            if common_rows(&[(layout.name, &torque)])
+                .map_err(|error| error.to_string())?
+                .is_some()
+            {
+                return Err(format!("{}: expected shape (2,), got a batch", layout.name));
+            }
+            Ok([torque.row(0)[0], torque.row(0)[1]])
+        };
+        let run = self
+            .arm
+            .simulate_with_feedback(&mut feedback, q0, qd0, options);
+        match (run, raised) {
+            (Err(SimulationError::TorqueInput { .. }), Some(error)) => Err(error),
+            (run, _) => run.map_err(value_error),
+        }
+    }
+}
+
+/// A Python array-like result of one value per state: a float for a single state.
+fn scalar_if_single(values: Bound<'_, PyAny>) -> PyResult<Bound<'_, PyAny>> {
+    let array: PyArrayLikeDyn<'_, f64, AllowTypeChange> = values.extract()?;
+    if array.ndim() == 0 {
+        values.call_method0("item")
+    } else {
+        Ok(values)
+    }
+}
+
+/// The open-loop torque named by `simulate`'s `torque` argument (`None` is `"paper"`).
+fn open_loop_torque(torque: Option<&Bound<'_, PyAny>>, step: f64) -> PyResult<Torque> {
+    let paper = || Torque::try_from(&Experiment::paper().torque).map_err(value_error);
+    let Some(torque) = torque else {
+        return paper();
+    };
+    if let Ok(name) = torque.cast::<PyString>() {
+        return match name.to_str()? {
+            "paper" => paper(),
+            other => Err(value_error(format!(
+                "torque: expected \"paper\", an array of shape (n, 2) or a callable \
+                 (t, q, qd) -> (2,), got {other:?}"
+            ))),
+        };
+    }
+    let names = TORQUE_NAMES.map(String::from);
+    let samples = Batch::read(
+        torque,
+        &Layout {
+            name: "torque",
+            entries: &names,
+            modes_per_link: None,
+        },
+    )?;
+    let Some(count) = common_rows(&[("torque", &samples)])? else {
+        return Err(value_error(
+            "torque: expected samples of shape (n, 2), got one pair of shape (2,)",
+        ));
+    };
+    let times = (0..count).map(|k| k as f64 * step).collect();
+    let values = (0..count)
+        .map(|k| [samples.row(k)[0], samples.row(k)[1]])
+        .collect();
+    Torque::from_samples(times, values).map_err(value_error)
+}
+
+/// The closed-form dynamics of a planar two-link flexible manipulator with payload
+/// (Ahmad & Mohamed; docs/MODEL.md): the model, simulation and modal analysis from Python.
 #[pymodule]
 fn flexarm(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    module.add_class::<Model>()?;
     Ok(())
 }

@@ -9,6 +9,7 @@ use model_spec::ModalModel;
 use serde::Serialize;
 
 use super::CliResult;
+use validate::model::coordinate_names;
 use super::ModelArgs;
 
 /// Options of `flexarm eval`.
@@ -89,17 +90,6 @@ pub enum StateError {
         /// The value.
         value: f64,
     },
-}
-
-/// The coordinate names `θ1, θ2, q11, …` for `modes` modes per link.
-pub fn coordinate_names(modes: usize) -> Vec<String> {
-    let mut names = vec!["θ1".to_string(), "θ2".to_string()];
-    for link in 1..=2 {
-        for mode in 1..=modes {
-            names.push(format!("q{link}{mode}"));
-        }
-    }
-    names
 }
 
 /// Parses `text` as exactly `2 + 2 · modes` finite comma-separated numbers.

@@ -6,7 +6,6 @@ use std::io::Write;
 
 use clap::Args;
 use model_spec::{ModalModel, Spec};
-use serde::Serialize;
 
 use super::{CliResult, ModelArgs};
 use validate::paper::linearised::{linear_summary, LinearSummary};
@@ -32,88 +31,6 @@ pub struct ModalArgs {
     pub json: bool,
 }
 
-/// `hubs_free` in the JSON.
-#[derive(Debug, Serialize)]
-struct HubsFreeJson {
-    /// Undamped natural frequencies, Hz, ascending.
-    undamped_hz: Vec<f64>,
-    /// Damped frequencies of the oscillatory modes, Hz, ascending.
-    damped_hz: Vec<f64>,
-    /// Their damping ratios, same order.
-    damping_ratio: Vec<f64>,
-    /// Real (overdamped) eigenvalues, 1/s, ascending in magnitude.
-    overdamped_per_s: Vec<f64>,
-    /// Link (1 or 2) storing most strain energy of each undamped mode.
-    link: Vec<usize>,
-    /// Share of each undamped mode's strain energy in link 1.
-    strain_energy_share_link1: Vec<f64>,
-}
-
-/// `hubs_clamped` in the JSON.
-#[derive(Debug, Serialize)]
-struct HubsClampedJson {
-    /// Undamped natural frequencies, Hz, ascending.
-    undamped_hz: Vec<f64>,
-    /// Damped frequencies, Hz, ascending.
-    damped_hz: Vec<f64>,
-    /// Their damping ratios, same order.
-    damping_ratio: Vec<f64>,
-}
-
-/// The JSON document.
-#[derive(Debug, Serialize)]
-struct ModalJson {
-    hubs_free: HubsFreeJson,
-    hubs_clamped: HubsClampedJson,
-    /// Largest stable RK4 step for the full state matrix, s (`null` if unlimited).
-    max_stable_step_s: Option<f64>,
-}
-
-/// Damped frequencies and ratios, sorted by frequency.
-fn ascending_pairs(frequency: &[f64], ratio: &[f64]) -> (Vec<f64>, Vec<f64>) {
-    let mut pairs: Vec<(f64, f64)> = frequency
-        .iter()
-        .copied()
-        .zip(ratio.iter().copied())
-        .collect();
-    pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
-    pairs.into_iter().unzip()
-}
-
-fn modal_json(summary: &LinearSummary) -> ModalJson {
-    let (free_damped, free_ratio) = ascending_pairs(
-        &summary.hubs_free_damped_hz,
-        &summary.hubs_free_damping_ratio,
-    );
-    let (clamped_damped, clamped_ratio) = ascending_pairs(
-        &summary.hubs_clamped_damped_hz,
-        &summary.hubs_clamped_damping_ratio,
-    );
-    ModalJson {
-        hubs_free: HubsFreeJson {
-            undamped_hz: summary.hubs_free.iter().map(|m| m.natural_hz).collect(),
-            damped_hz: free_damped,
-            damping_ratio: free_ratio,
-            overdamped_per_s: summary.hubs_free_overdamped_per_s.clone(),
-            link: summary.hubs_free.iter().map(|m| m.link + 1).collect(),
-            strain_energy_share_link1: summary
-                .hubs_free
-                .iter()
-                .map(|m| m.strain_energy_share[0])
-                .collect(),
-        },
-        hubs_clamped: HubsClampedJson {
-            undamped_hz: summary.hubs_clamped_hz.clone(),
-            damped_hz: clamped_damped,
-            damping_ratio: clamped_ratio,
-        },
-        max_stable_step_s: summary
-            .max_stable_step_s
-            .is_finite()
-            .then_some(summary.max_stable_step_s),
-    }
-}
-
 /// Runs `flexarm modal`.
 pub fn run(args: &ModalArgs) -> CliResult {
     if !args.theta2.is_finite() {
@@ -134,7 +51,7 @@ pub fn run(args: &ModalArgs) -> CliResult {
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     if args.json {
-        writeln!(out, "{}", serde_json::to_string(&modal_json(&summary))?)?;
+        writeln!(out, "{}", serde_json::to_string(&summary.report())?)?;
     } else {
         write_table(&mut out, &spec, args.theta2, &summary)?;
     }

@@ -9,9 +9,9 @@ use std::path::{Path, PathBuf};
 use clap::{Args, ValueEnum};
 use model_spec::{Experiment, ModalModel, SpecError};
 
-use super::eval::coordinate_names;
 use super::CliResult;
 use super::ModelArgs;
+use validate::model::coordinate_names;
 use validate::model::numeric::NumericModel;
 use validate::model::{Dynamics, ModelMatrices};
 use validate::simulate::torque::Torque;

@@ -10,6 +10,18 @@
 pub mod generated;
 pub mod numeric;
 
+/// The coordinate names `θ1, θ2, q11, …, q1n, q21, …, q2n` of `Q` for `modes_per_link`
+/// modes per link, numbered from 1 as in the paper.
+pub fn coordinate_names(modes_per_link: usize) -> Vec<String> {
+    let mut names = vec!["θ1".to_string(), "θ2".to_string()];
+    for link in 1..=2 {
+        for mode in 1..=modes_per_link {
+            names.push(format!("q{link}{mode}"));
+        }
+    }
+    names
+}
+
 /// A backend of the closed-form model: the generated code or the numeric energy-based
 /// reference. Constant matrices (`K`, `D`, `B`) are not here: they come from
 /// [`ModelMatrices`], which both backends share.

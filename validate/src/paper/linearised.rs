@@ -145,6 +145,93 @@ pub fn linear_summary<const D: usize, B: Dynamics<D>>(
     })
 }
 
+/// The hubs-free part of a [`ModalReport`]: flexible modes only, ascending.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct HubsFreeReport {
+    /// Undamped natural frequencies, Hz, ascending.
+    pub undamped_hz: Vec<f64>,
+    /// Damped frequencies of the oscillatory modes, Hz, ascending.
+    pub damped_hz: Vec<f64>,
+    /// Their damping ratios, same order.
+    pub damping_ratio: Vec<f64>,
+    /// Real (overdamped) eigenvalues, 1/s, ascending in magnitude.
+    pub overdamped_per_s: Vec<f64>,
+    /// Link (1 or 2) storing most strain energy of each undamped mode.
+    pub link: Vec<usize>,
+    /// Share of each undamped mode's strain energy in link 1.
+    pub strain_energy_share_link1: Vec<f64>,
+}
+
+/// The hubs-clamped part of a [`ModalReport`].
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct HubsClampedReport {
+    /// Undamped natural frequencies, Hz, ascending.
+    pub undamped_hz: Vec<f64>,
+    /// Damped frequencies, Hz, ascending.
+    pub damped_hz: Vec<f64>,
+    /// Their damping ratios, same order.
+    pub damping_ratio: Vec<f64>,
+}
+
+/// A [`LinearSummary`] as people read it (`flexarm modal --json`, the Python package's
+/// `Model.modal`): frequencies ascending, links numbered from 1, an unlimited step as `None`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ModalReport {
+    /// Hubs free (as simulated).
+    pub hubs_free: HubsFreeReport,
+    /// Hubs clamped.
+    pub hubs_clamped: HubsClampedReport,
+    /// Largest stable RK4 step for the full state matrix, s (`None` if unlimited).
+    pub max_stable_step_s: Option<f64>,
+}
+
+impl LinearSummary {
+    /// The summary as a [`ModalReport`]: damped frequencies sorted by frequency with their
+    /// ratios (the summary keeps them in `|λ|` order).
+    pub fn report(&self) -> ModalReport {
+        let (free_damped, free_ratio) =
+            ascending_pairs(&self.hubs_free_damped_hz, &self.hubs_free_damping_ratio);
+        let (clamped_damped, clamped_ratio) = ascending_pairs(
+            &self.hubs_clamped_damped_hz,
+            &self.hubs_clamped_damping_ratio,
+        );
+        ModalReport {
+            hubs_free: HubsFreeReport {
+                undamped_hz: self.hubs_free.iter().map(|m| m.natural_hz).collect(),
+                damped_hz: free_damped,
+                damping_ratio: free_ratio,
+                overdamped_per_s: self.hubs_free_overdamped_per_s.clone(),
+                link: self.hubs_free.iter().map(|m| m.link + 1).collect(),
+                strain_energy_share_link1: self
+                    .hubs_free
+                    .iter()
+                    .map(|m| m.strain_energy_share[0])
+                    .collect(),
+            },
+            hubs_clamped: HubsClampedReport {
+                undamped_hz: self.hubs_clamped_hz.clone(),
+                damped_hz: clamped_damped,
+                damping_ratio: clamped_ratio,
+            },
+            max_stable_step_s: self
+                .max_stable_step_s
+                .is_finite()
+                .then_some(self.max_stable_step_s),
+        }
+    }
+}
+
+/// Damped frequencies and ratios, sorted by frequency.
+fn ascending_pairs(frequency: &[f64], ratio: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let mut pairs: Vec<(f64, f64)> = frequency
+        .iter()
+        .copied()
+        .zip(ratio.iter().copied())
+        .collect();
+    pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    pairs.into_iter().unzip()
+}
+
 /// `[U_1, U_2] / (U_1 + U_2)` with `U_i = ½ φ_iᵀ K_i φ_i` over link `i`'s modal coordinates
 /// (`Q[2 + i n .. 2 + (i + 1) n]`).
 fn strain_energy_share<const D: usize>(

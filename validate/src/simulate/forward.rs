@@ -9,7 +9,7 @@ use super::SimulationError;
 use crate::model::{Dynamics, ModelMatrices};
 
 /// `B τ = [G_1 τ_1, G_2 τ_2, 0, …]`.
-pub(super) fn generalised_force<const D: usize>(
+pub fn generalised_force<const D: usize>(
     torque: [f64; 2],
     gear_ratio: [f64; 2],
 ) -> [f64; D] {

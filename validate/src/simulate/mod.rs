@@ -6,8 +6,9 @@
 //! The pieces: [`forward`] (eq. 27 solved for `Q̈`, a stack Cholesky per stage), [`rk4`] (one
 //! integrator step), [`stability`] (RK4's stability region and the largest stable step),
 //! [`torque`] (the torque inputs). This module drives a run: it validates the options,
-//! checks the step, steps and records. The loop allocates nothing, since all output is
-//! preallocated before it. A run stops with a
+//! checks the step, steps and records. The torque is open-loop ([`simulate`], a [`Torque`])
+//! or a state feedback evaluated at each step start ([`simulate_with_feedback`]). The loop
+//! itself allocates nothing, since all output is preallocated before it. A run stops with a
 //! [`SimulationError`] on a non-finite value, a state beyond
 //! [`SimulationOptions::divergence_bound`] or a mass matrix that is not positive definite,
 //! naming the time and the cause. Before running, [`max_stable_step`] checks the step
@@ -19,13 +20,12 @@ pub mod rk4;
 pub mod stability;
 pub mod torque;
 
-pub use forward::joint_acceleration;
+pub use forward::{generalised_force, joint_acceleration};
 pub use rk4::rk4_step;
 pub use stability::{max_stable_step, rk4_step_limit, stability_limit_of, StabilityLimit};
 
 use crate::linear::modal::{ComplexEigenvalue, ModalError};
 use crate::model::{Dynamics, ModelMatrices};
-use forward::generalised_force;
 use torque::{Torque, TorqueError};
 
 /// Default bound on every `|Q_i|` and `|Q̇_i|` (rad, rad/s, modal units) beyond which a run
@@ -235,6 +235,24 @@ pub enum SimulationError {
         /// Entry index (row-major for the mass matrix).
         index: usize,
     },
+    /// A state-feedback torque input ([`simulate_with_feedback`]) failed.
+    #[error("the torque input failed at t = {time} s: {message}")]
+    TorqueInput {
+        /// Start of the step, s.
+        time: f64,
+        /// The input's reason.
+        message: String,
+    },
+    /// A state-feedback torque input returned a NaN or infinite torque.
+    #[error("torque tau{motor} is not finite at t = {time} s ({value}); the run stopped")]
+    TorqueNotFinite {
+        /// Start of the step, s.
+        time: f64,
+        /// The motor, 1 or 2.
+        motor: usize,
+        /// The value.
+        value: f64,
+    },
     /// The state passed the divergence bound.
     #[error(
         "the run diverged at t = {time} s: |{quantity}[{index}]| = {value:e} exceeds {bound:e}"
@@ -262,8 +280,32 @@ pub fn simulate<const D: usize, B: Dynamics<D>>(
     qd0: [f64; D],
     options: &SimulationOptions,
 ) -> Result<Trajectory<D>, SimulationError> {
-    let steps = options.step_count()?;
+    options.step_count()?;
     torque.validate()?;
+    let open_loop = |t: f64, _: &[f64; D], _: &[f64; D]| Ok(torque.held_over_step(t, options.step));
+    simulate_with_feedback(backend, matrices, open_loop, q0, qd0, options)
+}
+
+/// Integrate the arm from `Q(0) = q0`, `Q̇(0) = qd0` under a state-feedback torque: at the
+/// start `t_k` of every step, `feedback(t_k, Q(t_k), Q̇(t_k))` gives the motor torques
+/// `[τ_1, τ_2]` (N m) held over the step, as [`simulate`] holds an open-loop torque. A
+/// controller written against the sampled state (PD, LQR) is thus simulated exactly as it
+/// would run at the sample rate `1 / h`. `Err(message)` from `feedback` stops the run with
+/// [`SimulationError::TorqueInput`]; a torque that is not finite with
+/// [`SimulationError::TorqueNotFinite`].
+pub fn simulate_with_feedback<const D: usize, B, F>(
+    backend: &B,
+    matrices: &ModelMatrices<D>,
+    mut feedback: F,
+    q0: [f64; D],
+    qd0: [f64; D],
+    options: &SimulationOptions,
+) -> Result<Trajectory<D>, SimulationError>
+where
+    B: Dynamics<D>,
+    F: FnMut(f64, &[f64; D], &[f64; D]) -> Result<[f64; 2], String>,
+{
+    let steps = options.step_count()?;
     for (which, state) in [("q0", &q0), ("qd0", &qd0)] {
         if let Some((index, &value)) = state.iter().enumerate().find(|(_, v)| !v.is_finite()) {
             return Err(SimulationError::InitialStateNotFinite {
@@ -304,7 +346,15 @@ pub fn simulate<const D: usize, B: Dynamics<D>>(
     for k in 0..=steps {
         // k·h rather than a running sum, so times do not accumulate round-off.
         let t = k as f64 * h;
-        let held_torque = torque.held_over_step(t, h);
+        let held_torque = feedback(t, &q, &qd)
+            .map_err(|message| SimulationError::TorqueInput { time: t, message })?;
+        if let Some(motor) = held_torque.iter().position(|v| !v.is_finite()) {
+            return Err(SimulationError::TorqueNotFinite {
+                time: t,
+                motor: motor + 1,
+                value: held_torque[motor],
+            });
+        }
         let force = generalised_force::<D>(held_torque, matrices.gear_ratio);
         let qdd = joint_acceleration(backend, matrices, &q, &qd, &force, t)?;
         trajectory.time.push(t);
@@ -736,6 +786,76 @@ mod tests {
         assert_eq!(held.torque[1], [1.0, 0.0]);
         assert_eq!(held.torque[2], [-1.0, 0.0]);
         assert_eq!(held, reference);
+    }
+
+    #[test]
+    fn state_feedback_sees_the_sampled_state_and_its_torque_is_held_over_the_step() {
+        // A PD controller on the hub of `hub_and_mode` (J = 1, G = 2: θ̈ = 2 τ_1). Under a
+        // torque held over each step the hub is a double integrator, which RK4 integrates
+        // exactly, so the run must follow the exact sampled-data recursion
+        // θ_{k+1} = θ_k + h θ̇_k + h²/2 · 2 u_k, θ̇_{k+1} = θ̇_k + h · 2 u_k.
+        let (system, matrices) = hub_and_mode(1.0, 1.0, 1.0, 0.0);
+        let (step, target, kp, kd) = (0.01, 0.5, 4.0, 3.0);
+        let mut calls = Vec::new();
+        let controller = |t: f64, q: &[f64; 2], qd: &[f64; 2]| {
+            calls.push((t, *q, *qd));
+            Ok([-kp * (q[0] - target) - kd * qd[0], 0.0])
+        };
+        let run = simulate_with_feedback(
+            &system,
+            &matrices,
+            controller,
+            [0.0; 2],
+            [0.0; 2],
+            &SimulationOptions::new(step, 3.0),
+        )
+        .expect("run");
+        assert_eq!(calls.len(), run.len());
+        let (mut theta, mut rate) = (0.0_f64, 0.0_f64);
+        for (k, (t, q, qd)) in calls.iter().enumerate() {
+            assert_eq!((*t, *q, *qd), (run.time[k], run.q[k], run.qd[k]));
+            // The torque held is the controller's output for the state it was given.
+            assert_eq!(run.torque[k], [-kp * (q[0] - target) - kd * qd[0], 0.0]);
+            assert!((q[0] - theta).abs() < 1e-12 && (qd[0] - rate).abs() < 1e-12);
+            let u = -kp * (theta - target) - kd * rate;
+            (theta, rate) = (
+                theta + step * rate + step * step * u,
+                rate + 2.0 * step * u,
+            );
+        }
+        assert!((run.q[run.len() - 1][0] - target).abs() < 0.01);
+    }
+
+    #[test]
+    fn failing_or_non_finite_feedback_stops_the_run_and_says_when() {
+        let (system, matrices) = hub_and_mode(1.0, 1.0, 1.0, 0.0);
+        let options = SimulationOptions::new(0.01, 1.0);
+        let run = |controller: &dyn Fn(f64) -> Result<[f64; 2], String>| {
+            simulate_with_feedback(
+                &system,
+                &matrices,
+                |t, _: &[f64; 2], _: &[f64; 2]| controller(t),
+                [0.0; 2],
+                [0.0; 2],
+                &options,
+            )
+        };
+        let failing = run(&|t| {
+            if t < 0.5 {
+                Ok([0.0; 2])
+            } else {
+                Err("sensor lost".to_string())
+            }
+        });
+        assert_eq!(
+            failing.expect_err("fails").to_string(),
+            "the torque input failed at t = 0.5 s: sensor lost"
+        );
+        let not_finite = run(&|t| Ok([0.0, if t < 0.25 { 0.0 } else { f64::NAN }]));
+        assert_eq!(
+            not_finite.expect_err("fails").to_string(),
+            "torque tau2 is not finite at t = 0.25 s (NaN); the run stopped"
+        );
     }
 
     #[test]

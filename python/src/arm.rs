@@ -1,0 +1,252 @@
+//! One generated module (`generated::modes1/2/3`) and its constant matrices behind an
+//! object-safe interface over slices, so that one Python class holds a model of any mode
+//! count: `validate::with_model!` picks the module once, when the model is built, and every
+//! call afterwards is a virtual call into code compiled for that module's `DOF`.
+//!
+//! Every method takes slices of exactly [`Arm::dof`] entries (the bindings check the shapes
+//! first) and calls the same `validate` function the `flexarm` command calls.
+
+use model_spec::ModalModel;
+use validate::linear::modal::{HubCondition, LinearisedModel, ModalError};
+use validate::model::generated::BackendError;
+use validate::model::{Dynamics, ModelMatrices};
+use validate::paper::linearised::{linear_summary, ModalReport};
+use validate::simulate::torque::Torque;
+use validate::simulate::{
+    generalised_force, joint_acceleration, simulate, simulate_with_feedback, SimulationError,
+    SimulationOptions, Trajectory,
+};
+
+/// A state-feedback torque over slices: `(t, Q, Q̇) → [τ_1, τ_2]`, as
+/// [`simulate_with_feedback`] takes it.
+pub type Feedback<'a> = dyn FnMut(f64, &[f64], &[f64]) -> Result<[f64; 2], String> + 'a;
+
+/// A simulated run with its columns flattened row-major (the CSV of `flexarm simulate`).
+pub struct Run {
+    /// `t_k`, s; `N` samples.
+    pub time: Vec<f64>,
+    /// `Q(t_k)`, `N × DOF`.
+    pub q: Vec<f64>,
+    /// `Q̇(t_k)`, `N × DOF`.
+    pub qd: Vec<f64>,
+    /// The held torques `[τ_1, τ_2]`, `N × 2`.
+    pub torque: Vec<f64>,
+    /// End-point transverse accelerations `[a_1, a_2]`, `N × 2`.
+    pub tip_acceleration: Vec<f64>,
+    /// `T + U`, J; `N` samples.
+    pub energy: Vec<f64>,
+}
+
+impl<const DOF: usize> From<Trajectory<DOF>> for Run {
+    fn from(trajectory: Trajectory<DOF>) -> Run {
+        Run {
+            q: trajectory.q.concat(),
+            qd: trajectory.qd.concat(),
+            torque: trajectory.torque.concat(),
+            tip_acceleration: trajectory.tip_acceleration.concat(),
+            time: trajectory.time,
+            energy: trajectory.energy,
+        }
+    }
+}
+
+/// The linearised modal analysis at rest at one configuration: the report of
+/// `flexarm modal --json` and the undamped mode shapes behind its frequencies.
+pub struct Modal {
+    /// As `flexarm modal --json` prints it.
+    pub report: ModalReport,
+    /// Hubs-free mode shapes in all `DOF` coordinates, one row per entry of
+    /// `report.hubs_free.undamped_hz`, mass-normalised (`φᵀ M φ = 1`).
+    pub hubs_free_shapes: Vec<Vec<f64>>,
+    /// Hubs-clamped mode shapes (rigid entries zero), one row per entry of
+    /// `report.hubs_clamped.undamped_hz`.
+    pub hubs_clamped_shapes: Vec<Vec<f64>>,
+}
+
+/// The model of one generated module, over slices (see the module doc).
+pub trait Arm: Send + Sync {
+    /// Number of generalised coordinates, `2 + 2 n`.
+    fn dof(&self) -> usize;
+    /// `M(Q)`, row-major into `mass` (`DOF²` entries).
+    fn mass_matrix(&self, q: &[f64], mass: &mut [f64]);
+    /// `f(θ, θ̇)` and `g(Q, Q̇)`.
+    fn rigid_and_coupling_terms(&self, q: &[f64], qd: &[f64], f: &mut [f64], g: &mut [f64]);
+    /// `h = f + g`, from the generated `mass_matrix_and_bias` that the simulation calls.
+    fn bias(&self, q: &[f64], qd: &[f64], h: &mut [f64]);
+    /// `Q̈ = M⁻¹ (B τ − h − D Q̇ − K Q)`, one evaluation of `joint_acceleration`.
+    fn acceleration(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        torque: [f64; 2],
+        qdd: &mut [f64],
+    ) -> Result<(), SimulationError>;
+    /// `T(Q, Q̇)`, J.
+    fn kinetic_energy(&self, q: &[f64], qd: &[f64]) -> f64;
+    /// `U(q)`, J.
+    fn potential_energy(&self, q: &[f64]) -> f64;
+    /// `[p_2, p_3]`, m.
+    fn tip_positions(&self, q: &[f64]) -> [[f64; 2]; 2];
+    /// `K`, row-major.
+    fn stiffness(&self) -> Vec<f64>;
+    /// `D`, row-major.
+    fn damping(&self) -> Vec<f64>;
+    /// A run under an open-loop torque, as `flexarm simulate` makes it.
+    fn simulate(
+        &self,
+        torque: &Torque,
+        q0: &[f64],
+        qd0: &[f64],
+        options: &SimulationOptions,
+    ) -> Result<Run, SimulationError>;
+    /// A run under a state-feedback torque.
+    fn simulate_with_feedback(
+        &self,
+        feedback: &mut Feedback<'_>,
+        q0: &[f64],
+        qd0: &[f64],
+        options: &SimulationOptions,
+    ) -> Result<Run, SimulationError>;
+    /// The modal analysis at rest at `θ1 = 0`, `θ2 = theta2`, `q = 0`.
+    fn modal(&self, theta2: f64, modes_per_link: usize) -> Result<Modal, ModalError>;
+}
+
+/// The model of `modal_model` in its generated module.
+///
+/// # Errors
+/// [`BackendError::UnsupportedModesPerLink`] if no module has its modes per link.
+pub fn arm_of(modal_model: &ModalModel) -> Result<Box<dyn Arm>, BackendError> {
+    validate::with_model!(modal_model, DOF, |backend, matrices| {
+        Box::new(Module::<DOF, _> { backend, matrices }) as Box<dyn Arm>
+    })
+}
+
+/// A backend of `DOF` coordinates and its constant matrices.
+struct Module<const DOF: usize, B> {
+    backend: B,
+    matrices: ModelMatrices<DOF>,
+}
+
+/// The first `DOF` entries of `values` (the bindings pass exactly `DOF`).
+fn state<const DOF: usize>(values: &[f64]) -> [f64; DOF] {
+    std::array::from_fn(|i| values[i])
+}
+
+impl<const DOF: usize, B: Dynamics<DOF> + Send + 'static> Arm for Module<DOF, B> {
+    fn dof(&self) -> usize {
+        DOF
+    }
+
+    fn mass_matrix(&self, q: &[f64], mass: &mut [f64]) {
+        let matrix = self.backend.mass_matrix(&state(q));
+        mass.copy_from_slice(matrix.as_flattened());
+    }
+
+    fn rigid_and_coupling_terms(&self, q: &[f64], qd: &[f64], f: &mut [f64], g: &mut [f64]) {
+        let (rigid, coupling) = self.backend.velocity_terms(&state(q), &state(qd));
+        f.copy_from_slice(&rigid);
+        g.copy_from_slice(&coupling);
+    }
+
+    fn bias(&self, q: &[f64], qd: &[f64], h: &mut [f64]) {
+        let (_, bias) = self.backend.mass_matrix_and_bias(&state(q), &state(qd));
+        h.copy_from_slice(&bias);
+    }
+
+    fn acceleration(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        torque: [f64; 2],
+        qdd: &mut [f64],
+    ) -> Result<(), SimulationError> {
+        let force = generalised_force::<DOF>(torque, self.matrices.gear_ratio);
+        // `time` only labels errors; a single evaluation has no time of its own.
+        let acceleration = joint_acceleration(
+            &self.backend,
+            &self.matrices,
+            &state(q),
+            &state(qd),
+            &force,
+            0.0,
+        )?;
+        qdd.copy_from_slice(&acceleration);
+        Ok(())
+    }
+
+    fn kinetic_energy(&self, q: &[f64], qd: &[f64]) -> f64 {
+        self.backend.kinetic_energy(&state(q), &state(qd))
+    }
+
+    fn potential_energy(&self, q: &[f64]) -> f64 {
+        self.backend.potential_energy(&state(q))
+    }
+
+    fn tip_positions(&self, q: &[f64]) -> [[f64; 2]; 2] {
+        self.backend.tip_positions(&state(q))
+    }
+
+    fn stiffness(&self) -> Vec<f64> {
+        self.matrices.stiffness.as_flattened().to_vec()
+    }
+
+    fn damping(&self) -> Vec<f64> {
+        self.matrices.damping.as_flattened().to_vec()
+    }
+
+    fn simulate(
+        &self,
+        torque: &Torque,
+        q0: &[f64],
+        qd0: &[f64],
+        options: &SimulationOptions,
+    ) -> Result<Run, SimulationError> {
+        simulate(
+            &self.backend,
+            &self.matrices,
+            torque,
+            state(q0),
+            state(qd0),
+            options,
+        )
+        .map(Run::from)
+    }
+
+    fn simulate_with_feedback(
+        &self,
+        feedback: &mut Feedback<'_>,
+        q0: &[f64],
+        qd0: &[f64],
+        options: &SimulationOptions,
+    ) -> Result<Run, SimulationError> {
+        let feedback = |t: f64, q: &[f64; DOF], qd: &[f64; DOF]| feedback(t, q, qd);
+        simulate_with_feedback(
+            &self.backend,
+            &self.matrices,
+            feedback,
+            state(q0),
+            state(qd0),
+            options,
+        )
+        .map(Run::from)
+    }
+
+    fn modal(&self, theta2: f64, modes_per_link: usize) -> Result<Modal, ModalError> {
+        let mut q = [0.0; DOF];
+        q[1] = theta2;
+        let summary = linear_summary(&self.backend, &self.matrices, &q, modes_per_link)?;
+        let linearised = LinearisedModel::of_backend(&self.backend, &self.matrices, &q);
+        let shapes = |hubs| -> Result<Vec<Vec<f64>>, ModalError> {
+            Ok(linearised
+                .natural_modes(hubs)?
+                .into_iter()
+                .map(|mode| mode.shape)
+                .collect())
+        };
+        Ok(Modal {
+            report: summary.report(),
+            hubs_free_shapes: shapes(HubCondition::Free)?,
+            hubs_clamped_shapes: shapes(HubCondition::Clamped)?,
+        })
+    }
+}
