@@ -25,7 +25,9 @@ use validate::simulate::torque::Torque;
 use validate::simulate::{SimulationError, SimulationOptions};
 
 use arm::{arm_of, Arm, Run};
-use convert::{array, common_rows, dict_to_toml, json_to_py, toml_to_py, value_error, Batch, Layout};
+use convert::{
+    array, common_rows, dict_to_toml, json_to_py, toml_to_py, value_error, Batch, Layout,
+};
 
 /// The names of the two motor torques.
 const TORQUE_NAMES: [&str; 2] = ["tau1", "tau2"];
@@ -125,7 +127,11 @@ impl Model {
         let width: usize = shape.iter().product();
         let count = rows.unwrap_or(1);
         let mut values = vec![0.0; count * width];
-        for (k, out) in values.chunks_exact_mut(width.max(1)).enumerate().take(count) {
+        for (k, out) in values
+            .chunks_exact_mut(width.max(1))
+            .enumerate()
+            .take(count)
+        {
             each(k, out)?;
         }
         array(py, values, rows, shape)
@@ -208,7 +214,11 @@ impl Model {
 
     /// ``M(Q)``, symmetric positive definite, SI units: shape ``(dof, dof)`` for ``q`` of
     /// shape ``(dof,)``, ``(k, dof, dof)`` for ``(k, dof)``.
-    fn mass_matrix<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    fn mass_matrix<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
         let q = self.read_q(q)?;
         let dof = self.arm.dof();
         Self::map_states(py, &[("q", &q)], &[dof, dof], |k, out| {
@@ -225,10 +235,15 @@ impl Model {
         qd: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (q, qd) = (self.read_q(q)?, self.read_qd(qd)?);
-        Self::map_states(py, &[("q", &q), ("qd", &qd)], &[self.arm.dof()], |k, out| {
-            self.arm.bias(q.row(k), qd.row(k), out);
-            Ok(())
-        })
+        Self::map_states(
+            py,
+            &[("q", &q), ("qd", &qd)],
+            &[self.arm.dof()],
+            |k, out| {
+                self.arm.bias(q.row(k), qd.row(k), out);
+                Ok(())
+            },
+        )
     }
 
     /// The rigid terms ``f(θ, θ̇)`` (``h`` at ``q = q̇ = 0``: rigid Coriolis and
@@ -241,11 +256,16 @@ impl Model {
     ) -> PyResult<Bound<'py, PyAny>> {
         let (q, qd) = (self.read_q(q)?, self.read_qd(qd)?);
         let mut coupling = vec![0.0; self.arm.dof()];
-        Self::map_states(py, &[("q", &q), ("qd", &qd)], &[self.arm.dof()], |k, out| {
-            self.arm
-                .rigid_and_coupling_terms(q.row(k), qd.row(k), out, &mut coupling);
-            Ok(())
-        })
+        Self::map_states(
+            py,
+            &[("q", &q), ("qd", &qd)],
+            &[self.arm.dof()],
+            |k, out| {
+                self.arm
+                    .rigid_and_coupling_terms(q.row(k), qd.row(k), out, &mut coupling);
+                Ok(())
+            },
+        )
     }
 
     /// The coupling terms ``g(Q, Q̇) = h − f`` (joint–modal interaction): shape ``(dof,)``
@@ -258,11 +278,16 @@ impl Model {
     ) -> PyResult<Bound<'py, PyAny>> {
         let (q, qd) = (self.read_q(q)?, self.read_qd(qd)?);
         let mut rigid = vec![0.0; self.arm.dof()];
-        Self::map_states(py, &[("q", &q), ("qd", &qd)], &[self.arm.dof()], |k, out| {
-            self.arm
-                .rigid_and_coupling_terms(q.row(k), qd.row(k), &mut rigid, out);
-            Ok(())
-        })
+        Self::map_states(
+            py,
+            &[("q", &q), ("qd", &qd)],
+            &[self.arm.dof()],
+            |k, out| {
+                self.arm
+                    .rigid_and_coupling_terms(q.row(k), qd.row(k), &mut rigid, out);
+                Ok(())
+            },
+        )
     }
 
     /// The stiffness matrix ``K``, shape ``(dof, dof)`` (zero rigid rows and columns).
@@ -428,9 +453,10 @@ impl Model {
             ("hubs_clamped", modal.hubs_clamped_shapes),
         ] {
             let count = shapes.len();
-            result
-                .get_item(key)?
-                .set_item("mode_shapes", array(py, shapes.concat(), Some(count), &[dof])?)?;
+            result.get_item(key)?.set_item(
+                "mode_shapes",
+                array(py, shapes.concat(), Some(count), &[dof])?,
+            )?;
         }
         Ok(result)
     }
@@ -508,7 +534,7 @@ fn open_loop_torque(torque: Option<&Bound<'_, PyAny>>, step: f64) -> PyResult<To
         return paper();
     };
     if let Ok(name) = torque.cast::<PyString>() {
-        return match name.to_str()? {
+        return match name.to_cow()?.as_ref() {
             "paper" => paper(),
             other => Err(value_error(format!(
                 "torque: expected \"paper\", an array of shape (n, 2) or a callable \

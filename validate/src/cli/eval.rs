@@ -9,8 +9,8 @@ use model_spec::ModalModel;
 use serde::Serialize;
 
 use super::CliResult;
-use validate::model::coordinate_names;
 use super::ModelArgs;
+use validate::model::coordinate_names;
 
 /// Options of `flexarm eval`.
 #[derive(Debug, Args)]

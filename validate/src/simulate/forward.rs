@@ -9,10 +9,7 @@ use super::SimulationError;
 use crate::model::{Dynamics, ModelMatrices};
 
 /// `B τ = [G_1 τ_1, G_2 τ_2, 0, …]`.
-pub fn generalised_force<const D: usize>(
-    torque: [f64; 2],
-    gear_ratio: [f64; 2],
-) -> [f64; D] {
+pub fn generalised_force<const D: usize>(torque: [f64; 2], gear_ratio: [f64; 2]) -> [f64; D] {
     let mut force = [0.0; D];
     for (joint, slot) in force.iter_mut().enumerate().take(2) {
         *slot = gear_ratio[joint] * torque[joint];

@@ -818,10 +818,7 @@ mod tests {
             assert_eq!(run.torque[k], [-kp * (q[0] - target) - kd * qd[0], 0.0]);
             assert!((q[0] - theta).abs() < 1e-12 && (qd[0] - rate).abs() < 1e-12);
             let u = -kp * (theta - target) - kd * rate;
-            (theta, rate) = (
-                theta + step * rate + step * step * u,
-                rate + 2.0 * step * u,
-            );
+            (theta, rate) = (theta + step * rate + step * step * u, rate + 2.0 * step * u);
         }
         assert!((run.q[run.len() - 1][0] - target).abs() < 0.01);
     }
