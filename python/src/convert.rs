@@ -61,7 +61,7 @@ impl Batch {
                     .map(|n| format!(" for {n} mode(s) per link"))
                     .unwrap_or_default();
                 return Err(value_error(format!(
-                    "{name}: expected shape ({width},) or (n, {width}){modes} ({}), got shape {}",
+                    "{name}: expected shape ({width},) or (n, {width}) ({}){modes}, got shape {}",
                     layout.entries.join(", "),
                     shape_text(&shape)
                 )));

@@ -14,6 +14,7 @@ mod arm;
 mod convert;
 
 use std::path::PathBuf;
+use std::time::Instant;
 
 use model_spec::{Experiment, ModalModel, Spec, TipLoadPreset};
 use numpy::{AllowTypeChange, PyArray1, PyArrayLikeDyn, PyUntypedArrayMethods};
@@ -21,6 +22,8 @@ use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 use validate::model::coordinate_names;
+use validate::paper::files::write_reproduction_files;
+use validate::paper::{self, ReproductionOptions};
 use validate::simulate::torque::Torque;
 use validate::simulate::{SimulationError, SimulationOptions};
 
@@ -498,9 +501,11 @@ impl Model {
                     raised = Some(error);
                     message
                 })?;
-            let torque = Batch::read(&result, &layout).map_err(|error| error.to_string())?;
+            // The message alone (not `ValueError: …`): it becomes part of the run's error.
+            let message = |error: PyErr| error.value(py).to_string();
+            let torque = Batch::read(&result, &layout).map_err(message)?;
             if common_rows(&[(layout.name, &torque)])
-                .map_err(|error| error.to_string())?
+                .map_err(message)?
                 .is_some()
             {
                 return Err(format!("{}: expected shape (2,), got a batch", layout.name));
@@ -563,11 +568,66 @@ fn open_loop_torque(torque: Option<&Bound<'_, PyAny>>, step: f64) -> PyResult<To
     Torque::from_samples(times, values).map_err(value_error)
 }
 
+/// The paper's experiment (Section IV): the payload sweep under the bang-bang torque for
+/// both tip-load presets (``"physical"``, then ``"as_printed"``), as ``flexarm reproduce
+/// --out out_dir`` runs it, and its files in ``out_dir`` (created if missing):
+/// ``table2.md/.csv``, ``table3.md/.csv``, unless ``figures=False`` ``fig2``–``fig5`` and
+/// ``arm_snapshots`` (``.svg``, ``.png``; the ``"as_printed"`` ones with that suffix), and
+/// ``results.json``.
+///
+/// ``reproduce(out_dir, spec=None, modes_per_link=None, figures=True)``
+///
+/// - ``spec``: as for ``Model`` (``None`` is Table I); each run replaces its payload and tip
+///   loads. The experiment is ``model_spec/experiments/paper_payload_sweep.toml``.
+/// - ``modes_per_link``: 1, 2 or 3 instead of the spec's.
+///
+/// Returns a dict: ``files``, the paths written (``str``, in the order written), and
+/// ``results``, the content of ``results.json`` (number lists as numpy arrays).
+#[pyfunction]
+#[pyo3(signature = (out_dir, spec=None, modes_per_link=None, figures=true))]
+fn reproduce<'py>(
+    py: Python<'py>,
+    out_dir: PathBuf,
+    spec: Option<&Bound<'py, PyAny>>,
+    modes_per_link: Option<usize>,
+    figures: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    let start = Instant::now();
+    let spec = spec_of(spec)?;
+    let options = ReproductionOptions {
+        presets: vec![TipLoadPreset::Physical, TipLoadPreset::AsPrinted],
+        modes_per_link,
+        ..ReproductionOptions::default()
+    };
+    let files = py.detach(|| -> Result<Vec<PathBuf>, String> {
+        let reproduction =
+            paper::reproduce(&Experiment::paper(), &spec, &options).map_err(|e| e.to_string())?;
+        let compute_time_s = start.elapsed().as_secs_f64();
+        write_reproduction_files(&reproduction, &out_dir, figures, start, compute_time_s)
+            .map_err(|e| e.to_string())
+    });
+    let files = files.map_err(value_error)?;
+    let results_path = out_dir.join("results.json");
+    let results: serde_json::Value = std::fs::read_to_string(&results_path)
+        .map_err(|error| error.to_string())
+        .and_then(|text| serde_json::from_str(&text).map_err(|error| error.to_string()))
+        .map_err(|error| value_error(format!("{}: {error}", results_path.display())))?;
+    let result = PyDict::new(py);
+    let files: Vec<String> = files
+        .iter()
+        .map(|path| path.display().to_string())
+        .collect();
+    result.set_item("files", files)?;
+    result.set_item("results", json_to_py(py, &results)?)?;
+    Ok(result)
+}
+
 /// The closed-form dynamics of a planar two-link flexible manipulator with payload
 /// (Ahmad & Mohamed; docs/MODEL.md): the model, simulation and modal analysis from Python.
 #[pymodule]
 fn flexarm(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add("__version__", env!("CARGO_PKG_VERSION"))?;
     module.add_class::<Model>()?;
+    module.add_function(wrap_pyfunction!(reproduce, module)?)?;
     Ok(())
 }

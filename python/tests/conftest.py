@@ -9,6 +9,7 @@ import os
 import pathlib
 import subprocess
 
+import numpy as np
 import pytest
 
 REPO_ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -78,3 +79,23 @@ def cli() -> Cli:
 def numbers(values) -> str:
     """A vector as the CLI's comma-separated argument, every float in round-trip form."""
     return ",".join(repr(float(v)) for v in values)
+
+
+def assert_agrees(actual, expected, tolerance=1e-12):
+    """`actual` equals `expected` to `tolerance` relative to the largest entry of `expected`
+    (1 if all are smaller)."""
+    actual = np.asarray(actual, dtype=float)
+    expected = np.asarray(expected, dtype=float)
+    assert actual.shape == expected.shape
+    scale = max(1.0, float(np.max(np.abs(expected), initial=0.0)))
+    error = float(np.max(np.abs(actual - expected), initial=0.0))
+    assert error <= tolerance * scale, f"largest difference {error:.3e} at scale {scale:.3e}"
+
+
+def random_state(rng, model):
+    """A state of the arm within its working range: angles in (-π, π), modal coordinates of
+    a few cm, rates up to 2 rad/s and 0.5 modal units/s."""
+    n = model.modes_per_link
+    q = np.concatenate([rng.uniform(-np.pi, np.pi, 2), rng.uniform(-0.03, 0.03, 2 * n)])
+    qd = np.concatenate([rng.uniform(-2.0, 2.0, 2), rng.uniform(-0.5, 0.5, 2 * n)])
+    return q, qd

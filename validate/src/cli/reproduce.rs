@@ -5,22 +5,17 @@
 //! the documentation embeds, into `docs/figures/` (`validate::paper::plots::DOCS_FIGURES`),
 //! and nothing else.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::Args;
 use model_spec::TipLoadPreset;
-use rayon::prelude::*;
 
 use super::simulate::load_experiment;
 use super::{load_spec, written_summary, CliResult};
-use validate::figures::write_svg_and_png;
-use validate::paper::plots::{
-    arm_snapshot_figure, preset_suffix, write_docs_figures, write_paper_figures,
-};
-use validate::paper::report::{
-    results_json, table2_csv, table2_markdown, table3_csv, table3_markdown, terminal_summary,
-};
+use validate::paper::files::write_reproduction_files;
+use validate::paper::plots::write_docs_figures;
+use validate::paper::report::terminal_summary;
 use validate::paper::{reproduce, ReproductionOptions};
 
 /// Options of `flexarm reproduce`.
@@ -54,10 +49,6 @@ const DEFAULT_OUT: &str = "out";
 /// `--out` with `--docs`, relative to the repository root.
 const DOCS_OUT: &str = "docs/figures";
 
-fn write(path: &Path, text: &str) -> Result<(), String> {
-    std::fs::write(path, text).map_err(|error| format!("cannot write {}: {error}", path.display()))
-}
-
 /// Runs `flexarm reproduce`.
 pub fn run(args: &ReproduceArgs) -> CliResult {
     let start = Instant::now();
@@ -81,43 +72,8 @@ pub fn run(args: &ReproduceArgs) -> CliResult {
         return Ok(());
     }
 
-    std::fs::create_dir_all(&out)
-        .map_err(|error| format!("cannot create {}: {error}", out.display()))?;
-    let mut written: Vec<PathBuf> = Vec::new();
-    for (name, text) in [
-        ("table2.md", table2_markdown(&reproduction)),
-        ("table2.csv", table2_csv(&reproduction)),
-        ("table3.md", table3_markdown(&reproduction)),
-        ("table3.csv", table3_csv(&reproduction)),
-    ] {
-        let path = out.join(name);
-        write(&path, &text)?;
-        written.push(path);
-    }
-    if !args.no_figures {
-        let figures: Vec<Vec<PathBuf>> = (0..reproduction.presets.len())
-            .into_par_iter()
-            .map(|index| {
-                let suffix = preset_suffix(&reproduction, index);
-                let mut written = write_paper_figures(&reproduction.presets[index], &out, &suffix)?;
-                let snapshots = arm_snapshot_figure(&reproduction, index)?;
-                written.extend(write_svg_and_png(
-                    &[(format!("arm_snapshots{suffix}"), snapshots)],
-                    &out,
-                )?);
-                Ok(written)
-            })
-            .collect::<Result<_, Box<dyn std::error::Error + Send + Sync>>>()?;
-        written.extend(figures.into_iter().flatten());
-    }
-    let wall_time_s = start.elapsed().as_secs_f64();
-    let json_path = out.join("results.json");
-    write(
-        &json_path,
-        &results_json(&reproduction, wall_time_s, compute_time_s)?,
-    )?;
-    written.push(json_path);
-
+    let written =
+        write_reproduction_files(&reproduction, &out, !args.no_figures, start, compute_time_s)?;
     print!("{}", terminal_summary(&reproduction));
     println!("\n{}", written_summary(&out, &written));
     println!(

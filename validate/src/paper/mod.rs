@@ -12,6 +12,7 @@
 //! within `max(1/w, 25 %)` and is not nearer to another mode's natural frequency; otherwise
 //! it is "not resolved".
 
+pub mod files;
 pub mod linearised;
 pub mod plots;
 pub mod published;
