@@ -130,7 +130,10 @@ def test_bad_torques_are_named():
     )
     assert message_of(
         lambda: model.simulate(torque=lambda t, q, qd: [0.0, np.nan if t >= 0.25 else 0.0])
-    ) == "torque tau2 is not finite at t = 0.25 s (NaN); the run stopped"
+    ) == (
+        "the torque input failed at t = 0.25 s: the torque callable's result: value 2 is not "
+        "finite (NaN)"
+    )
 
 
 def test_an_exception_in_the_controller_propagates_unchanged():
