@@ -102,3 +102,20 @@ def test_a_run_starts_from_the_given_state():
     assert run["energy"][0] == model.kinetic_energy(q0, qd0) + model.potential_energy(q0)
     # Unforced, the damped arm only loses energy.
     assert np.all(np.diff(run["energy"]) <= 1e-12 * run["energy"][0])
+
+
+@pytest.mark.parametrize("modes", [1, 2])
+def test_a_run_equals_the_numeric_reference_models_run(cli, modes):
+    # An independent route: `flexarm simulate --backend numeric` integrates the same RK4 on M
+    # and h from quadrature of the energies and automatic differentiation, not on the
+    # generated closed form. 50 steps of the paper's manoeuvre with a payload.
+    model = flexarm.Model(modes_per_link=modes, payload_kg=0.05)
+    run = model.simulate(duration=0.05)
+    options = ["--modes", str(modes), "--payload-kg", "0.05", "--duration", "0.05"]
+    reference = csv_columns(cli.stdout("simulate", *options, "--backend", "numeric"), model.dof)
+    for column, values in reference.items():
+        # Relative to each coordinate's largest magnitude over the run (the modal
+        # coordinates are ~1e-4 of the angles).
+        scale = np.maximum(np.max(np.abs(values), axis=0), 1e-300)
+        error = np.max(np.abs(run[column] - values), axis=0) / scale
+        assert np.all(error <= 1e-8), (column, error)
