@@ -197,7 +197,7 @@ pub fn run(args: &SimulateArgs) -> CliResult {
     let animation = args.animation.checked()?;
     let experiment = load_experiment(args.experiment.as_deref())?;
     let mut spec = args.model.spec()?;
-    let payload_kg = match args.model.payload_kg {
+    let payload_kg = match args.model.arm.payload_kg {
         Some(kg) => kg,
         None => experiment.payloads_kg[0],
     };

@@ -1,14 +1,15 @@
 //! Figures: the style every figure shares (DejaVu Sans embedded from the `dejavu` crate, the
 //! Okabe–Ito colours, white ground), text set where the font puts it ([`text`]), and writing a
 //! figure as SVG and PNG. The figures: line charts ([`chart`]: the paper's Figures 2–5 and the
-//! mode shapes of [`modes`]), the deflected arm in the plane ([`arm`]: geometry and drawing;
-//! [`modal`]: the linearised modes drawn as the deflected arm) and an animated GIF of a run
-//! ([`animation`]).
+//! mode shapes of [`modes`]; grids of charts: the accuracy study's error figures of
+//! [`accuracy`]), the deflected arm in the plane ([`arm`]: geometry and drawing; [`modal`]: the
+//! linearised modes drawn as the deflected arm) and an animated GIF of a run ([`animation`]).
 //!
 //! A figure is a [`Picture`]: it draws itself on any plotters backend, so the SVG and the PNG
 //! of one figure come from the same code. SVG output is deterministic (the same inputs give
 //! the same bytes), which lets a test compare the committed figures with fresh ones.
 
+pub mod accuracy;
 pub mod animation;
 pub mod arm;
 pub mod chart;

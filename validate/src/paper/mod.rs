@@ -51,10 +51,11 @@ pub struct ReproductionOptions {
 }
 
 impl Default for ReproductionOptions {
-    /// Both presets (physical first), the spec's modes, the default spectrum settings.
+    /// Every preset ([`TipLoadPreset::ALL`]: physical first), the spec's modes, the default
+    /// spectrum settings.
     fn default() -> Self {
         ReproductionOptions {
-            presets: vec![TipLoadPreset::Physical, TipLoadPreset::AsPrinted],
+            presets: TipLoadPreset::ALL.to_vec(),
             modes_per_link: None,
             spectrum: SpectrumSettings::default(),
         }
@@ -116,6 +117,9 @@ pub enum ReproduceError {
     /// The arm could not be drawn at a sample.
     #[error("arm drawing: {0}")]
     Arm(#[from] crate::figures::arm::ArmError),
+    /// The accuracy study behind the docs' error figures failed.
+    #[error("accuracy study: {0}")]
+    Convergence(#[from] crate::linear::convergence::ConvergenceError),
     /// A spectrum could not be analysed.
     #[error("{preset} tip loads, payload {payload_kg} kg: {source}")]
     Spectra {
