@@ -43,8 +43,8 @@ const TORQUE_NAMES: [&str; 2] = ["tau1", "tau2"];
 ///   spec file (TOML), or a dict with the spec file's keys (``name``, ``modes_per_link``,
 ///   ``tip_loads``, ``link`` (a list of two dicts ``rho``, ``ei``, ``length``), ``hub``,
 ///   ``payload``, ``damping``).
-/// - ``payload_kg``, ``modes_per_link`` (1, 2 or 3), ``tip_loads`` (``"physical"`` or
-///   ``"as_printed"``) replace the spec's values, as ``--payload-kg``, ``--modes`` and
+/// - ``payload_kg``, ``modes_per_link`` (1, 2 or 3), ``tip_loads`` (``"physical"``,
+///   ``"as_printed"`` or ``"hinged"``) replace the spec's values, as ``--payload-kg``, ``--modes`` and
 ///   ``--tip-loads`` do for the ``flexarm`` command. ``None`` keeps the spec's: for the
 ///   paper's spec, 0.0 kg, 2 modes per link and ``"physical"``.
 ///
@@ -569,10 +569,10 @@ fn open_loop_torque(torque: Option<&Bound<'_, PyAny>>, step: f64) -> PyResult<To
 }
 
 /// The paper's experiment (Section IV): the payload sweep under the bang-bang torque for
-/// both tip-load presets (``"physical"``, then ``"as_printed"``), as ``flexarm reproduce
+/// every tip-load preset (``"physical"``, ``"as_printed"``, ``"hinged"``), as ``flexarm reproduce
 /// --out out_dir`` runs it, and its files in ``out_dir`` (created if missing):
 /// ``table2.md/.csv``, ``table3.md/.csv``, unless ``figures=False`` ``fig2``–``fig5`` and
-/// ``arm_snapshots`` (``.svg``, ``.png``; the ``"as_printed"`` ones with that suffix), and
+/// ``arm_snapshots`` (``.svg``, ``.png``; the other presets' with a ``_<preset>`` suffix), and
 /// ``results.json``.
 ///
 /// ``reproduce(out_dir, spec=None, modes_per_link=None, figures=True)``
@@ -595,7 +595,7 @@ fn reproduce<'py>(
     let start = Instant::now();
     let spec = spec_of(spec)?;
     let options = ReproductionOptions {
-        presets: vec![TipLoadPreset::Physical, TipLoadPreset::AsPrinted],
+        presets: TipLoadPreset::ALL.to_vec(),
         modes_per_link,
         ..ReproductionOptions::default()
     };
