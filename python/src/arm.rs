@@ -6,15 +6,14 @@
 //! Every method takes slices of exactly [`Arm::dof`] entries (the bindings check the shapes
 //! first) and calls the same `validate` function the `flexarm` command calls.
 
-use model_spec::ModalModel;
+use model_spec::{ModalModel, Torque};
 use validate::linear::modal::{HubCondition, LinearisedModel, ModalError};
 use validate::model::generated::BackendError;
 use validate::model::{Dynamics, ModelMatrices};
 use validate::paper::linearised::{linear_summary, ModalReport};
-use validate::simulate::torque::Torque;
 use validate::simulate::{
-    generalised_force, joint_acceleration, simulate, simulate_with_feedback, SimulationError,
-    SimulationOptions, Trajectory,
+    joint_acceleration, simulate, simulate_with_feedback, SimulationError, SimulationOptions,
+    Trajectory,
 };
 
 /// A state-feedback torque over slices: `(t, Q, Q̇) → [τ_1, τ_2]`, as
@@ -143,7 +142,7 @@ impl<const DOF: usize, B: Dynamics<DOF> + Send + 'static> Arm for Module<DOF, B>
     }
 
     fn rigid_and_coupling_terms(&self, q: &[f64], qd: &[f64], f: &mut [f64], g: &mut [f64]) {
-        let (rigid, coupling) = self.backend.velocity_terms(&state(q), &state(qd));
+        let (rigid, coupling) = self.backend.rigid_and_coupling_terms(&state(q), &state(qd));
         f.copy_from_slice(&rigid);
         g.copy_from_slice(&coupling);
     }
@@ -160,7 +159,7 @@ impl<const DOF: usize, B: Dynamics<DOF> + Send + 'static> Arm for Module<DOF, B>
         torque: [f64; 2],
         qdd: &mut [f64],
     ) -> Result<(), SimulationError> {
-        let force = generalised_force::<DOF>(torque, self.matrices.gear_ratio);
+        let force = self.matrices.generalised_force(torque);
         // `time` only labels errors; a single evaluation has no time of its own.
         let acceleration = joint_acceleration(
             &self.backend,

@@ -16,7 +16,7 @@ mod convert;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use model_spec::{Experiment, ModalModel, Spec, TipLoadPreset};
+use model_spec::{Experiment, ModalModel, Spec, TipLoadPreset, Torque};
 use numpy::{AllowTypeChange, PyArray1, PyArrayLikeDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -24,7 +24,6 @@ use pyo3::types::{PyDict, PyString};
 use validate::model::coordinate_names;
 use validate::paper::files::write_reproduction_files;
 use validate::paper::{self, ReproductionOptions};
-use validate::simulate::torque::Torque;
 use validate::simulate::{SimulationError, SimulationOptions};
 
 use arm::{arm_of, Arm, Run};
@@ -534,7 +533,7 @@ fn scalar_if_single(values: Bound<'_, PyAny>) -> PyResult<Bound<'_, PyAny>> {
 
 /// The open-loop torque named by `simulate`'s `torque` argument (`None` is `"paper"`).
 fn open_loop_torque(torque: Option<&Bound<'_, PyAny>>, step: f64) -> PyResult<Torque> {
-    let paper = || Torque::try_from(&Experiment::paper().torque).map_err(value_error);
+    let paper = || Ok(Experiment::paper().torque);
     let Some(torque) = torque else {
         return paper();
     };

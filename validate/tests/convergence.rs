@@ -83,9 +83,9 @@ fn assumed_modes_frequencies_bound_the_exact_ones_from_above_and_fall_as_modes_a
 
 #[test]
 fn the_numeric_route_gives_the_generated_model_s_frequencies_where_both_exist() {
-    // For 1–3 modes per link the study's M(Q₀) (numeric model) and `flexarm modal`'s
-    // (generated closed form) are the same matrix, so the frequencies agree.
-    for n in 1..=3 {
+    // For the mode counts of the generated modules the study's M(Q₀) (numeric model) and
+    // `flexarm modal`'s (generated closed form) are the same matrix, so the frequencies agree.
+    for n in generated::MODULES {
         let spec = Spec::paper()
             .with_payload_mass(0.04)
             .unwrap()

@@ -24,7 +24,7 @@ fn distance(a: (f64, f64), b: [f64; 2]) -> f64 {
 #[test]
 fn the_drawn_joint_2_and_tip_are_the_generated_tip_positions() {
     let mut rng = SplitMix64(0x5EED_F1C5);
-    for modes in [1, 2, 3] {
+    for modes in generated::MODULES {
         for preset in [TipLoadPreset::Physical, TipLoadPreset::AsPrinted] {
             for payload_kg in [0.0, 0.1] {
                 let spec = Spec::paper()
@@ -35,10 +35,10 @@ fn the_drawn_joint_2_and_tip_are_the_generated_tip_positions() {
                     .expect("payload");
                 let model = ModalModel::new(&spec).expect("model");
                 let geometry = ArmGeometry::new(&model, POINTS_PER_LINK);
-                let worst = with_model!(&model, D, |arm, _matrices| {
+                let worst = with_model!(&model, DOF, |arm, _matrices| {
                     let mut worst: f64 = 0.0;
                     for _ in 0..STATES {
-                        let (q, _) = rng.state::<D>();
+                        let (q, _) = rng.state::<DOF>();
                         let [p2, p3] = arm.tip_positions(&q);
                         let shape = geometry.shape(&q, 1.0).expect("shape");
                         let link1_end = shape.links[0][shape.links[0].len() - 1];

@@ -1,10 +1,13 @@
 //! The subcommands of `flexarm`, one module each, and what they share: the result type, how
-//! `--spec` finds the model specification, and how written files are reported.
+//! `--spec` and `--experiment` find their files, the model options, the coordinate names and
+//! how written files are reported. Subcommands share code only through this module, never by
+//! importing each other.
 
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use model_spec::{Spec, SpecError, TipLoadPreset};
+use model_spec::{Experiment, Spec, SpecError, TipLoadPreset, MAX_MODES_PER_LINK};
+use validate::model::generated::supported_modes_text;
 
 pub mod convergence;
 pub mod eval;
@@ -51,16 +54,36 @@ pub const DEFAULT_SPEC_PATH: &str = "model_spec/specs/paper.toml";
 /// current directory if that file exists, else the embedded [`Spec::paper`]. A given path
 /// that cannot be read or is invalid is an error naming the path.
 pub fn load_spec(path: Option<&Path>) -> Result<Spec, SpecError> {
+    load_or_default(path, DEFAULT_SPEC_PATH, Spec::from_path, Spec::paper)
+}
+
+/// Where `--experiment` looks when it is not given, relative to the current directory.
+pub const DEFAULT_EXPERIMENT_PATH: &str = "model_spec/experiments/paper_payload_sweep.toml";
+
+/// The experiment named by `--experiment`, or, without it,
+/// `model_spec/experiments/paper_payload_sweep.toml` under the current directory if that
+/// file exists, else the embedded [`Experiment::paper`].
+pub fn load_experiment(path: Option<&Path>) -> Result<Experiment, SpecError> {
+    load_or_default(
+        path,
+        DEFAULT_EXPERIMENT_PATH,
+        Experiment::from_path,
+        Experiment::paper,
+    )
+}
+
+/// `read(path)` if a path is given; else `read(default)` if that file exists under the
+/// current directory; else the `embedded` value.
+fn load_or_default<T>(
+    path: Option<&Path>,
+    default: &str,
+    read: impl Fn(&Path) -> Result<T, SpecError>,
+    embedded: impl FnOnce() -> T,
+) -> Result<T, SpecError> {
     match path {
-        Some(path) => Spec::from_path(path),
-        None => {
-            let default = PathBuf::from(DEFAULT_SPEC_PATH);
-            if default.is_file() {
-                Spec::from_path(&default)
-            } else {
-                Ok(Spec::paper())
-            }
-        }
+        Some(path) => read(path),
+        None if Path::new(default).is_file() => read(Path::new(default)),
+        None => Ok(embedded()),
     }
 }
 
@@ -92,14 +115,31 @@ impl ArmArgs {
 pub struct ModelArgs {
     #[command(flatten)]
     pub arm: ArmArgs,
-    /// Number of modes per link, replacing the spec's (1 to 6 for `modes`; the generated
-    /// closed form exists for 1, 2, 3).
-    #[arg(long, value_name = "N")]
+    /// Number of modes per link, replacing the spec's (see [`model_modes_help`]).
+    #[arg(long, value_name = "N", help = model_modes_help())]
     pub modes: Option<usize>,
     /// Tip-load preset of the mode shapes (`physical`, `as_printed` or `hinged`), replacing
     /// the spec's.
     #[arg(long, value_name = "PRESET", value_parser = parse_preset)]
     pub tip_loads: Option<TipLoadPreset>,
+}
+
+/// The help of `--modes` in [`ModelArgs`]: the mode counts of the mode shapes
+/// (`model_spec::MAX_MODES_PER_LINK`) and of the generated modules (`generated::MODULES`).
+pub fn model_modes_help() -> String {
+    format!(
+        "Number of modes per link, replacing the spec's (1 to {MAX_MODES_PER_LINK} for `modes`; \
+         the generated closed form exists for {})",
+        supported_modes_text()
+    )
+}
+
+/// The help of a `--modes` that needs the generated closed form (`generated::MODULES`).
+pub fn generated_modes_help() -> String {
+    format!(
+        "Number of modes per link, replacing the spec's ({})",
+        supported_modes_text()
+    )
 }
 
 fn parse_preset(name: &str) -> Result<TipLoadPreset, String> {
@@ -119,6 +159,8 @@ impl ModelArgs {
         Ok(spec)
     }
 }
+
+pub use validate::model::coordinate_names;
 
 /// `--theta2`: a finite joint angle in rad.
 pub fn parse_angle(text: &str) -> Result<f64, String> {

@@ -56,8 +56,8 @@ pub fn run(args: &ModalArgs) -> CliResult {
     let geometry = ArmGeometry::new(&model, POINTS_PER_LINK);
     let reach = spec.links[0].length + spec.links[1].length;
     let configuration = configuration_line(&spec, args.theta2);
-    let (summary, figures) = validate::with_model!(&model, D, |arm, matrices| {
-        let mut q = [0.0; D];
+    let (summary, figures) = validate::with_model!(&model, DOF, |arm, matrices| {
+        let mut q = [0.0; DOF];
         q[1] = args.theta2;
         let summary = linear_summary(&arm, &matrices, &q, modes_per_link)?;
         let figures = match &args.plot {

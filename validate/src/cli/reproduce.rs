@@ -11,8 +11,7 @@ use std::time::Instant;
 use clap::Args;
 use model_spec::TipLoadPreset;
 
-use super::simulate::load_experiment;
-use super::{load_spec, written_summary, CliResult};
+use super::{generated_modes_help, load_experiment, load_spec, written_summary, CliResult};
 use validate::paper::files::write_reproduction_files;
 use validate::paper::plots::write_docs_figures;
 use validate::paper::report::terminal_summary;
@@ -32,8 +31,8 @@ pub struct ReproduceArgs {
     /// model_spec/experiments/paper_payload_sweep.toml if it exists, else the embedded one].
     #[arg(long, value_name = "FILE")]
     pub experiment: Option<PathBuf>,
-    /// Number of modes per link, replacing the spec's (1, 2 or 3).
-    #[arg(long, value_name = "N")]
+    /// Number of modes per link, replacing the spec's (see [`generated_modes_help`]).
+    #[arg(long, value_name = "N", help = generated_modes_help())]
     pub modes: Option<usize>,
     /// Skip the figures (tables and results.json only).
     #[arg(long)]

@@ -1,4 +1,4 @@
-//! Backends of the equations of motion: the generated closed form (`generated::modes1/2/3`)
+//! Backends of the equations of motion: the generated closed form (`generated::modesN`)
 //! behind [`Dynamics`], the run-time choice of module by modes per link ([`with_model!`]), and
 //! the constant matrices of eq. 27 (`K`, `D`, `G`) built from a [`ModalModel`].
 
@@ -13,6 +13,22 @@ pub use generated;
 /// Modes per link for which a generated closed-form module exists (`generated::MODULES`).
 pub const SUPPORTED_MODES_PER_LINK: [usize; generated::MODULES.len()] = generated::MODULES;
 
+/// [`SUPPORTED_MODES_PER_LINK`] as a person reads it in a message or a help text:
+/// `1, 2 or 3`.
+pub fn supported_modes_text() -> String {
+    or_list(&SUPPORTED_MODES_PER_LINK)
+}
+
+/// `a, b or c` (`a` alone, `a or b`).
+fn or_list(counts: &[usize]) -> String {
+    let words: Vec<String> = counts.iter().map(usize::to_string).collect();
+    match words.split_last() {
+        None => String::new(),
+        Some((last, [])) => last.clone(),
+        Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
+    }
+}
+
 /// Why a backend cannot be built for a modal model.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum BackendError {
@@ -26,13 +42,14 @@ pub enum BackendError {
         modes_per_link: usize,
         /// `2 + 2 · modes_per_link`.
         expected: usize,
-        /// The backend's `D`.
+        /// The backend's `DOF`.
         dof: usize,
     },
     /// No generated module exists for this number of modes per link.
     #[error(
         "no generated closed-form module for {modes_per_link} modes per link \
-         (`modes_per_link` must be 1, 2 or 3)"
+         (`modes_per_link` must be {})",
+        supported_modes_text()
     )]
     UnsupportedModesPerLink {
         /// The requested `spec.modes_per_link`.
@@ -41,10 +58,11 @@ pub enum BackendError {
     /// A link of the modal model carries a different number of modes (or modal constants)
     /// than `spec.modes_per_link` says.
     #[error(
-        "link {link} has {found} modes (or modal constants) but spec.modes_per_link is {expected}"
+        "link {} has {found} modes (or modal constants) but spec.modes_per_link is {expected}",
+        .link + 1
     )]
     ModeCountMismatch {
-        /// 0-based link index.
+        /// Link index, from 0 (the message numbers links from 1).
         link: usize,
         /// Number found in the model.
         found: usize,
@@ -73,18 +91,18 @@ fn check_dof(modes_per_link: usize, dof: usize) -> Result<(), BackendError> {
     }
 }
 
-impl<const D: usize> ModelMatrices<D> {
+impl<const DOF: usize> ModelMatrices<DOF> {
     /// `K` (`K_i,jk = ∫EI_i φ_ij'' φ_ik''`, the modal constants of `model_spec`), `D`
     /// (`diag d_ij`) in the modal block and the gear ratios `G_1`, `G_2` of the spec.
     ///
     /// # Errors
-    /// [`BackendError::DofMismatch`] if `D ≠ 2 + 2 · modes_per_link`,
+    /// [`BackendError::DofMismatch`] if `DOF ≠ 2 + 2 · modes_per_link`,
     /// [`BackendError::ModeCountMismatch`] if a link's constants have another size.
     pub fn from_modal(model: &ModalModel) -> Result<Self, BackendError> {
         let modes = model.spec.modes_per_link;
-        check_dof(modes, D)?;
-        let mut stiffness = [[0.0; D]; D];
-        let mut damping = [[0.0; D]; D];
+        check_dof(modes, DOF)?;
+        let mut stiffness = [[0.0; DOF]; DOF];
+        let mut damping = [[0.0; DOF]; DOF];
         for (link, constants) in model.constants.iter().enumerate() {
             let mismatch = |found: usize| BackendError::ModeCountMismatch {
                 link,
@@ -120,7 +138,7 @@ impl<const D: usize> ModelMatrices<D> {
 /// link.
 ///
 /// # Errors
-/// [`BackendError::UnsupportedModesPerLink`] unless `n` is 1, 2 or 3.
+/// [`BackendError::UnsupportedModesPerLink`] unless [`SUPPORTED_MODES_PER_LINK`] has `n`.
 pub fn generated_dof(modes_per_link: usize) -> Result<usize, BackendError> {
     if SUPPORTED_MODES_PER_LINK.contains(&modes_per_link) {
         Ok(2 + 2 * modes_per_link)
@@ -158,8 +176,6 @@ macro_rules! generated_backend {
         }
 
         impl $name {
-            /// Modes per link of this module.
-            pub const MODES_PER_LINK: usize = generated::$module::N_MODES;
             /// Generalised coordinates of this module, `2 + 2 n`.
             pub const DOF: usize = generated::$module::DOF;
 
@@ -191,7 +207,7 @@ macro_rules! generated_backend {
                 mass
             }
 
-            fn velocity_terms(
+            fn rigid_and_coupling_terms(
                 &self,
                 q: &[f64; generated::$module::DOF],
                 qd: &[f64; generated::$module::DOF],
@@ -295,9 +311,9 @@ generated_backend!(GeneratedModes3, modes3, 3);
 /// model's `modes_per_link`, picked at run time by `generated::with_module!`; the expression
 /// is compiled once per module.
 ///
-/// `with_model!(model, D, |dynamics, matrices| body)` binds the constant `D` (the number of
+/// `with_model!(model, DOF, |dynamics, matrices| body)` binds the constant `DOF` (the number of
 /// generalised coordinates), `dynamics` (the module's backend, for example
-/// [`GeneratedModes2`], which implements `Dynamics<D>`) and `matrices` (`ModelMatrices<D>`),
+/// [`GeneratedModes2`], which implements `Dynamics<DOF>`) and `matrices` (`ModelMatrices<DOF>`),
 /// and evaluates to `Result<_, BackendError>`: `Ok(body)`, or
 /// [`BackendError::UnsupportedModesPerLink`] unless [`SUPPORTED_MODES_PER_LINK`]
 /// (`generated::MODULES`) has the model's modes per link.
@@ -306,8 +322,8 @@ generated_backend!(GeneratedModes3, modes3, 3);
 /// use validate::model::Dynamics;
 /// # fn main() -> Result<(), Box<dyn std::error::Error>> {
 /// let modal_model = model_spec::ModalModel::new(&model_spec::Spec::paper())?;
-/// let energy = validate::with_model!(&modal_model, D, |arm, _matrices| {
-///     arm.kinetic_energy(&[0.0; D], &[1.0; D])
+/// let energy = validate::with_model!(&modal_model, DOF, |arm, _matrices| {
+///     arm.kinetic_energy(&[0.0; DOF], &[1.0; DOF])
 /// })?;
 /// assert!(energy > 0.0);
 /// # Ok(())
@@ -338,4 +354,16 @@ macro_rules! with_model {
             })
         })
     }};
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn supported_counts_read_as_a_list_with_or() {
+        assert_eq!(or_list(&[1, 2, 3]), "1, 2 or 3");
+        assert_eq!(or_list(&[2, 4]), "2 or 4");
+        assert_eq!(or_list(&[2]), "2");
+    }
 }

@@ -12,7 +12,7 @@
 
 use std::path::{Path, PathBuf};
 
-use model_spec::{ModalModel, TorqueProfile};
+use model_spec::{ModalModel, Torque};
 
 use crate::figures::accuracy::{accuracy_figures, ACCURACY_FIGURES};
 use crate::figures::arm::{
@@ -183,7 +183,7 @@ pub fn preset_suffix(reproduction: &Reproduction, index: usize) -> String {
 fn snapshot_times(reproduction: &Reproduction) -> Vec<f64> {
     let end = reproduction.experiment.duration;
     let mut times: Vec<f64> = match &reproduction.experiment.torque {
-        TorqueProfile::BangBang { width, .. } => [0.5, 1.0, 1.5, 2.0]
+        Torque::BangBang { width, .. } => [0.5, 1.0, 1.5, 2.0]
             .iter()
             .map(|k| k * width)
             .filter(|&t| t < end)
