@@ -8,8 +8,11 @@
 
 use model_spec::{ModalModel, Torque};
 use validate::linear::modal::{HubCondition, LinearisedModel, ModalError};
+use validate::linear::state_space::{
+    linearise, LinearisationError, OperatingPoint, Output, StateSpace,
+};
 use validate::model::generated::BackendError;
-use validate::model::{Dynamics, ModelMatrices};
+use validate::model::{Linearisable, ModelMatrices};
 use validate::paper::linearised::{linear_summary, ModalReport};
 use validate::simulate::{
     joint_acceleration, simulate, simulate_with_feedback, SimulationError, SimulationOptions,
@@ -108,6 +111,15 @@ pub trait Arm: Send + Sync {
     ) -> Result<Run, SimulationError>;
     /// The modal analysis at rest at `θ1 = 0`, `θ2 = theta2`, `q = 0`.
     fn modal(&self, theta2: f64, modes_per_link: usize) -> Result<Modal, ModalError>;
+    /// The exact linearisation at `(Q, Q̇, τ)` with the named outputs
+    /// (`validate::linear::state_space::linearise`).
+    fn linearise(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        tau: [f64; 2],
+        outputs: &[Output],
+    ) -> Result<StateSpace, LinearisationError>;
 }
 
 /// The model of `modal_model` in its generated module.
@@ -116,7 +128,11 @@ pub trait Arm: Send + Sync {
 /// [`BackendError::UnsupportedModesPerLink`] if no module has its modes per link.
 pub fn arm_of(modal_model: &ModalModel) -> Result<Box<dyn Arm>, BackendError> {
     validate::with_model!(modal_model, DOF, |backend, matrices| {
-        Box::new(Module::<DOF, _> { backend, matrices }) as Box<dyn Arm>
+        Box::new(Module::<DOF, _> {
+            backend,
+            matrices,
+            model: modal_model.clone(),
+        }) as Box<dyn Arm>
     })
 }
 
@@ -124,6 +140,8 @@ pub fn arm_of(modal_model: &ModalModel) -> Result<Box<dyn Arm>, BackendError> {
 struct Module<const DOF: usize, B> {
     backend: B,
     matrices: ModelMatrices<DOF>,
+    /// The modes and modal constants (the tip deflections of the linearised outputs).
+    model: ModalModel,
 }
 
 /// The first `DOF` entries of `values` (the bindings pass exactly `DOF`).
@@ -131,7 +149,7 @@ fn state<const DOF: usize>(values: &[f64]) -> [f64; DOF] {
     std::array::from_fn(|i| values[i])
 }
 
-impl<const DOF: usize, B: Dynamics<DOF> + Send + 'static> Arm for Module<DOF, B> {
+impl<const DOF: usize, B: Linearisable<DOF> + Send + 'static> Arm for Module<DOF, B> {
     fn dof(&self) -> usize {
         DOF
     }
@@ -247,5 +265,20 @@ impl<const DOF: usize, B: Dynamics<DOF> + Send + 'static> Arm for Module<DOF, B>
             hubs_free_shapes: shapes(HubCondition::Free)?,
             hubs_clamped_shapes: shapes(HubCondition::Clamped)?,
         })
+    }
+
+    fn linearise(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        tau: [f64; 2],
+        outputs: &[Output],
+    ) -> Result<StateSpace, LinearisationError> {
+        let point = OperatingPoint {
+            q: state(q),
+            qd: state(qd),
+            tau,
+        };
+        linearise(&self.backend, &self.matrices, &self.model, &point, outputs)
     }
 }

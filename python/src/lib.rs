@@ -21,6 +21,7 @@ use numpy::{AllowTypeChange, PyArray1, PyArrayLikeDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
+use validate::linear::state_space::Output;
 use validate::model::coordinate_names;
 use validate::paper::files::write_reproduction_files;
 use validate::paper::{self, ReproductionOptions};
@@ -103,7 +104,7 @@ impl Model {
         let Some(value) = value else {
             return Ok(vec![0.0; dof]);
         };
-        let entries = if name == "qd0" {
+        let entries = if name == "qd0" || name == "qd" {
             &self.rates
         } else {
             &self.coordinates
@@ -461,6 +462,67 @@ impl Model {
             )?;
         }
         Ok(result)
+    }
+
+    /// The exact linearisation of eq. 27 at the operating point ``(q, qd, tau)`` (defaults:
+    /// rest at ``Q = 0``, ``τ = 0``), as ``flexarm linearise`` computes it: state ``x = [Q;
+    /// Q̇]``, input ``u = τ``, ``δẋ = A δx + B δu``, ``δy = C δx + D δu``, with ``A``, ``B``
+    /// from the generated symbolic derivatives.
+    ///
+    /// ``q``, ``qd``: shape ``(dof,)``; ``tau``: shape ``(2,)``, N m; ``outputs``: output
+    /// names (default ``["theta1", "theta2", "a1", "a2"]``; also ``q11``…, ``v1``, ``v2``,
+    /// ``p2x``, ``p2y``, ``p3x``, ``p3y``). Returns ``(A, B, C, D)`` of shapes ``(2 dof, 2
+    /// dof)``, ``(2 dof, 2)``, ``(m, 2 dof)``, ``(m, 2)`` for ``m`` outputs.
+    #[pyo3(signature = (q=None, qd=None, tau=None, outputs=None))]
+    fn linearise<'py>(
+        &self,
+        py: Python<'py>,
+        q: Option<&Bound<'py, PyAny>>,
+        qd: Option<&Bound<'py, PyAny>>,
+        tau: Option<&Bound<'py, PyAny>>,
+        outputs: Option<Vec<String>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (q, qd) = (self.read_single("q", q)?, self.read_single("qd", qd)?);
+        let torque = match tau {
+            None => [0.0; 2],
+            Some(tau) => {
+                let names = TORQUE_NAMES.map(String::from);
+                let layout = Layout {
+                    name: "tau",
+                    entries: &names,
+                    modes_per_link: None,
+                };
+                let batch = Batch::read(tau, &layout)?;
+                if common_rows(&[("tau", &batch)])?.is_some() {
+                    return Err(value_error("tau: expected shape (2,), got a batch"));
+                }
+                [batch.row(0)[0], batch.row(0)[1]]
+            }
+        };
+        let names =
+            outputs.unwrap_or_else(|| ["theta1", "theta2", "a1", "a2"].map(String::from).to_vec());
+        let outputs = names
+            .iter()
+            .map(|name| Output::parse(name, self.spec.modes_per_link))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|error| value_error(format!("outputs: {error}")))?;
+        let system = self
+            .arm
+            .linearise(&q, &qd, torque, &outputs)
+            .map_err(value_error)?;
+        let matrix = |m: &nalgebra::DMatrix<f64>| -> PyResult<Bound<'py, PyAny>> {
+            let rows: Vec<f64> = (0..m.nrows())
+                .flat_map(|i| (0..m.ncols()).map(move |j| m[(i, j)]))
+                .collect();
+            array(py, rows, None, &[m.nrows(), m.ncols()])
+        };
+        let result = (
+            matrix(&system.a)?,
+            matrix(&system.b)?,
+            matrix(&system.c)?,
+            matrix(&system.d)?,
+        );
+        Ok(result.into_pyobject(py)?.into_any())
     }
 
     fn __repr__(&self) -> String {

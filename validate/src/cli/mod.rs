@@ -174,7 +174,48 @@ pub enum StateError {
         option: &'static str,
         /// `2 + 2 n`.
         expected: usize,
-        pub use validate::model::coordinate_names;
+        /// The coordinate names.
+        names: String,
+        /// Modes per link.
+        modes: usize,
+        /// Number of values given.
+        found: usize,
+    },
+    /// Wrong number of values for a list of fixed names.
+    #[error("--{option}: expected {expected} comma-separated values ({names}), got {found}")]
+    CountOf {
+        /// The option without dashes.
+        option: &'static str,
+        /// The number of names.
+        expected: usize,
+        /// The names.
+        names: String,
+        /// Number of values given.
+        found: usize,
+    },
+    /// A value is not a number.
+    #[error("--{option}: value {index} `{text}` is not a number")]
+    NotANumber {
+        /// `q` or `qdot`.
+        option: &'static str,
+        /// 1-based position.
+        index: usize,
+        /// The text.
+        text: String,
+    },
+    /// A value is NaN or infinite.
+    #[error("--{option}: value {index} is not finite ({value})")]
+    NotFinite {
+        /// `q` or `qdot`.
+        option: &'static str,
+        /// 1-based position.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+}
+
+pub use validate::model::coordinate_names;
 
 /// `--theta2`: a finite joint angle in rad.
 pub fn parse_angle(text: &str) -> Result<f64, String> {
