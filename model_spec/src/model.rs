@@ -7,7 +7,7 @@ use serde::Serialize;
 
 use crate::modes::{clamped_mass_modes, LinkModes, ModeError};
 use crate::quadrature::GaussLegendre;
-use crate::spec::{Spec, SpecError};
+use crate::spec::{DampingSpec, Spec, SpecError};
 
 /// Why a modal model could not be built.
 #[derive(Debug, thiserror::Error)]
@@ -51,7 +51,7 @@ pub struct LinkConstants {
     pub modal_mass: Vec<Vec<f64>>,
     /// `K_jk = ∫EI φ_j'' φ_k'' dx`, N/m (`= ω_j² m_i δ_jk` to round-off).
     pub stiffness: Vec<Vec<f64>>,
-    /// `d_j = c √K_jj`, N s/m.
+    /// `d_j` by the spec's damping law (`c √K_jj` or `2 ζ ω_j m_i`), N s/m.
     pub damping: Vec<f64>,
     /// `φ_j(l)`, dimensionless.
     pub phi_tip: Vec<f64>,
@@ -60,11 +60,12 @@ pub struct LinkConstants {
 }
 
 impl LinkConstants {
-    /// The integrals of `modes` by `rule` over `[0, l]`, with damping factor
-    /// `sqrt_stiffness_factor` (`c` of `d_j = c √K_jj`).
+    /// The integrals of `modes` by `rule` over `[0, l]`, with the modal damping of
+    /// `damping` (`d_j = c √K_jj` or `d_j = 2 ζ ω_j m_i`, `m_i = ρ_i l_i` the modal mass of
+    /// the normalisation).
     pub fn from_modes(
         modes: &LinkModes,
-        sqrt_stiffness_factor: f64,
+        damping: DampingSpec,
         rule: &GaussLegendre,
     ) -> LinkConstants {
         let link = &modes.link;
@@ -108,7 +109,12 @@ impl LinkConstants {
                 constants.modal_mass[j][k] = constants.modal_mass[k][j];
                 constants.stiffness[j][k] = constants.stiffness[k][j];
             }
-            constants.damping[j] = sqrt_stiffness_factor * constants.stiffness[j][j].sqrt();
+            // The normalisation makes every mode's modal mass `m_i = ρ_i l_i` (MODEL.md).
+            constants.damping[j] = damping.modal_damping(
+                modes.modes[j].omega,
+                constants.stiffness[j][j],
+                link.rho * l,
+            );
             let tip = modes.modes[j].derivatives(l);
             constants.phi_tip[j] = tip[0];
             constants.dphi_tip[j] = tip[1];
@@ -141,8 +147,7 @@ impl ModalModel {
                     link: index + 1,
                     source,
                 })?;
-            let constants =
-                LinkConstants::from_modes(&modes, spec.damping.sqrt_stiffness_factor, &rule);
+            let constants = LinkConstants::from_modes(&modes, spec.damping, &rule);
             Ok((modes, constants))
         };
         let (modes1, constants1) = build(0)?;

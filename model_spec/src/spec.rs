@@ -124,18 +124,77 @@ pub struct PayloadSpec {
     pub inertia: f64,
 }
 
-/// Structural damping law of the modes.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DampingSpec {
+/// Structural damping law of the modes (MODEL.md "Damping"): exactly one of the two keys of
+/// the `[damping]` table. It serialises as that table, `{"sqrt_stiffness_factor": c}` or
+/// `{"ratio": ζ}`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DampingSpec {
     /// `c` in `d_ij = c √K_i,jj`, √(kg) (N s/m per √(N/m)), ≥ 0; the paper uses 0.1.
-    pub sqrt_stiffness_factor: f64,
+    SqrtStiffnessFactor(f64),
+    /// The modal damping ratio `ζ` of every assumed mode, dimensionless, ≥ 0:
+    /// `d_ij = 2 ζ ω_ij m_i`, the damping of the uncoupled mode `m_i q̈ + d q̇ + ω² m_i q`.
+    Ratio(f64),
 }
 
 impl Default for DampingSpec {
     fn default() -> DampingSpec {
-        DampingSpec {
-            sqrt_stiffness_factor: DEFAULT_SQRT_STIFFNESS_FACTOR,
+        DampingSpec::SqrtStiffnessFactor(DEFAULT_SQRT_STIFFNESS_FACTOR)
+    }
+}
+
+impl DampingSpec {
+    /// The modal damping `d_ij`, N s/m, of a mode with natural frequency `omega` (rad/s) and
+    /// stiffness `K_i,jj = stiffness` (N/m) on a link whose modes are normalised to the modal
+    /// mass `modal_mass = m_i` (kg, MODEL.md "Normalisation").
+    pub fn modal_damping(self, omega: f64, stiffness: f64, modal_mass: f64) -> f64 {
+        match self {
+            DampingSpec::SqrtStiffnessFactor(factor) => factor * stiffness.sqrt(),
+            DampingSpec::Ratio(ratio) => 2.0 * ratio * omega * modal_mass,
+        }
+    }
+
+    /// The dotted field name of the key in the spec file.
+    pub fn field(self) -> &'static str {
+        match self {
+            DampingSpec::SqrtStiffnessFactor(_) => "damping.sqrt_stiffness_factor",
+            DampingSpec::Ratio(_) => "damping.ratio",
+        }
+    }
+
+    /// The value of the key.
+    pub fn value(self) -> f64 {
+        match self {
+            DampingSpec::SqrtStiffnessFactor(value) | DampingSpec::Ratio(value) => value,
+        }
+    }
+}
+
+/// The `[damping]` table as written: both keys optional, so that giving both or neither is
+/// reported by [`DampingFile::law`] with a message naming both.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DampingFile {
+    sqrt_stiffness_factor: Option<f64>,
+    ratio: Option<f64>,
+}
+
+impl DampingFile {
+    /// The one damping law the table gives.
+    fn law(&self) -> Result<DampingSpec, SpecError> {
+        match (self.sqrt_stiffness_factor, self.ratio) {
+            (Some(factor), None) => Ok(DampingSpec::SqrtStiffnessFactor(factor)),
+            (None, Some(ratio)) => Ok(DampingSpec::Ratio(ratio)),
+            (Some(factor), Some(ratio)) => Err(SpecError::invalid(
+                "damping",
+                "give exactly one of `sqrt_stiffness_factor` and `ratio`",
+                format!("both (sqrt_stiffness_factor = {factor}, ratio = {ratio})"),
+            )),
+            (None, None) => Err(SpecError::invalid(
+                "damping",
+                "give exactly one of `sqrt_stiffness_factor` and `ratio`",
+                "neither".to_string(),
+            )),
         }
     }
 }
@@ -306,8 +365,7 @@ struct SpecFile {
     hub: HubSpec,
     #[serde(default)]
     payload: PayloadSpec,
-    #[serde(default)]
-    damping: DampingSpec,
+    damping: Option<DampingFile>,
 }
 
 fn default_modes_per_link() -> i64 {
@@ -357,6 +415,10 @@ impl Spec {
                 ))
             }
         };
+        let damping = match &file.damping {
+            Some(table) => table.law()?,
+            None => DampingSpec::default(),
+        };
         let spec = Spec {
             name: file.name,
             modes_per_link,
@@ -364,7 +426,7 @@ impl Spec {
             links,
             hub: file.hub,
             payload: file.payload,
-            damping: file.damping,
+            damping,
         };
         spec.validate()?;
         Ok(spec)
@@ -411,10 +473,7 @@ impl Spec {
         check_non_negative("hub.motor2_mass", self.hub.motor2_mass)?;
         check_non_negative("payload.mass", self.payload.mass)?;
         check_non_negative("payload.inertia", self.payload.inertia)?;
-        check_non_negative(
-            "damping.sqrt_stiffness_factor",
-            self.damping.sqrt_stiffness_factor,
-        )?;
+        check_non_negative(self.damping.field(), self.damping.value())?;
         Ok(())
     }
 
@@ -523,11 +582,8 @@ impl Spec {
         let _ = writeln!(out, "mass = {}", toml_float(self.payload.mass));
         let _ = writeln!(out, "inertia = {}", toml_float(self.payload.inertia));
         let _ = writeln!(out, "\n[damping]");
-        let _ = writeln!(
-            out,
-            "sqrt_stiffness_factor = {}",
-            toml_float(self.damping.sqrt_stiffness_factor)
-        );
+        let key = self.damping.field().trim_start_matches("damping.");
+        let _ = writeln!(out, "{key} = {}", toml_float(self.damping.value()));
         out
     }
 }
@@ -559,7 +615,7 @@ mod tests {
                 inertia: 0.0
             }
         );
-        assert_eq!(spec.damping.sqrt_stiffness_factor, 0.1);
+        assert_eq!(spec.damping, DampingSpec::SqrtStiffnessFactor(0.1));
         assert_eq!(spec.modes_per_link, 2);
         assert_eq!(spec.tip_loads, TipLoadPreset::Physical);
     }

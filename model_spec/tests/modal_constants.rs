@@ -42,8 +42,7 @@ fn constants_do_not_change_with_twice_the_quadrature_panels() {
     for model in models() {
         for (index, modes) in model.links.iter().enumerate() {
             let coarse = &model.constants[index];
-            let fine =
-                LinkConstants::from_modes(modes, model.spec.damping.sqrt_stiffness_factor, &finer);
+            let fine = LinkConstants::from_modes(modes, model.spec.damping, &finer);
             let m = coarse.mass;
             let n = modes.modes.len();
             for j in 0..n {

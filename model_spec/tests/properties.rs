@@ -5,8 +5,8 @@ mod common;
 
 use common::residuals;
 use model_spec::{
-    clamped_mass_modes, Experiment, GaussLegendre, LinkSpec, ModalModel, Spec, TipLoad,
-    TipLoadPreset,
+    clamped_mass_modes, DampingSpec, Experiment, GaussLegendre, LinkSpec, ModalModel, Spec,
+    TipLoad, TipLoadPreset,
 };
 use proptest::prelude::*;
 
@@ -53,7 +53,7 @@ fn valid_spec() -> impl Strategy<Value = Spec> {
                 spec.payload.inertia = payload_inertia;
                 spec.modes_per_link = n;
                 spec.tip_loads = preset;
-                spec.damping.sqrt_stiffness_factor = factor;
+                spec.damping = DampingSpec::SqrtStiffnessFactor(factor);
                 spec
             },
         )
@@ -137,7 +137,7 @@ fn corruption() -> impl Strategy<Value = Corruption> {
             field,
             value
         }),
-        (0usize..6, bad_non_negative())
+        (0usize..7, bad_non_negative())
             .prop_map(|(field, value)| Corruption::NonNegative { field, value }),
         (0usize..2, bad_positive())
             .prop_map(|(index, value)| Corruption::GearRatio { index, value }),
@@ -162,17 +162,21 @@ fn corrupt(spec: &mut Spec, corruption: &Corruption) -> String {
             *slot = value;
             format!("link[{}].{name}", index + 1)
         }
+        Corruption::NonNegative { field: 5, value } => {
+            spec.damping = DampingSpec::SqrtStiffnessFactor(value);
+            "damping.sqrt_stiffness_factor".to_string()
+        }
+        Corruption::NonNegative { field: 6, value } => {
+            spec.damping = DampingSpec::Ratio(value);
+            "damping.ratio".to_string()
+        }
         Corruption::NonNegative { field, value } => {
             let (slot, name) = match field {
                 0 => (&mut spec.hub.inertia[0], "hub.inertia[1]"),
                 1 => (&mut spec.hub.inertia[1], "hub.inertia[2]"),
                 2 => (&mut spec.hub.motor2_mass, "hub.motor2_mass"),
                 3 => (&mut spec.payload.mass, "payload.mass"),
-                4 => (&mut spec.payload.inertia, "payload.inertia"),
-                _ => (
-                    &mut spec.damping.sqrt_stiffness_factor,
-                    "damping.sqrt_stiffness_factor",
-                ),
+                _ => (&mut spec.payload.inertia, "payload.inertia"),
             };
             *slot = value;
             name.to_string()

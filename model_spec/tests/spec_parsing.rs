@@ -450,3 +450,56 @@ fn relative_sample_paths_are_relative_to_the_experiment_file() {
         )
     );
 }
+
+#[test]
+fn damping_ratio_is_the_alternative_to_the_sqrt_stiffness_factor() {
+    let ratio = edited(PAPER, "sqrt_stiffness_factor", 0, "ratio = 0.05");
+    let spec = Spec::from_toml_str(&ratio).unwrap();
+    assert_eq!(spec.damping, model_spec::DampingSpec::Ratio(0.05));
+    // The spec writes the key it was given, and reads back to the same law.
+    assert_eq!(Spec::from_toml_str(&spec.to_toml()).unwrap(), spec);
+}
+
+#[test]
+fn damping_table_needs_exactly_one_of_its_two_keys() {
+    let both = edited(
+        PAPER,
+        "sqrt_stiffness_factor",
+        0,
+        "sqrt_stiffness_factor = 0.1\nratio = 0.05",
+    );
+    assert_eq!(
+        spec_error(&both),
+        "damping: give exactly one of `sqrt_stiffness_factor` and `ratio`, \
+         got both (sqrt_stiffness_factor = 0.1, ratio = 0.05)"
+    );
+    let neither = edited(PAPER, "sqrt_stiffness_factor", 0, "");
+    assert_eq!(
+        spec_error(&neither),
+        "damping: give exactly one of `sqrt_stiffness_factor` and `ratio`, got neither"
+    );
+}
+
+#[test]
+fn damping_ratio_must_be_finite_and_non_negative() {
+    let negative = edited(PAPER, "sqrt_stiffness_factor", 0, "ratio = -0.05");
+    assert_eq!(
+        spec_error(&negative),
+        "damping.ratio: must be >= 0, got -0.05"
+    );
+    for literal in ["nan", "inf"] {
+        let text = edited(
+            PAPER,
+            "sqrt_stiffness_factor",
+            0,
+            &format!("ratio = {literal}"),
+        );
+        assert_eq!(
+            spec_error(&text),
+            format!(
+                "damping.ratio: must be a finite number, got {}",
+                literal.replace("nan", "NaN")
+            )
+        );
+    }
+}

@@ -2,7 +2,7 @@
 //! loads, and the stiffness identity `∫EI φ_j'' φ_k'' = ω_j² m δ_jk`.
 #![allow(dead_code)]
 
-use model_spec::{GaussLegendre, LinkConstants, LinkModes};
+use model_spec::{DampingSpec, GaussLegendre, LinkConstants, LinkModes};
 
 /// The largest residuals of one link's modes, each relative as documented on the field.
 #[derive(Clone, Copy, Debug, Default)]
@@ -75,7 +75,7 @@ pub fn residuals(modes: &LinkModes, rule: &GaussLegendre) -> Residuals {
         };
         out = out.max(residual);
     }
-    let constants = LinkConstants::from_modes(modes, 0.1, rule);
+    let constants = LinkConstants::from_modes(modes, DampingSpec::SqrtStiffnessFactor(0.1), rule);
     let n = modes.modes.len();
     for j in 0..n {
         for k in 0..n {
