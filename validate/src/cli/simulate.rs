@@ -14,6 +14,7 @@ use model_spec::{ModalModel, Torque};
 use super::{coordinate_names, load_experiment, CliResult, ModelArgs};
 use validate::figures::animation::{write_animation, AnimationOptions, AnimationSummary};
 use validate::figures::arm::{ArmGeometry, POINTS_PER_LINK};
+use validate::model::linearised::LinearisedAtRest;
 use validate::model::numeric::NumericModel;
 use validate::model::{Dynamics, ModelMatrices};
 use validate::simulate::{simulate, SimulationOptions, Trajectory};
@@ -25,6 +26,16 @@ pub enum BackendChoice {
     Generated,
     /// The numeric energy-based reference (quadrature and automatic differentiation; slow).
     Numeric,
+}
+
+/// Which model of the arm runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ModelChoice {
+    /// The full nonlinear equations of motion, eq. 27.
+    Full,
+    /// The LTI model about rest: `M(0)`, no bias, the same `K`, `D` and `B`, with the
+    /// linearised outputs (built from the generated closed form).
+    Linearised,
 }
 
 /// Options of `flexarm simulate`.
@@ -46,6 +57,10 @@ pub struct SimulateArgs {
     /// Backend of the equations of motion.
     #[arg(long, value_enum, default_value_t = BackendChoice::Generated)]
     pub backend: BackendChoice,
+    /// The full equations of motion, or the LTI model about rest (`--backend generated`
+    /// only).
+    #[arg(long = "model", value_enum, default_value_t = ModelChoice::Full)]
+    pub linearity: ModelChoice,
     /// CSV file to write [default: standard output, unless --animate is given].
     #[arg(long, value_name = "FILE.csv")]
     pub out: Option<PathBuf>,
@@ -203,10 +218,24 @@ pub fn run(args: &SimulateArgs) -> CliResult {
         }),
         modes,
     };
+    if args.linearity == ModelChoice::Linearised && backend == BackendChoice::Numeric {
+        return Err(
+            "--model linearised is built from the generated closed form; \
+                    it cannot run with --backend numeric"
+                .into(),
+        );
+    }
+    let linearity = args.linearity;
     let (written, animated) = validate::with_model!(&model, DOF, |arm, matrices| {
-        match backend {
-            BackendChoice::Generated => run_and_write(&arm, &matrices, torque, &options, &output),
-            BackendChoice::Numeric => match NumericModel::<DOF>::new(&model) {
+        match (linearity, backend) {
+            (ModelChoice::Linearised, _) => {
+                let linearised = LinearisedAtRest::of_backend(&arm, &matrices);
+                run_and_write(&linearised, &matrices, torque, &options, &output)
+            }
+            (ModelChoice::Full, BackendChoice::Generated) => {
+                run_and_write(&arm, &matrices, torque, &options, &output)
+            }
+            (ModelChoice::Full, BackendChoice::Numeric) => match NumericModel::<DOF>::new(&model) {
                 Ok(reference) => run_and_write(&reference, &matrices, torque, &options, &output),
                 Err(error) => Err(error.into()),
             },

@@ -16,6 +16,7 @@
 use std::ops::{Add, Mul, Sub};
 
 pub mod generated;
+pub mod linearised;
 pub mod numeric;
 
 /// The coordinate names `θ1, θ2, q11, …, q1n, q21, …, q2n` of `Q` for `modes_per_link`
