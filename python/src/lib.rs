@@ -140,6 +140,27 @@ impl Model {
         array(py, values, rows, shape)
     }
 
+    /// A vector of `dof` entries at every state `(q, qd)` (batched like the inputs) from
+    /// `each(q, qd, out)`.
+    fn map_rate_states<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        mut each: impl FnMut(&[f64], &[f64], &mut [f64]),
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (q, qd) = (self.read_q(q)?, self.read_qd(qd)?);
+        Self::map_states(
+            py,
+            &[("q", &q), ("qd", &qd)],
+            &[self.arm.dof()],
+            |k, out| {
+                each(q.row(k), qd.row(k), out);
+                Ok(())
+            },
+        )
+    }
+
     /// The columns of a run as a dict of arrays.
     fn run_dict<'py>(&self, py: Python<'py>, run: Run) -> PyResult<Bound<'py, PyDict>> {
         let dof = self.arm.dof();
@@ -237,16 +258,7 @@ impl Model {
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let (q, qd) = (self.read_q(q)?, self.read_qd(qd)?);
-        Self::map_states(
-            py,
-            &[("q", &q), ("qd", &qd)],
-            &[self.arm.dof()],
-            |k, out| {
-                self.arm.bias(q.row(k), qd.row(k), out);
-                Ok(())
-            },
-        )
+        self.map_rate_states(py, q, qd, |q, qd, out| self.arm.bias(q, qd, out))
     }
 
     /// The rigid terms ``f(θ, θ̇)`` (``h`` at ``q = q̇ = 0``: rigid Coriolis and
@@ -257,18 +269,10 @@ impl Model {
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let (q, qd) = (self.read_q(q)?, self.read_qd(qd)?);
         let mut coupling = vec![0.0; self.arm.dof()];
-        Self::map_states(
-            py,
-            &[("q", &q), ("qd", &qd)],
-            &[self.arm.dof()],
-            |k, out| {
-                self.arm
-                    .rigid_and_coupling_terms(q.row(k), qd.row(k), out, &mut coupling);
-                Ok(())
-            },
-        )
+        self.map_rate_states(py, q, qd, |q, qd, out| {
+            self.arm.rigid_and_coupling_terms(q, qd, out, &mut coupling)
+        })
     }
 
     /// The coupling terms ``g(Q, Q̇) = h − f`` (joint–modal interaction): shape ``(dof,)``
@@ -279,18 +283,10 @@ impl Model {
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let (q, qd) = (self.read_q(q)?, self.read_qd(qd)?);
         let mut rigid = vec![0.0; self.arm.dof()];
-        Self::map_states(
-            py,
-            &[("q", &q), ("qd", &qd)],
-            &[self.arm.dof()],
-            |k, out| {
-                self.arm
-                    .rigid_and_coupling_terms(q.row(k), qd.row(k), &mut rigid, out);
-                Ok(())
-            },
-        )
+        self.map_rate_states(py, q, qd, |q, qd, out| {
+            self.arm.rigid_and_coupling_terms(q, qd, &mut rigid, out)
+        })
     }
 
     /// The stiffness matrix ``K``, shape ``(dof, dof)`` (zero rigid rows and columns).

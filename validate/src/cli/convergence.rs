@@ -10,9 +10,8 @@ use std::path::PathBuf;
 use clap::Args;
 use model_spec::{TipLoadPreset, MAX_MODES_PER_LINK};
 
-use super::{parse_angle, written_summary, ArmArgs, CliResult};
+use super::{parse_angle, write_plot, ArmArgs, CliResult};
 use validate::figures::accuracy::accuracy_figures;
-use validate::figures::write_svg_and_png;
 use validate::linear::convergence::{convergence_study, ConvergenceStudy, REPORTED_FREQUENCIES};
 
 /// Options of `flexarm convergence`.
@@ -52,14 +51,7 @@ pub fn run(args: &ConvergenceArgs) -> CliResult {
         write_tables(&mut out, &spec.name, &study)?;
     }
     if let Some(directory) = &args.plot {
-        let written = write_svg_and_png(&accuracy_figures(&study), directory)?;
-        let summary = written_summary(directory, &written);
-        // Standard output stays pure JSON under --json.
-        if args.json {
-            eprintln!("{summary}");
-        } else {
-            writeln!(out, "\n{summary}")?;
-        }
+        write_plot(&mut out, &accuracy_figures(&study), directory, args.json)?;
     }
     out.flush()?;
     Ok(())

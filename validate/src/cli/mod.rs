@@ -3,10 +3,12 @@
 //! how state and torque vectors are parsed and how written files are reported. Subcommands
 //! share code only through this module, never by importing each other.
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
 use model_spec::{Experiment, Spec, SpecError, TipLoadPreset, MAX_MODES_PER_LINK};
+use validate::figures::{write_svg_and_png, Picture};
 use validate::model::generated::supported_modes_text;
 
 pub mod convergence;
@@ -29,6 +31,25 @@ pub fn is_broken_pipe(error: &(dyn std::error::Error + 'static)) -> bool {
     error
         .downcast_ref::<std::io::Error>()
         .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+}
+
+/// `--plot DIR`: writes `pictures` into `directory` (SVG and PNG) and reports the files on
+/// `out` after a blank line, or on standard error under `--json`, so that standard output
+/// stays pure JSON.
+pub fn write_plot<P: Picture>(
+    out: &mut impl Write,
+    pictures: &[(String, P)],
+    directory: &Path,
+    json: bool,
+) -> CliResult {
+    let written = write_svg_and_png(pictures, directory)?;
+    let summary = written_summary(directory, &written);
+    if json {
+        eprintln!("{summary}");
+    } else {
+        writeln!(out, "\n{summary}")?;
+    }
+    Ok(())
 }
 
 /// `wrote N files to DIR: a.svg, a.png, …` for `files` written into `directory`.

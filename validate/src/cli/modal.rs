@@ -9,10 +9,9 @@ use std::path::PathBuf;
 use clap::Args;
 use model_spec::{ModalModel, Spec};
 
-use super::{written_summary, CliResult, ModelArgs};
+use super::{write_plot, CliResult, ModelArgs};
 use validate::figures::arm::{ArmGeometry, POINTS_PER_LINK};
 use validate::figures::modal::modal_figures;
-use validate::figures::write_svg_and_png;
 use validate::linear::modal::LinearisedModel;
 use validate::paper::linearised::{linear_summary, LinearSummary};
 
@@ -77,14 +76,7 @@ pub fn run(args: &ModalArgs) -> CliResult {
         write_table(&mut out, &spec, args.theta2, &summary)?;
     }
     if let Some(directory) = &args.plot {
-        let written = write_svg_and_png(&figures, directory)?;
-        let summary = written_summary(directory, &written);
-        // Standard output stays pure JSON under --json.
-        if args.json {
-            eprintln!("{summary}");
-        } else {
-            writeln!(out, "\n{summary}")?;
-        }
+        write_plot(&mut out, &figures, directory, args.json)?;
     }
     out.flush()?;
     Ok(())

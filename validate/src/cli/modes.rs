@@ -9,9 +9,8 @@ use clap::Args;
 use model_spec::ModalModel;
 use serde::Serialize;
 
-use super::{written_summary, CliResult, ModelArgs};
+use super::{write_plot, CliResult, ModelArgs};
 use validate::figures::modes::mode_shape_figures;
-use validate::figures::write_svg_and_png;
 
 /// Options of `flexarm modes`.
 #[derive(Debug, Args)]
@@ -72,14 +71,7 @@ pub fn run(args: &ModesArgs) -> CliResult {
         write_table(&mut out, &model)?;
     }
     if let Some(directory) = &args.plot {
-        let written = write_svg_and_png(&mode_shape_figures(&model), directory)?;
-        let summary = written_summary(directory, &written);
-        // Standard output stays pure JSON under --json.
-        if args.json {
-            eprintln!("{summary}");
-        } else {
-            writeln!(out, "\n{summary}")?;
-        }
+        write_plot(&mut out, &mode_shape_figures(&model), directory, args.json)?;
     }
     out.flush()?;
     Ok(())
