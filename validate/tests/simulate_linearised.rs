@@ -13,7 +13,7 @@ use validate::model::generated::GeneratedModes2;
 use validate::model::linearised::LinearisedAtRest;
 use validate::model::{Dynamics, ModelMatrices};
 use validate::simulate::torque::held_over_step;
-use validate::simulate::{simulate, SimulationOptions};
+use validate::simulate::{simulate, SimulationOptions, Trajectory};
 
 const DOF: usize = GeneratedModes2::DOF;
 
@@ -39,23 +39,32 @@ fn hand_built(model: &ModalModel) -> (DMatrix<f64>, DMatrix<f64>) {
     (a, b)
 }
 
-#[test]
-fn the_linearised_run_is_an_lti_rk4_of_a_and_b() {
-    let model = ModalModel::new(&Spec::paper().with_payload_mass(0.05).unwrap()).unwrap();
-    let experiment = Experiment::paper();
-    let options = SimulationOptions::new(1e-3, 2.5);
-    let backend = GeneratedModes2::new(&model).unwrap();
-    let matrices = ModelMatrices::<DOF>::from_modal(&model).unwrap();
+/// A run from rest of the paper's experiment on the model linearised at rest.
+fn linearised_run(
+    model: &ModalModel,
+    experiment: &Experiment,
+    options: &SimulationOptions,
+) -> Trajectory<DOF> {
+    let backend = GeneratedModes2::new(model).unwrap();
+    let matrices = ModelMatrices::<DOF>::from_modal(model).unwrap();
     let linearised = LinearisedAtRest::of_backend(&backend, &matrices);
-    let run = simulate(
+    simulate(
         &linearised,
         &matrices,
         &experiment.torque,
         [0.0; DOF],
         [0.0; DOF],
-        &options,
+        options,
     )
-    .unwrap();
+    .unwrap()
+}
+
+#[test]
+fn the_linearised_run_is_an_lti_rk4_of_a_and_b() {
+    let model = ModalModel::new(&Spec::paper().with_payload_mass(0.05).unwrap()).unwrap();
+    let experiment = Experiment::paper();
+    let options = SimulationOptions::new(1e-3, 2.5);
+    let run = linearised_run(&model, &experiment, &options);
 
     let (a, b) = hand_built(&model);
     let h = options.step;
@@ -92,18 +101,9 @@ fn the_linearised_run_is_an_lti_rk4_of_a_and_b() {
 fn its_end_point_accelerations_are_the_state_space_outputs_at_rest() {
     let model = ModalModel::new(&Spec::paper()).unwrap();
     let experiment = Experiment::paper();
+    let run = linearised_run(&model, &experiment, &SimulationOptions::new(1e-3, 1.5));
     let backend = GeneratedModes2::new(&model).unwrap();
     let matrices = ModelMatrices::<DOF>::from_modal(&model).unwrap();
-    let linearised = LinearisedAtRest::of_backend(&backend, &matrices);
-    let run = simulate(
-        &linearised,
-        &matrices,
-        &experiment.torque,
-        [0.0; DOF],
-        [0.0; DOF],
-        &SimulationOptions::new(1e-3, 1.5),
-    )
-    .unwrap();
     let outputs = [
         Output::TransverseAcceleration { link: 0 },
         Output::TransverseAcceleration { link: 1 },

@@ -40,8 +40,11 @@ impl<const DOF: usize> LinearisedAtRest<DOF> {
     }
 }
 
-/// `xᵀ A x / 2`.
-fn half_quadratic_form<const DOF: usize>(matrix: &[[f64; DOF]; DOF], x: &[f64; DOF]) -> f64 {
+/// `xᵀ A x / 2` (the energies of a constant-matrix model).
+pub(crate) fn half_quadratic_form<const DOF: usize>(
+    matrix: &[[f64; DOF]; DOF],
+    x: &[f64; DOF],
+) -> f64 {
     let mut sum = 0.0;
     for i in 0..DOF {
         for j in 0..DOF {

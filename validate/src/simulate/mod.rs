@@ -431,6 +431,7 @@ fn check_state<const DOF: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::linearised::half_quadratic_form;
 
     /// A constant-mass linear system `M Q̈ + D Q̇ + K Q = B τ` (no bias). Tip stubs:
     /// `p_2 = [Q_0, 0]`, `p_3 = [Q_{DOF−1}, 0]`, normals `e_x`, so `a_1 = Q̈_0`, `a_2 = Q̈_{DOF−1}`.
@@ -451,10 +452,10 @@ mod tests {
             ([0.0; DOF], [0.0; DOF])
         }
         fn kinetic_energy(&self, _q: &[f64; DOF], qd: &[f64; DOF]) -> f64 {
-            quadratic_form(&self.mass, qd)
+            half_quadratic_form(&self.mass, qd)
         }
         fn potential_energy(&self, q: &[f64; DOF]) -> f64 {
-            quadratic_form(&self.stiffness, q)
+            half_quadratic_form(&self.stiffness, q)
         }
         fn tip_positions(&self, q: &[f64; DOF]) -> [[f64; 2]; 2] {
             [[q[0], 0.0], [q[DOF - 1], 0.0]]
@@ -470,16 +471,6 @@ mod tests {
         fn link_normals(&self, _q: &[f64; DOF]) -> [[f64; 2]; 2] {
             [[1.0, 0.0], [1.0, 0.0]]
         }
-    }
-
-    fn quadratic_form<const DOF: usize>(matrix: &[[f64; DOF]; DOF], x: &[f64; DOF]) -> f64 {
-        let mut sum = 0.0;
-        for i in 0..DOF {
-            for j in 0..DOF {
-                sum += x[i] * matrix[i][j] * x[j];
-            }
-        }
-        0.5 * sum
     }
 
     /// A rigid two-link arm (textbook `M(θ2)`, Coriolis/centrifugal `h`) with `N` extra
@@ -561,7 +552,7 @@ mod tests {
             (f, [0.0; DOF])
         }
         fn kinetic_energy(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> f64 {
-            quadratic_form(&self.mass_matrix(q), qd)
+            half_quadratic_form(&self.mass_matrix(q), qd)
         }
         fn potential_energy(&self, q: &[f64; DOF]) -> f64 {
             0.5 * self.modal_stiffness * q[2..].iter().map(|x| x * x).sum::<f64>()
