@@ -493,6 +493,14 @@ impl Spec {
         Ok(spec)
     }
 
+    /// The same spec with another damping law, validated.
+    pub fn with_damping(&self, damping: DampingSpec) -> Result<Spec, SpecError> {
+        let mut spec = self.clone();
+        spec.damping = damping;
+        spec.validate()?;
+        Ok(spec)
+    }
+
     /// The same spec with another tip-load preset.
     pub fn with_tip_loads(&self, preset: TipLoadPreset) -> Spec {
         let mut spec = self.clone();

@@ -23,6 +23,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 use validate::linear::state_space::Output;
 use validate::model::coordinate_names;
+use validate::model::linearised::ModelKind;
 use validate::paper::files::write_reproduction_files;
 use validate::paper::{self, ReproductionOptions};
 use validate::simulate::{SimulationError, SimulationOptions};
@@ -632,28 +633,40 @@ fn open_loop_torque(torque: Option<&Bound<'_, PyAny>>, step: f64) -> PyResult<To
 /// ``arm_snapshots`` (``.svg``, ``.png``; the other presets' with a ``_<preset>`` suffix), and
 /// ``results.json``.
 ///
-/// ``reproduce(out_dir, spec=None, modes_per_link=None, figures=True)``
+/// ``reproduce(out_dir, spec=None, modes_per_link=None, figures=True, model="full")``
 ///
 /// - ``spec``: as for ``Model`` (``None`` is Table I); each run replaces its payload and tip
 ///   loads. The experiment is ``model_spec/experiments/paper_payload_sweep.toml``.
 /// - ``modes_per_link``: 1, 2 or 3 instead of the spec's.
+/// - ``model``: ``"full"`` (the full equations of motion) or ``"linearised"`` (the LTI model
+///   about rest), as ``flexarm reproduce --model``.
 ///
 /// Returns a dict: ``files``, the paths written (``str``, in the order written), and
 /// ``results``, the content of ``results.json`` (number lists as numpy arrays).
 #[pyfunction]
-#[pyo3(signature = (out_dir, spec=None, modes_per_link=None, figures=true))]
+#[pyo3(signature = (out_dir, spec=None, modes_per_link=None, figures=true, model="full"))]
 fn reproduce<'py>(
     py: Python<'py>,
     out_dir: PathBuf,
     spec: Option<&Bound<'py, PyAny>>,
     modes_per_link: Option<usize>,
     figures: bool,
+    model: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let start = Instant::now();
     let spec = spec_of(spec)?;
+    let model = ModelKind::ALL
+        .into_iter()
+        .find(|kind| kind.name() == model)
+        .ok_or_else(|| {
+            value_error(format!(
+                "model: expected \"full\" or \"linearised\", got {model:?}"
+            ))
+        })?;
     let options = ReproductionOptions {
         presets: TipLoadPreset::ALL.to_vec(),
         modes_per_link,
+        model,
         ..ReproductionOptions::default()
     };
     let files = py.detach(|| -> Result<Vec<PathBuf>, String> {

@@ -54,3 +54,16 @@ def test_reproduce_errors_name_the_cause(cli, tmp_path):
         flexarm.reproduce(tmp_path / "out", modes_per_link=5)
     expected = cli.error("reproduce", "--modes", "5", "--out", str(tmp_path / "out"))
     assert str(raised.value) == expected
+
+
+def test_reproduce_of_the_linearised_model_matches_the_cli(cli, tmp_path):
+    ours, theirs = tmp_path / "python", tmp_path / "cli"
+    flexarm.reproduce(ours, figures=False, model="linearised")
+    cli.stdout("reproduce", "--model", "linearised", "--out", str(theirs), "--no-figures")
+    assert (ours / "table2.csv").read_text() == (theirs / "table2.csv").read_text()
+    assert json.loads((ours / "results.json").read_text())["reproduction"]["model"] == "linearised"
+
+
+def test_an_unknown_model_is_refused_by_name(tmp_path):
+    with pytest.raises(ValueError, match='model: expected "full" or "linearised", got "affine"'):
+        flexarm.reproduce(tmp_path / "out", figures=False, model="affine")

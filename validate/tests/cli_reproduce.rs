@@ -139,3 +139,88 @@ fn three_modes_are_refused_at_the_papers_step() {
     assert!(stderr.contains("cannot be stable"), "{stderr}");
     let _ = std::fs::remove_dir_all(&directory);
 }
+
+/// The paper's experiment with two of its payloads, for the slower variant runs.
+fn two_payload_experiment(directory: &Path) -> PathBuf {
+    std::fs::create_dir_all(directory).unwrap();
+    let experiment = directory.join("two_payloads.toml");
+    std::fs::write(
+        &experiment,
+        "name = \"two payloads\"\nduration = 5.0\nstep = 0.001\npayloads_kg = [0.0, 0.1]\n\
+         [torque]\nkind = \"bang_bang\"\namplitude = [0.2, 0.2]\nwidth = 1.0\n",
+    )
+    .unwrap();
+    experiment
+}
+
+#[test]
+fn the_linearised_model_is_reproduced_on_request_and_recorded_in_results() {
+    let directory = temporary_directory("reproduce_linearised");
+    let experiment = two_payload_experiment(&directory);
+    let out = directory.join("out");
+    let output = flexarm(&[
+        "reproduce",
+        "--model",
+        "linearised",
+        "--no-figures",
+        "--experiment",
+        experiment.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    assert!(String::from_utf8_lossy(&output.stdout).contains("linearised model"));
+    let results: Value = serde_json::from_str(&read(&out, "results.json")).unwrap();
+    assert_eq!(results["reproduction"]["model"], "linearised");
+    let _ = std::fs::remove_dir_all(&directory);
+}
+
+#[test]
+fn variants_are_scored_and_written() {
+    let directory = temporary_directory("reproduce_variants");
+    let experiment = two_payload_experiment(&directory);
+    let out = directory.join("out");
+    let output = flexarm(&[
+        "reproduce",
+        "--variants",
+        "--experiment",
+        experiment.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let markdown = read(&out, "variants.md");
+    assert_eq!(markdown, String::from_utf8_lossy(&output.stdout)[..markdown.len()]);
+    for text in ["| full | d = 0.1 √K | physical |", "| linearised | ζ = 0.05 | hinged |"] {
+        assert!(markdown.contains(text), "{text} in\n{markdown}");
+    }
+    let study: Value = serde_json::from_str(&read(&out, "variants.json")).unwrap();
+    let variants = study["variants"].as_array().expect("a list of variants");
+    assert_eq!(variants.len(), 2 * 2 * PRESETS);
+    // Two payloads, two links, three metrics.
+    for variant in variants {
+        let scored = variant["compared"].as_u64().unwrap() + variant["missing"].as_u64().unwrap();
+        assert_eq!(scored, 12, "{variant}");
+    }
+    let _ = std::fs::remove_dir_all(&directory);
+}
+
+#[test]
+fn variants_exclude_a_single_model_or_the_docs_figures() {
+    for extra in [["--model", "full"].as_slice(), ["--docs"].as_slice()] {
+        let mut args = vec!["reproduce", "--variants"];
+        args.extend_from_slice(extra);
+        let output = flexarm(&args);
+        assert_eq!(output.status.code(), Some(2), "{args:?}");
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(stderr.contains("cannot be used with"), "{stderr}");
+    }
+}

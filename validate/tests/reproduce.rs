@@ -9,7 +9,9 @@
 use std::fmt::Write;
 use std::sync::OnceLock;
 
-use model_spec::{Experiment, Spec, TipLoadPreset};
+use model_spec::{DampingSpec, Experiment, Spec, TipLoadPreset};
+use validate::model::linearised::ModelKind;
+use validate::paper::variants::{compare_variants, damping_label, VariantStudy};
 use validate::paper::{reproduce, PresetReproduction, Reproduction, ReproductionOptions};
 
 /// The reproduction of the embedded paper experiment on the embedded paper spec, run once.
@@ -22,6 +24,15 @@ fn reproduction() -> &'static Reproduction {
             &ReproductionOptions::default(),
         )
         .expect("the paper's experiment runs")
+    })
+}
+
+/// The variant study (`flexarm reproduce --variants`) on the embedded experiment and spec, run
+/// once.
+fn variants() -> &'static VariantStudy {
+    static VARIANTS: OnceLock<VariantStudy> = OnceLock::new();
+    VARIANTS.get_or_init(|| {
+        compare_variants(&Experiment::paper(), &Spec::paper(), None).expect("every variant runs")
     })
 }
 
@@ -154,6 +165,103 @@ fn modal_text(preset: &PresetReproduction) -> String {
         );
     }
     out
+}
+
+fn variants_text(study: &VariantStudy) -> String {
+    let mut out = String::from(
+        "model damping preset | mean_rel_error median_rel_error compared missing trends steps | \
+         directions (link 1 rise settling overshoot, link 2 ...)\n",
+    );
+    for score in &study.variants {
+        let (steps, steps_compared) = score.steps_reproduced();
+        let arrows: Vec<&str> = score.trends.iter().map(|t| t.reproduced.arrow()).collect();
+        let _ = writeln!(
+            out,
+            "{} {} {} | {} {} {} {} {}/{} {}/{} | {}",
+            score.variant.model,
+            damping_label(score.variant.damping).replace(' ', ""),
+            score.variant.preset,
+            sig4(score.mean_relative_error),
+            sig4(score.median_relative_error),
+            score.compared,
+            score.missing,
+            score.trends_reproduced(),
+            score.trends.len(),
+            steps,
+            steps_compared,
+            arrows.join(" "),
+        );
+    }
+    let paper: Vec<&str> = study.variants[0].trends.iter().map(|t| t.paper.arrow()).collect();
+    let _ = writeln!(out, "paper directions | {}", paper.join(" "));
+    let best = study.best();
+    let _ = writeln!(
+        out,
+        "best: {} {} {}",
+        best.variant.model,
+        damping_label(best.variant.damping).replace(' ', ""),
+        best.variant.preset
+    );
+    out
+}
+
+#[test]
+fn variant_table() {
+    insta::assert_snapshot!("variants", variants_text(variants()));
+}
+
+#[test]
+fn the_papers_variant_of_the_study_is_the_reproduction() {
+    // full, d = 0.1 √K, physical: exactly the runs of the ordinary reproduction.
+    let score = variants()
+        .variants
+        .iter()
+        .find(|s| {
+            s.variant.model == ModelKind::Full
+                && s.variant.damping == DampingSpec::SqrtStiffnessFactor(0.1)
+                && s.variant.preset == TipLoadPreset::Physical
+        })
+        .expect("the paper's variant is in the study");
+    let physical = preset(TipLoadPreset::Physical);
+    for row in &score.table2 {
+        let run = physical
+            .runs
+            .iter()
+            .find(|r| r.payload_kg == row.payload_kg)
+            .expect("same payloads");
+        assert_eq!(row.reproduced, run.links[row.link].steps);
+    }
+    assert_eq!(variants().variants.len(), 2 * 2 * TipLoadPreset::ALL.len());
+}
+
+#[test]
+fn every_variant_is_scored_on_all_36_metrics_or_says_which_are_missing() {
+    for score in &variants().variants {
+        assert_eq!(score.compared + score.missing, 36, "{:?}", score.variant);
+        assert_eq!(score.trends.len(), 6);
+        assert!(score.mean_relative_error.is_finite());
+    }
+}
+
+#[test]
+fn the_linearised_model_has_the_full_models_modes_at_rest() {
+    // Same M(0), K and D: the linearisation at Q = 0 of either model is the same.
+    let options = ReproductionOptions {
+        presets: vec![TipLoadPreset::Physical],
+        model: ModelKind::Linearised,
+        ..ReproductionOptions::default()
+    };
+    let linearised = reproduce(&Experiment::paper(), &Spec::paper(), &options).expect("runs");
+    assert_eq!(linearised.model, ModelKind::Linearised);
+    for (lin, full) in linearised.presets[0]
+        .runs
+        .iter()
+        .zip(&preset(TipLoadPreset::Physical).runs)
+    {
+        assert_eq!(lin.linear_at_rest, full.linear_at_rest);
+        // The runs themselves differ: the bias and M(Q) act in the full model only.
+        assert_ne!(lin.final_coordinates, full.final_coordinates);
+    }
 }
 
 #[test]

@@ -3,7 +3,9 @@
 //! `arm_snapshots` (`.svg`, `.png`; the first preset's, the others' with a `_<preset>`
 //! suffix) and `results.json`; a summary on the terminal. With `--docs`, exactly the figures
 //! the documentation embeds, into `docs/figures/` (`validate::paper::plots::DOCS_FIGURES`),
-//! and nothing else.
+//! and nothing else. With `--model linearised`, every run integrates the LTI model about rest
+//! instead of the full equations. With `--variants`, the study of which model the paper
+//! simulated (`validate::paper::variants`): `variants.md` and `variants.json`.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -14,7 +16,9 @@ use model_spec::TipLoadPreset;
 use super::{generated_modes_help, load_experiment, load_spec, written_summary, CliResult};
 use validate::paper::files::write_reproduction_files;
 use validate::paper::plots::write_docs_figures;
+use validate::model::linearised::ModelKind;
 use validate::paper::report::terminal_summary;
+use validate::paper::variants::{compare_variants, variants_markdown};
 use validate::paper::{reproduce, ReproductionOptions};
 
 /// Options of `flexarm reproduce`.
@@ -41,6 +45,14 @@ pub struct ReproduceArgs {
     /// [default: docs/figures], and no tables or JSON; run from the repository root.
     #[arg(long, conflicts_with = "no_figures")]
     pub docs: bool,
+    /// The equations of motion every run integrates: the full ones, or the LTI model about
+    /// rest (`M(0)`, no bias, the same `K`, `D`, `B`).
+    #[arg(long, value_enum, default_value_t = ModelKind::Full)]
+    pub model: ModelKind,
+    /// Compare the variants {full, linearised} × {d = 0.1 √K, ζ = 0.05} × the tip-load
+    /// presets against the paper's Table II; writes variants.md and variants.json into --out.
+    #[arg(long, conflicts_with_all = ["docs", "no_figures", "model"])]
+    pub variants: bool,
 }
 
 /// `--out` without `--docs`.
@@ -53,9 +65,13 @@ pub fn run(args: &ReproduceArgs) -> CliResult {
     let start = Instant::now();
     let spec = load_spec(args.spec.as_deref())?;
     let experiment = load_experiment(args.experiment.as_deref())?;
+    if args.variants {
+        return run_variants(args, &spec, &experiment, start);
+    }
     let options = ReproductionOptions {
         presets: TipLoadPreset::ALL.to_vec(),
         modes_per_link: args.modes,
+        model: args.model,
         ..ReproductionOptions::default()
     };
     let reproduction = reproduce(&experiment, &spec, &options)?;
@@ -76,15 +92,51 @@ pub fn run(args: &ReproduceArgs) -> CliResult {
     print!("{}", terminal_summary(&reproduction));
     println!("\n{}", written_summary(&out, &written));
     println!(
-        "{} runs ({} presets × {} payloads, {} modes per link, h = {} s, {} s); \
+        "{} runs ({} model, {} presets × {} payloads, {} modes per link, h = {} s, {} s); \
          simulation and analysis {:.3} s, total {:.3} s",
         reproduction.presets.len() * experiment.payloads_kg.len(),
+        reproduction.model,
         reproduction.presets.len(),
         experiment.payloads_kg.len(),
         reproduction.modes_per_link,
         experiment.step,
         experiment.duration,
         compute_time_s,
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+/// `--variants`: every variant's Table II score, printed and written as variants.md and
+/// variants.json.
+fn run_variants(
+    args: &ReproduceArgs,
+    spec: &model_spec::Spec,
+    experiment: &model_spec::Experiment,
+    start: Instant,
+) -> CliResult {
+    let study = compare_variants(experiment, spec, args.modes)?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(DEFAULT_OUT));
+    let markdown = variants_markdown(&study);
+    let json = serde_json::to_string_pretty(&study)?;
+    std::fs::create_dir_all(&out)
+        .map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let mut written = Vec::new();
+    for (name, text) in [("variants.md", &markdown), ("variants.json", &json)] {
+        let path = out.join(name);
+        std::fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        written.push(path);
+    }
+    print!("{markdown}");
+    println!("\n{}", written_summary(&out, &written));
+    println!(
+        "{} variants × {} payloads, {} modes per link; {:.3} s",
+        study.variants.len(),
+        study.payloads_kg.len(),
+        study.modes_per_link,
         start.elapsed().as_secs_f64()
     );
     Ok(())

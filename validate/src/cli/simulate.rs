@@ -14,7 +14,7 @@ use model_spec::{ModalModel, Torque};
 use super::{coordinate_names, load_experiment, CliResult, ModelArgs};
 use validate::figures::animation::{write_animation, AnimationOptions, AnimationSummary};
 use validate::figures::arm::{ArmGeometry, POINTS_PER_LINK};
-use validate::model::linearised::LinearisedAtRest;
+use validate::model::linearised::{LinearisedAtRest, ModelKind};
 use validate::model::numeric::NumericModel;
 use validate::model::{Dynamics, ModelMatrices};
 use validate::simulate::{simulate, SimulationOptions, Trajectory};
@@ -26,16 +26,6 @@ pub enum BackendChoice {
     Generated,
     /// The numeric energy-based reference (quadrature and automatic differentiation; slow).
     Numeric,
-}
-
-/// Which model of the arm runs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum ModelChoice {
-    /// The full nonlinear equations of motion, eq. 27.
-    Full,
-    /// The LTI model about rest: `M(0)`, no bias, the same `K`, `D` and `B`, with the
-    /// linearised outputs (built from the generated closed form).
-    Linearised,
 }
 
 /// Options of `flexarm simulate`.
@@ -59,8 +49,8 @@ pub struct SimulateArgs {
     pub backend: BackendChoice,
     /// The full equations of motion, or the LTI model about rest (`--backend generated`
     /// only).
-    #[arg(long = "model", value_enum, default_value_t = ModelChoice::Full)]
-    pub linearity: ModelChoice,
+    #[arg(long = "model", value_enum, default_value_t = ModelKind::Full)]
+    pub linearity: ModelKind,
     /// CSV file to write [default: standard output, unless --animate is given].
     #[arg(long, value_name = "FILE.csv")]
     pub out: Option<PathBuf>,
@@ -218,7 +208,7 @@ pub fn run(args: &SimulateArgs) -> CliResult {
         }),
         modes,
     };
-    if args.linearity == ModelChoice::Linearised && backend == BackendChoice::Numeric {
+    if args.linearity == ModelKind::Linearised && backend == BackendChoice::Numeric {
         return Err(
             "--model linearised is built from the generated closed form; \
                     it cannot run with --backend numeric"
@@ -228,14 +218,14 @@ pub fn run(args: &SimulateArgs) -> CliResult {
     let linearity = args.linearity;
     let (written, animated) = validate::with_model!(&model, DOF, |arm, matrices| {
         match (linearity, backend) {
-            (ModelChoice::Linearised, _) => {
+            (ModelKind::Linearised, _) => {
                 let linearised = LinearisedAtRest::of_backend(&arm, &matrices);
                 run_and_write(&linearised, &matrices, torque, &options, &output)
             }
-            (ModelChoice::Full, BackendChoice::Generated) => {
+            (ModelKind::Full, BackendChoice::Generated) => {
                 run_and_write(&arm, &matrices, torque, &options, &output)
             }
-            (ModelChoice::Full, BackendChoice::Numeric) => match NumericModel::<DOF>::new(&model) {
+            (ModelKind::Full, BackendChoice::Numeric) => match NumericModel::<DOF>::new(&model) {
                 Ok(reference) => run_and_write(&reference, &matrices, torque, &options, &output),
                 Err(error) => Err(error.into()),
             },

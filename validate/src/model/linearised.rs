@@ -9,7 +9,41 @@
 //! `C`, `D` of `crate::linear::state_space` at rest. Energies are the quadratic forms
 //! `½ Q̇ᵀ M(0) Q̇` and `½ Qᵀ K Q`.
 
+use serde::Serialize;
+
 use super::{Dynamics, Linearisable, ModelMatrices};
+
+/// Which equations of motion a run integrates (`--model` of `flexarm simulate` and
+/// `flexarm reproduce`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum ModelKind {
+    /// The full nonlinear equations of motion, eq. 27.
+    #[default]
+    Full,
+    /// The LTI model about rest, [`LinearisedAtRest`]: `M(0)`, no bias, the same `K`, `D`
+    /// and `B`, with the linearised outputs (built from the generated closed form).
+    Linearised,
+}
+
+impl ModelKind {
+    /// Both, the full model first.
+    pub const ALL: [ModelKind; 2] = [ModelKind::Full, ModelKind::Linearised];
+
+    /// The name on the command line and in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            ModelKind::Full => "full",
+            ModelKind::Linearised => "linearised",
+        }
+    }
+}
+
+impl std::fmt::Display for ModelKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
 
 /// The LTI model about rest of a backend (see the module doc).
 #[derive(Clone, Debug, PartialEq)]

@@ -1,6 +1,7 @@
 //! The paper's experiment (Section IV; MODEL.md "The paper's experiment"): the payload sweep
 //! under the bang-bang torque, RK4 at the experiment's step from rest at `Q = 0`, for each
-//! tip-load preset, on the generated closed form; then Table II (step metrics of `θ_i(t)`),
+//! tip-load preset, on the generated closed form (or the LTI model about rest built from it,
+//! [`ModelKind::Linearised`]); then Table II (step metrics of `θ_i(t)`),
 //! Table III (spectra of the end-point accelerations and the linearised natural
 //! frequencies) and the data of Figures 2–5. The runs are independent and go in parallel
 //! (rayon); every number is deterministic, whatever the thread count.
@@ -18,6 +19,7 @@ pub mod plots;
 pub mod published;
 pub mod report;
 pub mod spectra;
+pub mod variants;
 
 use model_spec::{Experiment, ModalModel, ModelError, Spec, SpecError, TipLoadPreset, Torque};
 use rayon::prelude::*;
@@ -26,6 +28,7 @@ use serde::Serialize;
 use crate::analysis::step_metrics::step_metrics;
 use crate::linear::modal::ModalError;
 use crate::model::generated::BackendError;
+use crate::model::linearised::{LinearisedAtRest, ModelKind};
 use crate::model::{Dynamics, ModelMatrices};
 use crate::simulate::{simulate, SimulationError, SimulationOptions};
 
@@ -43,17 +46,20 @@ pub struct ReproductionOptions {
     pub presets: Vec<TipLoadPreset>,
     /// Modes per link, replacing the spec's (`None`: the spec's).
     pub modes_per_link: Option<usize>,
+    /// The equations of motion every run integrates.
+    pub model: ModelKind,
     /// Spectrum estimator and peak rules of Table III.
     pub spectrum: SpectrumSettings,
 }
 
 impl Default for ReproductionOptions {
-    /// Every preset ([`TipLoadPreset::ALL`]: physical first), the spec's modes, the default
-    /// spectrum settings.
+    /// Every preset ([`TipLoadPreset::ALL`]: physical first), the spec's modes, the full
+    /// model, the default spectrum settings.
     fn default() -> Self {
         ReproductionOptions {
             presets: TipLoadPreset::ALL.to_vec(),
             modes_per_link: None,
+            model: ModelKind::Full,
             spectrum: SpectrumSettings::default(),
         }
     }
@@ -230,6 +236,8 @@ pub struct Reproduction {
     pub base_spec: Spec,
     /// Modes per link used.
     pub modes_per_link: usize,
+    /// The equations of motion integrated.
+    pub model: ModelKind,
     /// Table III's estimator settings.
     pub spectrum: SpectrumSettings,
     /// The paper's tables.
@@ -261,6 +269,7 @@ pub fn reproduce(
         .collect();
     let context = RunContext {
         experiment,
+        model: options.model,
         torque: &experiment.torque,
         width,
         settings: &options.spectrum,
@@ -282,6 +291,7 @@ pub fn reproduce(
     Ok(Reproduction {
         experiment: experiment.clone(),
         modes_per_link: base_spec.modes_per_link,
+        model: options.model,
         base_spec,
         spectrum: options.spectrum,
         paper,
@@ -292,6 +302,7 @@ pub fn reproduce(
 /// What every run shares.
 struct RunContext<'a> {
     experiment: &'a Experiment,
+    model: ModelKind,
     torque: &'a Torque,
     width: f64,
     settings: &'a SpectrumSettings,
@@ -299,7 +310,8 @@ struct RunContext<'a> {
 }
 
 impl RunContext<'_> {
-    /// Builds the model of one run and runs it on the generated backend for its mode count.
+    /// Builds the model of one run and runs it on the generated backend for its mode count,
+    /// or on the LTI model about rest built from it.
     fn run(
         &self,
         base_spec: &Spec,
@@ -311,8 +323,12 @@ impl RunContext<'_> {
             .with_payload_mass(payload_kg)?;
         let model = ModalModel::new(&spec)?;
         let modes_per_link = model.modes_per_link();
-        crate::with_model!(&model, DOF, |arm, matrices| {
-            self.run_with(&arm, &matrices, preset, payload_kg, modes_per_link)
+        crate::with_model!(&model, DOF, |arm, matrices| match self.model {
+            ModelKind::Full => self.run_with(&arm, &matrices, preset, payload_kg, modes_per_link),
+            ModelKind::Linearised => {
+                let linearised = LinearisedAtRest::of_backend(&arm, &matrices);
+                self.run_with(&linearised, &matrices, preset, payload_kg, modes_per_link)
+            }
         })?
     }
 
