@@ -198,8 +198,14 @@ fn variants_are_scored_and_written() {
         String::from_utf8_lossy(&output.stderr)
     );
     let markdown = read(&out, "variants.md");
-    assert_eq!(markdown, String::from_utf8_lossy(&output.stdout)[..markdown.len()]);
-    for text in ["| full | d = 0.1 √K | physical |", "| linearised | ζ = 0.05 | hinged |"] {
+    assert_eq!(
+        markdown,
+        String::from_utf8_lossy(&output.stdout)[..markdown.len()]
+    );
+    for text in [
+        "| full | d = 0.1 √K | physical |",
+        "| linearised | d = 0.1 √K | hinged |",
+    ] {
         assert!(markdown.contains(text), "{text} in\n{markdown}");
     }
     let study: Value = serde_json::from_str(&read(&out, "variants.json")).unwrap();

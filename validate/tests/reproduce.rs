@@ -192,7 +192,11 @@ fn variants_text(study: &VariantStudy) -> String {
             arrows.join(" "),
         );
     }
-    let paper: Vec<&str> = study.variants[0].trends.iter().map(|t| t.paper.arrow()).collect();
+    let paper: Vec<&str> = study.variants[0]
+        .trends
+        .iter()
+        .map(|t| t.paper.arrow())
+        .collect();
     let _ = writeln!(out, "paper directions | {}", paper.join(" "));
     let best = study.best();
     let _ = writeln!(

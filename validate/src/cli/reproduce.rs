@@ -14,9 +14,9 @@ use clap::Args;
 use model_spec::TipLoadPreset;
 
 use super::{generated_modes_help, load_experiment, load_spec, written_summary, CliResult};
+use validate::model::linearised::ModelKind;
 use validate::paper::files::write_reproduction_files;
 use validate::paper::plots::write_docs_figures;
-use validate::model::linearised::ModelKind;
 use validate::paper::report::terminal_summary;
 use validate::paper::variants::{compare_variants, variants_markdown};
 use validate::paper::{reproduce, ReproductionOptions};
@@ -122,8 +122,7 @@ fn run_variants(
         .unwrap_or_else(|| PathBuf::from(DEFAULT_OUT));
     let markdown = variants_markdown(&study);
     let json = serde_json::to_string_pretty(&study)?;
-    std::fs::create_dir_all(&out)
-        .map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let mut written = Vec::new();
     for (name, text) in [("variants.md", &markdown), ("variants.json", &json)] {
         let path = out.join(name);
