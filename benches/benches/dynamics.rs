@@ -3,17 +3,22 @@
 //! closed form and on the numeric energy-based model: `M(Q)`, the bias `f + g`
 //! (`Dynamics::rigid_and_coupling_terms`) and the full forward dynamics `Q̈`
 //! (`validate::simulate::joint_acceleration`, as every RK4 stage evaluates it); plus the
-//! single generated calls `dynamics_terms` and `mass_matrix_and_bias` for 2 modes, and the
-//! linear-algebra share of `Q̈` (`validate::simulate::forward::acceleration_from_terms`: the
-//! right-hand side and Cholesky solve for a given `M`, `h`). After the run it prints the
-//! numeric / generated ratio of each median.
+//! single generated calls `dynamics_terms` and `mass_matrix_and_bias` for 2 modes; for every
+//! module `M` and `h` together (`Dynamics::mass_matrix_and_bias`, what `Q̈` evaluates) and
+//! the linear-algebra share of `Q̈` (`validate::simulate::forward::acceleration_from_terms`:
+//! the right-hand side and the `L D Lᵀ` solve for a given `M`, `h`). After the run it prints
+//! the numeric / generated ratio of each median and, for the generated backend, `Q̈` over
+//! `mass_matrix_and_bias` (issue 11's targets: ≤ 1.6 for 2 modes per link, ≤ 1.5 for 3).
 //!
 //! `cargo bench -p benches --bench dynamics`
 
 use std::hint::black_box;
 use std::time::{Duration, SystemTime};
 
-use benches::{joint_acceleration, measuring, paper_model, print_ratios, representative_state};
+use benches::{
+    criterion_median_ns, format_duration, joint_acceleration, measuring, paper_model,
+    print_ratios, representative_state,
+};
 use criterion::{criterion_group, BenchmarkId, Criterion};
 use generated::JointTrig;
 use validate::model::numeric::NumericModel;
@@ -63,8 +68,12 @@ fn bench_backend<const DOF: usize, B: Dynamics<DOF>>(
         });
 }
 
-/// The linear-algebra share of `Q̈`: the right-hand side `B τ − h − D Q̇ − K Q` and the stack
-/// Cholesky solve with a given `M` and `h`, as in `joint_acceleration`.
+/// Criterion group of `M` and `h` in one call.
+const MASS_AND_BIAS_GROUP: &str = "mass_matrix_and_bias";
+
+/// `M` and `h` by one call, and the linear-algebra share of `Q̈`: the right-hand side
+/// `B τ − h − D Q̇ − K Q` and the `L D Lᵀ` solve with a given `M` and `h`, as in
+/// `joint_acceleration`.
 fn bench_solve<const DOF: usize, B: Dynamics<DOF>>(
     c: &mut Criterion,
     modes: usize,
@@ -74,7 +83,11 @@ fn bench_solve<const DOF: usize, B: Dynamics<DOF>>(
     let (q, qd) = representative_state::<DOF>();
     let force = matrices.generalised_force(TORQUE);
     let (mass, bias) = backend.mass_matrix_and_bias(&q, &qd);
-    c.benchmark_group("cholesky_solve")
+    c.benchmark_group(MASS_AND_BIAS_GROUP)
+        .bench_function(BenchmarkId::new("generated", modes), |b| {
+            b.iter(|| backend.mass_matrix_and_bias(black_box(&q), black_box(&qd)))
+        });
+    c.benchmark_group("rhs_and_solve")
         .bench_function(BenchmarkId::new("generated", modes), |b| {
             b.iter(|| {
                 acceleration_from_terms(
@@ -153,5 +166,21 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     if measuring(&args) {
         print_ratios(&COMPARED_GROUPS, &generated::MODULES, start);
+        println!();
+        println!("| modes/link | Q̈ | mass_matrix_and_bias | Q̈ / (M, h) |");
+        println!("|---|---|---|---|");
+        for modes in generated::MODULES {
+            let parameter = modes.to_string();
+            let median = |group| criterion_median_ns(group, "generated", &parameter, start);
+            if let (Some(qdd), Some(terms)) = (median("acceleration"), median(MASS_AND_BIAS_GROUP))
+            {
+                println!(
+                    "| {modes} | {} | {} | {:.2} |",
+                    format_duration(qdd),
+                    format_duration(terms),
+                    qdd / terms
+                );
+            }
+        }
     }
 }

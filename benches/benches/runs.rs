@@ -7,21 +7,29 @@
 //! out to keep `cargo bench` short. Then the whole `flexarm reproduce` computation
 //! (`validate::paper::reproduce`: 6 payloads × 2 tip-load presets, generated backend,
 //! runs and Table II/III analysis, no file output) on rayon's threads and on one thread.
-//! After the run it prints the numeric / generated ratio of the 5 s runs.
+//! For 2 modes per link also: the 5 s run with state-only outputs (`Outputs::State`, no
+//! energy or end-point accelerations); the reproduction's runs (every payload × every
+//! tip-load preset, models built beforehand) by
+//! `validate::simulate::simulate_batch` on rayon's threads against one after the other; and
+//! the SIMD-lanes experiment (`benches::lanes`): four 5 s runs at once in `f64x4` against
+//! four lone runs, both on one thread, state-only outputs.
+//! After the run it prints the numeric / generated ratio of the 5 s runs and the lanes'
+//! runs per second.
 //!
 //! `cargo bench -p benches --bench runs`
 
 use std::hint::black_box;
 use std::time::{Duration, SystemTime};
 
-use benches::{measuring, paper_model, paper_run, print_ratios};
+use benches::lanes::{simulate_lanes, LaneRun};
+use benches::{criterion_median_ns, measuring, paper_model, paper_run, print_ratios};
 use criterion::{criterion_group, BenchmarkId, Criterion, SamplingMode};
-use model_spec::{Experiment, ModalModel, Spec};
+use model_spec::{Experiment, ModalModel, Spec, TipLoadPreset, Torque};
 use validate::model::generated::{BackendError, GeneratedModes1, GeneratedModes2, GeneratedModes3};
 use validate::model::numeric::NumericModel;
 use validate::model::{Dynamics, ModelMatrices};
 use validate::paper::{reproduce, ReproductionOptions};
-use validate::simulate::simulate;
+use validate::simulate::{simulate, simulate_batch, BatchRun, Outputs};
 
 /// Criterion group of the 5 s runs at the paper's step, 1 ms.
 const RUN_GROUP: &str = "run_5s";
@@ -93,6 +101,101 @@ fn paper_runs(c: &mut Criterion) {
     bench_modes::<8, _>(c, 3, Some(THREE_MODE_STEP), false, GeneratedModes3::new);
 }
 
+/// Criterion group of the 5 s runs with state-only outputs.
+const STATE_RUN_GROUP: &str = "run_5s_state_only";
+
+/// Criterion group of the lanes experiment.
+const LANES_GROUP: &str = "four_runs_5s_state_only";
+
+/// The paper's 5 s run, 2 modes per link, with state-only outputs.
+fn state_only_run(c: &mut Criterion) {
+    let model = paper_model(2).expect("the paper's spec with 2 modes per link is valid");
+    let matrices = ModelMatrices::<6>::from_modal(&model).expect("matrices fit the model");
+    let arm = GeneratedModes2::new(&model).expect("generated backend fits the model");
+    let (torque, options) = paper_run(None);
+    let options = options.with_outputs(Outputs::State);
+    let mut group = c.benchmark_group(STATE_RUN_GROUP);
+    group.sampling_mode(SamplingMode::Flat);
+    group.bench_function(BenchmarkId::new("generated", 2), |b| {
+        b.iter(|| {
+            simulate(&arm, &matrices, &torque, black_box([0.0; 6]), [0.0; 6], &options)
+                .expect("the paper's run completes")
+        })
+    });
+    group.finish();
+}
+
+/// The reproduction's paper runs, 2 modes per link (every payload of the paper's experiment
+/// × every tip-load preset, the models built beforehand), by `simulate_batch` and one after
+/// the other.
+fn batch(c: &mut Criterion) {
+    let experiment = Experiment::paper();
+    let mut arms = Vec::new();
+    for preset in TipLoadPreset::ALL {
+        for &payload in &experiment.payloads_kg {
+            let spec = Spec::paper()
+                .with_modes_per_link(2)
+                .and_then(|spec| spec.with_tip_loads(preset).with_payload_mass(payload))
+                .expect("the paper's payloads are valid");
+            let model = ModalModel::new(&spec).expect("mode shapes");
+            arms.push((
+                GeneratedModes2::new(&model).expect("2 modes per link"),
+                ModelMatrices::<6>::from_modal(&model).expect("matrices"),
+            ));
+        }
+    }
+    let (torque, options) = paper_run(None);
+    let runs: Vec<BatchRun<'_, 6, GeneratedModes2>> = arms
+        .iter()
+        .map(|(backend, matrices)| BatchRun {
+            backend,
+            matrices,
+            torque: &torque,
+            q0: [0.0; 6],
+            qd0: [0.0; 6],
+            options,
+        })
+        .collect();
+    let mut group = c.benchmark_group(format!("batch_{}_runs", runs.len()));
+    group.sampling_mode(SamplingMode::Flat);
+    group.bench_function("simulate_batch", |b| b.iter(|| simulate_batch(black_box(&runs))));
+    group.bench_function("one_after_the_other", |b| {
+        b.iter(|| black_box(&runs).iter().map(BatchRun::run).collect::<Vec<_>>())
+    });
+    group.finish();
+}
+
+/// Four different 5 s runs (the paper's torque scaled by 1, 0.5, −0.7, 1.5), 2 modes per
+/// link: at once in `f64x4` lanes, and one at a time by `simulate`, both on this thread.
+fn lanes(c: &mut Criterion) {
+    let model = paper_model(2).expect("the paper's spec with 2 modes per link is valid");
+    let matrices = ModelMatrices::<6>::from_modal(&model).expect("matrices fit the model");
+    let arm = GeneratedModes2::new(&model).expect("generated backend fits the model");
+    let (_, options) = paper_run(None);
+    let options = options.with_outputs(Outputs::State);
+    let runs = [1.0, 0.5, -0.7, 1.5].map(|scale| LaneRun {
+        torque: Torque::BangBang {
+            amplitude: [0.2 * scale, 0.2 * scale],
+            width: 1.0,
+        },
+        q0: [0.0; 6],
+        qd0: [0.0; 6],
+    });
+    let mut group = c.benchmark_group(LANES_GROUP);
+    group.sampling_mode(SamplingMode::Flat);
+    group.bench_function("f64x4_lanes", |b| {
+        b.iter(|| simulate_lanes(&arm, &matrices, black_box(&runs), &options))
+    });
+    group.bench_function("f64_one_at_a_time", |b| {
+        b.iter(|| {
+            black_box(&runs).clone().map(|run| {
+                simulate(&arm, &matrices, &run.torque, run.q0, run.qd0, &options)
+            })
+        })
+    });
+    group.finish();
+}
+
 /// `flexarm reproduce` without the file output: 12 runs and their analysis.
 fn reproduction(c: &mut Criterion) {
     let spec = Spec::paper();
@@ -128,7 +231,7 @@ fn short_runs() -> Criterion {
 criterion_group! {
     name = run_benches;
     config = short_runs();
-    targets = paper_runs, reproduction
+    targets = paper_runs, state_only_run, batch, lanes, reproduction
 }
 
 fn main() {
@@ -138,5 +241,14 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     if measuring(&args) {
         print_ratios(&[RUN_GROUP], &[1, 2], start);
+        println!();
+        for function in ["f64x4_lanes", "f64_one_at_a_time"] {
+            if let Some(median) = criterion_median_ns(LANES_GROUP, function, "", start) {
+                println!(
+                    "{LANES_GROUP}/{function}: {:.0} runs per second on one core",
+                    4.0 / (median * 1e-9)
+                );
+            }
+        }
     }
 }

@@ -4,6 +4,8 @@
 //! `validate::simulate` computes it, the paper's run, and the reading of criterion's medians
 //! to print numeric / generated ratios.
 
+pub mod lanes;
+
 use std::path::{Path, PathBuf};
 use std::time::SystemTime;
 

@@ -1,6 +1,6 @@
 //! The simulation's inner loop allocates nothing: a counting global allocator shows that a
 //! 10 000-step run of `validate::simulate` makes exactly as many heap allocations as a
-//! 5 000-step run, so every allocation is set-up (the preallocated output vectors, the
+//! 5 000-step run, with full and with state-only outputs, so every allocation is set-up (the preallocated output vectors, the
 //! stability check's eigenvalue problem) and none is made per step.
 //!
 //! Allocations are counted per thread, so the test harness's other threads do not disturb
@@ -15,7 +15,7 @@ use benches::{paper_model, paper_run};
 use validate::model::generated::{GeneratedModes1, GeneratedModes2, GeneratedModes3};
 use validate::model::numeric::NumericModel;
 use validate::model::{Dynamics, ModelMatrices};
-use validate::simulate::{simulate, SimulationOptions};
+use validate::simulate::{simulate, Outputs, SimulationOptions};
 
 /// The system allocator, counting the allocations (and reallocations) of each thread.
 struct CountingAllocator;
@@ -65,15 +65,16 @@ fn allocations_so_far() -> u64 {
 }
 
 /// Allocations made by this thread while running the paper's bang-bang input for `steps`
-/// steps of `step` seconds from rest (the trajectory is dropped afterwards, uncounted).
+/// steps of `step` seconds from rest, recording `outputs` (the trajectory is dropped
+/// afterwards, uncounted).
 fn allocations_of_run<const DOF: usize, B: Dynamics<DOF>>(
     backend: &B,
     matrices: &ModelMatrices<DOF>,
-    step: f64,
-    steps: usize,
+    (step, steps): (f64, usize),
+    outputs: Outputs,
 ) -> u64 {
     let (torque, _) = paper_run(None);
-    let options = SimulationOptions::new(step, steps as f64 * step);
+    let options = SimulationOptions::new(step, steps as f64 * step).with_outputs(outputs);
     let before = allocations_so_far();
     let run = simulate(backend, matrices, &torque, [0.0; DOF], [0.0; DOF], &options);
     let after = allocations_so_far();
@@ -83,19 +84,32 @@ fn allocations_of_run<const DOF: usize, B: Dynamics<DOF>>(
 }
 
 /// Asserts that doubling the run from 5 000 to 10 000 steps of `step` seconds adds no
-/// allocation, and that the counter does see the set-up allocations (so a zero difference is
-/// not a dead counter).
+/// allocation, with either kind of outputs, and that the counter does see the set-up
+/// allocations (so a zero difference is not a dead counter).
 fn assert_loop_allocates_nothing<const DOF: usize, B: Dynamics<DOF>>(
     backend: &B,
     matrices: &ModelMatrices<DOF>,
     step: f64,
 ) {
-    allocations_of_run(backend, matrices, step, 1);
-    let short = allocations_of_run(backend, matrices, step, 5_000);
-    let long = allocations_of_run(backend, matrices, step, 10_000);
+    // Time, Q, Q̇ and torque always; energy and end-point accelerations with full outputs.
+    for (outputs, vectors) in [(Outputs::Full, 6), (Outputs::State, 4)] {
+        assert_loop_allocates_nothing_with(backend, matrices, step, outputs, vectors);
+    }
+}
+
+fn assert_loop_allocates_nothing_with<const DOF: usize, B: Dynamics<DOF>>(
+    backend: &B,
+    matrices: &ModelMatrices<DOF>,
+    step: f64,
+    outputs: Outputs,
+    vectors: u64,
+) {
+    allocations_of_run(backend, matrices, (step, 1), outputs);
+    let short = allocations_of_run(backend, matrices, (step, 5_000), outputs);
+    let long = allocations_of_run(backend, matrices, (step, 10_000), outputs);
     assert!(
-        short >= 6,
-        "the six output vectors are allocated before the loop, yet only {short} allocations were counted"
+        short >= vectors,
+        "the {vectors} output vectors are allocated before the loop, yet only {short} allocations were counted"
     );
     assert_eq!(
         long,
@@ -185,9 +199,9 @@ fn counter_sees_each_allocation_of_a_backend_that_allocates_per_stage() {
     let model = paper_model(1).expect("model");
     let matrices = ModelMatrices::<4>::from_modal(&model).expect("matrices");
     let arm = AllocatingArm(GeneratedModes1::new(&model).expect("backend"));
-    allocations_of_run(&arm, &matrices, PAPER_STEP, 1);
-    let short = allocations_of_run(&arm, &matrices, PAPER_STEP, 5_000);
-    let long = allocations_of_run(&arm, &matrices, PAPER_STEP, 10_000);
+    let run = |steps| allocations_of_run(&arm, &matrices, (PAPER_STEP, steps), Outputs::State);
+    run(1);
+    let (short, long) = (run(5_000), run(10_000));
     // Four RK4 stages per step, each one `mass_matrix_and_bias` → `rigid_and_coupling_terms` call.
     assert_eq!(long - short, 4 * 5_000);
 }

@@ -36,6 +36,7 @@ use nalgebra::{DMatrix, SMatrix};
 
 use crate::linear::modal::ComplexEigenvalue;
 use crate::model::{Linearisable, ModelMatrices};
+use crate::simulate::solve::LdlFactor;
 use crate::simulate::{solve_accelerations, SimulationError};
 
 /// An operating point `(Q, Q̇, τ)` of the arm.
@@ -213,7 +214,7 @@ pub struct AccelerationJacobians<const DOF: usize> {
 /// `Q̈` and its derivatives at `point` (see the module doc):
 /// 1. check the point;
 /// 2. `Q̈` by the forward dynamics of `simulate` (the same evaluation of `M`, `h` and the same
-///    Cholesky factor as every RK4 stage), keeping the factor of `M`;
+///    `L D Lᵀ` factor as every RK4 stage), keeping the factor of `M`;
 /// 3. the closed-form `∂(M a + h)/∂Q` at `a = Q̈` and `∂h/∂Q̇`, plus `K` and `D`;
 /// 4. that factor solves for all `2 DOF + 2` columns; the columns of `B_τ` are the
 ///    generalised forces of unit torques.
@@ -238,9 +239,9 @@ pub fn acceleration_jacobians<const DOF: usize, B: Linearisable<DOF>>(
     let input_columns: [[f64; DOF]; 2] =
         unit_torques.map(|torque| matrices.generalised_force(torque));
     let mut by_tau = SMatrix::<f64, DOF, 2>::from_fn(|i, j| input_columns[j][i]);
-    solved.mass_factor.solve_mut(&mut by_q);
-    solved.mass_factor.solve_mut(&mut by_qd);
-    solved.mass_factor.solve_mut(&mut by_tau);
+    solve_columns(&solved.mass_factor, &mut by_q);
+    solve_columns(&solved.mass_factor, &mut by_qd);
+    solve_columns(&solved.mass_factor, &mut by_tau);
     let finite = |m: &[f64]| m.iter().all(|v| v.is_finite());
     if !(finite(by_q.as_slice()) && finite(by_qd.as_slice()) && finite(by_tau.as_slice())) {
         return Err(LinearisationError::NotFiniteDerivative {
@@ -253,6 +254,19 @@ pub fn acceleration_jacobians<const DOF: usize, B: Linearisable<DOF>>(
         by_qd,
         by_tau,
     })
+}
+
+/// `X ← M⁻¹ X`, column by column, with the factor of `M`.
+fn solve_columns<const DOF: usize, const C: usize>(
+    mass_factor: &LdlFactor<f64, DOF>,
+    columns: &mut SMatrix<f64, DOF, C>,
+) {
+    for mut column in columns.column_iter_mut() {
+        let solved = mass_factor.solve(&std::array::from_fn(|i| column[i]));
+        for (entry, value) in column.iter_mut().zip(solved) {
+            *entry = value;
+        }
+    }
 }
 
 /// `A` (`2 DOF × 2 DOF`) and `B` (`2 DOF × 2`) at `point`, from [`acceleration_jacobians`].

@@ -1,21 +1,26 @@
 //! Forward dynamics: eq. 27 solved for the accelerations,
-//! `Q̈ = M⁻¹ (B τ − f − g − D Q̇ − K Q)` (MODEL.md), with `M` factorised by Cholesky on the
-//! stack (nalgebra `SMatrix`), so that an evaluation allocates nothing. Every RK4 stage of
-//! [`crate::simulate::simulate`] is one call of [`joint_acceleration`]; the linearisation
-//! (`crate::linear::state_space`) calls [`solve_accelerations`] to reuse the factor of `M`.
+//! `Q̈ = M⁻¹ (B τ − f − g − D Q̇ − K Q)` (MODEL.md), with `M = L D Lᵀ` factorised on the stack
+//! by the fixed-size [`LdlFactor`] (`super::solve`), so that an evaluation allocates nothing.
+//! Every RK4 stage of [`crate::simulate::simulate`] is one call of [`joint_acceleration`]; the
+//! linearisation (`crate::linear::state_space`) calls [`solve_accelerations`] to reuse the
+//! factor of `M`.
+//!
+//! Finiteness is checked once, on `Q̈`: a NaN or infinity anywhere in the lower triangle of
+//! `M` (all the factorisation reads) or in `h` reaches `Q̈` or a pivot. Only then, off the
+//! hot path, are `M` and `h` searched for the first non-finite entry, so that the error
+//! still names the quantity, its entry and the time.
 
-use nalgebra::{Cholesky, Const, SMatrix, SVector};
-
+use super::solve::LdlFactor;
 use super::SimulationError;
 use crate::model::{Dynamics, ModelMatrices};
 
-/// `Q̈` at a state, with the Cholesky factor of the `M(Q)` it was solved with.
+/// `Q̈` at a state, with the factor `M(Q) = L D Lᵀ` it was solved with.
 #[derive(Clone, Debug)]
 pub struct Accelerations<const DOF: usize> {
     /// `Q̈`, rad/s² and modal units per s².
     pub qdd: [f64; DOF],
-    /// `M(Q) = L Lᵀ`.
-    pub mass_factor: Cholesky<f64, Const<DOF>>,
+    /// `M(Q) = L D Lᵀ`.
+    pub mass_factor: LdlFactor<f64, DOF>,
 }
 
 /// Forward dynamics, eq. 27 solved for the accelerations:
@@ -24,6 +29,7 @@ pub struct Accelerations<const DOF: usize> {
 /// RK4 stage of [`crate::simulate::simulate`] does it. `force` is the generalised force `B τ`
 /// ([`ModelMatrices::generalised_force`]); `time` (s) only labels the errors (a non-finite
 /// value, a mass matrix that is not positive definite).
+#[inline]
 pub fn joint_acceleration<const DOF: usize, B: Dynamics<DOF>>(
     backend: &B,
     matrices: &ModelMatrices<DOF>,
@@ -35,12 +41,13 @@ pub fn joint_acceleration<const DOF: usize, B: Dynamics<DOF>>(
     solve_accelerations(backend, matrices, q, qd, force, time).map(|solved| solved.qdd)
 }
 
-/// [`joint_acceleration`], keeping the Cholesky factor of `M`: one evaluation of `M` and `h`
+/// [`joint_acceleration`], keeping the factor of `M`: one evaluation of `M` and `h`
 /// (`mass_matrix_and_bias`), then [`acceleration_from_terms`].
 ///
 /// # Errors
 /// [`SimulationError::NotFinite`] for a non-finite `M`, `h` or `Q̈`,
 /// [`SimulationError::MassNotPositiveDefinite`] if the factorisation fails.
+#[inline]
 pub fn solve_accelerations<const DOF: usize, B: Dynamics<DOF>>(
     backend: &B,
     matrices: &ModelMatrices<DOF>,
@@ -54,8 +61,9 @@ pub fn solve_accelerations<const DOF: usize, B: Dynamics<DOF>>(
 }
 
 /// The linear-algebra share of [`joint_acceleration`] for given `M` and `h`: the right-hand
-/// side `B τ − h − D Q̇ − K Q` ([`ModelMatrices::net_force`]) and its stack Cholesky solve,
-/// with every input and output checked to be finite.
+/// side `B τ − h − D Q̇ − K Q` ([`ModelMatrices::net_force`]) and its [`LdlFactor`] solve,
+/// with `Q̈` checked to be finite (see the module doc for how the error finds its cause).
+#[inline]
 pub fn acceleration_from_terms<const DOF: usize>(
     matrices: &ModelMatrices<DOF>,
     (mass, bias): (&[[f64; DOF]; DOF], &[f64; DOF]),
@@ -63,37 +71,116 @@ pub fn acceleration_from_terms<const DOF: usize>(
     force: &[f64; DOF],
     time: f64,
 ) -> Result<Accelerations<DOF>, SimulationError> {
-    for (row, entries) in mass.iter().enumerate() {
-        if let Some(col) = entries.iter().position(|v| !v.is_finite()) {
-            return Err(SimulationError::NotFinite {
-                time,
-                quantity: "mass matrix",
-                index: row * DOF + col,
-            });
+    let rhs = matrices.net_force(q, qd, force, bias);
+    let Ok(mass_factor) = LdlFactor::new(mass) else {
+        return Err(first_non_finite_term(mass, bias, time)
+            .unwrap_or(SimulationError::MassNotPositiveDefinite { time }));
+    };
+    let qdd = mass_factor.solve(&rhs);
+    if qdd.iter().all(|v| v.is_finite()) {
+        return Ok(Accelerations { qdd, mass_factor });
+    }
+    Err(non_finite_acceleration(mass, bias, &qdd, time))
+}
+
+/// The error for a `Q̈` with a non-finite entry: the first non-finite entry of `M`, else of
+/// `h`, else of `Q̈` itself (an overflow in the solve or a non-finite state).
+#[cold]
+#[inline(never)]
+fn non_finite_acceleration<const DOF: usize>(
+    mass: &[[f64; DOF]; DOF],
+    bias: &[f64; DOF],
+    qdd: &[f64; DOF],
+    time: f64,
+) -> SimulationError {
+    first_non_finite_term(mass, bias, time).unwrap_or_else(|| SimulationError::NotFinite {
+        time,
+        quantity: "acceleration",
+        index: qdd.iter().position(|v| !v.is_finite()).unwrap_or(0),
+    })
+}
+
+/// [`SimulationError::NotFinite`] for the first non-finite entry of `M` (row-major), else of
+/// `h`; `None` if both are finite.
+#[cold]
+#[inline(never)]
+fn first_non_finite_term<const DOF: usize>(
+    mass: &[[f64; DOF]; DOF],
+    bias: &[f64; DOF],
+    time: f64,
+) -> Option<SimulationError> {
+    let not_finite = |quantity, index| SimulationError::NotFinite {
+        time,
+        quantity,
+        index,
+    };
+    if let Some(index) = mass.iter().flatten().position(|v| !v.is_finite()) {
+        return Some(not_finite("mass matrix", index));
+    }
+    bias.iter()
+        .position(|v| !v.is_finite())
+        .map(|index| not_finite("bias", index))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MASS: [[f64; 3]; 3] = [[2.0, 0.5, 0.1], [0.5, 1.0, 0.2], [0.1, 0.2, 0.5]];
+
+    fn matrices() -> ModelMatrices<3> {
+        let mut stiffness = [[0.0; 3]; 3];
+        stiffness[2][2] = 10.0;
+        ModelMatrices {
+            stiffness,
+            damping: [[0.0; 3]; 3],
+            gear_ratio: [1.0, 1.0],
         }
     }
-    if let Some(index) = bias.iter().position(|v| !v.is_finite()) {
-        return Err(SimulationError::NotFinite {
-            time,
-            quantity: "bias",
-            index,
-        });
+
+    fn error_for(mass: [[f64; 3]; 3], bias: [f64; 3]) -> String {
+        let q = [0.0, 0.0, 0.01];
+        acceleration_from_terms(&matrices(), (&mass, &bias), (&q, &[0.0; 3]), &[1.0; 3], 0.25)
+            .expect_err("a non-finite or indefinite term")
+            .to_string()
     }
-    let rhs = SVector::<f64, DOF>::from(matrices.net_force(q, qd, force, bias));
-    let mass_factor = SMatrix::<f64, DOF, DOF>::from_fn(|i, j| mass[i][j])
-        .cholesky()
-        .ok_or(SimulationError::MassNotPositiveDefinite { time })?;
-    let solution = mass_factor.solve(&rhs);
-    let mut qdd = [0.0; DOF];
-    for (i, slot) in qdd.iter_mut().enumerate() {
-        *slot = solution[i];
-        if !slot.is_finite() {
-            return Err(SimulationError::NotFinite {
-                time,
-                quantity: "acceleration",
-                index: i,
-            });
+
+    #[test]
+    fn the_solve_satisfies_eq_27() {
+        let (q, qd, force, bias) = ([0.0, 0.0, 0.01], [0.0; 3], [1.0, -0.5, 0.0], [0.1; 3]);
+        let solved = acceleration_from_terms(&matrices(), (&MASS, &bias), (&q, &qd), &force, 0.0)
+            .expect("positive definite");
+        let rhs = matrices().net_force(&q, &qd, &force, &bias);
+        for i in 0..3 {
+            let product: f64 = (0..3).map(|j| MASS[i][j] * solved.qdd[j]).sum();
+            assert!((product - rhs[i]).abs() < 1e-15, "row {i}");
         }
     }
-    Ok(Accelerations { qdd, mass_factor })
+
+    #[test]
+    fn a_non_finite_term_is_named_with_its_entry_and_the_time() {
+        let mut mass = MASS;
+        mass[2][1] = f64::NAN;
+        assert_eq!(
+            error_for(mass, [0.0; 3]),
+            "mass matrix is not finite at t = 0.25 s (entry 8); the run stopped"
+        );
+        // On the diagonal a NaN fails the pivot check: still reported as not finite.
+        let mut mass = MASS;
+        mass[1][1] = f64::INFINITY;
+        assert_eq!(
+            error_for(mass, [0.0; 3]),
+            "mass matrix is not finite at t = 0.25 s (entry 5); the run stopped"
+        );
+        assert_eq!(
+            error_for(MASS, [0.0, 0.0, f64::NEG_INFINITY]),
+            "bias is not finite at t = 0.25 s (entry 3); the run stopped"
+        );
+        let mut indefinite = MASS;
+        indefinite[2][2] = -1.0;
+        assert_eq!(
+            error_for(indefinite, [0.0; 3]),
+            "mass matrix not positive definite at t = 0.25 s"
+        );
+    }
 }

@@ -3,10 +3,12 @@
 //! step, with the torque sampled at the start of each step and held over it (all four
 //! stages use `τ(t_k)`), as in the paper's experiment.
 //!
-//! The pieces: [`forward`] (eq. 27 solved for `Q̈`, a stack Cholesky per stage), [`rk4`] (one
-//! integrator step), [`stability`] (RK4's stability region and the largest stable step),
-//! [`torque`] (how a run samples its torque input). This module drives a run: it validates
-//! the options, checks the step, steps and records. The torque is open-loop ([`simulate`], a
+//! The pieces: [`forward`] (eq. 27 solved for `Q̈`, one fixed-size `L D Lᵀ` solve per stage,
+//! [`solve`]), [`rk4`] (one integrator step), [`stability`] (RK4's stability region and the
+//! largest stable step), [`torque`] (how a run samples its torque input), [`batch`] (many
+//! independent runs on rayon's threads). This module drives a run: it validates the
+//! options, checks the step, steps and records; the per-sample outputs (energy, end-point
+//! accelerations) only when [`SimulationOptions::outputs`] asks for them. The torque is open-loop ([`simulate`], a
 //! [`Torque`]) or a state feedback evaluated at each step start ([`simulate_with_feedback`]).
 //! The loop allocates nothing, since all output is preallocated before it. A run stops with a
 //! [`SimulationError`] on a non-finite value, a state beyond
@@ -15,13 +17,17 @@
 //! against RK4's stability region for the eigenvalues of the linearised state matrix at
 //! `Q = 0`.
 
+pub mod batch;
 pub mod forward;
 pub mod rk4;
+pub mod solve;
 pub mod stability;
 pub mod torque;
 
+pub use batch::{simulate_batch, BatchRun};
 pub use forward::{joint_acceleration, solve_accelerations, Accelerations};
-pub use rk4::rk4_step;
+pub use rk4::{rk4_step, rk4_step_with};
+pub use solve::{LdlFactor, NotPositiveDefinite};
 pub use stability::{max_stable_step, rk4_step_limit, stability_limit_of, StabilityLimit};
 
 use crate::linear::modal::{ComplexEigenvalue, ModalError};
@@ -56,6 +62,20 @@ pub struct SimulationOptions {
     /// Refuse a step outside RK4's stability region for the linearisation at `Q = 0`
     /// (see [`max_stable_step`]); default `true`.
     pub check_stability: bool,
+    /// What a run records at each sample; default [`Outputs::Full`].
+    pub outputs: Outputs,
+}
+
+/// What a run records at each sample `t_k`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Outputs {
+    /// The state, the held torque, the end-point accelerations and the energy.
+    #[default]
+    Full,
+    /// The state and the held torque only: [`Trajectory::tip_acceleration`] and
+    /// [`Trajectory::energy`] stay empty, and the run skips their evaluation (about a
+    /// tenth of a run's time for 2 modes per link).
+    State,
 }
 
 impl SimulationOptions {
@@ -66,7 +86,13 @@ impl SimulationOptions {
             duration,
             divergence_bound: DEFAULT_DIVERGENCE_BOUND,
             check_stability: true,
+            outputs: Outputs::Full,
         }
+    }
+
+    /// These options with the per-sample outputs `outputs`.
+    pub fn with_outputs(self, outputs: Outputs) -> SimulationOptions {
+        SimulationOptions { outputs, ..self }
     }
 
     /// The paper's run: `h = 1 ms` for 5 s.
@@ -131,9 +157,9 @@ pub struct Trajectory<const DOF: usize> {
     /// Motor torques `[τ_1, τ_2]`, N m, sampled at `t_k` and held over `[t_k, t_k + h)`.
     pub torque: Vec<[f64; 2]>,
     /// End-point transverse accelerations `[a_1, a_2]`, `a_i = n_iᵀ p̈_{i+1}`, m/s², with the
-    /// `Q̈` of the state at `t_k` under the held torque.
+    /// `Q̈` of the state at `t_k` under the held torque; empty for [`Outputs::State`].
     pub tip_acceleration: Vec<[f64; 2]>,
-    /// Total energy `T + U`, J.
+    /// Total energy `T + U`, J; empty for [`Outputs::State`].
     pub energy: Vec<f64>,
 }
 
@@ -339,14 +365,16 @@ where
     }
 
     let samples = steps + 1;
+    let full = options.outputs == Outputs::Full;
+    let output_samples = if full { samples } else { 0 };
     let mut trajectory = Trajectory {
         step: h,
         time: Vec::with_capacity(samples),
         q: Vec::with_capacity(samples),
         qd: Vec::with_capacity(samples),
         torque: Vec::with_capacity(samples),
-        tip_acceleration: Vec::with_capacity(samples),
-        energy: Vec::with_capacity(samples),
+        tip_acceleration: Vec::with_capacity(output_samples),
+        energy: Vec::with_capacity(output_samples),
     };
     let mut q = q0;
     let mut qd = qd0;
@@ -368,12 +396,14 @@ where
         trajectory.q.push(q);
         trajectory.qd.push(qd);
         trajectory.torque.push(held_torque);
-        trajectory
-            .tip_acceleration
-            .push(transverse_tip_acceleration(backend, &q, &qd, &qdd));
-        trajectory
-            .energy
-            .push(backend.kinetic_energy(&q, &qd) + backend.potential_energy(&q));
+        if full {
+            trajectory
+                .tip_acceleration
+                .push(transverse_tip_acceleration(backend, &q, &qd, &qdd));
+            trajectory
+                .energy
+                .push(backend.kinetic_energy(&q, &qd) + backend.potential_energy(&q));
+        }
         if k == steps {
             break;
         }
@@ -780,6 +810,31 @@ mod tests {
         assert!(run.qd[5000][0].abs() < 1e-12);
         assert_eq!(run.coordinate(0).expect("θ1").len(), 5001);
         assert!(run.coordinate(2).is_none());
+    }
+
+    #[test]
+    fn state_only_outputs_give_the_same_states_and_skip_energy_and_tip_accelerations() {
+        let arm = CoupledArm::<4>::new([[0.02, -0.01], [0.015, 0.01]], 40.0);
+        let matrices = arm.matrices(0.1);
+        let torque = Torque::BangBang {
+            amplitude: [0.2, -0.1],
+            width: 0.5,
+        };
+        let options = SimulationOptions::new(1e-3, 1.0);
+        let run = |options: SimulationOptions| {
+            simulate(&arm, &matrices, &torque, [0.0; 4], [0.0; 4], &options).expect("run")
+        };
+        let full = run(options);
+        let state = run(options.with_outputs(Outputs::State));
+        assert_eq!(full.len(), 1001);
+        assert_eq!(full.energy.len(), 1001);
+        assert!(state.energy.is_empty() && state.tip_acceleration.is_empty());
+        let bits = |run: &Trajectory<4>| -> Vec<u64> {
+            let states = run.q.iter().chain(&run.qd).flatten();
+            let torques = run.torque.iter().flatten();
+            run.time.iter().chain(states).chain(torques).map(|v| v.to_bits()).collect()
+        };
+        assert_eq!(bits(&full), bits(&state));
     }
 
     #[test]

@@ -1,0 +1,165 @@
+//! Many independent runs at once: [`simulate_batch`] runs each [`BatchRun`] through
+//! [`simulate`] on rayon's threads and returns the results in the order of the input.
+//! Each run is computed alone, on one thread, by the same code as a lone call of
+//! [`simulate`], so a batch gives the bits of the sequential runs whatever the thread count
+//! or the scheduling.
+
+use rayon::prelude::*;
+
+use super::{simulate, SimulationError, SimulationOptions, Trajectory};
+use crate::model::{Dynamics, ModelMatrices};
+use model_spec::Torque;
+
+/// One run of a batch: the arguments of [`simulate`].
+#[derive(Debug)]
+pub struct BatchRun<'a, const DOF: usize, B> {
+    /// The backend of the equations of motion.
+    pub backend: &'a B,
+    /// Its `K`, `D` and gear ratios.
+    pub matrices: &'a ModelMatrices<DOF>,
+    /// The torque input.
+    pub torque: &'a Torque,
+    /// `Q(0)`.
+    pub q0: [f64; DOF],
+    /// `Q̇(0)`.
+    pub qd0: [f64; DOF],
+    /// Step, duration, checks and outputs.
+    pub options: SimulationOptions,
+}
+
+impl<const DOF: usize, B> Clone for BatchRun<'_, DOF, B> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<const DOF: usize, B> Copy for BatchRun<'_, DOF, B> {}
+
+impl<const DOF: usize, B: Dynamics<DOF>> BatchRun<'_, DOF, B> {
+    /// This run alone: [`simulate`] with its arguments.
+    ///
+    /// # Errors
+    /// Those of [`simulate`].
+    pub fn run(&self) -> Result<Trajectory<DOF>, SimulationError> {
+        simulate(
+            self.backend,
+            self.matrices,
+            self.torque,
+            self.q0,
+            self.qd0,
+            &self.options,
+        )
+    }
+}
+
+/// Every run of `runs` on rayon's threads (the global pool, or the pool the caller
+/// `install`s), each result at the index of its run. A failing run does not stop the
+/// others: its entry is its [`SimulationError`].
+pub fn simulate_batch<const DOF: usize, B: Dynamics<DOF>>(
+    runs: &[BatchRun<'_, DOF, B>],
+) -> Vec<Result<Trajectory<DOF>, SimulationError>> {
+    runs.par_iter().map(BatchRun::run).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::generated::GeneratedModes1;
+    use crate::simulate::Outputs;
+    use model_spec::{ModalModel, Spec};
+
+    #[test]
+    fn a_batch_gives_the_sequential_runs_bit_for_bit_in_input_order() {
+        let models: Vec<ModalModel> = [0.0, 0.05, 0.1]
+            .iter()
+            .map(|&payload| {
+                let spec = Spec::paper()
+                    .with_modes_per_link(1)
+                    .and_then(|spec| spec.with_payload_mass(payload))
+                    .expect("a valid payload");
+                ModalModel::new(&spec).expect("mode shapes")
+            })
+            .collect();
+        let arms: Vec<(GeneratedModes1, ModelMatrices<4>)> = models
+            .iter()
+            .map(|model| {
+                (
+                    GeneratedModes1::new(model).expect("1 mode per link"),
+                    ModelMatrices::from_modal(model).expect("matrices"),
+                )
+            })
+            .collect();
+        let torques: Vec<Torque> = [0.1, 0.2, -0.3]
+            .iter()
+            .map(|&amplitude| Torque::BangBang {
+                amplitude: [amplitude, -amplitude],
+                width: 0.25,
+            })
+            .collect();
+        let mut runs = Vec::new();
+        for (arm, matrices) in &arms {
+            for (k, torque) in torques.iter().enumerate() {
+                runs.push(BatchRun {
+                    backend: arm,
+                    matrices,
+                    torque,
+                    q0: [0.0, 0.1 * k as f64, 0.0, 0.0],
+                    qd0: [0.0; 4],
+                    options: SimulationOptions::new(1e-3, 1.0).with_outputs(if k == 1 {
+                        Outputs::State
+                    } else {
+                        Outputs::Full
+                    }),
+                });
+            }
+        }
+        // One run that fails (a step outside RK4's region) keeps its place.
+        runs.insert(
+            4,
+            BatchRun {
+                options: SimulationOptions::new(0.1, 1.0),
+                ..runs[0]
+            },
+        );
+        let sequential: Vec<_> = runs.iter().map(BatchRun::run).collect();
+        for threads in [1, 2, 3] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .expect("a thread pool");
+            let batch = pool.install(|| simulate_batch(&runs));
+            assert_eq!(batch.len(), runs.len());
+            for (index, (parallel, alone)) in batch.iter().zip(&sequential).enumerate() {
+                match (parallel, alone) {
+                    // `Trajectory`'s `==` on f64 would let −0.0 equal 0.0: compare bits.
+                    (Ok(parallel), Ok(alone)) => assert!(
+                        same_bits(parallel, alone),
+                        "run {index}, {threads} threads: the batch run differs"
+                    ),
+                    (Err(parallel), Err(alone)) => {
+                        assert_eq!(parallel.to_string(), alone.to_string())
+                    }
+                    _ => panic!("run {index}, {threads} threads: one failed, one did not"),
+                }
+            }
+        }
+        assert!(matches!(
+            sequential[4],
+            Err(SimulationError::UnstableStep { .. })
+        ));
+    }
+
+    fn same_bits<const DOF: usize>(a: &Trajectory<DOF>, b: &Trajectory<DOF>) -> bool {
+        fn bits<'a>(values: impl Iterator<Item = &'a f64>) -> Vec<u64> {
+            values.map(|v| v.to_bits()).collect()
+        }
+        a.step.to_bits() == b.step.to_bits()
+            && bits(a.time.iter()) == bits(b.time.iter())
+            && bits(a.q.iter().flatten()) == bits(b.q.iter().flatten())
+            && bits(a.qd.iter().flatten()) == bits(b.qd.iter().flatten())
+            && bits(a.torque.iter().flatten()) == bits(b.torque.iter().flatten())
+            && bits(a.tip_acceleration.iter().flatten())
+                == bits(b.tip_acceleration.iter().flatten())
+            && bits(a.energy.iter()) == bits(b.energy.iter())
+    }
+}
