@@ -16,8 +16,8 @@ use std::hint::black_box;
 use std::time::{Duration, SystemTime};
 
 use benches::{
-    criterion_median_ns, format_duration, joint_acceleration, measuring, paper_model,
-    print_ratios, representative_state,
+    criterion_median_ns, format_duration, joint_acceleration, measuring, paper_model, print_ratios,
+    representative_state,
 };
 use criterion::{criterion_group, BenchmarkId, Criterion};
 use generated::JointTrig;

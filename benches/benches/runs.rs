@@ -118,8 +118,15 @@ fn state_only_run(c: &mut Criterion) {
     group.sampling_mode(SamplingMode::Flat);
     group.bench_function(BenchmarkId::new("generated", 2), |b| {
         b.iter(|| {
-            simulate(&arm, &matrices, &torque, black_box([0.0; 6]), [0.0; 6], &options)
-                .expect("the paper's run completes")
+            simulate(
+                &arm,
+                &matrices,
+                &torque,
+                black_box([0.0; 6]),
+                [0.0; 6],
+                &options,
+            )
+            .expect("the paper's run completes")
         })
     });
     group.finish();
@@ -158,9 +165,16 @@ fn batch(c: &mut Criterion) {
         .collect();
     let mut group = c.benchmark_group(format!("batch_{}_runs", runs.len()));
     group.sampling_mode(SamplingMode::Flat);
-    group.bench_function("simulate_batch", |b| b.iter(|| simulate_batch(black_box(&runs))));
+    group.bench_function("simulate_batch", |b| {
+        b.iter(|| simulate_batch(black_box(&runs)))
+    });
     group.bench_function("one_after_the_other", |b| {
-        b.iter(|| black_box(&runs).iter().map(BatchRun::run).collect::<Vec<_>>())
+        b.iter(|| {
+            black_box(&runs)
+                .iter()
+                .map(BatchRun::run)
+                .collect::<Vec<_>>()
+        })
     });
     group.finish();
 }
@@ -188,9 +202,9 @@ fn lanes(c: &mut Criterion) {
     });
     group.bench_function("f64_one_at_a_time", |b| {
         b.iter(|| {
-            black_box(&runs).clone().map(|run| {
-                simulate(&arm, &matrices, &run.torque, run.q0, run.qd0, &options)
-            })
+            black_box(&runs)
+                .clone()
+                .map(|run| simulate(&arm, &matrices, &run.torque, run.q0, run.qd0, &options))
         })
     });
     group.finish();

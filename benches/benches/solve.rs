@@ -190,9 +190,14 @@ fn bench_modes<const DOF: usize, B: Dynamics<DOF>>(
     for (name, solve) in variants {
         let x = solve(&mass, &rhs);
         for (a, b) in x.iter().zip(&reference) {
-            assert!((a - b).abs() <= 1e-12 * scale, "{name}: {x:?} vs {reference:?}");
+            assert!(
+                (a - b).abs() <= 1e-12 * scale,
+                "{name}: {x:?} vs {reference:?}"
+            );
         }
-        group.bench_function(name, |b| b.iter(|| solve(black_box(&mass), black_box(&rhs))));
+        group.bench_function(name, |b| {
+            b.iter(|| solve(black_box(&mass), black_box(&rhs)))
+        });
     }
     group.finish();
 
@@ -205,7 +210,15 @@ fn bench_modes<const DOF: usize, B: Dynamics<DOF>>(
         b.iter(|| matrices.net_force(black_box(&q), black_box(&qd), &force, black_box(&bias)))
     });
     group.bench_function(BenchmarkId::from_parameter("by_blocks"), |b| {
-        b.iter(|| net_force_by_blocks(matrices, black_box(&q), black_box(&qd), &force, black_box(&bias)))
+        b.iter(|| {
+            net_force_by_blocks(
+                matrices,
+                black_box(&q),
+                black_box(&qd),
+                &force,
+                black_box(&bias),
+            )
+        })
     });
     group.finish();
 }

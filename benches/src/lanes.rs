@@ -23,7 +23,7 @@ use validate::simulate::{
     max_stable_step, rk4_step_with, simulate, Outputs, SimulationError, SimulationOptions,
     Trajectory,
 };
-use wide::f64x4;
+use wide::{f64x4, CmpGt, CmpLe};
 
 /// The number of runs carried at once.
 pub const LANES: usize = 4;
@@ -116,9 +116,11 @@ fn lanes(
             generic::mass_matrix_and_bias(params, q, qd, &trig, &mut mass, &mut bias);
             let rhs = matrices.net_force(q, qd, &force, &bias);
             let factor = LdlFactor::new_unchecked(&mass);
-            // `D_j > 0` in every lane (false for NaN), as `LdlFactor::new` demands.
             let qdd = factor.solve(&rhs);
-            let positive = factor.pivots().map(|d| d.cmp_gt(zero));
+            // `0 < 1 / D_j < ∞` in every lane (false for NaN), as `LdlFactor::new` demands.
+            let positive = factor
+                .inverse_pivots()
+                .map(|d| d.cmp_gt(zero) & d.is_finite());
             let finite = qdd.map(f64x4::is_finite);
             if positive.iter().chain(&finite).all(|lanes| lanes.all()) {
                 Ok(qdd)

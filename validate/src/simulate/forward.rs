@@ -63,7 +63,9 @@ pub fn solve_accelerations<const DOF: usize, B: Dynamics<DOF>>(
 /// The linear-algebra share of [`joint_acceleration`] for given `M` and `h`: the right-hand
 /// side `B τ − h − D Q̇ − K Q` ([`ModelMatrices::net_force`]) and its [`LdlFactor`] solve,
 /// with `Q̈` checked to be finite (see the module doc for how the error finds its cause).
-#[inline]
+/// Inlined into every caller, so that the factor, when the caller drops it, is never
+/// stored.
+#[inline(always)]
 pub fn acceleration_from_terms<const DOF: usize>(
     matrices: &ModelMatrices<DOF>,
     (mass, bias): (&[[f64; DOF]; DOF], &[f64; DOF]),
@@ -140,9 +142,15 @@ mod tests {
 
     fn error_for(mass: [[f64; 3]; 3], bias: [f64; 3]) -> String {
         let q = [0.0, 0.0, 0.01];
-        acceleration_from_terms(&matrices(), (&mass, &bias), (&q, &[0.0; 3]), &[1.0; 3], 0.25)
-            .expect_err("a non-finite or indefinite term")
-            .to_string()
+        acceleration_from_terms(
+            &matrices(),
+            (&mass, &bias),
+            (&q, &[0.0; 3]),
+            &[1.0; 3],
+            0.25,
+        )
+        .expect_err("a non-finite or indefinite term")
+        .to_string()
     }
 
     #[test]

@@ -832,7 +832,12 @@ mod tests {
         let bits = |run: &Trajectory<4>| -> Vec<u64> {
             let states = run.q.iter().chain(&run.qd).flatten();
             let torques = run.torque.iter().flatten();
-            run.time.iter().chain(states).chain(torques).map(|v| v.to_bits()).collect()
+            run.time
+                .iter()
+                .chain(states)
+                .chain(torques)
+                .map(|v| v.to_bits())
+                .collect()
         };
         assert_eq!(bits(&full), bits(&state));
     }

@@ -14,7 +14,7 @@
 //! The arithmetic is generic over the scalar type `S` (`f64`, or SIMD lanes of `f64` that
 //! factorise several matrices at once, lane by lane with the operations of the `f64` case);
 //! the pivot check is made on `f64` ([`LdlFactor::new`]) or lane by lane by the caller
-//! ([`LdlFactor::new_unchecked`], [`LdlFactor::pivots`]).
+//! ([`LdlFactor::new_unchecked`], [`LdlFactor::inverse_pivots`]).
 
 use std::ops::{Add, Div, Mul, Sub};
 
@@ -25,12 +25,7 @@ pub trait FactorScalar:
 }
 
 impl<T> FactorScalar for T where
-    T: Copy
-        + Add<Output = T>
-        + Sub<Output = T>
-        + Mul<Output = T>
-        + Div<Output = T>
-        + From<f64>
+    T: Copy + Add<Output = T> + Sub<Output = T> + Mul<Output = T> + Div<Output = T> + From<f64>
 {
 }
 
@@ -39,36 +34,32 @@ impl<T> FactorScalar for T where
 pub struct LdlFactor<S, const DOF: usize> {
     /// `L` below the diagonal, `lower[i][j]` for `j < i`; the rest is zero and unused.
     lower: [[S; DOF]; DOF],
-    /// The pivots `D_j`.
-    pivots: [S; DOF],
-    /// `1 / D_j`.
+    /// `1 / D_j` (the pivots themselves are not needed again).
     inverse_pivots: [S; DOF],
 }
 
-/// `M` has a pivot `D_j` that is not positive (or is not a finite number): it is not
-/// positive definite, or not finite.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// `M` has a pivot `D_j` that is not positive (or is not a finite number, or so small that
+/// `1 / D_j` overflows): it is not positive definite, or not finite.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct NotPositiveDefinite {
     /// The first such pivot, from 0.
     pub pivot: usize,
-    /// Its value.
-    pub value: f64,
 }
 
 impl<const DOF: usize> LdlFactor<f64, DOF> {
     /// The factor of `mass`, if it is positive definite.
     ///
     /// # Errors
-    /// [`NotPositiveDefinite`] with the first pivot `D_j` that is not `> 0` and finite (an
-    /// infinite pivot would silently zero its coordinate's acceleration).
+    /// [`NotPositiveDefinite`] with the first pivot `D_j` whose reciprocal is not `> 0` and
+    /// finite: `D_j ≤ 0`, NaN, infinite (which would silently zero its coordinate's
+    /// acceleration) or below `1 / f64::MAX`.
+    #[inline(always)]
     pub fn new(mass: &[[f64; DOF]; DOF]) -> Result<Self, NotPositiveDefinite> {
         let factor = Self::new_unchecked(mass);
-        match factor.pivots.iter().position(|&d| !(d > 0.0 && d.is_finite())) {
+        let valid = |&inverse: &f64| inverse > 0.0 && inverse.is_finite();
+        match factor.inverse_pivots.iter().position(|d| !valid(d)) {
             None => Ok(factor),
-            Some(pivot) => Err(NotPositiveDefinite {
-                pivot,
-                value: factor.pivots[pivot],
-            }),
+            Some(pivot) => Err(NotPositiveDefinite { pivot }),
         }
     }
 }
@@ -76,18 +67,17 @@ impl<const DOF: usize> LdlFactor<f64, DOF> {
 impl<S: FactorScalar, const DOF: usize> LdlFactor<S, DOF> {
     /// The factorisation of the lower triangle of `mass`, without the pivot check: a
     /// pivot that is not positive makes the factor meaningless (not an error). The caller
-    /// checks [`LdlFactor::pivots`], as [`LdlFactor::new`] does for `f64`.
-    #[inline]
+    /// checks [`LdlFactor::inverse_pivots`], as [`LdlFactor::new`] does for `f64`.
+    #[inline(always)]
     pub fn new_unchecked(mass: &[[S; DOF]; DOF]) -> Self {
         let zero = S::from(0.0);
         let one = S::from(1.0);
         let mut lower = [[zero; DOF]; DOF];
-        let mut pivots = [zero; DOF];
         let mut inverse_pivots = [zero; DOF];
-        // Row by row: `scaled[k] = L_ik D_k` is row i of `L D`, which the rest of the row and
-        // the pivot reuse.
+        // Row by row: `scaled[k] = L_ik D_k` (k < i) is row i of `L D`, which the rest of the
+        // row and the pivot reuse; each row writes its entries before reading them.
+        let mut scaled = [zero; DOF];
         for i in 0..DOF {
-            let mut scaled = [zero; DOF];
             for j in 0..i {
                 let mut sum = mass[i][j];
                 for k in 0..j {
@@ -100,23 +90,22 @@ impl<S: FactorScalar, const DOF: usize> LdlFactor<S, DOF> {
             for k in 0..i {
                 pivot = pivot - scaled[k] * lower[i][k];
             }
-            pivots[i] = pivot;
             inverse_pivots[i] = one / pivot;
         }
         LdlFactor {
             lower,
-            pivots,
             inverse_pivots,
         }
     }
 
-    /// The pivots `D_j`; `M` is positive definite exactly when all are `> 0`.
-    pub fn pivots(&self) -> &[S; DOF] {
-        &self.pivots
+    /// The reciprocal pivots `1 / D_j`; `M` is positive definite exactly when all pivots are
+    /// `> 0`, and then every `1 / D_j` is `> 0` and finite unless `D_j < 1 / f64::MAX`.
+    pub fn inverse_pivots(&self) -> &[S; DOF] {
+        &self.inverse_pivots
     }
 
     /// `x = M⁻¹ b`.
-    #[inline]
+    #[inline(always)]
     pub fn solve(&self, b: &[S; DOF]) -> [S; DOF] {
         let mut x = *b;
         self.solve_in_place(&mut x);
@@ -124,7 +113,7 @@ impl<S: FactorScalar, const DOF: usize> LdlFactor<S, DOF> {
     }
 
     /// `b ← M⁻¹ b`: `L y = b` forward, `z = D⁻¹ y`, `Lᵀ x = z` backward.
-    #[inline]
+    #[inline(always)]
     pub fn solve_in_place(&self, b: &mut [S; DOF]) {
         for i in 0..DOF {
             let mut value = b[i];
@@ -220,7 +209,8 @@ mod tests {
                     std::cmp::Ordering::Equal => 1.0,
                     std::cmp::Ordering::Less => 0.0,
                 };
-                let product: f64 = (0..6).map(|k| l(i, k) * factor.pivots[k] * l(j, k)).sum();
+                let pivot = |k: usize| 1.0 / factor.inverse_pivots[k];
+                let product: f64 = (0..6).map(|k| l(i, k) * pivot(k) * l(j, k)).sum();
                 assert!((product - mass[i][j]).abs() <= 1e-14 * largest);
             }
         }
@@ -232,23 +222,16 @@ mod tests {
         let indefinite = [[1.0, 2.0, 0.0], [2.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
         assert_eq!(
             LdlFactor::new(&indefinite),
-            Err(NotPositiveDefinite {
-                pivot: 1,
-                value: -3.0
-            })
+            Err(NotPositiveDefinite { pivot: 1 })
         );
-        let singular = [[1.0, 0.0], [0.0, 0.0]];
-        assert_eq!(
-            LdlFactor::new(&singular).map(|_| ()),
-            Err(NotPositiveDefinite {
-                pivot: 1,
-                value: 0.0
-            })
-        );
-        let not_a_number = [[1.0, 0.0], [0.0, f64::NAN]];
-        let refused = LdlFactor::new(&not_a_number).expect_err("NaN pivot");
-        assert_eq!(refused.pivot, 1);
-        assert!(refused.value.is_nan());
+        for bad in [0.0, -0.0, f64::NAN, f64::INFINITY, 1e-310] {
+            let matrix = [[1.0, 0.0], [0.0, bad]];
+            assert_eq!(
+                LdlFactor::new(&matrix).map(|_| ()),
+                Err(NotPositiveDefinite { pivot: 1 }),
+                "pivot {bad}"
+            );
+        }
         // nalgebra agrees that these have no Cholesky factor.
         assert!(SMatrix::<f64, 3, 3>::from_fn(|i, j| indefinite[i][j])
             .cholesky()
