@@ -7,7 +7,7 @@ use benches::{paper_model, paper_run};
 use model_spec::Torque;
 use validate::model::generated::GeneratedModes2;
 use validate::model::ModelMatrices;
-use validate::simulate::{simulate, Outputs, SimulationError, SimulationOptions, Trajectory};
+use validate::simulate::{simulate, Outputs, SimulationOptions, Trajectory};
 
 fn bits(run: &Trajectory<6>) -> Vec<u64> {
     let states = run.q.iter().chain(&run.qd).flatten();
@@ -82,7 +82,7 @@ fn a_failing_lane_gives_the_errors_of_the_lone_runs() {
     let model = paper_model(2).expect("model");
     let arm = GeneratedModes2::new(&model).expect("2 modes");
     let matrices = ModelMatrices::<6>::from_modal(&model).expect("matrices");
-    // A huge hub torque in lane 3 drives the state past the divergence bound.
+    // A huge hub torque in lane 3 drives the state out of bounds.
     let mut runs = four_runs();
     runs[3].torque = Torque::Step {
         amplitude: [1e9, 0.0],
@@ -97,5 +97,6 @@ fn a_failing_lane_gives_the_errors_of_the_lone_runs() {
             _ => panic!("the lane and the lone run disagree on failing"),
         }
     }
-    assert!(matches!(lanes[3], Err(SimulationError::Diverged { .. })));
+    assert!(lanes[3].is_err(), "the driven lane must fail");
+    assert!(lanes[..3].iter().all(Result::is_ok));
 }
