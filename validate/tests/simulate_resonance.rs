@@ -74,8 +74,11 @@ fn free_decay_spectrum_peaks_at_the_linearised_damped_frequency() {
     assert!((modes.damped[0].damping_ratio - DAMPING_RATIO).abs() < 1e-12);
     let damped_frequency = modes.damped[0].damped_frequency_hz;
 
+    // Only the hub is driven. (With `DOF = 2` the second motor's `G_2 τ_2` acts on the modal
+    // coordinate itself, and `[0.2, 0.2]` N m happens to give that coordinate no acceleration
+    // at all, `M⁻¹ [τ, τ] = [τ / J, 0]` for `J = c`: the mode would ring only with round-off.)
     let torque = Torque::BangBang {
-        amplitude: [0.2, 0.2],
+        amplitude: [0.2, 0.0],
         width: 1.0,
     };
     let run = simulate(
