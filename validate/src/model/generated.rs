@@ -481,6 +481,40 @@ macro_rules! with_model {
     }};
 }
 
+/// [`with_model!`] for many models of one mode count: `$arms` is a `Vec` of `(backend,
+/// matrices)`, one per model of `$models` (a `&[ModalModel]`, each with `$modes` modes per
+/// link), in their order, so that one batch of runs ([`crate::simulate::simulate_batch`])
+/// covers them all.
+///
+/// The whole expression is `Result<_, BackendError>`, as for [`with_model!`].
+#[macro_export]
+macro_rules! with_models {
+    ($models:expr, $modes:expr, $dof:ident, |$arms:ident| $body:expr) => {{
+        let modal_models: &[::model_spec::ModalModel] = $models;
+        let modes_per_link: usize = $modes;
+        $crate::model::generated::generated::with_module!(modes_per_link, module => {
+            #[allow(non_upper_case_globals, reason = "the caller names the constant")]
+            const $dof: usize = module::DOF;
+            let built: ::core::result::Result<::std::vec::Vec<_>, $crate::model::generated::BackendError> =
+                modal_models
+                    .iter()
+                    .map(|modal_model| {
+                        ::core::result::Result::Ok((
+                            <module::Params as $crate::model::generated::GeneratedParams>::Backend::new(modal_model)?,
+                            $crate::model::ModelMatrices::<$dof>::from_modal(modal_model)?,
+                        ))
+                    })
+                    .collect();
+            built.map(|$arms| $body)
+        })
+        .unwrap_or_else(|| {
+            ::core::result::Result::Err($crate::model::generated::BackendError::UnsupportedModesPerLink {
+                modes_per_link,
+            })
+        })
+    }};
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

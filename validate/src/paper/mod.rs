@@ -3,8 +3,9 @@
 //! tip-load preset, on the generated closed form (or the LTI model about rest built from it,
 //! [`ModelKind::Linearised`]); then Table II (step metrics of `θ_i(t)`),
 //! Table III (spectra of the end-point accelerations and the linearised natural
-//! frequencies) and the data of Figures 2–5. The runs are independent and go in parallel
-//! (rayon); every number is deterministic, whatever the thread count.
+//! frequencies) and the data of Figures 2–5. The runs are independent: they go as one
+//! [`simulate_batch`] on rayon's threads, then their analyses in parallel; every number is
+//! deterministic, whatever the thread count.
 //!
 //! Table III's answer for "mode j of link i": the hubs-free linearised modes at `Q = 0` are
 //! attributed to links by strain energy ([`linearised`]); mode j of link i is the j-th of
@@ -29,8 +30,8 @@ use crate::analysis::step_metrics::step_metrics;
 use crate::linear::modal::ModalError;
 use crate::model::generated::BackendError;
 use crate::model::linearised::{LinearisedAtRest, ModelKind};
-use crate::model::{Dynamics, ModelMatrices};
-use crate::simulate::{simulate, SimulationError, SimulationOptions};
+use crate::model::{Dynamics, Linearisable, ModelMatrices};
+use crate::simulate::{simulate_batch, BatchRun, SimulationError, SimulationOptions, Trajectory};
 
 use linearised::{linear_summary, LinearMode, LinearSummary};
 use published::{PaperStepRow, PaperTables, PaperTablesError};
@@ -275,10 +276,20 @@ pub fn reproduce(
         settings: &options.spectrum,
         paper: &paper,
     };
-    let runs: Vec<PayloadRun> = jobs
+    // 1. The modal model of every run (its payload and tip loads), in parallel.
+    let models: Vec<ModalModel> = jobs
         .par_iter()
-        .map(|&(preset, payload_kg)| context.run(&base_spec, preset, payload_kg))
+        .map(|&(preset, payload_kg)| -> Result<ModalModel, ReproduceError> {
+            let spec = base_spec
+                .with_tip_loads(preset)
+                .with_payload_mass(payload_kg)?;
+            Ok(ModalModel::new(&spec)?)
+        })
         .collect::<Result<_, _>>()?;
+    // 2. One batch of runs on the generated module for the mode count, then the analyses.
+    let runs: Vec<PayloadRun> =
+        crate::with_models!(&models, base_spec.modes_per_link, DOF, |arms| context
+            .run_all::<DOF, _>(&jobs, &arms, base_spec.modes_per_link))??;
     let mut runs = runs.into_iter();
     let presets = options
         .presets
@@ -310,43 +321,78 @@ struct RunContext<'a> {
 }
 
 impl RunContext<'_> {
-    /// Builds the model of one run and runs it on the generated backend for its mode count,
-    /// or on the LTI model about rest built from it.
-    fn run(
+    /// Every run of `jobs` on its backend and matrices (`arms`, in the same order): the full
+    /// generated model, or the LTI model about rest built from it.
+    fn run_all<const DOF: usize, B: Linearisable<DOF>>(
         &self,
-        base_spec: &Spec,
-        preset: TipLoadPreset,
-        payload_kg: f64,
-    ) -> Result<PayloadRun, ReproduceError> {
-        let spec = base_spec
-            .with_tip_loads(preset)
-            .with_payload_mass(payload_kg)?;
-        let model = ModalModel::new(&spec)?;
-        let modes_per_link = model.modes_per_link();
-        crate::with_model!(&model, DOF, |arm, matrices| match self.model {
-            ModelKind::Full => self.run_with(&arm, &matrices, preset, payload_kg, modes_per_link),
+        jobs: &[(TipLoadPreset, f64)],
+        arms: &[(B, ModelMatrices<DOF>)],
+        modes_per_link: usize,
+    ) -> Result<Vec<PayloadRun>, ReproduceError> {
+        match self.model {
+            ModelKind::Full => self.simulate_and_analyse(jobs, arms, modes_per_link),
             ModelKind::Linearised => {
-                let linearised = LinearisedAtRest::of_backend(&arm, &matrices);
-                self.run_with(&linearised, &matrices, preset, payload_kg, modes_per_link)
+                let linearised: Vec<(LinearisedAtRest<DOF>, ModelMatrices<DOF>)> = arms
+                    .iter()
+                    .map(|(arm, matrices)| {
+                        (LinearisedAtRest::of_backend(arm, matrices), matrices.clone())
+                    })
+                    .collect();
+                self.simulate_and_analyse(jobs, &linearised, modes_per_link)
             }
-        })?
+        }
     }
 
-    fn run_with<const DOF: usize, B: Dynamics<DOF>>(
+    /// The runs as one [`simulate_batch`] from rest at `Q = 0`, then each run's analysis, in
+    /// parallel.
+    fn simulate_and_analyse<const DOF: usize, B: Dynamics<DOF>>(
+        &self,
+        jobs: &[(TipLoadPreset, f64)],
+        arms: &[(B, ModelMatrices<DOF>)],
+        modes_per_link: usize,
+    ) -> Result<Vec<PayloadRun>, ReproduceError> {
+        let options = SimulationOptions::new(self.experiment.step, self.experiment.duration);
+        let batch: Vec<BatchRun<'_, DOF, B>> = arms
+            .iter()
+            .map(|(backend, matrices)| BatchRun {
+                backend,
+                matrices,
+                torque: self.torque,
+                q0: [0.0; DOF],
+                qd0: [0.0; DOF],
+                options,
+            })
+            .collect();
+        let trajectories = simulate_batch(&batch);
+        jobs.par_iter()
+            .zip(arms.par_iter())
+            .zip(trajectories.into_par_iter())
+            .map(|((&(preset, payload_kg), (arm, matrices)), trajectory)| {
+                let trajectory = trajectory.map_err(|source| ReproduceError::Simulation {
+                    preset,
+                    payload_kg,
+                    source,
+                })?;
+                self.analyse(
+                    arm,
+                    matrices,
+                    trajectory,
+                    (preset, payload_kg),
+                    modes_per_link,
+                )
+            })
+            .collect()
+    }
+
+    /// Table II, Table III and the linearised analyses of one run.
+    fn analyse<const DOF: usize, B: Dynamics<DOF>>(
         &self,
         arm: &B,
         matrices: &ModelMatrices<DOF>,
-        preset: TipLoadPreset,
-        payload_kg: f64,
+        trajectory: Trajectory<DOF>,
+        (preset, payload_kg): (TipLoadPreset, f64),
         modes_per_link: usize,
     ) -> Result<PayloadRun, ReproduceError> {
-        let options = SimulationOptions::new(self.experiment.step, self.experiment.duration);
-        let trajectory = simulate(arm, matrices, self.torque, [0.0; DOF], [0.0; DOF], &options)
-            .map_err(|source| ReproduceError::Simulation {
-                preset,
-                payload_kg,
-                source,
-            })?;
         let modal_error = |source| ReproduceError::Modal {
             preset,
             payload_kg,
