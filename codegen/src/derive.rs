@@ -1,8 +1,12 @@
 //! The Lagrangian derivation of MODEL.md, done symbolically: kinematics (eqs. 1–5), kinetic
 //! and strain energy (eqs. 6–14) with the spatial integrals replaced by modal constants, and
-//! the Euler–Lagrange terms `M(Q)`, `h = Ṁ Q̇ − ∂T/∂Q`, `f`, `g` (eq. 27), plus the tip
-//! kinematics, and the exact first derivatives of eq. 27 that its linearisation needs
-//! ([`AccelerationJacobianTerms`]).
+//! the Euler–Lagrange terms `M(Q)`, `h = Ṁ Q̇ − ∂T/∂Q`, `f`, `g` (eq. 27), the gravity
+//! potential `U_g = −g⃗ · (Σ_i ∫ρ_i r_i dx + M_h2 p_2 + M_p p_3)` and its generalised force
+//! `G = ∂U_g/∂Q` (MODEL.md "Gravity"), plus the tip kinematics, and the exact first
+//! derivatives of eq. 27 that its linearisation needs ([`AccelerationJacobianTerms`]).
+//!
+//! Gravity is the one term that depends on θ1: `g⃗ · r = (A(θ1)ᵀ g⃗) · w` for a point `w` in
+//! frame 1, so it enters through `c_1`, `s_1` as well.
 //!
 //! The link kinematics are written in frame 1 (the frame that turns with θ1): the kinetic
 //! energy is invariant under the rotation `A(θ1)`, so θ1 drops out of `T` exactly and only
@@ -50,8 +54,10 @@ fn rotation(c: Symbol, s: Symbol) -> Mat2 {
 pub struct Derivation {
     /// Kinetic energy `T(Q, Q̇)`.
     pub kinetic_energy: Atom,
-    /// Strain energy `U(q)`.
+    /// Potential energy `U = U_e(q) + U_g(Q)`: strain energy plus gravity potential.
     pub potential_energy: Atom,
+    /// Generalised gravity force `G(Q) = ∂U_g/∂Q`.
+    pub gravity_terms: Vec<Atom>,
     /// Mass matrix `M(Q)`, row-major upper triangle used (symmetric).
     pub mass_matrix: Vec<Vec<Atom>>,
     /// `f(θ, θ̇)`: `h` at `q = q̇ = 0`.
@@ -74,7 +80,11 @@ impl Derivation {
     pub fn new(s: &Symbols) -> Derivation {
         let arm = Frame1Kinematics::new(s);
         let kinetic_energy = kinetic_energy(s, &arm);
-        let potential_energy = potential_energy(s);
+        let gravity = gravity_potential(s, &arm);
+        let gravity_terms = (0..s.dof())
+            .map(|k| reduce_trig(s, &coordinate_derivative(s, &gravity, k)))
+            .collect();
+        let potential_energy = (&strain_energy(s) + &gravity).expand();
         let (mass_matrix, bias) = euler_lagrange(s, &kinetic_energy);
         let (rigid_terms, coupling_terms) = split_bias(s, &bias);
         let tip_positions = inertial_tip_positions(s, &arm);
@@ -84,6 +94,7 @@ impl Derivation {
         Derivation {
             kinetic_energy,
             potential_energy,
+            gravity_terms,
             mass_matrix,
             rigid_terms,
             coupling_terms,
@@ -105,29 +116,31 @@ impl Derivation {
 }
 
 /// The state-dependent first derivatives of eq. 27 for its linearisation
-/// `M δQ̈ + (∂(M a)/∂Q |_(a = Q̈) + ∂h/∂Q + K) δQ + (∂h/∂Q̇ + D) δQ̇ = B δτ`, with the
+/// `M δQ̈ + (∂(M a)/∂Q |_(a = Q̈) + ∂h/∂Q + ∂G/∂Q + K) δQ + (∂h/∂Q̇ + D) δQ̇ = B δτ`, with the
 /// acceleration `a` held as the symbols `w`. Taken by Symbolica's `derivative` of the
 /// expressions of [`Derivation`] (through `c_i`, `s_i` for the joint angles, then reduced
 /// with `s_i² = 1 − c_i²` again).
 pub struct AccelerationJacobianTerms {
-    /// `∂(M(Q) w + h)_a/∂Q_k`, `[a][k]`.
+    /// `∂(M(Q) w + h + G)_a/∂Q_k`, `[a][k]` (`∂G/∂Q` is the gravity stiffness).
     pub by_coordinates: Vec<Vec<Atom>>,
     /// `∂h_a/∂Q̇_k`, `[a][k]`.
     pub by_rates: Vec<Vec<Atom>>,
 }
 
 impl AccelerationJacobianTerms {
-    /// The derivatives of `M w + h` by `Q` and of `h` by `Q̇`, one expression per entry.
+    /// The derivatives of `M w + h + G` by `Q` and of `h` by `Q̇`, one expression per entry.
+    /// `G` is part of the first: every caller of `∂(M w + h)/∂Q` linearises a model whose
+    /// bias includes gravity, and one function shares their subexpressions.
     pub fn new(s: &Symbols, d: &Derivation, w: &[Symbol]) -> AccelerationJacobianTerms {
         let dof = s.dof();
         let bias = d.bias();
         let generalised_inertia_and_bias: Vec<Atom> = d
             .mass_matrix
             .iter()
-            .zip(&bias)
-            .map(|(row, h)| {
+            .zip(bias.iter().zip(&d.gravity_terms))
+            .map(|(row, (h, gravity))| {
                 let inertia = sum(row.iter().zip(w).map(|(m, &w)| m * &Atom::var(w)));
-                (&inertia + h).expand()
+                (&(&inertia + h) + gravity).expand()
             })
             .collect();
         let by_coordinate = |e: &Atom, k: usize| {
@@ -250,8 +263,8 @@ fn kinetic_energy(s: &Symbols, arm: &Frame1Kinematics) -> Atom {
     reduce_trig(s, &(&(&t_link1 + &t_link2) + &(&t_hubs + &t_payload)))
 }
 
-/// `U = ½ Σ_i Σ_jk K_i,jk q_ij q_ik` (eq. 14).
-fn potential_energy(s: &Symbols) -> Atom {
+/// `U_e = ½ Σ_i Σ_jk K_i,jk q_ij q_ik` (eq. 14).
+fn strain_energy(s: &Symbols) -> Atom {
     let q = |i: usize, j: usize| Atom::var(s.q[s.modal_index(i, j)]);
     let mut potential_energy = num(0);
     for i in 1..=2 {
@@ -264,6 +277,23 @@ fn potential_energy(s: &Symbols) -> Atom {
         }
     }
     (&potential_energy / &num(2)).expand()
+}
+
+/// `U_g = −g⃗ · (Σ_i ∫ρ_i r_i dx + M_h2 p_2 + M_p p_3)` (MODEL.md "Gravity"): the links
+/// through their modal constants (the integrand is linear in `x` and `φ_ij(x)`), motor 2 at
+/// joint 2 and the payload at the tip. Hub 1 sits at the base, `p_1 = 0`, and adds nothing.
+/// In frame 1, `g⃗ · r = (A(θ1)ᵀ g⃗) · w`.
+fn gravity_potential(s: &Symbols, arm: &Frame1Kinematics) -> Atom {
+    let (gx, gy) = (s.p("gx"), s.p("gy"));
+    let (c1, s1) = (Atom::var(s.c1), Atom::var(s.s1));
+    let gravity_in_frame1 = [
+        &(&c1 * &gx) + &(&s1 * &gy),
+        &(&c1 * &gy) - &(&s1 * &gx),
+    ];
+    let dot = |w: &Vec2| &(&gravity_in_frame1[0] * &w[0]) + &(&gravity_in_frame1[1] * &w[1]);
+    let links = &integrate_link(s, 1, &dot(&arm.link1)) + &integrate_link(s, 2, &dot(&arm.link2));
+    let bodies = &(&s.p("mh2") * &dot(&arm.joint2)) + &(&s.p("mp") * &dot(&arm.tip));
+    (-&(&links + &bodies)).expand()
 }
 
 /// `M_ab = ∂²T/∂Q̇_a∂Q̇_b` and the bias `h_a = Σ_k ∂(∂T/∂Q̇_a)/∂Q_k Q̇_k − ∂T/∂Q_a`

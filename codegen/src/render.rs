@@ -326,7 +326,7 @@ impl ClosedForms {
         );
     }
 
-    /// Kinetic and strain energy.
+    /// Kinetic and potential energy, and the gravity force.
     fn energies(&mut self, d: &Derivation) {
         self.push_scalar(
             "kinetic_energy",
@@ -336,9 +336,17 @@ impl ClosedForms {
         );
         self.push_scalar(
             "potential_energy",
-            "Strain energy `U(q) = ½ Σ_i Σ_jk K_i,jk q_ij q_ik` (eq. 14), J.",
+            "Potential energy `U = U_e + U_g`, J: the strain energy `U_e(q) = ½ Σ_i Σ_jk K_i,jk q_ij q_ik`\n(eq. 14) plus the gravity potential `U_g(Q) = −g⃗ · (Σ_i ∫ρ_i r_i dx + M_h2 p_2 + M_p p_3)`\n(zero for `gx = gy = 0`, the paper's horizontal arm).",
             STATE,
             &d.potential_energy,
+        );
+        self.push(
+            "gravity_terms",
+            "Generalised gravity force `G(Q) = ∂U_g/∂Q` (MODEL.md \"Gravity\"), the gravity part of the\nequations of motion `M Q̈ + h + G + D Q̇ + K Q = B τ`; exactly zero for `gx = gy = 0`.\n\n- `gravity`: out, N m in the joint rows, N in the modal rows.",
+            format!("{STATE}, gravity: &mut [{{S}}; DOF]"),
+            d.gravity_terms.clone(),
+            self.vector_outputs("gravity"),
+            &[],
         );
     }
 
@@ -427,7 +435,7 @@ impl ClosedForms {
             }));
         self.push(
             "acceleration_jacobian_terms",
-            "Exact first derivatives of eq. 27 for its linearisation (Symbolica's `derivative` of the\nexpressions of [`mass_matrix_and_bias`]): `by_q[a][k] = ∂(M(Q) w + h)_a/∂Q_k` and\n`by_qd[a][k] = ∂h_a/∂Q̇_k`. With `w = Q̈` these are the Jacobians of eq. 27 less `K`, `D`\n(what the state matrix `A` needs); with `w = 0`, `by_q = ∂h/∂Q`, so\n`∂(M w)/∂Q = by_q(w) − by_q(0)`.\n\n- `w`: a vector of accelerations (rad/s², m/s²); `by_q`, `by_qd`: out, `DOF × DOF`.",
+            "Exact first derivatives of eq. 27 for its linearisation (Symbolica's `derivative` of the\nexpressions of [`mass_matrix_and_bias`] and [`gravity_terms`]): `by_q[a][k] = ∂(M(Q) w + h + G)_a/∂Q_k`\nand `by_qd[a][k] = ∂h_a/∂Q̇_k`. With `w = Q̈` these are the Jacobians of eq. 27 less `K`, `D`\n(what the state matrix `A` needs); with `w = 0`, `by_q = ∂(h + G)/∂Q`, so\n`∂(M w)/∂Q = by_q(w) − by_q(0)`, and at `Q̇ = 0` it is the gravity stiffness `∂G/∂Q`.\n\n- `w`: a vector of accelerations (rad/s², m/s²); `by_q`, `by_qd`: out, `DOF × DOF`.",
             format!("{STATE_RATE}, w: &[{{S}}; DOF], by_q: &mut [[{{S}}; DOF]; DOF], by_qd: &mut [[{{S}}; DOF]; DOF]"),
             exprs,
             outputs,

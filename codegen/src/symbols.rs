@@ -150,15 +150,20 @@ impl Symbols {
             params.link(i, n);
         }
         params.hubs_and_payload();
+        let (c1, s1, c2, s2) = (symbol!("c1"), symbol!("s1"), symbol!("c2"), symbol!("s2"));
+        let x = symbol!("x");
+        // Created last, so that every symbol of the horizontal model keeps its place in the
+        // creation order.
+        params.gravity();
         Symbols {
             n,
             q,
             qd,
-            c1: symbol!("c1"),
-            s1: symbol!("s1"),
-            c2: symbol!("c2"),
-            s2: symbol!("s2"),
-            x: symbol!("x"),
+            c1,
+            s1,
+            c2,
+            s2,
+            x,
             shape,
             params: params.params,
             structure,
@@ -367,6 +372,22 @@ impl ParameterList {
         ];
         for (field, doc, constant) in bodies {
             self.add(field.into(), doc.into(), constant.into());
+        }
+    }
+}
+
+impl ParameterList {
+    /// The gravitational acceleration vector `g⃗ = [gx, gy]` in the base frame: runtime
+    /// values, so that gravity is switched on, off or turned without regeneration.
+    fn gravity(&mut self) {
+        for (axis, name) in ["x", "y"].iter().enumerate() {
+            self.add(
+                format!("g{name}"),
+                format!(
+                    "Gravitational acceleration along the base frame's {name} axis, `g⃗ · e_{name}`, m/s²."
+                ),
+                format!("Constant::Gravity {{ axis: {axis} }}"),
+            );
         }
     }
 }

@@ -96,6 +96,9 @@ pub enum Constant {
     PayloadMass,
     /// Payload rotary inertia about its centre, `J_p`, kg m².
     PayloadInertia,
+    /// Component `axis` (0: x, 1: y of the base frame) of the gravitational acceleration
+    /// `g⃗ = g d / |d|`, m/s² (zero for the paper's horizontal arm).
+    Gravity { axis: usize },
 }
 
 /// The number type the `generic` functions of each module compute in: `f64`, or any type with

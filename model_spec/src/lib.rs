@@ -25,7 +25,8 @@ pub use model::{LinkConstants, ModalModel, ModelError};
 pub use modes::{clamped_mass_modes, LinkModes, ModeError, ModeShape};
 pub use quadrature::{gauss_legendre, GaussLegendre};
 pub use spec::{
-    DampingSpec, HubSpec, LinkSpec, PayloadSpec, Spec, SpecError, TipLoad, TipLoadPreset,
+    DampingSpec, GravitySpec, HubSpec, LinkSpec, PayloadSpec, Spec, SpecError, TipLoad,
+    TipLoadPreset,
     MAX_MODES_PER_LINK,
 };
 pub use torque::{Torque, TorqueError};

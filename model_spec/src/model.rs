@@ -203,6 +203,13 @@ impl ModalModel {
             Constant::Motor2Mass => Ok(self.spec.hub.motor2_mass),
             Constant::PayloadMass => Ok(self.spec.payload.mass),
             Constant::PayloadInertia => Ok(self.spec.payload.inertia),
+            Constant::Gravity { axis } => self
+                .spec
+                .gravity
+                .vector()
+                .get(axis)
+                .copied()
+                .ok_or_else(out_of_range),
         }
     }
 }

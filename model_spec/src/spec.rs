@@ -1,6 +1,7 @@
 //! Model specification files: the physical parameters of the arm (links, hubs, payload,
 //! damping) read from TOML into typed structs, validated field by field, and the tip loads
-//! `M_Ei`, `I_Ei` of each link's clamped–mass mode shapes by preset (MODEL.md "Tip loads").
+//! `M_Ei`, `I_Ei` of each link's clamped–mass mode shapes by preset (MODEL.md "Tip loads"),
+//! and the gravitational acceleration of an arm in a vertical plane (MODEL.md "Gravity").
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -124,6 +125,63 @@ pub struct PayloadSpec {
     pub inertia: f64,
 }
 
+/// Gravity in the plane of motion (MODEL.md "Gravity"): the optional `[gravity]` table. The
+/// default, `acceleration = 0`, is the paper's horizontal arm.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GravitySpec {
+    /// Magnitude `g` of the gravitational acceleration, m/s² (finite, ≥ 0); 0 when omitted.
+    #[serde(default)]
+    pub acceleration: f64,
+    /// The direction in which gravity pulls, in the base frame (θ1 = 0 points along its x
+    /// axis): finite and nonzero, `[0, -1]` when omitted. It need not be a unit vector: the
+    /// model uses `direction / |direction|` ([`GravitySpec::vector`]), so `[0, -2]` means the
+    /// same as `[0, -1]`.
+    #[serde(default = "default_gravity_direction")]
+    pub direction: [f64; 2],
+}
+
+fn default_gravity_direction() -> [f64; 2] {
+    [0.0, -1.0]
+}
+
+impl Default for GravitySpec {
+    fn default() -> GravitySpec {
+        GravitySpec {
+            acceleration: 0.0,
+            direction: default_gravity_direction(),
+        }
+    }
+}
+
+impl GravitySpec {
+    /// The gravitational acceleration vector `g⃗ = g d / |d|` in the base frame, m/s² (the
+    /// runtime inputs `gx`, `gy` of the closed form).
+    pub fn vector(&self) -> [f64; 2] {
+        let length = self.direction[0].hypot(self.direction[1]);
+        [
+            self.acceleration * self.direction[0] / length,
+            self.acceleration * self.direction[1] / length,
+        ]
+    }
+
+    /// The rules of the table: `acceleration` finite and ≥ 0, `direction` finite and nonzero.
+    fn validate(&self) -> Result<(), SpecError> {
+        check_non_negative("gravity.acceleration", self.acceleration)?;
+        for (index, &component) in self.direction.iter().enumerate() {
+            check_finite(&format!("gravity.direction[{}]", index + 1), component)?;
+        }
+        if self.direction == [0.0, 0.0] {
+            return Err(SpecError::invalid(
+                "gravity.direction",
+                "must be nonzero",
+                format!("[{}, {}]", self.direction[0], self.direction[1]),
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// Structural damping law of the modes (MODEL.md "Damping"): exactly one of the two keys of
 /// the `[damping]` table. It serialises as that table, `{"sqrt_stiffness_factor": c}` or
 /// `{"ratio": ζ}`.
@@ -225,6 +283,8 @@ pub struct Spec {
     pub payload: PayloadSpec,
     /// Structural damping law.
     pub damping: DampingSpec,
+    /// Gravity in the plane of motion (none by default).
+    pub gravity: GravitySpec,
 }
 
 /// Everything that can be wrong with a spec or experiment file.
@@ -366,6 +426,8 @@ struct SpecFile {
     #[serde(default)]
     payload: PayloadSpec,
     damping: Option<DampingFile>,
+    #[serde(default)]
+    gravity: GravitySpec,
 }
 
 fn default_modes_per_link() -> i64 {
@@ -427,6 +489,7 @@ impl Spec {
             hub: file.hub,
             payload: file.payload,
             damping,
+            gravity: file.gravity,
         };
         spec.validate()?;
         Ok(spec)
@@ -474,6 +537,7 @@ impl Spec {
         check_non_negative("payload.mass", self.payload.mass)?;
         check_non_negative("payload.inertia", self.payload.inertia)?;
         check_non_negative(self.damping.field(), self.damping.value())?;
+        self.gravity.validate()?;
         Ok(())
     }
 
@@ -489,6 +553,14 @@ impl Spec {
     pub fn with_modes_per_link(&self, n: usize) -> Result<Spec, SpecError> {
         let mut spec = self.clone();
         spec.modes_per_link = n;
+        spec.validate()?;
+        Ok(spec)
+    }
+
+    /// The same spec with gravity `gravity`, validated.
+    pub fn with_gravity(&self, gravity: GravitySpec) -> Result<Spec, SpecError> {
+        let mut spec = self.clone();
+        spec.gravity = gravity;
         spec.validate()?;
         Ok(spec)
     }
@@ -584,6 +656,18 @@ impl Spec {
         let _ = writeln!(out, "\n[damping]");
         let key = self.damping.field().trim_start_matches("damping.");
         let _ = writeln!(out, "{key} = {}", toml_float(self.damping.value()));
+        let _ = writeln!(out, "\n[gravity]");
+        let _ = writeln!(
+            out,
+            "acceleration = {}",
+            toml_float(self.gravity.acceleration)
+        );
+        let _ = writeln!(
+            out,
+            "direction = [{}, {}]",
+            toml_float(self.gravity.direction[0]),
+            toml_float(self.gravity.direction[1])
+        );
         out
     }
 }
@@ -618,6 +702,8 @@ mod tests {
         assert_eq!(spec.damping, DampingSpec::SqrtStiffnessFactor(0.1));
         assert_eq!(spec.modes_per_link, 2);
         assert_eq!(spec.tip_loads, TipLoadPreset::Physical);
+        assert_eq!(spec.gravity, GravitySpec::default());
+        assert_eq!(spec.gravity.vector(), [0.0, 0.0]);
     }
 
     #[test]
@@ -680,7 +766,12 @@ mod tests {
             .unwrap()
             .with_modes_per_link(5)
             .unwrap()
-            .with_tip_loads(TipLoadPreset::AsPrinted);
+            .with_tip_loads(TipLoadPreset::AsPrinted)
+            .with_gravity(GravitySpec {
+                acceleration: 9.81,
+                direction: [0.6, -0.8],
+            })
+            .unwrap();
         assert_eq!(Spec::from_toml_str(&spec.to_toml()).unwrap(), spec);
     }
 }

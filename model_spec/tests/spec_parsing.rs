@@ -503,3 +503,46 @@ fn damping_ratio_must_be_finite_and_non_negative() {
         );
     }
 }
+
+#[test]
+fn gravity_table_is_optional_and_off_by_default() {
+    let spec = Spec::from_toml_str(PAPER).unwrap();
+    assert_eq!(spec.gravity, model_spec::GravitySpec::default());
+    assert_eq!(spec.gravity.acceleration, 0.0);
+    assert_eq!(spec.gravity.direction, [0.0, -1.0]);
+    // Only the acceleration given: the direction defaults to the base frame's −y.
+    let vertical = format!("{PAPER}\n[gravity]\nacceleration = 9.81\n");
+    let spec = Spec::from_toml_str(&vertical).unwrap();
+    assert_eq!(spec.gravity.vector(), [0.0, -9.81]);
+    assert_eq!(Spec::from_toml_str(&spec.to_toml()).unwrap(), spec);
+}
+
+#[test]
+fn gravity_direction_is_normalised() {
+    let text = format!("{PAPER}\n[gravity]\nacceleration = 10.0\ndirection = [3.0, -4.0]\n");
+    let spec = Spec::from_toml_str(&text).unwrap();
+    let [gx, gy] = spec.gravity.vector();
+    assert!((gx - 6.0).abs() < 1e-15 && (gy + 8.0).abs() < 1e-15, "{gx}, {gy}");
+}
+
+#[test]
+fn bad_gravity_is_an_error_naming_the_field() {
+    let with = |table: &str| spec_error(&format!("{PAPER}\n[gravity]\n{table}\n"));
+    assert_eq!(
+        with("acceleration = -1.0"),
+        "gravity.acceleration: must be >= 0, got -1"
+    );
+    assert_eq!(
+        with("acceleration = inf"),
+        "gravity.acceleration: must be a finite number, got inf"
+    );
+    assert_eq!(
+        with("acceleration = 9.81\ndirection = [0.0, 0.0]"),
+        "gravity.direction: must be nonzero, got [0, 0]"
+    );
+    assert_eq!(
+        with("direction = [nan, -1.0]"),
+        "gravity.direction[1]: must be a finite number, got NaN"
+    );
+    assert!(with("accel = 9.81").contains("unknown field `accel`"));
+}

@@ -41,6 +41,9 @@ enum Command {
     /// Exact linearisation at an operating point (Q, Q̇, τ): A, B, C, D, eigenvalues,
     /// optionally discretised by zero-order hold.
     Linearise(cli::linearise::LineariseArgs),
+    /// Static equilibrium under gravity at fixed joint angles: modal deflections, holding
+    /// torques, tip deflections and positions, and the frequencies about it.
+    Equilibrium(cli::equilibrium::EquilibriumArgs),
 }
 
 fn main() -> ExitCode {
@@ -54,6 +57,7 @@ fn main() -> ExitCode {
         Command::Exact(args) => cli::exact::run(args),
         Command::Convergence(args) => cli::convergence::run(args),
         Command::Linearise(args) => cli::linearise::run(args),
+        Command::Equilibrium(args) => cli::equilibrium::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -12,6 +12,7 @@ use validate::figures::{write_svg_and_png, Picture};
 use validate::model::generated::supported_modes_text;
 
 pub mod convergence;
+pub mod equilibrium;
 pub mod eval;
 pub mod exact;
 pub mod linearise;

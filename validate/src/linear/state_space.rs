@@ -1,12 +1,13 @@
 //! Exact linearisation of the equations of motion (MODEL.md eq. 27,
-//! `M(Q) Q̈ + h(Q, Q̇) + D Q̇ + K Q = B_τ τ`, `B_τ τ = [G_1 τ_1, G_2 τ_2, 0, …]`, the
+//! `M(Q) Q̈ + h(Q, Q̇) + D Q̇ + K Q = B_τ τ`, with gravity `h + G(Q)` in place of `h`,
+//! `B_τ τ = [G_1 τ_1, G_2 τ_2, 0, …]`, the
 //! generalised force of [`crate::model::ModelMatrices::generalised_force`]) at any
 //! operating point `(Q, Q̇, τ)`, as a state-space model for control design. State
 //! `x = [Q; Q̇]`, input `u = τ` (the motor torques), and for small deviations
 //!
 //! ```text
 //! δẋ = A δx + B δu,   δy = C δx + D δu,
-//! A = [[0, I], [−M⁻¹ (∂(M a)/∂Q |_(a = Q̈) + ∂h/∂Q + K),  −M⁻¹ (∂h/∂Q̇ + D)]],
+//! A = [[0, I], [−M⁻¹ (∂(M a)/∂Q |_(a = Q̈) + ∂(h + G)/∂Q + K),  −M⁻¹ (∂h/∂Q̇ + D)]],
 //! B = [[0], [M⁻¹ B_τ]],
 //! ```
 //!
@@ -24,8 +25,8 @@
 //! `[[A, B], [0, 0]] h` is `[[A_d, B_d], [0, I]]` with `A_d = e^{Ah}` and
 //! `B_d = ∫₀^h e^{As} ds B` (nalgebra's matrix exponential).
 //!
-//! Eigenvalues ([`StateSpace::eigenvalues`]): an exactly zero column `j` of `A` (θ1 always,
-//! since `M` and `h` do not depend on θ1; at rest with no torque also θ2 and both hub rates)
+//! Eigenvalues ([`StateSpace::eigenvalues`]): an exactly zero column `j` of `A` (θ1 always
+//! without gravity, since `M` and `h` do not depend on θ1 and only `G` does; at rest with no torque also θ2 and both hub rates)
 //! is an exact eigenvalue `0` with eigenvector `e_j`, and expanding `det(A − λI)` along that
 //! column leaves the eigenvalues of `A` without row and column `j`. These are removed before
 //! the eigensolver, since their Jordan blocks would perturb the other eigenvalues at the `√ε`
@@ -202,7 +203,7 @@ pub enum LinearisationError {
 pub struct AccelerationJacobians<const DOF: usize> {
     /// `Q̈`, rad/s² and modal units per s².
     pub qdd: [f64; DOF],
-    /// `∂Q̈/∂Q = −M⁻¹ (∂(M a)/∂Q |_(a = Q̈) + ∂h/∂Q + K)`.
+    /// `∂Q̈/∂Q = −M⁻¹ (∂(M a)/∂Q |_(a = Q̈) + ∂h/∂Q + ∂G/∂Q + K)` (with gravity `G`).
     pub by_q: SMatrix<f64, DOF, DOF>,
     /// `∂Q̈/∂Q̇ = −M⁻¹ (∂h/∂Q̇ + D)`.
     pub by_qd: SMatrix<f64, DOF, DOF>,
@@ -214,7 +215,7 @@ pub struct AccelerationJacobians<const DOF: usize> {
 /// 1. check the point;
 /// 2. `Q̈` by the forward dynamics of `simulate` (the same evaluation of `M`, `h` and the same
 ///    Cholesky factor as every RK4 stage), keeping the factor of `M`;
-/// 3. the closed-form `∂(M a + h)/∂Q` at `a = Q̈` and `∂h/∂Q̇`, plus `K` and `D`;
+/// 3. the closed-form `∂(M a + h + G)/∂Q` at `a = Q̈` and `∂h/∂Q̇`, plus `K` and `D`;
 /// 4. that factor solves for all `2 DOF + 2` columns; the columns of `B_τ` are the
 ///    generalised forces of unit torques.
 ///

@@ -241,6 +241,9 @@ macro_rules! generated_backend {
         pub struct $name {
             /// The module's runtime constants, taken from the modal model.
             params: generated::$module::Params,
+            /// Whether `g⃗ ≠ 0`: without gravity `G` is exactly zero and is not evaluated,
+            /// so a horizontal arm computes exactly what it did before gravity existed.
+            has_gravity: bool,
         }
 
         impl $name {
@@ -254,8 +257,10 @@ macro_rules! generated_backend {
             /// module's.
             pub fn new(model: &ModalModel) -> Result<Self, BackendError> {
                 check_dof(model.spec.modes_per_link, Self::DOF)?;
+                let params = generated::$module::Params::from_source(model);
                 Ok(Self {
-                    params: generated::$module::Params::from_source(model),
+                    has_gravity: params.gx != 0.0 || params.gy != 0.0,
+                    params,
                 })
             }
 
@@ -291,8 +296,19 @@ macro_rules! generated_backend {
                 (rigid, coupling)
             }
 
+            fn gravity_terms(
+                &self,
+                q: &[f64; generated::$module::DOF],
+            ) -> [f64; generated::$module::DOF] {
+                let mut gravity = [0.0; generated::$module::DOF];
+                if self.has_gravity {
+                    generated::$module::gravity_terms(&self.params, q, &joint_trig(q), &mut gravity);
+                }
+                gravity
+            }
+
             /// One call of the generated `mass_matrix_and_bias`, which shares the common
-            /// subexpressions of `M` and `h`.
+            /// subexpressions of `M` and `h`, plus `G` from `gravity_terms` when `g⃗ ≠ 0`.
             fn mass_matrix_and_bias(
                 &self,
                 q: &[f64; generated::$module::DOF],
@@ -303,14 +319,22 @@ macro_rules! generated_backend {
             ) {
                 let mut mass = [[0.0; generated::$module::DOF]; generated::$module::DOF];
                 let mut bias = [0.0; generated::$module::DOF];
+                let trig = joint_trig(q);
                 generated::$module::mass_matrix_and_bias(
                     &self.params,
                     q,
                     qd,
-                    &joint_trig(q),
+                    &trig,
                     &mut mass,
                     &mut bias,
                 );
+                if self.has_gravity {
+                    let mut gravity = [0.0; generated::$module::DOF];
+                    generated::$module::gravity_terms(&self.params, q, &trig, &mut gravity);
+                    for (h, g) in bias.iter_mut().zip(gravity) {
+                        *h += g;
+                    }
+                }
                 (mass, bias)
             }
 

@@ -3,11 +3,18 @@
 //! and with the mass matrix frozen at rest), behind the same [`Dynamics`] interface so that
 //! the same RK4 and the same outputs run it (`flexarm simulate --model linearised`).
 //!
+//! With gravity, rest is not an equilibrium (unless `g⃗ = 0`), and gravity is linearised too:
+//! `G(Q) ≈ G(0) + K_g Q` with the gravity stiffness `K_g = ∂G/∂Q` at rest, which is symmetric
+//! (the Hessian of `U_g`). The model is then affine, `M(0) Q̈ + D Q̇ + (K + K_g) Q = B τ − G(0)`,
+//! the first-order model about the configuration `Q = 0` that the arm is released from. For
+//! `g⃗ = 0` both terms vanish and it is the LTI model above.
+//!
 //! Its outputs are the linearised ones: tip positions `p_i(0) + J_i(0) Q`, tip accelerations
 //! `J_i(0) Q̈` (the velocity product `J̇ Q̇` is quadratic in the rates), link normals `n_i(0)`,
 //! so the transverse end-point accelerations are `n_i(0)ᵀ J_i(0) Q̈`: the rows `a1`, `a2` of
 //! `C`, `D` of `crate::linear::state_space` at rest. Energies are the quadratic forms
-//! `½ Q̇ᵀ M(0) Q̇` and `½ Qᵀ K Q`.
+//! `½ Q̇ᵀ M(0) Q̇` and `½ Qᵀ K Q + U_g(0) + G(0)ᵀ Q + ½ Qᵀ K_g Q`, which the affine model
+//! conserves without damping and torque.
 
 use super::{Dynamics, Linearisable, ModelMatrices};
 
@@ -18,6 +25,12 @@ pub struct LinearisedAtRest<const DOF: usize> {
     mass: [[f64; DOF]; DOF],
     /// `K`.
     stiffness: [[f64; DOF]; DOF],
+    /// `U_g(0)`, J.
+    gravity_potential: f64,
+    /// `G(0)`.
+    gravity: [f64; DOF],
+    /// The gravity stiffness `K_g = ∂G/∂Q` at rest.
+    gravity_stiffness: [[f64; DOF]; DOF],
     /// `p_2(0)`, `p_3(0)`, m.
     tips: [[f64; 2]; 2],
     /// `J_i(0) = ∂p_i/∂Q` at rest, `[point][axis][k]`.
@@ -28,11 +41,18 @@ pub struct LinearisedAtRest<const DOF: usize> {
 
 impl<const DOF: usize> LinearisedAtRest<DOF> {
     /// The model of `backend` with the constant matrices `matrices`, linearised at `Q = 0`.
+    /// `K_g` is `∂(h + G)/∂Q` at rest (`acceleration_jacobian_terms` with `Q̇ = 0`, `w = 0`,
+    /// where `∂h/∂Q` vanishes because `h` is quadratic in the rates).
     pub fn of_backend<B: Linearisable<DOF>>(backend: &B, matrices: &ModelMatrices<DOF>) -> Self {
         let rest = [0.0; DOF];
+        let (gravity_stiffness, _) = backend.acceleration_jacobian_terms(&rest, &rest, &rest);
         Self {
             mass: backend.mass_matrix(&rest),
             stiffness: matrices.stiffness,
+            // At rest the strain energy is zero, so U(0) is the gravity potential alone.
+            gravity_potential: backend.potential_energy(&rest),
+            gravity: backend.gravity_terms(&rest),
+            gravity_stiffness,
             tips: backend.tip_positions(&rest),
             tip_jacobians: backend.tip_jacobians(&rest),
             normals: backend.link_normals(&rest),
@@ -80,8 +100,24 @@ impl<const DOF: usize> Dynamics<DOF> for LinearisedAtRest<DOF> {
         half_quadratic_form(&self.mass, qd)
     }
 
+    /// `G(0) + K_g Q`.
+    fn gravity_terms(&self, q: &[f64; DOF]) -> [f64; DOF] {
+        std::array::from_fn(|i| {
+            self.gravity[i]
+                + self.gravity_stiffness[i]
+                    .iter()
+                    .zip(q)
+                    .map(|(k, q)| k * q)
+                    .sum::<f64>()
+        })
+    }
+
     fn potential_energy(&self, q: &[f64; DOF]) -> f64 {
+        let linear: f64 = self.gravity.iter().zip(q).map(|(g, q)| g * q).sum();
         half_quadratic_form(&self.stiffness, q)
+            + self.gravity_potential
+            + linear
+            + half_quadratic_form(&self.gravity_stiffness, q)
     }
 
     fn tip_positions(&self, q: &[f64; DOF]) -> [[f64; 2]; 2] {

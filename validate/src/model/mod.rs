@@ -1,5 +1,8 @@
-//! The interface every backend of the equations of motion implements (MODEL.md eq. 27):
-//! `M(Q) Q̈ + f(θ, θ̇) + g(Q, Q̇) + D Q̇ + K Q = B τ`, plus energies and tip kinematics.
+//! The interface every backend of the equations of motion implements (MODEL.md eq. 27, with
+//! gravity): `M(Q) Q̈ + f(θ, θ̇) + g(Q, Q̇) + G(Q) + D Q̇ + K Q = B τ`, plus energies and tip
+//! kinematics. The bias that forward dynamics reads ([`Dynamics::mass_matrix_and_bias`]) is
+//! `h + G`, the velocity terms plus gravity (Featherstone's "bias force"), so every user of
+//! eq. 27 (simulation, forward dynamics, linearisation) sees gravity without a term of its own.
 //!
 //! `DOF` is the number of generalised coordinates, `2 + 2 n` for `n` modes per link, ordered
 //! `Q = [θ1, θ2, q11, …, q1n, q21, …, q2n]`.
@@ -41,22 +44,30 @@ pub trait Dynamics<const DOF: usize>: Sync {
     /// `f(θ, θ̇)` is `h` at `q = q̇ = 0` (rigid Coriolis and centrifugal), `g = h − f`.
     fn rigid_and_coupling_terms(&self, q: &[f64; DOF], qd: &[f64; DOF])
         -> ([f64; DOF], [f64; DOF]);
-    /// `M(Q)` and the bias `h = f + g` together (backends may share work between them).
+    /// The generalised gravity force `G(Q) = ∂U_g/∂Q` (MODEL.md "Gravity"), N m in the joint
+    /// rows, N in the modal rows. The default is a horizontal arm, `G = 0`.
+    fn gravity_terms(&self, _q: &[f64; DOF]) -> [f64; DOF] {
+        [0.0; DOF]
+    }
+    /// `M(Q)` and the bias `h + G = f + g + G` together, the velocity terms and gravity
+    /// (backends may share work between them).
     fn mass_matrix_and_bias(
         &self,
         q: &[f64; DOF],
         qd: &[f64; DOF],
     ) -> ([[f64; DOF]; DOF], [f64; DOF]) {
         let (f, g) = self.rigid_and_coupling_terms(q, qd);
+        let gravity = self.gravity_terms(q);
         let mut h = [0.0; DOF];
         for i in 0..DOF {
-            h[i] = f[i] + g[i];
+            h[i] = f[i] + g[i] + gravity[i];
         }
         (self.mass_matrix(q), h)
     }
     /// Kinetic energy `T(Q, Q̇)`, J.
     fn kinetic_energy(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> f64;
-    /// Strain energy `U(q) = ½ qᵀ K q`, J.
+    /// Potential energy `U = U_e + U_g`: the strain energy `½ qᵀ K q` plus the gravity
+    /// potential `U_g(Q)` (zero for a horizontal arm), J.
     fn potential_energy(&self, q: &[f64; DOF]) -> f64;
     /// Inertial positions of the joint-2 origin `p_2` and of the tip `p_3`, m.
     fn tip_positions(&self, q: &[f64; DOF]) -> [[f64; 2]; 2];
@@ -98,7 +109,8 @@ impl<const DOF: usize> ModelMatrices<DOF> {
     }
 
     /// The net applied force `B τ − h − D Q̇ − K Q` of eq. 27 (so that `M Q̈` equals it), in
-    /// any scalar type `S`, from the generalised force `force = B τ` and the bias `h`.
+    /// any scalar type `S`, from the generalised force `force = B τ` and the bias `h` (with
+    /// gravity: `h + G`, as [`Dynamics::mass_matrix_and_bias`] returns it).
     pub fn net_force<S>(
         &self,
         q: &[S; DOF],
@@ -124,8 +136,9 @@ impl<const DOF: usize> ModelMatrices<DOF> {
 /// form: codegen differentiates `M w + h` symbolically; the small tip kinematics are
 /// differentiated by forward-mode AD through the modules' scalar-generic functions.
 pub trait Linearisable<const DOF: usize>: Dynamics<DOF> {
-    /// `(∂(M(Q) w + h)/∂Q, ∂h/∂Q̇)` at `(Q, Q̇)`, indexed `[row][k]`: with `w = Q̈` the
-    /// Jacobians of eq. 27 less the constant `K Q` and `D Q̇`.
+    /// `(∂(M(Q) w + h + G)/∂Q, ∂h/∂Q̇)` at `(Q, Q̇)`, indexed `[row][k]`: with `w = Q̈` the
+    /// Jacobians of eq. 27 less the constant `K Q` and `D Q̇`; at `Q̇ = 0`, `w = 0` the first
+    /// is the gravity stiffness `∂G/∂Q`.
     fn acceleration_jacobian_terms(
         &self,
         q: &[f64; DOF],

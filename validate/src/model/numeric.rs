@@ -1,7 +1,9 @@
-//! Numeric energy-based reference model (MODEL.md): `T(Q, Q̇)` and `U(q)` by Gauss–Legendre
-//! quadrature straight from the kinematics `r_i(x) = p_i + T_i [x, v_i(x)]ᵀ` and the mode-shape
-//! functions, then `M = ∂²T/∂Q̇²`, `h = Ṁ Q̇ − ∂T/∂Q` and the tip accelerations by forward-mode
-//! automatic differentiation (num-dual), never by finite differences.
+//! Numeric energy-based reference model (MODEL.md): `T(Q, Q̇)`, the strain energy `U_e(q)` and
+//! the gravity potential `U_g(Q) = −g⃗ · (Σ_i ∫ρ_i r_i dx + M_h2 p_2 + M_p p_3)` by
+//! Gauss–Legendre quadrature straight from the kinematics `r_i(x) = p_i + T_i [x, v_i(x)]ᵀ` and
+//! the mode-shape functions, then `M = ∂²T/∂Q̇²`, `h = Ṁ Q̇ − ∂T/∂Q`, `G = ∂U_g/∂Q` and the tip
+//! accelerations by forward-mode automatic differentiation (num-dual), never by finite
+//! differences.
 //!
 //! It shares nothing with the generated closed form but the mode shapes and the Gauss–Legendre
 //! rule (`model_spec::gauss_legendre`, tested there): no modal integral of `model_spec` is
@@ -76,6 +78,8 @@ pub struct NumericModel<const DOF: usize> {
     payload_mass: f64,
     /// Payload rotary inertia `J_p`, kg m².
     payload_inertia: f64,
+    /// Gravitational acceleration `g⃗` in the base frame, m/s².
+    gravity: [f64; 2],
     /// Modes per link `n`, `DOF = 2 + 2 n`.
     modes_per_link: usize,
 }
@@ -153,6 +157,7 @@ impl<const DOF: usize> NumericModel<DOF> {
             motor2_mass: model.spec.hub.motor2_mass,
             payload_mass: model.spec.payload.mass,
             payload_inertia: model.spec.payload.inertia,
+            gravity: model.spec.gravity.vector(),
             modes_per_link,
         })
     }
@@ -250,6 +255,49 @@ impl<const DOF: usize> NumericModel<DOF> {
         energy
     }
 
+    /// The gravity potential `U_g(Q) = −g⃗ · (Σ_i ρ_i ∫ r_i(x) dx + M_h2 p_2 + M_p p_3)` in any
+    /// scalar type `S` (MODEL.md "Gravity"): the link integrals by quadrature of the points
+    /// `r_i(x_k)` of the pose, as in the kinetic energy. Hub 1 sits at the origin.
+    pub fn gravity_potential_in<S: DualNum<f64> + Copy>(&self, q: &[S; DOF]) -> S {
+        let pose = self.pose(q);
+        let along_gravity =
+            |point: &[S; 2]| point[0] * self.gravity[0] + point[1] * self.gravity[1];
+        let mut moment = along_gravity(&pose.origins[1]) * self.motor2_mass
+            + along_gravity(&pose.tip) * self.payload_mass;
+        for (link, samples) in self.links.iter().enumerate() {
+            let modal = self.modal(q, link);
+            let frame = &pose.frames[link];
+            let origin = &pose.origins[link];
+            let mut integral = S::from(0.0);
+            for ((&x, &weight), phi) in samples.nodes.iter().zip(&samples.weights).zip(&samples.phi)
+            {
+                let deflection = modal
+                    .iter()
+                    .zip(phi)
+                    .fold(S::from(0.0), |sum, (&q, &phi)| sum + q * phi);
+                let point = [
+                    origin[0] + frame[0][0] * x + frame[0][1] * deflection,
+                    origin[1] + frame[1][0] * x + frame[1][1] * deflection,
+                ];
+                integral += along_gravity(&point) * weight;
+            }
+            moment += integral * samples.density;
+        }
+        -moment
+    }
+
+    /// `G(Q) = ∂U_g/∂Q` (gradient by a dual vector), in any scalar type `S`.
+    pub fn gravity_terms_in<S: DualNum<f64> + Copy>(&self, q: &[S; DOF]) -> [S; DOF] {
+        let (_, grad) = gradient(
+            |coordinates: SVector<DualVec<S, f64, nalgebra::Const<DOF>>, DOF>| {
+                let coordinates: [_; DOF] = std::array::from_fn(|k| coordinates[k]);
+                self.gravity_potential_in(&coordinates)
+            },
+            SVector::from(*q),
+        );
+        std::array::from_fn(|k| grad[k])
+    }
+
     /// `∂T/∂Q` at `(Q, Q̇)` (gradient in `Q` by a dual vector), in any scalar type `S`.
     fn kinetic_energy_gradient<S: DualNum<f64> + Copy>(
         &self,
@@ -304,8 +352,9 @@ impl<const DOF: usize> NumericModel<DOF> {
         std::array::from_fn(|a| std::array::from_fn(|b| hess[(a, b)]))
     }
 
-    /// `Q̈ = M⁻¹(B τ − h − D Q̇ − K Q)` of this model in any dual type `S`: `M`, `h` as in
-    /// [`NumericModel::mass_matrix_in`], [`NumericModel::bias_in`], the force terms of eq. 27
+    /// `Q̈ = M⁻¹(B τ − h − G − D Q̇ − K Q)` of this model in any dual type `S`: `M`, `h`, `G` as
+    /// in [`NumericModel::mass_matrix_in`], [`NumericModel::bias_in`],
+    /// [`NumericModel::gravity_terms_in`], the force terms of eq. 27
     /// as everywhere ([`ModelMatrices::generalised_force`], [`ModelMatrices::net_force`]), the solve by
     /// nalgebra's Cholesky factorisation in `S`. `None` if `M` is not positive definite.
     pub fn acceleration_in<S: DualNum<f64> + Copy + nalgebra::RealField>(
@@ -316,7 +365,9 @@ impl<const DOF: usize> NumericModel<DOF> {
         tau: &[S; 2],
     ) -> Option<[S; DOF]> {
         let mass = self.mass_matrix_in(q);
-        let bias = self.bias_in(q, qd);
+        let velocity_terms = self.bias_in(q, qd);
+        let gravity = self.gravity_terms_in(q);
+        let bias: [S; DOF] = std::array::from_fn(|k| velocity_terms[k] + gravity[k]);
         let force = matrices.generalised_force(*tau);
         let rhs = SVector::<S, DOF>::from(matrices.net_force(q, qd, &force, &bias));
         let solution = nalgebra::SMatrix::<S, DOF, DOF>::from_fn(|i, j| mass[i][j])
@@ -384,13 +435,19 @@ impl<const DOF: usize> Dynamics<DOF> for NumericModel<DOF> {
         (rigid_part, coupling)
     }
 
+    /// `G = ∂U_g/∂Q` by forward-mode AD of the quadrature [`NumericModel::gravity_potential_in`].
+    fn gravity_terms(&self, q: &[f64; DOF]) -> [f64; DOF] {
+        self.gravity_terms_in(q)
+    }
+
     fn kinetic_energy(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> f64 {
         self.kinetic_energy_in(q, qd)
     }
 
-    /// `U = ½ Σ_i ∫ EI_i (v_i'')² dx` by quadrature of `φ''` at the nodes.
+    /// `U = ½ Σ_i ∫ EI_i (v_i'')² dx + U_g`, the strain energy by quadrature of `φ''` at the
+    /// nodes.
     fn potential_energy(&self, q: &[f64; DOF]) -> f64 {
-        self.links
+        let strain: f64 = self.links
             .iter()
             .enumerate()
             .map(|(link, samples)| {
@@ -406,7 +463,8 @@ impl<const DOF: usize> Dynamics<DOF> for NumericModel<DOF> {
                     .sum();
                 0.5 * samples.bending_stiffness * integral
             })
-            .sum()
+            .sum();
+        strain + self.gravity_potential_in(q)
     }
 
     fn tip_positions(&self, q: &[f64; DOF]) -> [[f64; 2]; 2] {

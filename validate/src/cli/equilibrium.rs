@@ -1,0 +1,181 @@
+//! `flexarm equilibrium`: the static equilibrium of the arm under gravity at fixed joint
+//! angles (`validate::linear::equilibrium`, Newton on `K q + G_q(θ, q) = 0`): the modal
+//! deflections, the motor torques that hold the joints, the tip deflections `v_i(l_i)` and the
+//! positions of joint 2 and the tip; and the natural frequencies of small oscillations about
+//! it with the gravity stiffness `∂G/∂Q`, the holding torque held constant. As text or JSON.
+
+use std::io::Write;
+
+use clap::Args;
+use model_spec::{GravitySpec, ModalModel, Spec};
+use serde::Serialize;
+
+use super::{coordinate_names, parse_values, CliResult, ModelArgs};
+use validate::linear::equilibrium::static_equilibrium;
+use validate::linear::modal::{HubCondition, LinearisedModel, HUB_COORDINATES};
+use validate::model::Dynamics;
+
+/// Options of `flexarm equilibrium`.
+#[derive(Debug, Args)]
+pub struct EquilibriumArgs {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// Joint angles `θ1,θ2` at which the arm is held, rad (θ1 = 0 points along the base x
+    /// axis; θ2 from the tangent at link 1's tip).
+    #[arg(long, value_name = "RAD,RAD", allow_hyphen_values = true)]
+    pub theta: String,
+    /// Gravitational acceleration in m/s², replacing the spec's `gravity.acceleration` (the
+    /// direction stays the spec's, default [0, -1]).
+    #[arg(long, value_name = "M_PER_S2", allow_negative_numbers = true)]
+    pub gravity: Option<f64>,
+    /// Print JSON: {"q": [q11, …, q1n, q21, …, q2n] (m), "holding_torque": [τ1, τ2], "tip_deflection_m":
+    /// [v1(l1), v2(l2)], "tip_positions": [[x, y] of joint 2, [x, y] of the tip]}.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The JSON document (exactly these keys).
+#[derive(Debug, Serialize)]
+struct EquilibriumJson {
+    q: Vec<f64>,
+    holding_torque: [f64; 2],
+    tip_deflection_m: [f64; 2],
+    tip_positions: [[f64; 2]; 2],
+}
+
+/// The natural frequencies about the equilibrium, Hz, or why there are none.
+type Frequencies = Result<Vec<f64>, String>;
+
+/// What the command found.
+struct Report {
+    theta: [f64; 2],
+    document: EquilibriumJson,
+    iterations: usize,
+    residual: f64,
+    hubs_free: Frequencies,
+    hubs_clamped: Frequencies,
+}
+
+/// The spec with `--gravity` applied, validated.
+fn spec_of(args: &EquilibriumArgs) -> Result<Spec, model_spec::SpecError> {
+    let spec = args.model.spec()?;
+    match args.gravity {
+        Some(acceleration) => spec.with_gravity(GravitySpec {
+            acceleration,
+            ..spec.gravity
+        }),
+        None => Ok(spec),
+    }
+}
+
+/// The natural frequencies of `model` with the hubs `hubs`, ascending.
+fn frequencies<const DOF: usize>(model: &LinearisedModel<DOF>, hubs: HubCondition) -> Frequencies {
+    model
+        .natural_modes(hubs)
+        .map(|modes| modes.iter().map(|mode| mode.frequency_hz).collect())
+        .map_err(|error| error.to_string())
+}
+
+/// Runs `flexarm equilibrium`.
+pub fn run(args: &EquilibriumArgs) -> CliResult {
+    let theta = parse_values("theta", &args.theta, &["theta1", "theta2"])?;
+    let spec = spec_of(args)?;
+    let model = ModalModel::new(&spec)?;
+    let modes = model.modes_per_link();
+    let report = validate::with_model!(&model, DOF, |arm, matrices| {
+        let equilibrium = static_equilibrium(&arm, &matrices, [theta[0], theta[1]])?;
+        let q = equilibrium.q;
+        let tip_deflection_m: [f64; 2] = std::array::from_fn(|link| {
+            let start = HUB_COORDINATES + link * modes;
+            model.constants[link]
+                .phi_tip
+                .iter()
+                .zip(&q[start..start + modes])
+                .map(|(phi, q)| phi * q)
+                .sum()
+        });
+        let mut linearised = LinearisedModel::about_equilibrium(&arm, &matrices, &q);
+        let hubs_free = frequencies(&linearised, HubCondition::Free);
+        linearised.rigid_coordinates = HUB_COORDINATES;
+        let hubs_clamped = frequencies(&linearised, HubCondition::Clamped);
+        Report {
+            theta: [theta[0], theta[1]],
+            document: EquilibriumJson {
+                q: q[HUB_COORDINATES..].to_vec(),
+                holding_torque: equilibrium.holding_torque,
+                tip_deflection_m,
+                tip_positions: arm.tip_positions(&q),
+            },
+            iterations: equilibrium.iterations,
+            residual: equilibrium.residual,
+            hubs_free,
+            hubs_clamped,
+        }
+    })?;
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    if args.json {
+        writeln!(out, "{}", serde_json::to_string(&report.document)?)?;
+    } else {
+        write_text(&mut out, &spec, &report)?;
+    }
+    out.flush()?;
+    Ok(())
+}
+
+fn write_text(out: &mut impl Write, spec: &Spec, report: &Report) -> std::io::Result<()> {
+    let document = &report.document;
+    let [gx, gy] = spec.gravity.vector();
+    writeln!(out, "{}", spec.name)?;
+    writeln!(
+        out,
+        "static equilibrium at θ1 = {} rad, θ2 = {} rad under g = ({gx}, {gy}) m/s²; tip loads \
+         {}, payload M_p = {} kg, {} modes per link",
+        report.theta[0], report.theta[1], spec.tip_loads, spec.payload.mass, spec.modes_per_link
+    )?;
+    writeln!(
+        out,
+        "Newton: {} iterations, modal residual {:.3e} N",
+        report.iterations, report.residual
+    )?;
+    writeln!(out)?;
+    for (name, value) in coordinate_names(spec.modes_per_link)
+        .iter()
+        .skip(HUB_COORDINATES)
+        .zip(&document.q)
+    {
+        writeln!(out, "{name:>6} = {value:>16.9e} m")?;
+    }
+    writeln!(out)?;
+    for (joint, torque) in document.holding_torque.iter().enumerate() {
+        writeln!(out, "holding torque τ{} = {torque:.9e} N m", joint + 1)?;
+    }
+    for (link, deflection) in document.tip_deflection_m.iter().enumerate() {
+        let number = link + 1;
+        writeln!(
+            out,
+            "tip deflection v{number}(l{number}) = {deflection:.9e} m"
+        )?;
+    }
+    for (name, [x, y]) in ["joint 2", "tip"].iter().zip(document.tip_positions) {
+        writeln!(out, "{name:>7} at ({x:.9}, {y:.9}) m")?;
+    }
+    writeln!(out)?;
+    writeln!(
+        out,
+        "small oscillations about the equilibrium (K + ∂G/∂Q, holding torque constant):"
+    )?;
+    for (label, frequencies) in [
+        ("hubs free", &report.hubs_free),
+        ("hubs clamped", &report.hubs_clamped),
+    ] {
+        match frequencies {
+            Ok(values) => {
+                let listed: Vec<String> = values.iter().map(|f| format!("{f:.6}")).collect();
+                writeln!(out, "{label:>12}: {} Hz", listed.join(", "))?;
+            }
+            Err(reason) => writeln!(out, "{label:>12}: none ({reason})")?,
+        }
+    }
+    Ok(())
+}
