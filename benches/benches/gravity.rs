@@ -25,8 +25,9 @@ macro_rules! bench_module {
         let model = ModalModel::new(&spec).expect("specs/vertical.toml has mode shapes");
         let params = Params::from_source(&model);
         let (q, qd) = representative_state::<DOF>();
-        $c.benchmark_group("gravity_terms")
-            .bench_function(BenchmarkId::new("generated", $modes), |b| {
+        $c.benchmark_group("gravity_terms").bench_function(
+            BenchmarkId::new("generated", $modes),
+            |b| {
                 b.iter(|| {
                     let q = black_box(&q);
                     let trig = JointTrig::from_angles(q[0], q[1]);
@@ -34,9 +35,11 @@ macro_rules! bench_module {
                     gravity_terms(&params, q, &trig, &mut gravity);
                     gravity
                 })
-            });
-        $c.benchmark_group("mass_matrix_and_bias")
-            .bench_function(BenchmarkId::new("generated", $modes), |b| {
+            },
+        );
+        $c.benchmark_group("mass_matrix_and_bias").bench_function(
+            BenchmarkId::new("generated", $modes),
+            |b| {
                 b.iter(|| {
                     let (q, qd) = (black_box(&q), black_box(&qd));
                     let trig = JointTrig::from_angles(q[0], q[1]);
@@ -44,7 +47,8 @@ macro_rules! bench_module {
                     mass_matrix_and_bias(&params, q, qd, &trig, &mut mass, &mut bias);
                     (mass, bias)
                 })
-            });
+            },
+        );
     }};
 }
 

@@ -286,10 +286,7 @@ fn strain_energy(s: &Symbols) -> Atom {
 fn gravity_potential(s: &Symbols, arm: &Frame1Kinematics) -> Atom {
     let (gx, gy) = (s.p("gx"), s.p("gy"));
     let (c1, s1) = (Atom::var(s.c1), Atom::var(s.s1));
-    let gravity_in_frame1 = [
-        &(&c1 * &gx) + &(&s1 * &gy),
-        &(&c1 * &gy) - &(&s1 * &gx),
-    ];
+    let gravity_in_frame1 = [&(&c1 * &gx) + &(&s1 * &gy), &(&c1 * &gy) - &(&s1 * &gx)];
     let dot = |w: &Vec2| &(&gravity_in_frame1[0] * &w[0]) + &(&gravity_in_frame1[1] * &w[1]);
     let links = &integrate_link(s, 1, &dot(&arm.link1)) + &integrate_link(s, 2, &dot(&arm.link2));
     let bodies = &(&s.p("mh2") * &dot(&arm.joint2)) + &(&s.p("mp") * &dot(&arm.tip));

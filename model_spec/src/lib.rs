@@ -26,7 +26,6 @@ pub use modes::{clamped_mass_modes, LinkModes, ModeError, ModeShape};
 pub use quadrature::{gauss_legendre, GaussLegendre};
 pub use spec::{
     DampingSpec, GravitySpec, HubSpec, LinkSpec, PayloadSpec, Spec, SpecError, TipLoad,
-    TipLoadPreset,
-    MAX_MODES_PER_LINK,
+    TipLoadPreset, MAX_MODES_PER_LINK,
 };
 pub use torque::{Torque, TorqueError};

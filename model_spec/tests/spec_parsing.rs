@@ -522,7 +522,10 @@ fn gravity_direction_is_normalised() {
     let text = format!("{PAPER}\n[gravity]\nacceleration = 10.0\ndirection = [3.0, -4.0]\n");
     let spec = Spec::from_toml_str(&text).unwrap();
     let [gx, gy] = spec.gravity.vector();
-    assert!((gx - 6.0).abs() < 1e-15 && (gy + 8.0).abs() < 1e-15, "{gx}, {gy}");
+    assert!(
+        (gx - 6.0).abs() < 1e-15 && (gy + 8.0).abs() < 1e-15,
+        "{gx}, {gy}"
+    );
 }
 
 #[test]

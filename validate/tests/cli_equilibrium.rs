@@ -41,7 +41,10 @@ fn json_has_the_documented_keys_and_shapes() {
     let positions = document["tip_positions"].as_array().expect("two points");
     assert_eq!(positions.len(), 2);
     let tip = numbers(&positions[1]);
-    assert!(tip[1] < deflection[0], "the tip lies below joint 2: {tip:?}");
+    assert!(
+        tip[1] < deflection[0],
+        "the tip lies below joint 2: {tip:?}"
+    );
 }
 
 #[test]
@@ -73,7 +76,10 @@ fn holding_torques_of_a_stiff_horizontal_arm_are_the_static_moments_of_its_weigh
     let joint1 = G * (m * l / 2.0 + (motor2 + m + payload) * l) + joint2;
     let torque = numbers(&document["holding_torque"]);
     for (found, expected) in torque.iter().zip([joint1, joint2]) {
-        assert!((found - expected).abs() < 1e-5 * expected, "{torque:?} vs {joint1}, {joint2}");
+        assert!(
+            (found - expected).abs() < 1e-5 * expected,
+            "{torque:?} vs {joint1}, {joint2}"
+        );
     }
 }
 
@@ -85,7 +91,11 @@ fn text_output_reports_the_equilibrium_and_its_frequencies() {
         VERTICAL,
         "--theta=-1.5707963267948966,0",
     ]);
-    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
     let text = String::from_utf8(output.stdout).unwrap();
     for expected in [
         "holding torque τ1",

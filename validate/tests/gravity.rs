@@ -57,7 +57,8 @@ fn generated_acceleration<const DOF: usize>(
 /// The largest `U_g` can be: `g` times the whole mass times the reach. `U_g` itself passes
 /// through zero, so its differences are measured against this scale.
 fn gravity_potential_scale(spec: &Spec) -> f64 {
-    let mass = spec.links[0].mass() + spec.links[1].mass() + spec.hub.motor2_mass + spec.payload.mass;
+    let mass =
+        spec.links[0].mass() + spec.links[1].mass() + spec.hub.motor2_mass + spec.payload.mass;
     spec.gravity.acceleration * mass * (spec.links[0].length + spec.links[1].length)
 }
 
@@ -100,10 +101,8 @@ fn generated_gravity_agrees_with_the_numeric_reference_at_seeded_states() {
                         let potential = generated.potential_energy(&q);
                         let reference = numeric.gravity_potential_in(&q);
                         worst[1] = worst[1].max((potential - strain - reference).abs() / scale);
-                        worst[2] = worst[2].max(relative(
-                            &[potential],
-                            &[numeric.potential_energy(&q)],
-                        ));
+                        worst[2] =
+                            worst[2].max(relative(&[potential], &[numeric.potential_energy(&q)]));
                         let qdd = generated_acceleration(&generated, &matrices, &q, &qd, tau);
                         let expected = numeric
                             .acceleration_in(&matrices, &q, &qd, &tau)
@@ -150,8 +149,15 @@ fn without_gravity_g_is_exactly_zero_and_the_bias_is_the_velocity_terms() {
 fn energy_drift(model: &ModalModel, step: f64) -> f64 {
     with_model!(model, DOF, |arm, matrices| {
         let options = SimulationOptions::new(step, 1.0);
-        let run = simulate(&arm, &matrices, &Torque::Zero, [0.0; DOF], [0.0; DOF], &options)
-            .expect("the free run succeeds");
+        let run = simulate(
+            &arm,
+            &matrices,
+            &Torque::Zero,
+            [0.0; DOF],
+            [0.0; DOF],
+            &options,
+        )
+        .expect("the free run succeeds");
         let start = run.energy[0];
         run.energy
             .iter()
@@ -169,11 +175,13 @@ fn released_arm_conserves_total_energy_with_fourth_order_drift() {
     let model = ModalModel::new(&spec).unwrap();
     // The arm falls: the energy moves between U_g, T and U_e, on the scale of g m l.
     let scale = gravity_potential_scale(&spec);
-    let coarse = energy_drift(&model, 1e-3);
-    let fine = energy_drift(&model, 5e-4);
+    // Steps at which the fastest mode (about 900 rad/s) is resolved, h ω ≤ 0.25: RK4's error
+    // is then in its asymptotic, fourth-order regime (at h = 1 ms, h ω ≈ 0.9, it is not).
+    let coarse = energy_drift(&model, 2.5e-4);
+    let fine = energy_drift(&model, 1.25e-4);
     let order = (coarse / fine).log2();
     eprintln!(
-        "energy drift over 1 s: {coarse:.3e} J at h = 1 ms, {fine:.3e} J at h = 0.5 ms \
+        "energy drift over 1 s: {coarse:.3e} J at h = 0.25 ms, {fine:.3e} J at h = 0.125 ms \
          (of g m l = {scale:.3} J); observed order {order:.2}"
     );
     assert!(coarse < 1e-6 * scale, "drift {coarse:e} J");
@@ -277,7 +285,10 @@ fn rigid_limit_hanging_frequencies_are_the_rigid_double_pendulums() {
         }
         let linearised = LinearisedModel::about_equilibrium(&arm, &matrices, &equilibrium.q);
         let modes = linearised.natural_modes(HubCondition::Free).unwrap();
-        [modes[0].angular_frequency.powi(2), modes[1].angular_frequency.powi(2)]
+        [
+            modes[0].angular_frequency.powi(2),
+            modes[1].angular_frequency.powi(2),
+        ]
     })
     .unwrap();
     // The rigid double pendulum in the absolute angles φ1 = θ1, φ2 = θ1 + θ2 about hanging:
@@ -286,7 +297,11 @@ fn rigid_limit_hanging_frequencies_are_the_rigid_double_pendulums() {
     let [link1, link2] = spec.links;
     let (l1, l2, m1, m2) = (link1.length, link2.length, link1.mass(), link2.mass());
     let (mh2, mp) = (spec.hub.motor2_mass, spec.payload.mass);
-    let (jh1, jh2, jp) = (spec.hub.inertia[0], spec.hub.inertia[1], spec.payload.inertia);
+    let (jh1, jh2, jp) = (
+        spec.hub.inertia[0],
+        spec.hub.inertia[1],
+        spec.payload.inertia,
+    );
     let beyond1 = mh2 + m2 + mp;
     let lever2 = m2 * l2 / 2.0 + mp * l2;
     let mass = [

@@ -124,7 +124,10 @@ pub fn static_equilibrium<const DOF: usize, B: Linearisable<DOF>>(
             q[HUB_COORDINATES + i] -= delta;
         }
         step_size = largest(&step);
-        let scale = 1.0 + q[HUB_COORDINATES..].iter().fold(0.0_f64, |a, b| a.max(b.abs()));
+        let scale = 1.0
+            + q[HUB_COORDINATES..]
+                .iter()
+                .fold(0.0_f64, |a, b| a.max(b.abs()));
         if step_size <= STEP_TOLERANCE * scale {
             let (residual, _) = residual_and_jacobian(backend, matrices, &q);
             let gravity = backend.gravity_terms(&q);
@@ -164,8 +167,9 @@ impl<const DOF: usize> LinearisedModel<DOF> {
                 *k += g;
             }
         }
-        let hubs_loaded = (0..HUB_COORDINATES)
-            .any(|r| (0..DOF).any(|k| model.stiffness[r][k] != 0.0 || model.stiffness[k][r] != 0.0));
+        let hubs_loaded = (0..HUB_COORDINATES).any(|r| {
+            (0..DOF).any(|k| model.stiffness[r][k] != 0.0 || model.stiffness[k][r] != 0.0)
+        });
         if hubs_loaded {
             model.rigid_coordinates = 0;
         }

@@ -302,7 +302,12 @@ macro_rules! generated_backend {
             ) -> [f64; generated::$module::DOF] {
                 let mut gravity = [0.0; generated::$module::DOF];
                 if self.has_gravity {
-                    generated::$module::gravity_terms(&self.params, q, &joint_trig(q), &mut gravity);
+                    generated::$module::gravity_terms(
+                        &self.params,
+                        q,
+                        &joint_trig(q),
+                        &mut gravity,
+                    );
                 }
                 gravity
             }

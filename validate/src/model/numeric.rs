@@ -447,7 +447,8 @@ impl<const DOF: usize> Dynamics<DOF> for NumericModel<DOF> {
     /// `U = ½ Σ_i ∫ EI_i (v_i'')² dx + U_g`, the strain energy by quadrature of `φ''` at the
     /// nodes.
     fn potential_energy(&self, q: &[f64; DOF]) -> f64 {
-        let strain: f64 = self.links
+        let strain: f64 = self
+            .links
             .iter()
             .enumerate()
             .map(|(link, samples)| {
