@@ -210,7 +210,7 @@ fn tip_deflections(spec: &Spec, modes: usize) -> [f64; 2] {
 
 #[test]
 fn static_deflection_converges_to_the_cantilever_closed_form() {
-    let spec = Spec::from_toml_str(&VERTICAL)
+    let spec = Spec::from_toml_str(VERTICAL)
         .unwrap()
         .with_payload_mass(0.1)
         .unwrap();
@@ -242,9 +242,9 @@ fn static_deflection_converges_to_the_cantilever_closed_form() {
         errors.push([error1, error2]);
     }
     for pair in errors.windows(2) {
-        for link in 0..2 {
+        for (link, (fewer, more)) in pair[0].iter().zip(&pair[1]).enumerate() {
             assert!(
-                pair[1][link] < pair[0][link],
+                more < fewer,
                 "link {}: the error does not fall as modes are added: {errors:?}",
                 link + 1
             );
@@ -318,7 +318,7 @@ fn rigid_limit_hanging_frequencies_are_the_rigid_double_pendulums() {
 
 #[test]
 fn gravity_stiffness_is_the_derivative_of_the_gravity_force() {
-    let model = ModalModel::new(&Spec::from_toml_str(&VERTICAL).unwrap()).unwrap();
+    let model = ModalModel::new(&Spec::from_toml_str(VERTICAL).unwrap()).unwrap();
     let backend = GeneratedModes2::new(&model).unwrap();
     const DOF: usize = GeneratedModes2::DOF;
     let mut rng = SplitMix64(11);
@@ -348,7 +348,7 @@ fn gravity_stiffness_is_the_derivative_of_the_gravity_force() {
 
 #[test]
 fn linearisation_with_gravity_matches_the_numeric_reference() {
-    let model = ModalModel::new(&Spec::from_toml_str(&VERTICAL).unwrap()).unwrap();
+    let model = ModalModel::new(&Spec::from_toml_str(VERTICAL).unwrap()).unwrap();
     let backend = GeneratedModes2::new(&model).unwrap();
     let matrices = ModelMatrices::<{ GeneratedModes2::DOF }>::from_modal(&model).unwrap();
     let numeric = NumericModel::<{ GeneratedModes2::DOF }>::new(&model).unwrap();
