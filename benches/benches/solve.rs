@@ -10,6 +10,10 @@
 //!
 //! `cargo bench -p benches --bench solve`
 
+// The variants keep the index form of the textbook recurrences, so that they read as the
+// formulas they time.
+#![allow(clippy::needless_range_loop)]
+
 use std::hint::black_box;
 use std::time::Duration;
 

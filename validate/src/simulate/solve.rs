@@ -116,21 +116,23 @@ impl<S: FactorScalar, const DOF: usize> LdlFactor<S, DOF> {
     #[inline(always)]
     pub fn solve_in_place(&self, b: &mut [S; DOF]) {
         for i in 0..DOF {
-            let mut value = b[i];
-            for k in 0..i {
-                value = value - self.lower[i][k] * b[k];
-            }
-            b[i] = value;
+            let (solved, rest) = b.split_at_mut(i);
+            let row = &self.lower[i][..i];
+            rest[0] = row
+                .iter()
+                .zip(solved.iter())
+                .fold(rest[0], |value, (&l, &y)| value - l * y);
         }
-        for i in 0..DOF {
-            b[i] = b[i] * self.inverse_pivots[i];
+        for (value, &inverse) in b.iter_mut().zip(&self.inverse_pivots) {
+            *value = *value * inverse;
         }
         for i in (0..DOF).rev() {
-            let mut value = b[i];
-            for k in i + 1..DOF {
-                value = value - self.lower[k][i] * b[k];
-            }
-            b[i] = value;
+            let (head, solved) = b.split_at_mut(i + 1);
+            let rows = &self.lower[i + 1..];
+            head[i] = rows
+                .iter()
+                .zip(solved.iter())
+                .fold(head[i], |value, (row, &x)| value - row[i] * x);
         }
     }
 }
@@ -202,8 +204,8 @@ mod tests {
         let mass = random_spd::<6>(&mut rng);
         let factor = LdlFactor::new(&mass).expect("positive definite");
         let largest = mass.iter().flatten().fold(0.0_f64, |m, v| m.max(v.abs()));
-        for i in 0..6 {
-            for j in 0..=i {
+        for (i, row) in mass.iter().enumerate() {
+            for (j, &entry) in row.iter().enumerate().take(i + 1) {
                 let l = |r: usize, c: usize| match r.cmp(&c) {
                     std::cmp::Ordering::Greater => factor.lower[r][c],
                     std::cmp::Ordering::Equal => 1.0,
@@ -211,7 +213,7 @@ mod tests {
                 };
                 let pivot = |k: usize| 1.0 / factor.inverse_pivots[k];
                 let product: f64 = (0..6).map(|k| l(i, k) * pivot(k) * l(j, k)).sum();
-                assert!((product - mass[i][j]).abs() <= 1e-14 * largest);
+                assert!((product - entry).abs() <= 1e-14 * largest);
             }
         }
     }
