@@ -73,8 +73,8 @@ pub enum Outputs {
     #[default]
     Full,
     /// The state and the held torque only: [`Trajectory::tip_acceleration`] and
-    /// [`Trajectory::energy`] stay empty, and the run skips their evaluation (about a
-    /// tenth of a run's time for 2 modes per link).
+    /// [`Trajectory::energy`] stay empty, and the run skips their evaluation (a sixth of a
+    /// 2-mode run's instructions, `benches/README.md`).
     State,
 }
 
