@@ -73,7 +73,8 @@ pub trait Arm: Send + Sync {
     fn mass_matrix(&self, q: &[f64], mass: &mut [f64]);
     /// `f(θ, θ̇)` and `g(Q, Q̇)`.
     fn rigid_and_coupling_terms(&self, q: &[f64], qd: &[f64], f: &mut [f64], g: &mut [f64]);
-    /// `h = f + g`, from the generated `mass_matrix_and_bias` that the simulation calls.
+    /// The bias `h + G = f + g + G` (`G = 0` without gravity), from the backend's `mass_matrix_and_bias`
+    /// that the simulation calls.
     fn bias(&self, q: &[f64], qd: &[f64], h: &mut [f64]);
     /// `Q̈ = M⁻¹ (B τ − h − D Q̇ − K Q)`, one evaluation of `joint_acceleration`.
     fn acceleration(

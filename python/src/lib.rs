@@ -252,7 +252,7 @@ impl Model {
         })
     }
 
-    /// The bias ``h(Q, Q̇) = f + g``: shape ``(dof,)`` or ``(k, dof)``.
+    /// The bias ``h(Q, Q̇) + G(Q) = f + g + G`` (``G = 0`` without gravity): shape ``(dof,)`` or ``(k, dof)``.
     fn bias<'py>(
         &self,
         py: Python<'py>,

@@ -279,12 +279,14 @@ pub fn reproduce(
     // 1. The modal model of every run (its payload and tip loads), in parallel.
     let models: Vec<ModalModel> = jobs
         .par_iter()
-        .map(|&(preset, payload_kg)| -> Result<ModalModel, ReproduceError> {
-            let spec = base_spec
-                .with_tip_loads(preset)
-                .with_payload_mass(payload_kg)?;
-            Ok(ModalModel::new(&spec)?)
-        })
+        .map(
+            |&(preset, payload_kg)| -> Result<ModalModel, ReproduceError> {
+                let spec = base_spec
+                    .with_tip_loads(preset)
+                    .with_payload_mass(payload_kg)?;
+                Ok(ModalModel::new(&spec)?)
+            },
+        )
         .collect::<Result<_, _>>()?;
     // 2. One batch of runs on the generated module for the mode count, then the analyses.
     let runs: Vec<PayloadRun> =
@@ -335,7 +337,10 @@ impl RunContext<'_> {
                 let linearised: Vec<(LinearisedAtRest<DOF>, ModelMatrices<DOF>)> = arms
                     .iter()
                     .map(|(arm, matrices)| {
-                        (LinearisedAtRest::of_backend(arm, matrices), matrices.clone())
+                        (
+                            LinearisedAtRest::of_backend(arm, matrices),
+                            matrices.clone(),
+                        )
                     })
                     .collect();
                 self.simulate_and_analyse(jobs, &linearised, modes_per_link)
