@@ -19,10 +19,10 @@ use generated::modes2::{generic, Params, DOF};
 use generated::JointTrig;
 use nalgebra::{DMatrix, SMatrix, SVector};
 use num_dual::{Derivative, DualNum, DualSVec64};
-use validate::linear::state_space::{state_matrices, OperatingPoint};
+use validate::linear::state_space::{acceleration_jacobians, state_matrices, OperatingPoint};
 use validate::model::generated::GeneratedModes2;
 use validate::model::numeric::NumericModel;
-use validate::model::ModelMatrices;
+use validate::model::{Linearisable, ModelMatrices};
 use validate::simulate::joint_acceleration;
 
 /// The routes, in the order of the printed table.
@@ -192,6 +192,28 @@ fn state_matrices_two_modes(c: &mut Criterion) {
         bench.iter(|| numeric.acceleration_jacobian_by_ad(&matrices, black_box(&q), &qd, &TORQUE))
     });
     group.finish();
+
+    // Where the generated route's time goes: the closed-form derivative terms alone
+    // (`∂(M w + h + G)/∂Q`, `∂h/∂Q̇` at `w = Q̈`), then `Q̈` and its Jacobian blocks without
+    // the assembly into `A`, `B` (the rest is the forward dynamics and the solves).
+    let qdd = joint_acceleration(
+        &backend,
+        &matrices,
+        &q,
+        &qd,
+        &matrices.generalised_force(TORQUE),
+        0.0,
+    )
+    .expect("regular point");
+    let mut parts = c.benchmark_group("state_matrices_parts");
+    parts.bench_function(
+        BenchmarkId::new("acceleration_jacobian_terms", 2),
+        |bench| bench.iter(|| backend.acceleration_jacobian_terms(black_box(&q), &qd, &qdd)),
+    );
+    parts.bench_function(BenchmarkId::new("acceleration_jacobians", 2), |bench| {
+        bench.iter(|| acceleration_jacobians(&backend, &matrices, black_box(&point)))
+    });
+    parts.finish();
 }
 
 fn config() -> Criterion {
