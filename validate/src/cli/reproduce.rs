@@ -15,7 +15,7 @@ use model_spec::TipLoadPreset;
 
 use super::{generated_modes_help, load_experiment, load_spec, written_summary, CliResult};
 use validate::model::linearised::ModelKind;
-use validate::paper::files::write_reproduction_files;
+use validate::paper::files::{write_reproduction_files, write_text_files};
 use validate::paper::plots::write_docs_figures;
 use validate::paper::report::terminal_summary;
 use validate::paper::variants::{compare_variants, variants_markdown};
@@ -122,13 +122,10 @@ fn run_variants(
         .unwrap_or_else(|| PathBuf::from(DEFAULT_OUT));
     let markdown = variants_markdown(&study);
     let json = serde_json::to_string_pretty(&study)?;
-    std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
-    let mut written = Vec::new();
-    for (name, text) in [("variants.md", &markdown), ("variants.json", &json)] {
-        let path = out.join(name);
-        std::fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-        written.push(path);
-    }
+    let written = write_text_files(
+        &out,
+        &[("variants.md", &markdown), ("variants.json", &json)],
+    )?;
     print!("{markdown}");
     println!("\n{}", written_summary(&out, &written));
     println!(

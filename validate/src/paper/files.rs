@@ -2,7 +2,7 @@
 //! `flexarm.reproduce` (Python) writes them: `table2.md/.csv`, `table3.md/.csv`, `fig2`–`fig5`
 //! and `arm_snapshots` (`.svg`, `.png`; the first preset's, the others' with a `_<preset>`
 //! suffix) unless the figures are skipped, and `results.json` last (it records the wall time
-//! including the files).
+//! including the files); and any text files of a command (`write_text_files`).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -51,21 +51,16 @@ pub fn write_reproduction_files(
     start: Instant,
     compute_time_s: f64,
 ) -> Result<Vec<PathBuf>, FilesError> {
-    std::fs::create_dir_all(out).map_err(|source| FilesError::Io {
-        action: "create",
-        path: out.to_path_buf(),
-        source,
-    })?;
     // 1. The tables.
-    let mut written: Vec<PathBuf> = Vec::new();
-    for (name, text) in [
-        ("table2.md", table2_markdown(reproduction)),
-        ("table2.csv", table2_csv(reproduction)),
-        ("table3.md", table3_markdown(reproduction)),
-        ("table3.csv", table3_csv(reproduction)),
-    ] {
-        written.push(write(&out.join(name), &text)?);
-    }
+    let mut written = write_text_files(
+        out,
+        &[
+            ("table2.md", &table2_markdown(reproduction)),
+            ("table2.csv", &table2_csv(reproduction)),
+            ("table3.md", &table3_markdown(reproduction)),
+            ("table3.csv", &table3_csv(reproduction)),
+        ],
+    )?;
     // 2. The figures of each preset, in parallel (each preset's files are its own).
     if figures {
         let per_preset: Vec<Vec<PathBuf>> = (0..reproduction.presets.len())
@@ -88,6 +83,28 @@ pub fn write_reproduction_files(
     let json = results_json(reproduction, wall_time_s, compute_time_s)?;
     written.push(write(&out.join("results.json"), &json)?);
     Ok(written)
+}
+
+/// Writes each `(name, text)` of `files` into `out` (created if missing) and returns their
+/// paths in that order: the tables of a reproduction, and the variant study's `variants.md`
+/// and `variants.json` (`flexarm reproduce --variants`).
+///
+/// # Errors
+/// [`FilesError`] naming the file or directory that could not be written.
+pub fn write_text_files(out: &Path, files: &[(&str, &str)]) -> Result<Vec<PathBuf>, FilesError> {
+    create_directory(out)?;
+    files
+        .iter()
+        .map(|(name, text)| write(&out.join(name), text))
+        .collect()
+}
+
+fn create_directory(out: &Path) -> Result<(), FilesError> {
+    std::fs::create_dir_all(out).map_err(|source| FilesError::Io {
+        action: "create",
+        path: out.to_path_buf(),
+        source,
+    })
 }
 
 fn write(path: &Path, text: &str) -> Result<PathBuf, FilesError> {

@@ -21,6 +21,7 @@ use model_spec::{DampingSpec, Experiment, Spec, TipLoadPreset};
 use serde::Serialize;
 
 use super::published::PaperStepRow;
+use super::report::{fixed, grams};
 use super::{reproduce, PresetReproduction, ReproduceError, ReproductionOptions, StepSummary};
 use crate::model::linearised::ModelKind;
 
@@ -442,15 +443,12 @@ pub fn variants_markdown(study: &VariantStudy) -> String {
         "| link | payload (g) | θ_i(end) (rad) | rise paper / repr. (s) | settling paper / repr. (s) | overshoot paper / repr. (%) |"
     );
     let _ = writeln!(out, "|---|---:|---:|---|---|---|");
-    let fixed = |value: Option<f64>, decimals: usize| {
-        value.map_or_else(|| "—".to_string(), |v| format!("{v:.decimals$}"))
-    };
     for row in &best.table2 {
         let _ = writeln!(
             out,
-            "| {} | {:.0} | {:.4} | {:.3} / {} | {:.3} / {} | {:.2} / {} |",
+            "| {} | {} | {:.4} | {:.3} / {} | {:.3} / {} | {:.2} / {} |",
             row.link + 1,
-            row.payload_kg * 1e3,
+            grams(row.payload_kg),
             row.reproduced.final_angle_rad,
             row.paper.rise_time_s,
             fixed(row.reproduced.rise_time_s, 3),
