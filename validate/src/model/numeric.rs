@@ -214,6 +214,35 @@ impl<const DOF: usize> NumericModel<DOF> {
         }
     }
 
+    /// `Σ_k w_k f(r_i(x_k))`, the quadrature over link `link` of a function `f` of its points
+    /// `r_i(x) = p_i + T_i [x, v_i(x)]`, `v_i(x) = Σ_j φ_ij(x) q_ij`, in the `pose` of
+    /// `coordinates` (the energies' link integrals).
+    fn link_quadrature<T: DualNum<f64> + Copy, R: DualNum<f64> + Copy>(
+        &self,
+        pose: &ArmPose<T>,
+        coordinates: &[T; DOF],
+        link: usize,
+        integrand: impl Fn(&[T; 2]) -> R,
+    ) -> R {
+        let samples = &self.links[link];
+        let modal = self.modal(coordinates, link);
+        let frame = &pose.frames[link];
+        let origin = &pose.origins[link];
+        let mut integral = R::from(0.0);
+        for ((&x, &weight), phi) in samples.nodes.iter().zip(&samples.weights).zip(&samples.phi) {
+            let deflection = modal
+                .iter()
+                .zip(phi)
+                .fold(T::from(0.0), |sum, (&q, &phi)| sum + q * phi);
+            let point = [
+                origin[0] + frame[0][0] * x + frame[0][1] * deflection,
+                origin[1] + frame[1][0] * x + frame[1][1] * deflection,
+            ];
+            integral += integrand(&point) * weight;
+        }
+        integral
+    }
+
     /// Kinetic energy `T(Q, Q̇)` in any scalar type `S` (MODEL.md "Energies").
     ///
     /// The velocities are the `ε` parts of the pose along the path `Q + Q̇ ε` (a `Dual<S>`),
@@ -232,25 +261,10 @@ impl<const DOF: usize> NumericModel<DOF> {
         let payload_rate = pose.payload_angle.eps;
         energy += speed_squared(&pose.tip) * (0.5 * self.payload_mass)
             + payload_rate * payload_rate * (0.5 * self.payload_inertia);
-        // Links: ½ ρ_i ∫ |ṙ_i(x)|² dx with r_i(x) = p_i + T_i [x, v_i(x)].
+        // Links: ½ ρ_i ∫ |ṙ_i(x)|² dx.
         for (link, samples) in self.links.iter().enumerate() {
-            let modal = self.modal(&path, link);
-            let frame = &pose.frames[link];
-            let origin = &pose.origins[link];
-            let mut integral = S::from(0.0);
-            for ((&x, &weight), phi) in samples.nodes.iter().zip(&samples.weights).zip(&samples.phi)
-            {
-                let deflection = modal
-                    .iter()
-                    .zip(phi)
-                    .fold(Dual::from_re(S::from(0.0)), |sum, (&q, &phi)| sum + q * phi);
-                let point = [
-                    origin[0] + frame[0][0] * x + frame[0][1] * deflection,
-                    origin[1] + frame[1][0] * x + frame[1][1] * deflection,
-                ];
-                integral += speed_squared(&point) * weight;
-            }
-            energy += integral * (0.5 * samples.density);
+            energy +=
+                self.link_quadrature(&pose, &path, link, speed_squared) * (0.5 * samples.density);
         }
         energy
     }
@@ -265,23 +279,7 @@ impl<const DOF: usize> NumericModel<DOF> {
         let mut moment = along_gravity(&pose.origins[1]) * self.motor2_mass
             + along_gravity(&pose.tip) * self.payload_mass;
         for (link, samples) in self.links.iter().enumerate() {
-            let modal = self.modal(q, link);
-            let frame = &pose.frames[link];
-            let origin = &pose.origins[link];
-            let mut integral = S::from(0.0);
-            for ((&x, &weight), phi) in samples.nodes.iter().zip(&samples.weights).zip(&samples.phi)
-            {
-                let deflection = modal
-                    .iter()
-                    .zip(phi)
-                    .fold(S::from(0.0), |sum, (&q, &phi)| sum + q * phi);
-                let point = [
-                    origin[0] + frame[0][0] * x + frame[0][1] * deflection,
-                    origin[1] + frame[1][0] * x + frame[1][1] * deflection,
-                ];
-                integral += along_gravity(&point) * weight;
-            }
-            moment += integral * samples.density;
+            moment += self.link_quadrature(&pose, q, link, along_gravity) * samples.density;
         }
         -moment
     }
