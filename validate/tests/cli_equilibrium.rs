@@ -4,7 +4,7 @@
 //! it with exit code 2.
 
 mod common;
-use common::{flexarm, json, numbers};
+use common::{flexarm, json, numbers, sorted_keys};
 
 const VERTICAL: &str = "model_spec/specs/vertical.toml";
 const G: f64 = 9.81;
@@ -21,13 +21,7 @@ fn json_has_the_documented_keys_and_shapes() {
         "3",
         "--json",
     ]);
-    let mut keys: Vec<&str> = document
-        .as_object()
-        .expect("an object")
-        .keys()
-        .map(String::as_str)
-        .collect();
-    keys.sort_unstable();
+    let keys = sorted_keys(&document);
     assert_eq!(
         keys,
         ["holding_torque", "q", "tip_deflection_m", "tip_positions"]

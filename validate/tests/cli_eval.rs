@@ -3,7 +3,7 @@
 //! wrong length is refused with the expected count (exit code 2).
 
 mod common;
-use common::{flexarm, json, numbers};
+use common::{flexarm, json, numbers, sorted_keys};
 
 use serde_json::Value;
 
@@ -32,13 +32,7 @@ const QDOT: &str = "0.8,-1.1,0.05,-0.02,0.03,0.01";
 #[test]
 fn json_has_exactly_the_documented_keys_and_shapes() {
     let document = json(&["eval", "--q", Q, "--qdot", QDOT, "--json"]);
-    let mut keys: Vec<&str> = document
-        .as_object()
-        .expect("an object")
-        .keys()
-        .map(String::as_str)
-        .collect();
-    keys.sort_unstable();
+    let keys = sorted_keys(&document);
     assert_eq!(
         keys,
         [

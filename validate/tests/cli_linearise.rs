@@ -3,21 +3,13 @@
 //! exit code 2.
 
 mod common;
-use common::{flexarm, json};
+use common::{flexarm, json, sorted_keys};
 
 #[test]
 fn json_at_rest_has_the_documented_keys_and_shapes() {
     let document = json(&["linearise", "--modes", "2", "--json"]);
-    let keys: Vec<&str> = document
-        .as_object()
-        .expect("an object")
-        .keys()
-        .map(String::as_str)
-        .collect();
-    let mut sorted = keys.clone();
-    sorted.sort_unstable();
     assert_eq!(
-        sorted,
+        sorted_keys(&document),
         [
             "A",
             "B",

@@ -2,22 +2,9 @@
 //! that follow the spec, and a bad spec is a clean error naming the field (exit code 2).
 
 mod common;
-use common::{flexarm, json};
+use common::{flexarm, json, sorted_keys};
 
 use std::path::PathBuf;
-
-use serde_json::Value;
-
-fn keys(value: &Value) -> Vec<&str> {
-    let mut keys: Vec<&str> = value
-        .as_object()
-        .expect("an object")
-        .keys()
-        .map(String::as_str)
-        .collect();
-    keys.sort_unstable();
-    keys
-}
 
 fn temporary_spec(name: &str, text: &str) -> PathBuf {
     let path = std::env::temp_dir().join(format!("flexarm_{}_{name}.toml", std::process::id()));
@@ -28,16 +15,16 @@ fn temporary_spec(name: &str, text: &str) -> PathBuf {
 #[test]
 fn json_has_exactly_the_documented_shape() {
     let document = json(&["modes", "--json"]);
-    assert_eq!(keys(&document), ["links"]);
+    assert_eq!(sorted_keys(&document), ["links"]);
     let links = document["links"].as_array().unwrap();
     assert_eq!(links.len(), 2);
     for link in links {
-        assert_eq!(keys(link), ["modes", "tip_inertia", "tip_mass"]);
+        assert_eq!(sorted_keys(link), ["modes", "tip_inertia", "tip_mass"]);
         let modes = link["modes"].as_array().unwrap();
         assert_eq!(modes.len(), 2, "the paper spec has two modes per link");
         for mode in modes {
             assert_eq!(
-                keys(mode),
+                sorted_keys(mode),
                 ["beta", "dphi_tip", "frequency_hz", "omega", "phi_tip"]
             );
             for key in ["beta", "dphi_tip", "frequency_hz", "omega", "phi_tip"] {
