@@ -153,27 +153,34 @@ fn two_payload_experiment(directory: &Path) -> PathBuf {
     experiment
 }
 
-#[test]
-fn the_linearised_model_is_reproduced_on_request_and_recorded_in_results() {
-    let directory = temporary_directory("reproduce_linearised");
-    let experiment = two_payload_experiment(&directory);
+/// `flexarm reproduce` with `options` on the two-payload experiment, into `<directory>/out`;
+/// asserts success and returns the output directory and the standard output.
+fn reproduce_two_payloads(directory: &Path, options: &[&str]) -> (PathBuf, String) {
+    let experiment = two_payload_experiment(directory);
     let out = directory.join("out");
-    let output = flexarm(&[
-        "reproduce",
-        "--model",
-        "linearised",
-        "--no-figures",
+    let mut args = vec!["reproduce"];
+    args.extend_from_slice(options);
+    args.extend([
         "--experiment",
         experiment.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
     ]);
+    let output = flexarm(&args);
     assert!(
         output.status.success(),
         "{}",
         String::from_utf8_lossy(&output.stderr)
     );
-    assert!(String::from_utf8_lossy(&output.stdout).contains("linearised model"));
+    (out, String::from_utf8_lossy(&output.stdout).into_owned())
+}
+
+#[test]
+fn the_linearised_model_is_reproduced_on_request_and_recorded_in_results() {
+    let directory = temporary_directory("reproduce_linearised");
+    let (out, stdout) =
+        reproduce_two_payloads(&directory, &["--model", "linearised", "--no-figures"]);
+    assert!(stdout.contains("linearised model"));
     let results: Value = serde_json::from_str(&read(&out, "results.json")).unwrap();
     assert_eq!(results["reproduction"]["model"], "linearised");
     let _ = std::fs::remove_dir_all(&directory);
@@ -182,26 +189,9 @@ fn the_linearised_model_is_reproduced_on_request_and_recorded_in_results() {
 #[test]
 fn variants_are_scored_and_written() {
     let directory = temporary_directory("reproduce_variants");
-    let experiment = two_payload_experiment(&directory);
-    let out = directory.join("out");
-    let output = flexarm(&[
-        "reproduce",
-        "--variants",
-        "--experiment",
-        experiment.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    let (out, stdout) = reproduce_two_payloads(&directory, &["--variants"]);
     let markdown = read(&out, "variants.md");
-    assert_eq!(
-        markdown,
-        String::from_utf8_lossy(&output.stdout)[..markdown.len()]
-    );
+    assert_eq!(markdown, stdout[..markdown.len()]);
     for text in [
         "| full | d = 0.1 √K | physical |",
         "| linearised | d = 0.1 √K | hinged |",
