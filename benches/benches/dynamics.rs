@@ -145,6 +145,54 @@ fn one_call_two_modes(c: &mut Criterion) {
     group.finish();
 }
 
+/// Criterion group of the calls in a dependent chain.
+const CHAINED_GROUP: &str = "chained";
+
+/// The same calls as `mass_matrix_and_bias` and `acceleration` for 2 modes per link, but each
+/// call's state depends on the previous call's result (`Q ← Q + 0 · result`, which leaves
+/// `Q` unchanged but makes the processor wait for the result), as every RK4 stage waits for
+/// the previous stage's `Q̈`. Independent calls overlap in the processor (the next call's
+/// trigonometry and closed form start while the solve of this one finishes); chained calls
+/// do not, so these medians are the latency that a run pays per stage. Also the chained
+/// `sin_cos` of the two angles.
+fn chained_two_modes(c: &mut Criterion) {
+    let model = paper_model(2).expect("the paper's spec with 2 modes per link is valid");
+    validate::with_model!(&model, DOF, |arm, matrices| {
+        let (q0, qd) = representative_state::<DOF>();
+        let force = matrices.generalised_force(TORQUE);
+        let mut group = c.benchmark_group(CHAINED_GROUP);
+        let mut q = q0;
+        group.bench_function("sin_cos", |b| {
+            b.iter(|| {
+                let trig = JointTrig::from_angles(q[0], q[1]);
+                q[0] = q[0] + 0.0 * (trig.sin[0] + trig.cos[1]);
+                q[1] = q[1] + 0.0 * (trig.sin[1] + trig.cos[0]);
+            })
+        });
+        let mut q = q0;
+        group.bench_function("mass_matrix_and_bias", |b| {
+            b.iter(|| {
+                let (mass, bias) = arm.mass_matrix_and_bias(&q, &qd);
+                for i in 0..DOF {
+                    q[i] = q[i] + 0.0 * (mass[i][i] + bias[i]);
+                }
+            })
+        });
+        let mut q = q0;
+        group.bench_function("acceleration", |b| {
+            b.iter(|| {
+                let qdd =
+                    joint_acceleration(&arm, &matrices, &q, &qd, &force).expect("regular state");
+                for i in 0..DOF {
+                    q[i] = q[i] + 0.0 * qdd[i];
+                }
+            })
+        });
+        group.finish();
+    })
+    .expect("the 2-mode module fits the paper's spec");
+}
+
 /// Short runs: the whole file takes about a minute.
 fn short_runs() -> Criterion {
     Criterion::default()
@@ -156,7 +204,7 @@ fn short_runs() -> Criterion {
 criterion_group! {
     name = dynamics_benches;
     config = short_runs();
-    targets = per_call, one_call_two_modes
+    targets = per_call, one_call_two_modes, chained_two_modes
 }
 
 fn main() {

@@ -121,26 +121,28 @@ impl Derivation {
 /// expressions of [`Derivation`] (through `c_i`, `s_i` for the joint angles, then reduced
 /// with `s_i² = 1 − c_i²` again).
 pub struct AccelerationJacobianTerms {
-    /// `∂(M(Q) w + h + G)_a/∂Q_k`, `[a][k]` (`∂G/∂Q` is the gravity stiffness).
+    /// `∂(M(Q) w + h)_a/∂Q_k`, `[a][k]`.
     pub by_coordinates: Vec<Vec<Atom>>,
     /// `∂h_a/∂Q̇_k`, `[a][k]`.
     pub by_rates: Vec<Vec<Atom>>,
+    /// The gravity stiffness `∂G_a/∂Q_k`, `[a][k]`.
+    pub gravity_stiffness: Vec<Vec<Atom>>,
 }
 
 impl AccelerationJacobianTerms {
-    /// The derivatives of `M w + h + G` by `Q` and of `h` by `Q̇`, one expression per entry.
-    /// `G` is part of the first: every caller of `∂(M w + h)/∂Q` linearises a model whose
-    /// bias includes gravity, and one function shares their subexpressions.
+    /// The derivatives of `M w + h` by `Q`, of `h` by `Q̇` and of `G` by `Q`, one expression
+    /// per entry. `∂G/∂Q` is kept apart from `∂(M w + h)/∂Q` so that the horizontal arm
+    /// (`g = 0`, where it vanishes) skips it, as forward dynamics skips `G`.
     pub fn new(s: &Symbols, d: &Derivation, w: &[Symbol]) -> AccelerationJacobianTerms {
         let dof = s.dof();
         let bias = d.bias();
         let generalised_inertia_and_bias: Vec<Atom> = d
             .mass_matrix
             .iter()
-            .zip(bias.iter().zip(&d.gravity_terms))
-            .map(|(row, (h, gravity))| {
+            .zip(&bias)
+            .map(|(row, h)| {
                 let inertia = sum(row.iter().zip(w).map(|(m, &w)| m * &Atom::var(w)));
-                (&(&inertia + h) + gravity).expand()
+                (&inertia + h).expand()
             })
             .collect();
         let by_coordinate = |e: &Atom, k: usize| {
@@ -150,15 +152,18 @@ impl AccelerationJacobianTerms {
                 coordinate_derivative(s, e, k).expand()
             }
         };
-        AccelerationJacobianTerms {
-            by_coordinates: generalised_inertia_and_bias
-                .iter()
+        let jacobian = |rows: &[Atom]| -> Vec<Vec<Atom>> {
+            rows.iter()
                 .map(|e| (0..dof).map(|k| by_coordinate(e, k)).collect())
-                .collect(),
+                .collect()
+        };
+        AccelerationJacobianTerms {
+            by_coordinates: jacobian(&generalised_inertia_and_bias),
             by_rates: bias
                 .iter()
                 .map(|h| (0..dof).map(|k| h.derivative(s.qd[k]).expand()).collect())
                 .collect(),
+            gravity_stiffness: jacobian(&d.gravity_terms),
         }
     }
 }

@@ -407,10 +407,11 @@ impl ClosedForms {
         );
     }
 
-    /// The exact derivatives of eq. 27 for the linearisation, in one function (one call is
-    /// faster than separate `∂h` and `∂(M w)` functions: they share subexpressions). Derived
-    /// after every other function is emitted, so that their text does not depend on this
-    /// work; the vector `w` is an input of this function alone.
+    /// The exact derivatives of eq. 27 for the linearisation: `∂(M w + h)/∂Q` and `∂h/∂Q̇` in
+    /// one function (one call is faster than separate `∂h` and `∂(M w)` functions: they
+    /// share subexpressions), and the gravity stiffness `∂G/∂Q` in its own, which the
+    /// horizontal arm skips. Derived after every other function is emitted, so that their
+    /// text does not depend on this work; the vector `w` is an input of the first alone.
     fn linearisation(&mut self, s: &Symbols, d: &Derivation) {
         let dof = self.dof;
         let w: Vec<Symbol> = (0..dof)
@@ -422,6 +423,7 @@ impl ClosedForms {
                 .flat_map(|a| (0..dof).map(move |k| format!("{name}[{a}][{k}]")))
                 .collect()
         };
+        let gravity_stiffness: Vec<Atom> = terms.gravity_stiffness.into_iter().flatten().collect();
         let mut exprs: Vec<Atom> = terms.by_coordinates.into_iter().flatten().collect();
         exprs.extend(terms.by_rates.into_iter().flatten());
         let mut outputs = matrix_outputs("by_q");
@@ -435,13 +437,21 @@ impl ClosedForms {
             }));
         self.push(
             "acceleration_jacobian_terms",
-            "Exact first derivatives of eq. 27 for its linearisation (Symbolica's `derivative` of the\nexpressions of [`mass_matrix_and_bias`] and [`gravity_terms`]): `by_q[a][k] = ∂(M(Q) w + h + G)_a/∂Q_k`\nand `by_qd[a][k] = ∂h_a/∂Q̇_k`. With `w = Q̈` these are the Jacobians of eq. 27 less `K`, `D`\n(what the state matrix `A` needs); with `w = 0`, `by_q = ∂(h + G)/∂Q`, so\n`∂(M w)/∂Q = by_q(w) − by_q(0)`, and at `Q̇ = 0` it is the gravity stiffness `∂G/∂Q`.\n\n- `w`: a vector of accelerations (rad/s², m/s²); `by_q`, `by_qd`: out, `DOF × DOF`.",
+            "Exact first derivatives of eq. 27 for its linearisation (Symbolica's `derivative` of the\nexpressions of [`mass_matrix_and_bias`]): `by_q[a][k] = ∂(M(Q) w + h)_a/∂Q_k` and\n`by_qd[a][k] = ∂h_a/∂Q̇_k`. With `w = Q̈` and [`gravity_stiffness`] added to `by_q` these are\nthe Jacobians of eq. 27 less `K`, `D` (what the state matrix `A` needs); with `w = 0`,\n`by_q = ∂h/∂Q`, so `∂(M w)/∂Q = by_q(w) − by_q(0)`.\n\n- `w`: a vector of accelerations (rad/s², m/s²); `by_q`, `by_qd`: out, `DOF × DOF`.",
             format!("{STATE_RATE}, w: &[{{S}}; DOF], by_q: &mut [[{{S}}; DOF]; DOF], by_qd: &mut [[{{S}}; DOF]; DOF]"),
             exprs,
             outputs,
             &[],
         );
         self.inputs.truncate(base_inputs);
+        self.push(
+            "gravity_stiffness",
+            "Gravity stiffness `∂G_a/∂Q_k` (Symbolica's `derivative` of [`gravity_terms`]), the gravity\npart of the linearisation's `∂Q̈/∂Q`; exactly zero for `gx = gy = 0`.\n\n- `stiffness`: out, `DOF × DOF`, N m / rad, N m / m, N / rad, N / m by block.",
+            format!("{STATE}, stiffness: &mut [[{{S}}; DOF]; DOF]"),
+            gravity_stiffness,
+            matrix_outputs("stiffness"),
+            &[],
+        );
     }
 }
 

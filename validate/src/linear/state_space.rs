@@ -37,7 +37,6 @@ use nalgebra::{DMatrix, SMatrix};
 
 use crate::linear::modal::ComplexEigenvalue;
 use crate::model::{Linearisable, ModelMatrices};
-use crate::simulate::solve::LdlFactor;
 use crate::simulate::{solve_accelerations, SimulationError};
 
 /// An operating point `(Q, Q̇, τ)` of the arm.
@@ -233,16 +232,24 @@ pub fn acceleration_jacobians<const DOF: usize, B: Linearisable<DOF>>(
     let force = matrices.generalised_force(point.tau);
     let solved = solve_accelerations(backend, matrices, &point.q, &point.qd, &force, 0.0)?;
     let qdd = solved.qdd;
-    let (by_q, by_qd) = backend.acceleration_jacobian_terms(&point.q, &point.qd, &qdd);
-    let mut by_q = -SMatrix::<f64, DOF, DOF>::from_fn(|i, j| by_q[i][j] + matrices.stiffness[i][j]);
-    let mut by_qd = -SMatrix::<f64, DOF, DOF>::from_fn(|i, j| by_qd[i][j] + matrices.damping[i][j]);
+    let (mut by_q, mut by_qd) = backend.acceleration_jacobian_terms(&point.q, &point.qd, &qdd);
+    for i in 0..DOF {
+        for j in 0..DOF {
+            by_q[i][j] = -(by_q[i][j] + matrices.stiffness[i][j]);
+            by_qd[i][j] = -(by_qd[i][j] + matrices.damping[i][j]);
+        }
+    }
     let unit_torques = [[1.0, 0.0], [0.0, 1.0]];
     let input_columns: [[f64; DOF]; 2] =
         unit_torques.map(|torque| matrices.generalised_force(torque));
-    let mut by_tau = SMatrix::<f64, DOF, 2>::from_fn(|i, j| input_columns[j][i]);
-    solve_columns(&solved.mass_factor, &mut by_q);
-    solve_columns(&solved.mass_factor, &mut by_qd);
-    solve_columns(&solved.mass_factor, &mut by_tau);
+    let mut by_tau: [[f64; 2]; DOF] =
+        std::array::from_fn(|i| [input_columns[0][i], input_columns[1][i]]);
+    solved.mass_factor.solve_columns_in_place(&mut by_q);
+    solved.mass_factor.solve_columns_in_place(&mut by_qd);
+    solved.mass_factor.solve_columns_in_place(&mut by_tau);
+    let by_q = SMatrix::<f64, DOF, DOF>::from_fn(|i, j| by_q[i][j]);
+    let by_qd = SMatrix::<f64, DOF, DOF>::from_fn(|i, j| by_qd[i][j]);
+    let by_tau = SMatrix::<f64, DOF, 2>::from_fn(|i, j| by_tau[i][j]);
     let finite = |m: &[f64]| m.iter().all(|v| v.is_finite());
     if !(finite(by_q.as_slice()) && finite(by_qd.as_slice()) && finite(by_tau.as_slice())) {
         return Err(LinearisationError::NotFiniteDerivative {
@@ -255,19 +262,6 @@ pub fn acceleration_jacobians<const DOF: usize, B: Linearisable<DOF>>(
         by_qd,
         by_tau,
     })
-}
-
-/// `X ← M⁻¹ X`, column by column, with the factor of `M`.
-fn solve_columns<const DOF: usize, const C: usize>(
-    mass_factor: &LdlFactor<f64, DOF>,
-    columns: &mut SMatrix<f64, DOF, C>,
-) {
-    for mut column in columns.column_iter_mut() {
-        let solved = mass_factor.solve(&std::array::from_fn(|i| column[i]));
-        for (entry, value) in column.iter_mut().zip(solved) {
-            *entry = value;
-        }
-    }
 }
 
 /// `A` (`2 DOF × 2 DOF`) and `B` (`2 DOF × 2`) at `point`, from [`acceleration_jacobians`].

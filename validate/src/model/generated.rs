@@ -324,15 +324,23 @@ macro_rules! generated_backend {
             ) {
                 let mut mass = [[0.0; generated::$module::DOF]; generated::$module::DOF];
                 let mut bias = [0.0; generated::$module::DOF];
+                self.mass_matrix_and_bias_into(q, qd, &mut mass, &mut bias);
+                (mass, bias)
+            }
+
+            /// The generated `mass_matrix_and_bias` writes straight into `mass` and `bias`;
+            /// `gravity_terms` is added only when the spec has gravity (it is exactly zero
+            /// without).
+            #[inline]
+            fn mass_matrix_and_bias_into(
+                &self,
+                q: &[f64; generated::$module::DOF],
+                qd: &[f64; generated::$module::DOF],
+                mass: &mut [[f64; generated::$module::DOF]; generated::$module::DOF],
+                bias: &mut [f64; generated::$module::DOF],
+            ) {
                 let trig = joint_trig(q);
-                generated::$module::mass_matrix_and_bias(
-                    &self.params,
-                    q,
-                    qd,
-                    &trig,
-                    &mut mass,
-                    &mut bias,
-                );
+                generated::$module::mass_matrix_and_bias(&self.params, q, qd, &trig, mass, bias);
                 if self.has_gravity {
                     let mut gravity = [0.0; generated::$module::DOF];
                     generated::$module::gravity_terms(&self.params, q, &trig, &mut gravity);
@@ -340,7 +348,6 @@ macro_rules! generated_backend {
                         *h += g;
                     }
                 }
-                (mass, bias)
             }
 
             fn kinetic_energy(
@@ -399,7 +406,9 @@ macro_rules! generated_backend {
         }
 
         impl Linearisable<{ generated::$module::DOF }> for $name {
-            /// The closed-form `acceleration_jacobian_terms` (symbolic derivatives).
+            /// The closed-form `acceleration_jacobian_terms` (symbolic derivatives), plus the
+            /// closed-form `gravity_stiffness` when the spec has gravity (it is exactly zero
+            /// without).
             fn acceleration_jacobian_terms(
                 &self,
                 q: &[f64; generated::$module::DOF],
@@ -411,15 +420,25 @@ macro_rules! generated_backend {
             ) {
                 let mut by_q = [[0.0; generated::$module::DOF]; generated::$module::DOF];
                 let mut by_qd = [[0.0; generated::$module::DOF]; generated::$module::DOF];
+                let trig = joint_trig(q);
                 generated::$module::acceleration_jacobian_terms(
                     &self.params,
                     q,
                     qd,
-                    &joint_trig(q),
+                    &trig,
                     w,
                     &mut by_q,
                     &mut by_qd,
                 );
+                if self.has_gravity {
+                    let mut stiffness = [[0.0; generated::$module::DOF]; generated::$module::DOF];
+                    generated::$module::gravity_stiffness(&self.params, q, &trig, &mut stiffness);
+                    for (row, gravity_row) in by_q.iter_mut().zip(&stiffness) {
+                        for (entry, gravity) in row.iter_mut().zip(gravity_row) {
+                            *entry += gravity;
+                        }
+                    }
+                }
                 (by_q, by_qd)
             }
 

@@ -64,6 +64,19 @@ pub trait Dynamics<const DOF: usize>: Sync {
         }
         (self.mass_matrix(q), h)
     }
+    /// [`Dynamics::mass_matrix_and_bias`] written into the caller's `mass` and `bias`, every
+    /// entry overwritten: what each RK4 stage evaluates, so a backend that writes in place
+    /// (the generated ones) saves copying `M` and `h` out through return values.
+    #[inline]
+    fn mass_matrix_and_bias_into(
+        &self,
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        mass: &mut [[f64; DOF]; DOF],
+        bias: &mut [f64; DOF],
+    ) {
+        (*mass, *bias) = self.mass_matrix_and_bias(q, qd);
+    }
     /// Kinetic energy `T(Q, Q̇)`, J.
     fn kinetic_energy(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> f64;
     /// Potential energy `U = U_e + U_g`: the strain energy `½ qᵀ K q` plus the gravity

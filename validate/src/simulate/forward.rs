@@ -42,7 +42,8 @@ pub fn joint_acceleration<const DOF: usize, B: Dynamics<DOF>>(
 }
 
 /// [`joint_acceleration`], keeping the factor of `M`: one evaluation of `M` and `h`
-/// (`mass_matrix_and_bias`), then [`acceleration_from_terms`].
+/// (`mass_matrix_and_bias_into`, into this function's own arrays), then
+/// [`acceleration_from_terms`].
 ///
 /// # Errors
 /// [`SimulationError::NotFinite`] for a non-finite `M`, `h` or `Q̈`,
@@ -56,7 +57,9 @@ pub fn solve_accelerations<const DOF: usize, B: Dynamics<DOF>>(
     force: &[f64; DOF],
     time: f64,
 ) -> Result<Accelerations<DOF>, SimulationError> {
-    let (mass, bias) = backend.mass_matrix_and_bias(q, qd);
+    let mut mass = [[0.0; DOF]; DOF];
+    let mut bias = [0.0; DOF];
+    backend.mass_matrix_and_bias_into(q, qd, &mut mass, &mut bias);
     acceleration_from_terms(matrices, (&mass, &bias), (q, qd), force, time)
 }
 

@@ -135,6 +135,39 @@ impl<S: FactorScalar, const DOF: usize> LdlFactor<S, DOF> {
                 .fold(head[i], |value, (row, &x)| value - row[i] * x);
         }
     }
+
+    /// `X ← M⁻¹ X` for `C` right-hand sides at once, `X` row-major (`x[i][c]` is entry `i`
+    /// of column `c`): the substitutions of [`LdlFactor::solve_in_place`] on whole rows, in
+    /// the same order for every column (so each column has exactly the bits of its own
+    /// solve), with the columns' independent chains side by side for the processor to
+    /// overlap.
+    #[inline(always)]
+    pub fn solve_columns_in_place<const C: usize>(&self, x: &mut [[S; C]; DOF]) {
+        for i in 0..DOF {
+            let (solved, rest) = x.split_at_mut(i);
+            let row = &mut rest[0];
+            for (&l, solved_row) in self.lower[i][..i].iter().zip(solved.iter()) {
+                for (value, &y) in row.iter_mut().zip(solved_row) {
+                    *value = *value - l * y;
+                }
+            }
+        }
+        for (row, &inverse) in x.iter_mut().zip(&self.inverse_pivots) {
+            for value in row.iter_mut() {
+                *value = *value * inverse;
+            }
+        }
+        for i in (0..DOF).rev() {
+            let (head, solved) = x.split_at_mut(i + 1);
+            let row = &mut head[i];
+            for (lower_row, solved_row) in self.lower[i + 1..].iter().zip(solved.iter()) {
+                let l = lower_row[i];
+                for (value, &x) in row.iter_mut().zip(solved_row) {
+                    *value = *value - l * x;
+                }
+            }
+        }
+    }
 }
 
 #[cfg(test)]
@@ -196,6 +229,27 @@ mod tests {
         solutions_agree_with_nalgebra::<4>();
         solutions_agree_with_nalgebra::<6>();
         solutions_agree_with_nalgebra::<8>();
+    }
+
+    #[test]
+    fn many_columns_at_once_have_the_bits_of_their_own_solves() {
+        let mut rng = Uniform(0xc015);
+        let mass = random_spd::<6>(&mut rng);
+        let factor = LdlFactor::new(&mass).expect("positive definite");
+        let columns: [[f64; 6]; 5] = std::array::from_fn(|_| std::array::from_fn(|_| rng.next()));
+        let mut rows: [[f64; 5]; 6] =
+            std::array::from_fn(|i| std::array::from_fn(|c| columns[c][i]));
+        factor.solve_columns_in_place(&mut rows);
+        for (c, column) in columns.iter().enumerate() {
+            let solved = factor.solve(column);
+            for i in 0..6 {
+                assert_eq!(
+                    rows[i][c].to_bits(),
+                    solved[i].to_bits(),
+                    "column {c}, entry {i}"
+                );
+            }
+        }
     }
 
     #[test]
