@@ -1,12 +1,16 @@
 //! `A` and `B` of the exact linearisation at the representative state, 2 modes per link, by
 //! four routes side by side in one run (criterion group `state_matrices`):
 //! - `generated`: the product, `validate::linear::state_space::state_matrices` (closed-form
-//!   `acceleration_jacobian_terms` from codegen's symbolic derivatives, one Cholesky solve);
+//!   `acceleration_jacobian_terms` and, with gravity, `gravity_stiffness` from codegen's
+//!   symbolic derivatives, one `L D Lᵀ` of `M` for all columns); `generated_into` is the same
+//!   into reused `A`, `B` (`state_matrices_into`, no allocation);
 //! - `generated_dual`: forward-mode AD (num-dual, two passes with 5 and 6 directions) through
 //!   the scalar-generic `generated::modes2::generic::mass_matrix_and_bias` — the alternative
 //!   the design decision measured (ARCHITECTURE.md);
 //! - `numeric_dual`: num-dual through the numeric energy-based model's `Q̈`;
-//! - `central_differences`: central differences of the generated `Q̈` (`2 DOF + 2` pairs).
+//! - `central_differences`: central differences of the generated `Q̈` (`2 DOF + 2` pairs);
+//! - and, as the yardstick that carries between machines, one `mass_matrix_and_bias` of the
+//!   same backend at the same state (`Dynamics::mass_matrix_and_bias`, trig included).
 //!
 //! `cargo bench -p benches --bench linearise`
 
@@ -19,19 +23,25 @@ use generated::modes2::{generic, Params, DOF};
 use generated::JointTrig;
 use nalgebra::{DMatrix, SMatrix, SVector};
 use num_dual::{Derivative, DualNum, DualSVec64};
-use validate::linear::state_space::{acceleration_jacobians, state_matrices, OperatingPoint};
+use validate::linear::state_space::{
+    acceleration_jacobians, state_matrices, state_matrices_into, OperatingPoint,
+};
 use validate::model::generated::GeneratedModes2;
 use validate::model::numeric::NumericModel;
-use validate::model::{Linearisable, ModelMatrices};
+use validate::model::{Dynamics, Linearisable, ModelMatrices};
 use validate::simulate::joint_acceleration;
 
 /// The routes, in the order of the printed table.
-const ROUTES: [&str; 4] = [
+const ROUTES: [&str; 5] = [
     "generated",
+    "generated_into",
     "generated_dual",
     "numeric_dual",
     "central_differences",
 ];
+
+/// The yardstick in the `state_matrices` group: `M` and `h` at the same state.
+const MASS_AND_BIAS: &str = "mass_matrix_and_bias";
 
 /// Motor torques of the operating point, N m.
 const TORQUE: [f64; 2] = [0.2, -0.1];
@@ -181,11 +191,28 @@ fn state_matrices_two_modes(c: &mut Criterion) {
     group.bench_function(BenchmarkId::new("generated", 2), |bench| {
         bench.iter(|| state_matrices(&backend, &matrices, black_box(&point)))
     });
+    // The same into reused `A`, `B` (`state_matrices_into`): what a loop over many points
+    // pays, without the two allocations.
+    let (mut a_reused, mut b_reused) =
+        (DMatrix::zeros(2 * DOF, 2 * DOF), DMatrix::zeros(2 * DOF, 2));
+    group.bench_function(BenchmarkId::new("generated_into", 2), |bench| {
+        bench.iter(|| {
+            state_matrices_into(
+                &backend,
+                &matrices,
+                black_box(&point),
+                (&mut a_reused, &mut b_reused),
+            )
+        })
+    });
     group.bench_function(BenchmarkId::new("generated_dual", 2), |bench| {
         bench.iter(|| generated_dual(&params, &matrices, black_box(&point)))
     });
     group.bench_function(BenchmarkId::new("central_differences", 2), |bench| {
         bench.iter(|| central_differences(&backend, &matrices, black_box(&point)))
+    });
+    group.bench_function(BenchmarkId::new(MASS_AND_BIAS, 2), |bench| {
+        bench.iter(|| backend.mass_matrix_and_bias(black_box(&q), &qd))
     });
     group.sample_size(10);
     group.bench_function(BenchmarkId::new("numeric_dual", 2), |bench| {
@@ -247,6 +274,14 @@ fn main() {
             };
             let shown = median.map_or("not measured".to_string(), format_duration);
             println!("| {route} | {shown} | {ratio} |");
+        }
+        let yardstick = criterion_median_ns("state_matrices", MASS_AND_BIAS, "2", start);
+        if let (Some(m), Some(g)) = (yardstick, generated) {
+            println!(
+                "\n`mass_matrix_and_bias` {}: the generated A, B take {:.1}× as long",
+                format_duration(m),
+                g / m
+            );
         }
     }
 }

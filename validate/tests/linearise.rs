@@ -18,7 +18,8 @@ use model_spec::{ModalModel, Spec, TipLoadPreset};
 use nalgebra::DMatrix;
 use validate::linear::modal::{ComplexEigenvalue, HubCondition, LinearisedModel};
 use validate::linear::state_space::{
-    acceleration_jacobians, linearise, AccelerationJacobians, OperatingPoint, Output, StateSpace,
+    acceleration_jacobians, linearise, state_matrices, state_matrices_into, AccelerationJacobians,
+    OperatingPoint, Output, StateSpace,
 };
 use validate::model::numeric::NumericModel;
 use validate::model::{Dynamics, ModelMatrices};
@@ -358,6 +359,31 @@ fn zero_order_hold_reproduces_a_fine_rk4_step_response_of_the_lti_model() {
     }
     println!("ZOH vs RK4 over 0.2 s: {worst:.2e}");
     assert!(worst <= 1e-9, "{worst:e}");
+}
+
+#[test]
+fn state_matrices_into_reused_buffers_equals_state_matrices() {
+    let model = model(2, TipLoadPreset::Physical);
+    with_model!(&model, DOF, |arm, matrices| {
+        let mut rng = SplitMix64(0x1a7e);
+        // Buffers of the wrong shape, then reused ones full of the previous point's values.
+        let (mut a, mut b) = (DMatrix::from_element(3, 5, f64::NAN), DMatrix::zeros(1, 1));
+        for _ in 0..5 {
+            let point = random_point::<DOF>(&mut rng);
+            state_matrices_into(&arm, &matrices, &point, (&mut a, &mut b)).expect("regular point");
+            let (a_new, b_new) = state_matrices(&arm, &matrices, &point).expect("regular point");
+            assert_eq!((a.shape(), b.shape()), ((2 * DOF, 2 * DOF), (2 * DOF, 2)));
+            assert!(a
+                .iter()
+                .zip(a_new.iter())
+                .all(|(x, y)| x.to_bits() == y.to_bits()));
+            assert!(b
+                .iter()
+                .zip(b_new.iter())
+                .all(|(x, y)| x.to_bits() == y.to_bits()));
+        }
+    })
+    .expect("the 2-mode module fits");
 }
 
 #[test]

@@ -273,24 +273,48 @@ pub fn state_matrices<const DOF: usize, B: Linearisable<DOF>>(
     matrices: &ModelMatrices<DOF>,
     point: &OperatingPoint<DOF>,
 ) -> Result<(DMatrix<f64>, DMatrix<f64>), LinearisationError> {
+    let mut a = DMatrix::zeros(2 * DOF, 2 * DOF);
+    let mut b = DMatrix::zeros(2 * DOF, 2);
+    state_matrices_into(backend, matrices, point, (&mut a, &mut b))?;
+    Ok((a, b))
+}
+
+/// [`state_matrices`] written into the caller's `A` and `B` (resized to `2 DOF × 2 DOF` and
+/// `2 DOF × 2` if they have another shape, then every entry overwritten), so that a loop
+/// that linearises at many points (an optimiser, a gain schedule) allocates nothing.
+///
+/// # Errors
+/// As [`acceleration_jacobians`]; `A` and `B` are then unchanged.
+pub fn state_matrices_into<const DOF: usize, B: Linearisable<DOF>>(
+    backend: &B,
+    matrices: &ModelMatrices<DOF>,
+    point: &OperatingPoint<DOF>,
+    (a, b): (&mut DMatrix<f64>, &mut DMatrix<f64>),
+) -> Result<(), LinearisationError> {
     let jacobians = acceleration_jacobians(backend, matrices, point)?;
-    Ok(assemble_state_matrices(&jacobians))
+    assemble_state_matrices(&jacobians, a, b);
+    Ok(())
 }
 
 /// `A = [[0, I], [∂Q̈/∂Q, ∂Q̈/∂Q̇]]`, `B = [[0], [∂Q̈/∂τ]]`.
 fn assemble_state_matrices<const DOF: usize>(
     jacobians: &AccelerationJacobians<DOF>,
-) -> (DMatrix<f64>, DMatrix<f64>) {
-    let mut a = DMatrix::zeros(2 * DOF, 2 * DOF);
-    for i in 0..DOF {
-        a[(i, DOF + i)] = 1.0;
+    a: &mut DMatrix<f64>,
+    b: &mut DMatrix<f64>,
+) {
+    if a.shape() != (2 * DOF, 2 * DOF) {
+        *a = DMatrix::zeros(2 * DOF, 2 * DOF);
     }
+    if b.shape() != (2 * DOF, 2) {
+        *b = DMatrix::zeros(2 * DOF, 2);
+    }
+    a.view_mut((0, 0), (DOF, DOF)).fill(0.0);
+    a.view_mut((0, DOF), (DOF, DOF)).fill_with_identity();
     a.view_mut((DOF, 0), (DOF, DOF)).copy_from(&jacobians.by_q);
     a.view_mut((DOF, DOF), (DOF, DOF))
         .copy_from(&jacobians.by_qd);
-    let mut b = DMatrix::zeros(2 * DOF, 2);
+    b.view_mut((0, 0), (DOF, 2)).fill(0.0);
     b.view_mut((DOF, 0), (DOF, 2)).copy_from(&jacobians.by_tau);
-    (a, b)
 }
 
 /// A continuous-time linear model `δẋ = A δx + B δu`, `δy = C δx + D δu` with named
@@ -354,7 +378,8 @@ pub fn linearise<const DOF: usize, B: Linearisable<DOF>>(
 ) -> Result<StateSpace, LinearisationError> {
     let modes = model.modes_per_link();
     let jacobians = acceleration_jacobians(backend, matrices, point)?;
-    let (a, b) = assemble_state_matrices(&jacobians);
+    let (mut a, mut b) = (DMatrix::zeros(2 * DOF, 2 * DOF), DMatrix::zeros(2 * DOF, 2));
+    assemble_state_matrices(&jacobians, &mut a, &mut b);
     let tips = backend.tip_jacobians(&point.q);
     let accelerations =
         backend.transverse_acceleration_jacobians(&point.q, &point.qd, &jacobians.qdd);
