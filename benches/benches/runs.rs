@@ -129,8 +129,21 @@ fn state_only_run(c: &mut Criterion) {
             .expect("the paper's run completes")
         })
     });
+    // The yardstick that carries between machines: issue 11 set its targets where this call
+    // took 132 ns, so the targets are 4 ms / 132 ns and 4.5 ms / 132 ns of it.
+    let (q, qd) = benches::representative_state::<6>();
+    group.bench_function(BenchmarkId::new(YARDSTICK, 2), |b| {
+        b.iter(|| arm.mass_matrix_and_bias(black_box(&q), &qd))
+    });
     group.finish();
 }
+
+/// `mass_matrix_and_bias` in the state-only group, measured right after the run.
+const YARDSTICK: &str = "mass_matrix_and_bias";
+
+/// Issue 11's targets for the 5 s runs in units of the yardstick: (group, target ms) on a
+/// machine where `mass_matrix_and_bias` took 132 ns.
+const RUN_TARGETS: [(&str, f64); 2] = [(RUN_GROUP, 4.5), (STATE_RUN_GROUP, 4.0)];
 
 /// The reproduction's paper runs, 2 modes per link (every payload of the paper's experiment
 /// × every tip-load preset, the models built beforehand), by `simulate_batch` and one after
@@ -255,6 +268,20 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     if measuring(&args) {
         print_ratios(&[RUN_GROUP], &[1, 2], start);
+        if let Some(yardstick) = criterion_median_ns(STATE_RUN_GROUP, YARDSTICK, "2", start) {
+            println!();
+            for (group, target_ms) in RUN_TARGETS {
+                if let Some(run) = criterion_median_ns(group, "generated", "2", start) {
+                    println!(
+                        "{group}/generated/2: {:.2} ms = {:.0} × mass_matrix_and_bias ({yardstick:.0} ns); \
+                         target {target_ms} ms / 132 ns = {:.0} ×",
+                        run * 1e-6,
+                        run / yardstick,
+                        target_ms * 1e6 / 132.0
+                    );
+                }
+            }
+        }
         println!();
         for function in ["f64x4_lanes", "f64_one_at_a_time"] {
             if let Some(median) = criterion_median_ns(LANES_GROUP, function, "", start) {

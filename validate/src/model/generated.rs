@@ -9,7 +9,9 @@ use model_spec::ModalModel;
 use nalgebra::SVector;
 use num_dual::{Derivative, DualNum, DualSVec64};
 
-use crate::model::{Dynamics, Linearisable, ModelMatrices, TransverseAccelerationJacobian};
+use crate::model::{
+    Dynamics, Linearisable, ModelMatrices, SampleOutputs, TransverseAccelerationJacobian,
+};
 
 /// The `generated` crate, re-exported so that [`with_model!`] expands in crates that do not
 /// depend on it.
@@ -375,7 +377,41 @@ macro_rules! generated_backend {
                 qd: &[f64; generated::$module::DOF],
                 qdd: &[f64; generated::$module::DOF],
             ) -> [[f64; 2]; 2] {
+                self.tip_accelerations_with(q, qd, qdd, &joint_trig(q))
+            }
+
+            fn link_normals(&self, q: &[f64; generated::$module::DOF]) -> [[f64; 2]; 2] {
+                self.link_normals_with(q, &joint_trig(q))
+            }
+
+            /// One evaluation of the angles' trigonometry for all four outputs.
+            fn sample_outputs(
+                &self,
+                q: &[f64; generated::$module::DOF],
+                qd: &[f64; generated::$module::DOF],
+                qdd: &[f64; generated::$module::DOF],
+            ) -> SampleOutputs {
                 let trig = joint_trig(q);
+                let kinetic = generated::$module::kinetic_energy(&self.params, q, qd, &trig);
+                let potential = generated::$module::potential_energy(&self.params, q, &trig);
+                SampleOutputs {
+                    tip_accelerations: self.tip_accelerations_with(q, qd, qdd, &trig),
+                    link_normals: self.link_normals_with(q, &trig),
+                    energy: kinetic + potential,
+                }
+            }
+        }
+
+        impl $name {
+            /// [`Dynamics::tip_accelerations`] with the angles' trigonometry given.
+            fn tip_accelerations_with(
+                &self,
+                q: &[f64; generated::$module::DOF],
+                qd: &[f64; generated::$module::DOF],
+                qdd: &[f64; generated::$module::DOF],
+                trig: &generated::JointTrig,
+            ) -> [[f64; 2]; 2] {
+                let trig = *trig;
                 let mut jacobians = [[[0.0; generated::$module::DOF]; 2]; 2];
                 let mut velocity_products = [[0.0; 2]; 2];
                 generated::$module::tip_jacobians(&self.params, q, &trig, &mut jacobians);
@@ -398,9 +434,14 @@ macro_rules! generated_backend {
                 })
             }
 
-            fn link_normals(&self, q: &[f64; generated::$module::DOF]) -> [[f64; 2]; 2] {
+            /// [`Dynamics::link_normals`] with the angles' trigonometry given.
+            fn link_normals_with(
+                &self,
+                q: &[f64; generated::$module::DOF],
+                trig: &generated::JointTrig,
+            ) -> [[f64; 2]; 2] {
                 let mut normals = [[0.0; 2]; 2];
-                generated::$module::link_normals(&self.params, q, &joint_trig(q), &mut normals);
+                generated::$module::link_normals(&self.params, q, trig, &mut normals);
                 normals
             }
         }
@@ -566,6 +607,52 @@ macro_rules! with_models {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The fused per-sample outputs and the in-place `M`, `h` are the separate calls, bit for
+    /// bit (the same generated functions on the same trigonometry), with and without gravity.
+    #[test]
+    fn fused_calls_have_the_bits_of_the_separate_ones() {
+        let bits = |values: &[f64]| values.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        for acceleration in [0.0, 9.81] {
+            let mut spec = model_spec::Spec::paper()
+                .with_payload_mass(0.1)
+                .expect("payload");
+            spec.gravity.acceleration = acceleration;
+            let model = model_spec::ModalModel::new(&spec).expect("mode shapes");
+            let arm = GeneratedModes2::new(&model).expect("2 modes per link");
+            let q = [0.7, -0.4, 3e-3, -4e-4, 2e-3, 5e-4];
+            let qd = [1.3, -0.9, -0.05, 0.1, -0.2, 0.02];
+            let qdd = [2.0, -1.0, 3.0, -20.0, 5.0, 40.0];
+            let fused = arm.sample_outputs(&q, &qd, &qdd);
+            let separate = SampleOutputs {
+                tip_accelerations: arm.tip_accelerations(&q, &qd, &qdd),
+                link_normals: arm.link_normals(&q),
+                energy: arm.kinetic_energy(&q, &qd) + arm.potential_energy(&q),
+            };
+            assert_eq!(fused.energy.to_bits(), separate.energy.to_bits());
+            assert_eq!(
+                bits(fused.tip_accelerations.as_flattened()),
+                bits(separate.tip_accelerations.as_flattened())
+            );
+            assert_eq!(
+                bits(fused.link_normals.as_flattened()),
+                bits(separate.link_normals.as_flattened())
+            );
+            let (mass, bias) = arm.mass_matrix_and_bias(&q, &qd);
+            let (mut mass_into, mut bias_into) = ([[f64::NAN; 6]; 6], [f64::NAN; 6]);
+            arm.mass_matrix_and_bias_into(&q, &qd, &mut mass_into, &mut bias_into);
+            assert_eq!(bits(mass.as_flattened()), bits(mass_into.as_flattened()));
+            assert_eq!(bits(&bias), bits(&bias_into));
+            let terms: [f64; 6] = std::array::from_fn(|i| {
+                arm.rigid_and_coupling_terms(&q, &qd).0[i]
+                    + arm.rigid_and_coupling_terms(&q, &qd).1[i]
+            });
+            let gravity = arm.gravity_terms(&q);
+            for i in 0..6 {
+                assert!((bias[i] - (terms[i] + gravity[i])).abs() <= 1e-12 * (1.0 + bias[i].abs()));
+            }
+        }
+    }
 
     #[test]
     fn supported_counts_read_as_a_list_with_or() {

@@ -89,6 +89,27 @@ pub trait Dynamics<const DOF: usize>: Sync {
         -> [[f64; 2]; 2];
     /// Unit normals `n_i = T_i e_y / |T_i e_y|` of link 1 and link 2 (MODEL.md, Table III).
     fn link_normals(&self, q: &[f64; DOF]) -> [[f64; 2]; 2];
+    /// What a run records per sample besides the state, at `(Q, Q̇)` with accelerations
+    /// `Q̈`: the values of [`Dynamics::tip_accelerations`], [`Dynamics::link_normals`] and
+    /// `T + U` together (a backend may share the trigonometry of the angles between them).
+    fn sample_outputs(&self, q: &[f64; DOF], qd: &[f64; DOF], qdd: &[f64; DOF]) -> SampleOutputs {
+        SampleOutputs {
+            tip_accelerations: self.tip_accelerations(q, qd, qdd),
+            link_normals: self.link_normals(q),
+            energy: self.kinetic_energy(q, qd) + self.potential_energy(q),
+        }
+    }
+}
+
+/// The per-sample outputs of [`Dynamics::sample_outputs`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SampleOutputs {
+    /// `p̈_2`, `p̈_3`, m/s².
+    pub tip_accelerations: [[f64; 2]; 2],
+    /// `n_1`, `n_2`.
+    pub link_normals: [[f64; 2]; 2],
+    /// Total energy `T + U`, J.
+    pub energy: f64,
 }
 
 /// The constant matrices of eq. 27, in the full `DOF × DOF` coordinates (rigid rows and columns

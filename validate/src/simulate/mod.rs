@@ -31,7 +31,7 @@ pub use solve::{LdlFactor, NotPositiveDefinite};
 pub use stability::{max_stable_step, rk4_step_limit, stability_limit_of, StabilityLimit};
 
 use crate::linear::modal::{ComplexEigenvalue, ModalError};
-use crate::model::{Dynamics, ModelMatrices};
+use crate::model::{Dynamics, ModelMatrices, SampleOutputs};
 use model_spec::{SpecError, Torque};
 use torque::held_over_step;
 
@@ -397,12 +397,11 @@ where
         trajectory.qd.push(qd);
         trajectory.torque.push(held_torque);
         if full {
+            let outputs = backend.sample_outputs(&q, &qd, &qdd);
             trajectory
                 .tip_acceleration
-                .push(transverse_tip_acceleration(backend, &q, &qd, &qdd));
-            trajectory
-                .energy
-                .push(backend.kinetic_energy(&q, &qd) + backend.potential_energy(&q));
+                .push(transverse_components(&outputs));
+            trajectory.energy.push(outputs.energy);
         }
         if k == steps {
             break;
@@ -416,14 +415,8 @@ where
 }
 
 /// `[n_1ᵀ p̈_2, n_2ᵀ p̈_3]`.
-fn transverse_tip_acceleration<const DOF: usize, B: Dynamics<DOF>>(
-    backend: &B,
-    q: &[f64; DOF],
-    qd: &[f64; DOF],
-    qdd: &[f64; DOF],
-) -> [f64; 2] {
-    let accelerations = backend.tip_accelerations(q, qd, qdd);
-    let normals = backend.link_normals(q);
+fn transverse_components(outputs: &SampleOutputs) -> [f64; 2] {
+    let (accelerations, normals) = (&outputs.tip_accelerations, &outputs.link_normals);
     [0, 1].map(|link| {
         normals[link][0] * accelerations[link][0] + normals[link][1] * accelerations[link][1]
     })
