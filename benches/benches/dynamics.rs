@@ -165,8 +165,8 @@ fn chained_two_modes(c: &mut Criterion) {
         group.bench_function("sin_cos", |b| {
             b.iter(|| {
                 let trig = JointTrig::from_angles(q[0], q[1]);
-                q[0] = q[0] + 0.0 * (trig.sin[0] + trig.cos[1]);
-                q[1] = q[1] + 0.0 * (trig.sin[1] + trig.cos[0]);
+                q[0] += 0.0 * (trig.sin[0] + trig.cos[1]);
+                q[1] += 0.0 * (trig.sin[1] + trig.cos[0]);
             })
         });
         let mut q = q0;
@@ -174,7 +174,7 @@ fn chained_two_modes(c: &mut Criterion) {
             b.iter(|| {
                 let (mass, bias) = arm.mass_matrix_and_bias(&q, &qd);
                 for i in 0..DOF {
-                    q[i] = q[i] + 0.0 * (mass[i][i] + bias[i]);
+                    q[i] += 0.0 * (mass[i][i] + bias[i]);
                 }
             })
         });
@@ -184,7 +184,7 @@ fn chained_two_modes(c: &mut Criterion) {
                 let qdd =
                     joint_acceleration(&arm, &matrices, &q, &qd, &force).expect("regular state");
                 for i in 0..DOF {
-                    q[i] = q[i] + 0.0 * qdd[i];
+                    q[i] += 0.0 * qdd[i];
                 }
             })
         });
