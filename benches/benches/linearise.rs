@@ -89,7 +89,7 @@ fn generated_dual(
     let (mut mass2, mut bias2) = ([[zero2; DOF]; DOF], [zero2; DOF]);
     generic::mass_matrix_and_bias(params, &q2, &qd2, &trig_of(&q2), &mut mass2, &mut bias2);
 
-    let (k, d) = (&matrices.stiffness, &matrices.damping);
+    let (k, d) = (matrices.stiffness(), matrices.damping());
     let force = matrices.generalised_force(point.tau);
     let rhs = SVector::from(matrices.net_force(&point.q, &point.qd, &force, &bias.map(|h| h.re)));
     let cholesky = SMatrix::<f64, DOF, DOF>::from_fn(|i, j| mass[i][j].re)

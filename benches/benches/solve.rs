@@ -162,7 +162,7 @@ fn net_force_by_blocks<const DOF: usize>(
         if i >= 2 {
             let start = 2 + (i - 2) / modes * modes;
             for j in start..start + modes {
-                value -= qd[j] * matrices.damping[i][j] + q[j] * matrices.stiffness[i][j];
+                value -= qd[j] * matrices.damping()[i][j] + q[j] * matrices.stiffness()[i][j];
             }
         }
         value

@@ -205,11 +205,11 @@ impl<const DOF: usize, B: Linearisable<DOF> + Send + 'static> Arm for Module<DOF
     }
 
     fn stiffness(&self) -> Vec<f64> {
-        self.matrices.stiffness.as_flattened().to_vec()
+        self.matrices.stiffness().as_flattened().to_vec()
     }
 
     fn damping(&self) -> Vec<f64> {
-        self.matrices.damping.as_flattened().to_vec()
+        self.matrices.damping().as_flattened().to_vec()
     }
 
     fn simulate(

@@ -135,8 +135,8 @@ fn forty_quadrature_points_resolve_six_modes_per_link() {
         rest[1] = theta2;
         let linearised = LinearisedModel {
             mass: fine.mass_matrix(&rest),
-            stiffness: matrices.stiffness,
-            damping: matrices.damping,
+            stiffness: *matrices.stiffness(),
+            damping: *matrices.damping(),
             rigid_coordinates: HUB_COORDINATES,
         };
         for (hubs, coarse) in [

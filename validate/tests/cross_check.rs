@@ -195,7 +195,7 @@ fn with_model_binds_the_module_of_the_models_mode_count() {
             .expect("the paper's spec accepts the generated mode counts");
         let model = ModalModel::new(&spec).expect("the paper's spec has mode shapes");
         let dof = with_model!(&model, DOF, |_generated, matrices| {
-            assert_eq!(matrices.stiffness.len(), DOF);
+            assert_eq!(matrices.stiffness().len(), DOF);
             DOF
         });
         assert_eq!(dof, Ok(2 + 2 * modes));

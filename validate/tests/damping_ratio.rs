@@ -37,8 +37,8 @@ fn every_mode_of_the_uncoupled_link_has_the_damping_ratio_of_the_spec() {
                         let mass = constants.modal_mass[j][j]
                             + tips[index].mass * constants.phi_tip[j].powi(2)
                             + tips[index].inertia * constants.dphi_tip[j].powi(2);
-                        let ratio = matrices.damping[k][k]
-                            / (2.0 * (matrices.stiffness[k][k] * mass).sqrt());
+                        let ratio = matrices.damping()[k][k]
+                            / (2.0 * (matrices.stiffness()[k][k] * mass).sqrt());
                         assert!(
                             (ratio - RATIO).abs() <= 1e-9 * RATIO,
                             "{modes} modes, {payload_kg} kg, coordinate {}: ζ = {ratio}",

@@ -96,7 +96,7 @@ fn generated_gravity_agrees_with_the_numeric_reference_at_seeded_states() {
                         let strain = 0.5
                             * (0..DOF)
                                 .flat_map(|i| (0..DOF).map(move |j| (i, j)))
-                                .map(|(i, j)| q[i] * matrices.stiffness[i][j] * q[j])
+                                .map(|(i, j)| q[i] * matrices.stiffness()[i][j] * q[j])
                                 .sum::<f64>();
                         let potential = generated.potential_energy(&q);
                         let reference = numeric.gravity_potential_in(&q);

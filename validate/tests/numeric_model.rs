@@ -131,7 +131,7 @@ fn check_strain_energy<const DOF: usize>(model: &ModalModel) -> f64 {
     for _ in 0..50 {
         let (q, _) = rng.state::<DOF>();
         let energy = arm.potential_energy(&q);
-        let form = 0.5 * quadratic_form(&matrices.stiffness, &q, &q);
+        let form = 0.5 * quadratic_form(matrices.stiffness(), &q, &q);
         let relative = (energy - form).abs() / energy.abs();
         worst = worst.max(relative);
         assert!(
@@ -621,26 +621,26 @@ fn model_matrices_place_stiffness_and_damping_in_the_modal_block() {
     let matrices = ModelMatrices::<6>::from_modal(&model).expect("DOF = 6 for 2 modes");
     for k in 0..6 {
         for axis in 0..2 {
-            assert_eq!(matrices.stiffness[axis][k], 0.0);
-            assert_eq!(matrices.stiffness[k][axis], 0.0);
-            assert_eq!(matrices.damping[axis][k], 0.0);
+            assert_eq!(matrices.stiffness()[axis][k], 0.0);
+            assert_eq!(matrices.stiffness()[k][axis], 0.0);
+            assert_eq!(matrices.damping()[axis][k], 0.0);
         }
     }
     for link in 0..2 {
         let constants = &model.constants[link];
         for j in 0..2 {
             let row = 2 + 2 * link + j;
-            assert_eq!(matrices.damping[row][row], constants.damping[j]);
+            assert_eq!(matrices.damping()[row][row], constants.damping[j]);
             for k in 0..2 {
                 assert_eq!(
-                    matrices.stiffness[row][2 + 2 * link + k],
+                    matrices.stiffness()[row][2 + 2 * link + k],
                     constants.stiffness[j][k]
                 );
             }
         }
     }
     // Links do not couple through K or D.
-    assert_eq!(matrices.stiffness[2][4], 0.0);
-    assert_eq!(matrices.damping[3][5], 0.0);
+    assert_eq!(matrices.stiffness()[2][4], 0.0);
+    assert_eq!(matrices.damping()[3][5], 0.0);
     assert_eq!(matrices.gear_ratio, model.spec.hub.gear_ratio);
 }

@@ -45,9 +45,12 @@ fn run(
 }
 
 fn undamped() -> ModelMatrices<DOF> {
-    let mut matrices = ModelMatrices::<DOF>::from_modal(&model()).unwrap();
-    matrices.damping = [[0.0; DOF]; DOF];
-    matrices
+    let matrices = ModelMatrices::<DOF>::from_modal(&model()).unwrap();
+    ModelMatrices::new(
+        *matrices.stiffness(),
+        [[0.0; DOF]; DOF],
+        matrices.gear_ratio,
+    )
 }
 
 fn max_relative_drift(t: &Trajectory<DOF>) -> f64 {
@@ -111,7 +114,7 @@ fn power_balance_residual(matrices: &ModelMatrices<DOF>, step: f64) -> f64 {
         (0..DOF)
             .map(|a| {
                 (0..DOF)
-                    .map(|b| qd[a] * matrices.damping[a][b] * qd[b])
+                    .map(|b| qd[a] * matrices.damping()[a][b] * qd[b])
                     .sum::<f64>()
             })
             .sum()

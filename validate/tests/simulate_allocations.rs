@@ -94,11 +94,7 @@ fn matrices() -> ModelMatrices<4> {
         stiffness[i][i] = MODAL_STIFFNESS;
         damping[i][i] = 0.1 * MODAL_STIFFNESS.sqrt();
     }
-    ModelMatrices {
-        stiffness,
-        damping,
-        gear_ratio: [1.0, 1.0],
-    }
+    ModelMatrices::new(stiffness, damping, [1.0, 1.0])
 }
 
 #[test]

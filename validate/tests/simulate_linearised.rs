@@ -23,8 +23,8 @@ fn hand_built(model: &ModalModel) -> (DMatrix<f64>, DMatrix<f64>) {
     let matrices = ModelMatrices::<DOF>::from_modal(model).unwrap();
     let mass = backend.mass_matrix(&[0.0; DOF]);
     let m = DMatrix::from_fn(DOF, DOF, |i, j| mass[i][j]);
-    let k = DMatrix::from_fn(DOF, DOF, |i, j| matrices.stiffness[i][j]);
-    let d = DMatrix::from_fn(DOF, DOF, |i, j| matrices.damping[i][j]);
+    let k = DMatrix::from_fn(DOF, DOF, |i, j| matrices.stiffness()[i][j]);
+    let d = DMatrix::from_fn(DOF, DOF, |i, j| matrices.damping()[i][j]);
     let mut input = DMatrix::zeros(DOF, 2);
     input[(0, 0)] = matrices.gear_ratio[0];
     input[(1, 1)] = matrices.gear_ratio[1];

@@ -57,11 +57,11 @@ fn free_decay_spectrum_peaks_at_the_linearised_damped_frequency() {
     let stiffness = omega * omega * REDUCED_MASS;
     let damping = 2.0 * DAMPING_RATIO * (stiffness * REDUCED_MASS).sqrt();
     let arm = HubWithMode { stiffness };
-    let matrices = ModelMatrices {
-        stiffness: [[0.0, 0.0], [0.0, stiffness]],
-        damping: [[0.0, 0.0], [0.0, damping]],
-        gear_ratio: [1.0, 1.0],
-    };
+    let matrices = ModelMatrices::new(
+        [[0.0, 0.0], [0.0, stiffness]],
+        [[0.0, 0.0], [0.0, damping]],
+        [1.0, 1.0],
+    );
 
     let linearised = LinearisedModel {
         rigid_coordinates: 1,

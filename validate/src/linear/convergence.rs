@@ -147,8 +147,8 @@ fn linearised_frequencies_of<const DOF: usize>(
     rest[1] = theta2;
     let linearised = LinearisedModel {
         mass: numeric.mass_matrix(&rest),
-        stiffness: matrices.stiffness,
-        damping: matrices.damping,
+        stiffness: *matrices.stiffness(),
+        damping: *matrices.damping(),
         rigid_coordinates: super::modal::HUB_COORDINATES,
     };
     let limit = max_stable_step(&numeric, &matrices)?;

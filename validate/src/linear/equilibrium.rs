@@ -88,12 +88,12 @@ fn residual_and_jacobian<const DOF: usize, B: Linearisable<DOF>>(
     let stiffness = gravity_stiffness(backend, q);
     let residual = DVector::from_fn(n, |i, _| {
         let row = HUB_COORDINATES + i;
-        let elastic: f64 = (0..DOF).map(|k| matrices.stiffness[row][k] * q[k]).sum();
+        let elastic: f64 = (0..DOF).map(|k| matrices.stiffness()[row][k] * q[k]).sum();
         elastic + gravity[row]
     });
     let jacobian = DMatrix::from_fn(n, n, |i, j| {
         let (row, col) = (HUB_COORDINATES + i, HUB_COORDINATES + j);
-        matrices.stiffness[row][col] + stiffness[row][col]
+        matrices.stiffness()[row][col] + stiffness[row][col]
     });
     (residual, jacobian)
 }

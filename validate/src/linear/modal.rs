@@ -211,8 +211,8 @@ impl<const DOF: usize> LinearisedModel<DOF> {
     ) -> LinearisedModel<DOF> {
         LinearisedModel {
             mass: backend.mass_matrix(q),
-            stiffness: matrices.stiffness,
-            damping: matrices.damping,
+            stiffness: *matrices.stiffness(),
+            damping: *matrices.damping(),
             rigid_coordinates: HUB_COORDINATES,
         }
     }

@@ -235,8 +235,8 @@ pub fn acceleration_jacobians<const DOF: usize, B: Linearisable<DOF>>(
     let (mut by_q, mut by_qd) = backend.acceleration_jacobian_terms(&point.q, &point.qd, &qdd);
     for i in 0..DOF {
         for j in 0..DOF {
-            by_q[i][j] = -(by_q[i][j] + matrices.stiffness[i][j]);
-            by_qd[i][j] = -(by_qd[i][j] + matrices.damping[i][j]);
+            by_q[i][j] = -(by_q[i][j] + matrices.stiffness()[i][j]);
+            by_qd[i][j] = -(by_qd[i][j] + matrices.damping()[i][j]);
         }
     }
     let unit_torques = [[1.0, 0.0], [0.0, 1.0]];

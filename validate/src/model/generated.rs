@@ -133,11 +133,7 @@ impl<const DOF: usize> ModelMatrices<DOF> {
                 damping[offset + j][offset + j] = constants.damping[j];
             }
         }
-        Ok(Self {
-            stiffness,
-            damping,
-            gear_ratio: model.spec.hub.gear_ratio,
-        })
+        Ok(Self::new(stiffness, damping, model.spec.hub.gear_ratio))
     }
 }
 

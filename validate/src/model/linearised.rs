@@ -82,7 +82,7 @@ impl<const DOF: usize> LinearisedAtRest<DOF> {
         let (gravity_stiffness, _) = backend.acceleration_jacobian_terms(&rest, &rest, &rest);
         Self {
             mass: backend.mass_matrix(&rest),
-            stiffness: matrices.stiffness,
+            stiffness: *matrices.stiffness(),
             // At rest the strain energy is zero, so U(0) is the gravity potential alone.
             gravity_potential: backend.potential_energy(&rest),
             gravity: backend.gravity_terms(&rest),

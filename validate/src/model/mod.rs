@@ -112,19 +112,64 @@ pub struct SampleOutputs {
     pub energy: f64,
 }
 
-/// The constant matrices of eq. 27, in the full `DOF × DOF` coordinates (rigid rows and columns
-/// are zero in `stiffness` and `damping`).
+/// The constant matrices of eq. 27, in the full `DOF × DOF` coordinates. `K` and `D` act on
+/// the modal coordinates only (their rows and columns of the joint angles are zero), and
+/// `ModelMatrices` records from its construction how many leading coordinates carry neither,
+/// so that [`ModelMatrices::net_force`] skips those rows and columns. `K` and `D` are
+/// therefore read-only ([`ModelMatrices::stiffness`], [`ModelMatrices::damping`]): a new pair
+/// is a new `ModelMatrices` ([`ModelMatrices::new`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ModelMatrices<const DOF: usize> {
     /// `K`, N/m in the modal block.
-    pub stiffness: [[f64; DOF]; DOF],
+    stiffness: [[f64; DOF]; DOF],
     /// `D`, N s/m in the modal block.
-    pub damping: [[f64; DOF]; DOF],
+    damping: [[f64; DOF]; DOF],
     /// Gear ratios `G_1`, `G_2`: the generalised force is `[G_1 τ_1, G_2 τ_2, 0, …]`.
     pub gear_ratio: [f64; 2],
+    /// The number of leading coordinates whose rows and columns of `K` and `D` are all zero
+    /// (2 for the arm: the joint angles).
+    free_coordinates: usize,
 }
 
 impl<const DOF: usize> ModelMatrices<DOF> {
+    /// `K`, `D` and the gear ratios, with the leading coordinates that neither `K` nor `D`
+    /// touches found from their entries (exact zeros).
+    pub fn new(
+        stiffness: [[f64; DOF]; DOF],
+        damping: [[f64; DOF]; DOF],
+        gear_ratio: [f64; 2],
+    ) -> Self {
+        let untouched = |k: usize| {
+            (0..DOF).all(|j| {
+                [
+                    stiffness[k][j],
+                    stiffness[j][k],
+                    damping[k][j],
+                    damping[j][k],
+                ]
+                .iter()
+                .all(|&v| v == 0.0)
+            })
+        };
+        let free_coordinates = (0..DOF).take_while(|&k| untouched(k)).count();
+        ModelMatrices {
+            stiffness,
+            damping,
+            gear_ratio,
+            free_coordinates,
+        }
+    }
+
+    /// `K`, indexed `[row][column]`.
+    pub fn stiffness(&self) -> &[[f64; DOF]; DOF] {
+        &self.stiffness
+    }
+
+    /// `D`, indexed `[row][column]`.
+    pub fn damping(&self) -> &[[f64; DOF]; DOF] {
+        &self.damping
+    }
+
     /// The generalised force of the motor torques `[τ_1, τ_2]` (N m),
     /// `B τ = [G_1 τ_1, G_2 τ_2, 0, …]` (eq. 27), in any scalar type `S`: each motor drives its
     /// own joint angle through its gear, and no torque acts on a modal coordinate directly.
@@ -155,10 +200,33 @@ impl<const DOF: usize> ModelMatrices<DOF> {
     where
         S: Copy + Add<Output = S> + Sub<Output = S> + Mul<f64, Output = S>,
     {
+        // Rows and columns of the free coordinates hold exact zeros of `K` and `D`: skipping
+        // them saves more than half the products for the arm (36 → 16 entries with 2 modes
+        // per link). The arm's 2 is passed as a constant, so that the loops unroll.
+        match self.free_coordinates {
+            2 => self.net_force_after(2, (q, qd), force, bias),
+            first => self.net_force_after(first, (q, qd), force, bias),
+        }
+    }
+
+    /// [`ModelMatrices::net_force`] with `K`, `D` read from row and column `first` on.
+    #[inline(always)]
+    fn net_force_after<S>(
+        &self,
+        first: usize,
+        (q, qd): (&[S; DOF], &[S; DOF]),
+        force: &[S; DOF],
+        bias: &[S; DOF],
+    ) -> [S; DOF]
+    where
+        S: Copy + Add<Output = S> + Sub<Output = S> + Mul<f64, Output = S>,
+    {
         std::array::from_fn(|i| {
             let mut value = force[i] - bias[i];
-            for j in 0..DOF {
-                value = value - (qd[j] * self.damping[i][j] + q[j] * self.stiffness[i][j]);
+            if i >= first {
+                for j in first..DOF {
+                    value = value - (qd[j] * self.damping[i][j] + q[j] * self.stiffness[i][j]);
+                }
             }
             value
         })
@@ -204,4 +272,53 @@ pub struct TransverseAccelerationJacobian<const DOF: usize> {
     pub by_qd: [f64; DOF],
     /// `∂a/∂w = nᵀ J`.
     pub by_qdd: [f64; DOF],
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `B τ − h − D Q̇ − K Q` with every product, as the definition reads.
+    fn dense_net_force<const DOF: usize>(
+        matrices: &ModelMatrices<DOF>,
+        (q, qd): (&[f64; DOF], &[f64; DOF]),
+        force: &[f64; DOF],
+        bias: &[f64; DOF],
+    ) -> [f64; DOF] {
+        std::array::from_fn(|i| {
+            let mut value = force[i] - bias[i];
+            for j in 0..DOF {
+                value -= qd[j] * matrices.damping()[i][j] + q[j] * matrices.stiffness()[i][j];
+            }
+            value
+        })
+    }
+
+    #[test]
+    fn net_force_skips_only_the_coordinates_that_k_and_d_leave_untouched() {
+        let mut stiffness = [[0.0; 4]; 4];
+        let mut damping = [[0.0; 4]; 4];
+        stiffness[2][2] = 40.0;
+        stiffness[2][3] = -3.0;
+        stiffness[3][2] = -3.0;
+        stiffness[3][3] = 90.0;
+        damping[3][3] = 0.4;
+        let arm = ModelMatrices::new(stiffness, damping, [1.0, 1.0]);
+        assert_eq!(arm.free_coordinates, 2);
+        // A hub with one mode on coordinate 2 (index 1), and a matrix touching coordinate 1.
+        let hub_and_mode = ModelMatrices::new([[0.0, 0.0], [0.0, 5.0]], [[0.0; 2]; 2], [1.0; 2]);
+        assert_eq!(hub_and_mode.free_coordinates, 1);
+        stiffness[0][3] = 1e-300;
+        let coupled = ModelMatrices::new(stiffness, damping, [1.0, 1.0]);
+        assert_eq!(coupled.free_coordinates, 0);
+        let (q, qd) = ([0.3, -1.2, 0.01, -0.02], [2.0, -0.5, 0.3, 0.7]);
+        let (force, bias) = ([0.2, -0.1, 0.0, 0.0], [0.05, 0.01, -0.3, 0.2]);
+        for matrices in [&arm, &coupled] {
+            let structured = matrices.net_force(&q, &qd, &force, &bias);
+            let dense = dense_net_force(matrices, (&q, &qd), &force, &bias);
+            for i in 0..4 {
+                assert_eq!(structured[i].to_bits(), dense[i].to_bits(), "entry {i}");
+            }
+        }
+    }
 }

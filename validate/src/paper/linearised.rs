@@ -85,7 +85,7 @@ pub fn linear_summary<const DOF: usize, B: Dynamics<DOF>>(
     let shares: Vec<[f64; 2]> = free
         .natural
         .iter()
-        .map(|mode| strain_energy_share(&mode.shape, &matrices.stiffness, modes_per_link))
+        .map(|mode| strain_energy_share(&mode.shape, matrices.stiffness(), modes_per_link))
         .collect();
     let links = attribute_to_links(&shares, modes_per_link);
 

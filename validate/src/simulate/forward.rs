@@ -136,11 +136,7 @@ mod tests {
     fn matrices() -> ModelMatrices<3> {
         let mut stiffness = [[0.0; 3]; 3];
         stiffness[2][2] = 10.0;
-        ModelMatrices {
-            stiffness,
-            damping: [[0.0; 3]; 3],
-            gear_ratio: [1.0, 1.0],
-        }
+        ModelMatrices::new(stiffness, [[0.0; 3]; 3], [1.0, 1.0])
     }
 
     fn error_for(mass: [[f64; 3]; 3], bias: [f64; 3]) -> String {

@@ -540,11 +540,7 @@ mod tests {
                 stiffness[i][i] = self.modal_stiffness;
                 damping_matrix[i][i] = damping;
             }
-            ModelMatrices {
-                stiffness,
-                damping: damping_matrix,
-                gear_ratio: [1.0, 1.0],
-            }
+            ModelMatrices::new(stiffness, damping_matrix, [1.0, 1.0])
         }
     }
 
@@ -626,11 +622,8 @@ mod tests {
             mass: [[hub_inertia, 0.0], [0.0, mass]],
             stiffness: [[0.0, 0.0], [0.0, stiffness]],
         };
-        let matrices = ModelMatrices {
-            stiffness: system.stiffness,
-            damping: [[0.0, 0.0], [0.0, damping]],
-            gear_ratio: [2.0, 1.0],
-        };
+        let matrices =
+            ModelMatrices::new(system.stiffness, [[0.0, 0.0], [0.0, damping]], [2.0, 1.0]);
         (system, matrices)
     }
 
@@ -1032,10 +1025,8 @@ mod tests {
     #[test]
     fn nan_in_the_dynamics_stops_the_run_and_says_when() {
         let (system, matrices) = hub_and_mode(1.0, 1.0, 1.0, 0.0);
-        let matrices = ModelMatrices {
-            gear_ratio: [1.0, 1.0],
-            ..matrices
-        };
+        let mut matrices = matrices;
+        matrices.gear_ratio = [1.0, 1.0];
         // θ1 = t²/2 under τ = 1 N m, J = 1: passes 0.5 rad at t = 1 s.
         let error = simulate(
             &PoisonedAbove(system),
@@ -1060,10 +1051,8 @@ mod tests {
     #[test]
     fn mass_matrix_losing_definiteness_stops_the_run_and_says_when() {
         let (system, matrices) = hub_and_mode(1.0, 1.0, 1.0, 0.0);
-        let matrices = ModelMatrices {
-            gear_ratio: [1.0, 1.0],
-            ..matrices
-        };
+        let mut matrices = matrices;
+        matrices.gear_ratio = [1.0, 1.0];
         // θ1 = t (constant speed, no torque, no bias) reaches 1 rad at t = 1 s.
         let error = simulate(
             &CollapsingMass(system),
