@@ -407,15 +407,14 @@ macro_rules! generated_backend {
                 qdd: &[f64; generated::$module::DOF],
                 trig: &generated::JointTrig,
             ) -> [[f64; 2]; 2] {
-                let trig = *trig;
                 let mut jacobians = [[[0.0; generated::$module::DOF]; 2]; 2];
                 let mut velocity_products = [[0.0; 2]; 2];
-                generated::$module::tip_jacobians(&self.params, q, &trig, &mut jacobians);
+                generated::$module::tip_jacobians(&self.params, q, trig, &mut jacobians);
                 generated::$module::tip_velocity_products(
                     &self.params,
                     q,
                     qd,
-                    &trig,
+                    trig,
                     &mut velocity_products,
                 );
                 std::array::from_fn(|point| {
@@ -639,10 +638,8 @@ mod tests {
             arm.mass_matrix_and_bias_into(&q, &qd, &mut mass_into, &mut bias_into);
             assert_eq!(bits(mass.as_flattened()), bits(mass_into.as_flattened()));
             assert_eq!(bits(&bias), bits(&bias_into));
-            let terms: [f64; 6] = std::array::from_fn(|i| {
-                arm.rigid_and_coupling_terms(&q, &qd).0[i]
-                    + arm.rigid_and_coupling_terms(&q, &qd).1[i]
-            });
+            let (rigid, coupling) = arm.rigid_and_coupling_terms(&q, &qd);
+            let terms: [f64; 6] = std::array::from_fn(|i| rigid[i] + coupling[i]);
             let gravity = arm.gravity_terms(&q);
             for i in 0..6 {
                 assert!((bias[i] - (terms[i] + gravity[i])).abs() <= 1e-12 * (1.0 + bias[i].abs()));
