@@ -7388,8 +7388,11 @@ pub mod generic {
 #[cfg(feature = "std")]
 pub fn link_normals(p: &Params, q: &[f64; DOF], trig: &JointTrig, out: &mut [[f64; 2]; 2]) {
     link_normal_directions(p, q, trig, out);
+    // `|T_1 e_y| = 1` and `|T_2 e_y| = √(1 + v_1'(l_1)²)`: near 1, so the sum of squares can
+    // neither overflow nor underflow (what `hypot` guards against, at several times the cost),
+    // and `sqrt` is correctly rounded.
     for normal in out.iter_mut() {
-        let length = normal[0].hypot(normal[1]);
+        let length = (normal[0] * normal[0] + normal[1] * normal[1]).sqrt();
         normal[0] /= length;
         normal[1] /= length;
     }

@@ -1,7 +1,8 @@
 //! The generated closed form (`generated::modesN`) agrees with the independent numeric
 //! energy-based model (`validate::model::numeric`, quadrature plus automatic differentiation) to
 //! round-off: `M`, `f`, `g`, `T`, `U`, tip positions, tip accelerations and link normals at
-//! 1000 seeded random states for every mode count, every tip-load preset and payloads 0 and
+//! 1000 seeded random states (and `T` is `½ Q̇ᵀ M Q̇` for either model's `M`, the kinetic
+//! energy a run records) for every mode count, every tip-load preset and payloads 0 and
 //! 0.1 kg.
 //!
 //! Norm: for each quantity at each state, `‖generated − numeric‖_F / ‖numeric‖_F` (Frobenius,
@@ -15,7 +16,7 @@ use validate::model::generated::{
     supported_modes_text, BackendError, GeneratedModes2, GeneratedModes3, SUPPORTED_MODES_PER_LINK,
 };
 use validate::model::numeric::NumericModel;
-use validate::model::Dynamics;
+use validate::model::{half_quadratic_form, Dynamics};
 use validate::with_model;
 
 /// Largest accepted relative difference per quantity and state.
@@ -24,7 +25,7 @@ const TOLERANCE: f64 = 1e-10;
 const STATES: usize = 1000;
 
 /// Names of the compared quantities, in the order of [`Worst::values`].
-const QUANTITIES: [&str; 9] = [
+const QUANTITIES: [&str; 11] = [
     "M",
     "f",
     "g",
@@ -34,6 +35,8 @@ const QUANTITIES: [&str; 9] = [
     "U",
     "tip p, normals",
     "tip p̈",
+    "½ Q̇ᵀ M Q̇ (generated M)",
+    "½ Q̇ᵀ M Q̇ (numeric M)",
 ];
 
 /// Worst relative difference per quantity over the states of one configuration.
@@ -111,6 +114,11 @@ fn compare<const DOF: usize>(
             generated.tip_accelerations(&q, &qd, &qdd).as_flattened(),
             numeric.tip_accelerations(&q, &qd, &qdd).as_flattened(),
         );
+        // What a run records as `T`: the quadratic form of `M` (the Hessian of `T` in `Q̇`),
+        // against the quadrature of the energy.
+        let kinetic = [numeric.kinetic_energy(&q, &qd)];
+        worst.record(9, &[half_quadratic_form(&generated_mass, &qd)], &kinetic);
+        worst.record(10, &[half_quadratic_form(&mass, &qd)], &kinetic);
     }
     worst
 }

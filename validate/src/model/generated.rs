@@ -10,7 +10,8 @@ use nalgebra::SVector;
 use num_dual::{Derivative, DualNum, DualSVec64};
 
 use crate::model::{
-    Dynamics, Linearisable, ModelMatrices, SampleOutputs, TransverseAccelerationJacobian,
+    half_quadratic_form, Dynamics, Linearisable, ModelMatrices, SampleOutputs,
+    TransverseAccelerationJacobian,
 };
 
 /// The `generated` crate, re-exported so that [`with_model!`] expands in crates that do not
@@ -380,20 +381,20 @@ macro_rules! generated_backend {
                 self.link_normals_with(q, &joint_trig(q))
             }
 
-            /// One evaluation of the angles' trigonometry for all four outputs.
+            /// One evaluation of the angles' trigonometry for the three generated outputs.
             fn sample_outputs(
                 &self,
                 q: &[f64; generated::$module::DOF],
                 qd: &[f64; generated::$module::DOF],
                 qdd: &[f64; generated::$module::DOF],
+                mass: &[[f64; generated::$module::DOF]; generated::$module::DOF],
             ) -> SampleOutputs {
                 let trig = joint_trig(q);
-                let kinetic = generated::$module::kinetic_energy(&self.params, q, qd, &trig);
                 let potential = generated::$module::potential_energy(&self.params, q, &trig);
                 SampleOutputs {
                     tip_accelerations: self.tip_accelerations_with(q, qd, qdd, &trig),
                     link_normals: self.link_normals_with(q, &trig),
-                    energy: kinetic + potential,
+                    energy: half_quadratic_form(mass, qd) + potential,
                 }
             }
         }
@@ -604,7 +605,8 @@ mod tests {
     use super::*;
 
     /// The fused per-sample outputs and the in-place `M`, `h` are the separate calls, bit for
-    /// bit (the same generated functions on the same trigonometry), with and without gravity.
+    /// bit (the same generated functions on the same trigonometry), with and without gravity;
+    /// the sample's `T = ½ Q̇ᵀ M Q̇` is the generated `T` to round-off.
     #[test]
     fn fused_calls_have_the_bits_of_the_separate_ones() {
         let bits = |values: &[f64]| values.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
@@ -618,13 +620,21 @@ mod tests {
             let q = [0.7, -0.4, 3e-3, -4e-4, 2e-3, 5e-4];
             let qd = [1.3, -0.9, -0.05, 0.1, -0.2, 0.02];
             let qdd = [2.0, -1.0, 3.0, -20.0, 5.0, 40.0];
-            let fused = arm.sample_outputs(&q, &qd, &qdd);
+            let mass = arm.mass_matrix(&q);
+            let fused = arm.sample_outputs(&q, &qd, &qdd, &mass);
             let separate = SampleOutputs {
                 tip_accelerations: arm.tip_accelerations(&q, &qd, &qdd),
                 link_normals: arm.link_normals(&q),
-                energy: arm.kinetic_energy(&q, &qd) + arm.potential_energy(&q),
+                energy: half_quadratic_form(&mass, &qd) + arm.potential_energy(&q),
             };
             assert_eq!(fused.energy.to_bits(), separate.energy.to_bits());
+            // `½ Q̇ᵀ M Q̇` is the generated `T` up to rounding.
+            let energy = arm.kinetic_energy(&q, &qd) + arm.potential_energy(&q);
+            assert!(
+                (fused.energy - energy).abs() <= 1e-14 * energy.abs(),
+                "{} against {energy}",
+                fused.energy
+            );
             assert_eq!(
                 bits(fused.tip_accelerations.as_flattened()),
                 bits(separate.tip_accelerations.as_flattened())

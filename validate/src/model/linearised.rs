@@ -18,7 +18,7 @@
 
 use serde::Serialize;
 
-use super::{Dynamics, Linearisable, ModelMatrices};
+use super::{half_quadratic_form, Dynamics, Linearisable, ModelMatrices};
 
 /// Which equations of motion a run integrates (`--model` of `flexarm simulate` and
 /// `flexarm reproduce`).
@@ -92,20 +92,6 @@ impl<const DOF: usize> LinearisedAtRest<DOF> {
             normals: backend.link_normals(&rest),
         }
     }
-}
-
-/// `xᵀ A x / 2` (the energies of a constant-matrix model).
-pub(crate) fn half_quadratic_form<const DOF: usize>(
-    matrix: &[[f64; DOF]; DOF],
-    x: &[f64; DOF],
-) -> f64 {
-    let mut sum = 0.0;
-    for i in 0..DOF {
-        for j in 0..DOF {
-            sum += x[i] * matrix[i][j] * x[j];
-        }
-    }
-    0.5 * sum
 }
 
 /// `J x` for both points.

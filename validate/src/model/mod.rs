@@ -90,15 +90,50 @@ pub trait Dynamics<const DOF: usize>: Sync {
     /// Unit normals `n_i = T_i e_y / |T_i e_y|` of link 1 and link 2 (MODEL.md, Table III).
     fn link_normals(&self, q: &[f64; DOF]) -> [[f64; 2]; 2];
     /// What a run records per sample besides the state, at `(Q, Q̇)` with accelerations
-    /// `Q̈`: the values of [`Dynamics::tip_accelerations`], [`Dynamics::link_normals`] and
-    /// `T + U` together (a backend may share the trigonometry of the angles between them).
-    fn sample_outputs(&self, q: &[f64; DOF], qd: &[f64; DOF], qdd: &[f64; DOF]) -> SampleOutputs {
+    /// `Q̈` solved with the mass matrix `mass = M(Q)`: the values of
+    /// [`Dynamics::tip_accelerations`] and [`Dynamics::link_normals`], and `T + U` with
+    /// `T = ½ Q̇ᵀ M Q̇` ([`half_quadratic_form`], which reuses the `M` the sample's
+    /// accelerations were solved with instead of evaluating `T` again). A backend may share
+    /// the trigonometry of the angles between the outputs.
+    fn sample_outputs(
+        &self,
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qdd: &[f64; DOF],
+        mass: &[[f64; DOF]; DOF],
+    ) -> SampleOutputs {
         SampleOutputs {
             tip_accelerations: self.tip_accelerations(q, qd, qdd),
             link_normals: self.link_normals(q),
-            energy: self.kinetic_energy(q, qd) + self.potential_energy(q),
+            energy: half_quadratic_form(mass, qd) + self.potential_energy(q),
         }
     }
+}
+
+/// `½ xᵀ A x`: the kinetic energy `T = ½ Q̇ᵀ M(Q) Q̇`, the strain energy `½ qᵀ K q`. The
+/// kinetic energy of the arm (eqs. 6–13) is a quadratic form in `Q̇` with no linear or
+/// constant part (the base does not move) and `M` is its Hessian (eq. 27), so with `M` this
+/// is `T` up to rounding; [`Dynamics::kinetic_energy`] is the route that evaluates `T`
+/// itself. Each row `x_i Σ_j A_ij x_j` is its own chain and the rows are summed pairwise,
+/// so that the dependent additions stay short.
+#[inline]
+pub fn half_quadratic_form<const DOF: usize>(matrix: &[[f64; DOF]; DOF], x: &[f64; DOF]) -> f64 {
+    let mut rows: [f64; DOF] = std::array::from_fn(|i| {
+        let mut row = 0.0;
+        for j in 0..DOF {
+            row += matrix[i][j] * x[j];
+        }
+        row * x[i]
+    });
+    let mut width = DOF;
+    while width > 1 {
+        let half = width.div_ceil(2);
+        for i in 0..width / 2 {
+            rows[i] += rows[i + half];
+        }
+        width = half;
+    }
+    0.5 * rows.first().copied().unwrap_or(0.0)
 }
 
 /// The per-sample outputs of [`Dynamics::sample_outputs`].

@@ -25,7 +25,9 @@ pub mod stability;
 pub mod torque;
 
 pub use batch::{simulate_batch, BatchRun};
-pub use forward::{joint_acceleration, solve_accelerations, Accelerations};
+pub use forward::{
+    joint_acceleration, joint_acceleration_keeping_terms, solve_accelerations, Accelerations,
+};
 pub use rk4::{rk4_step, rk4_step_with};
 pub use solve::{LdlFactor, NotPositiveDefinite};
 pub use stability::{max_stable_step, rk4_step_limit, stability_limit_of, StabilityLimit};
@@ -378,6 +380,9 @@ where
     };
     let mut q = q0;
     let mut qd = qd0;
+    // `M`, `h` of each sample's state: the first RK4 stage's, which the outputs reuse.
+    let mut mass = [[0.0; DOF]; DOF];
+    let mut bias = [0.0; DOF];
     for k in 0..=steps {
         // k·h rather than a running sum, so times do not accumulate round-off.
         let t = k as f64 * h;
@@ -391,13 +396,20 @@ where
             });
         }
         let force = matrices.generalised_force(held_torque);
-        let qdd = joint_acceleration(backend, matrices, &q, &qd, &force, t)?;
+        let qdd = joint_acceleration_keeping_terms(
+            backend,
+            matrices,
+            (&q, &qd),
+            &force,
+            t,
+            (&mut mass, &mut bias),
+        )?;
         trajectory.time.push(t);
         trajectory.q.push(q);
         trajectory.qd.push(qd);
         trajectory.torque.push(held_torque);
         if full {
-            let outputs = backend.sample_outputs(&q, &qd, &qdd);
+            let outputs = backend.sample_outputs(&q, &qd, &qdd, &mass);
             trajectory
                 .tip_acceleration
                 .push(transverse_components(&outputs));
@@ -454,7 +466,7 @@ fn check_state<const DOF: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::linearised::half_quadratic_form;
+    use crate::model::half_quadratic_form;
 
     /// A constant-mass linear system `M Q̈ + D Q̇ + K Q = B τ` (no bias). Tip stubs:
     /// `p_2 = [Q_0, 0]`, `p_3 = [Q_{DOF−1}, 0]`, normals `e_x`, so `a_1 = Q̈_0`, `a_2 = Q̈_{DOF−1}`.
