@@ -63,23 +63,24 @@ pub fn solve_accelerations<const DOF: usize, B: Dynamics<DOF>>(
     acceleration_from_terms(matrices, (&mass, &bias), (q, qd), force, time)
 }
 
-/// [`joint_acceleration`] with `M(Q)` and `h(Q, Q̇)` written into the caller's arrays, for
-/// a caller that reads them again: a run's sample takes `T = ½ Q̇ᵀ M Q̇` from the `M` its
-/// accelerations were solved with.
+/// [`joint_acceleration`] with `M(Q)` written into the caller's `mass`, for a caller that
+/// reads it again: a run's sample takes `T = ½ Q̇ᵀ M Q̇` from the `M` its accelerations were
+/// solved with.
 ///
 /// # Errors
 /// As [`solve_accelerations`].
 #[inline]
-pub fn joint_acceleration_keeping_terms<const DOF: usize, B: Dynamics<DOF>>(
+pub fn joint_acceleration_keeping_mass<const DOF: usize, B: Dynamics<DOF>>(
     backend: &B,
     matrices: &ModelMatrices<DOF>,
     (q, qd): (&[f64; DOF], &[f64; DOF]),
     force: &[f64; DOF],
     time: f64,
-    (mass, bias): (&mut [[f64; DOF]; DOF], &mut [f64; DOF]),
+    mass: &mut [[f64; DOF]; DOF],
 ) -> Result<[f64; DOF], SimulationError> {
-    backend.mass_matrix_and_bias_into(q, qd, mass, bias);
-    acceleration_from_terms(matrices, (mass, bias), (q, qd), force, time).map(|solved| solved.qdd)
+    let mut bias = [0.0; DOF];
+    backend.mass_matrix_and_bias_into(q, qd, mass, &mut bias);
+    acceleration_from_terms(matrices, (mass, &bias), (q, qd), force, time).map(|solved| solved.qdd)
 }
 
 /// The linear-algebra share of [`joint_acceleration`] for given `M` and `h`: the right-hand

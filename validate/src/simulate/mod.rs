@@ -26,7 +26,7 @@ pub mod torque;
 
 pub use batch::{simulate_batch, BatchRun};
 pub use forward::{
-    joint_acceleration, joint_acceleration_keeping_terms, solve_accelerations, Accelerations,
+    joint_acceleration, joint_acceleration_keeping_mass, solve_accelerations, Accelerations,
 };
 pub use rk4::{rk4_step, rk4_step_with};
 pub use solve::{LdlFactor, NotPositiveDefinite};
@@ -380,9 +380,8 @@ where
     };
     let mut q = q0;
     let mut qd = qd0;
-    // `M`, `h` of each sample's state: the first RK4 stage's, which the outputs reuse.
+    // `M` of each sample's state: the first RK4 stage's, which the outputs reuse.
     let mut mass = [[0.0; DOF]; DOF];
-    let mut bias = [0.0; DOF];
     for k in 0..=steps {
         // k·h rather than a running sum, so times do not accumulate round-off.
         let t = k as f64 * h;
@@ -396,14 +395,8 @@ where
             });
         }
         let force = matrices.generalised_force(held_torque);
-        let qdd = joint_acceleration_keeping_terms(
-            backend,
-            matrices,
-            (&q, &qd),
-            &force,
-            t,
-            (&mut mass, &mut bias),
-        )?;
+        let qdd =
+            joint_acceleration_keeping_mass(backend, matrices, (&q, &qd), &force, t, &mut mass)?;
         trajectory.time.push(t);
         trajectory.q.push(q);
         trajectory.qd.push(qd);

@@ -112,35 +112,18 @@ impl<S: FactorScalar, const DOF: usize> LdlFactor<S, DOF> {
         x
     }
 
-    /// `b ← M⁻¹ b`: `L y = b` forward, `z = D⁻¹ y`, `Lᵀ x = z` backward.
+    /// `b ← M⁻¹ b`: the one-column case of [`LdlFactor::solve_columns_in_place`].
     #[inline(always)]
     pub fn solve_in_place(&self, b: &mut [S; DOF]) {
-        for i in 0..DOF {
-            let (solved, rest) = b.split_at_mut(i);
-            let row = &self.lower[i][..i];
-            rest[0] = row
-                .iter()
-                .zip(solved.iter())
-                .fold(rest[0], |value, (&l, &y)| value - l * y);
-        }
-        for (value, &inverse) in b.iter_mut().zip(&self.inverse_pivots) {
-            *value = *value * inverse;
-        }
-        for i in (0..DOF).rev() {
-            let (head, solved) = b.split_at_mut(i + 1);
-            let rows = &self.lower[i + 1..];
-            head[i] = rows
-                .iter()
-                .zip(solved.iter())
-                .fold(head[i], |value, (row, &x)| value - row[i] * x);
-        }
+        let mut column = b.map(|value| [value]);
+        self.solve_columns_in_place(&mut column);
+        *b = column.map(|[value]| value);
     }
 
     /// `X ← M⁻¹ X` for `C` right-hand sides at once, `X` row-major (`x[i][c]` is entry `i`
-    /// of column `c`): the substitutions of [`LdlFactor::solve_in_place`] on whole rows, in
-    /// the same order for every column (so each column has exactly the bits of its own
-    /// solve), with the columns' independent chains side by side for the processor to
-    /// overlap.
+    /// of column `c`): `L Y = X` forward, `Z = D⁻¹ Y`, `Lᵀ X = Z` backward, on whole rows,
+    /// so that the columns' independent chains stand side by side for the processor to
+    /// overlap; each column goes through the operations of its own one-column solve.
     #[inline(always)]
     pub fn solve_columns_in_place<const C: usize>(&self, x: &mut [[S; C]; DOF]) {
         for i in 0..DOF {
