@@ -2,13 +2,14 @@
 //! for the mode count of every generated module (`generated::MODULES`), on the generated
 //! closed form and on the numeric energy-based model: `M(Q)`, the bias `f + g`
 //! (`Dynamics::rigid_and_coupling_terms`) and the full forward dynamics `Q̈`
-//! (`validate::simulate::joint_acceleration`, as every RK4 stage evaluates it); plus the
+//! (`validate::dynamics::forward_dynamics`, as every RK4 stage evaluates it); plus the
 //! single generated calls `dynamics_terms` and `mass_matrix_and_bias` for 2 modes; for every
 //! module `M` and `h` together (`Dynamics::mass_matrix_and_bias`, what `Q̈` evaluates) and
-//! the linear-algebra share of `Q̈` (`validate::simulate::forward::acceleration_from_terms`:
+//! the linear-algebra share of `Q̈` (`validate::dynamics::forward::acceleration_from_terms`:
 //! the right-hand side and the `L D Lᵀ` solve for a given `M`, `h`). After the run it prints
 //! the numeric / generated ratio of each median and, for the generated backend, `Q̈` over
-//! `mass_matrix_and_bias` (issue 11's targets: ≤ 1.6 for 2 modes per link, ≤ 1.5 for 3).
+//! `mass_matrix_and_bias` (the targets in benches/README.md: ≤ 1.6 for 2 modes per link,
+//! ≤ 1.5 for 3).
 //!
 //! `cargo bench -p benches --bench dynamics`
 
@@ -21,9 +22,9 @@ use benches::{
 };
 use criterion::{criterion_group, BenchmarkId, Criterion};
 use generated::JointTrig;
+use validate::dynamics::forward::acceleration_from_terms;
 use validate::model::numeric::NumericModel;
-use validate::model::{Dynamics, ModelMatrices};
-use validate::simulate::forward::acceleration_from_terms;
+use validate::model::{Arm, Dynamics};
 
 /// The three per-call quantities compared between the backends (criterion group names).
 const COMPARED_GROUPS: [&str; 3] = ["mass_matrix", "rigid_and_coupling_terms", "acceleration"];
@@ -36,11 +37,11 @@ fn bench_backend<const DOF: usize, B: Dynamics<DOF>>(
     c: &mut Criterion,
     backend_name: &str,
     modes: usize,
-    backend: &B,
-    matrices: &ModelMatrices<DOF>,
+    arm: &Arm<B, DOF>,
 ) {
+    let backend = &arm.dynamics;
     let (q, qd) = representative_state::<DOF>();
-    let force = matrices.generalised_force(TORQUE);
+    let force = arm.matrices.generalised_force(TORQUE);
     let id = BenchmarkId::new(backend_name, modes);
 
     c.benchmark_group("mass_matrix")
@@ -56,15 +57,7 @@ fn bench_backend<const DOF: usize, B: Dynamics<DOF>>(
         });
     c.benchmark_group("acceleration")
         .bench_function(id.clone(), |b| {
-            b.iter(|| {
-                joint_acceleration(
-                    backend,
-                    matrices,
-                    black_box(&q),
-                    black_box(&qd),
-                    black_box(&force),
-                )
-            })
+            b.iter(|| joint_acceleration(arm, black_box(&q), black_box(&qd), black_box(&force)))
         });
 }
 
@@ -77,9 +70,9 @@ const MASS_AND_BIAS_GROUP: &str = "mass_matrix_and_bias";
 fn bench_solve<const DOF: usize, B: Dynamics<DOF>>(
     c: &mut Criterion,
     modes: usize,
-    backend: &B,
-    matrices: &ModelMatrices<DOF>,
+    arm: &Arm<B, DOF>,
 ) {
+    let (backend, matrices) = (&arm.dynamics, &arm.matrices);
     let (q, qd) = representative_state::<DOF>();
     let force = matrices.generalised_force(TORQUE);
     let (mass, bias) = backend.mass_matrix_and_bias(&q, &qd);
@@ -107,11 +100,14 @@ fn per_call(c: &mut Criterion) {
     for modes in generated::MODULES {
         let model =
             paper_model(modes).expect("the paper's spec with a generated mode count is valid");
-        validate::with_model!(&model, DOF, |arm, matrices| {
-            let numeric = NumericModel::<DOF>::new(&model).expect("numeric backend fits the model");
-            bench_backend(c, "generated", modes, &arm, &matrices);
-            bench_solve(c, modes, &arm, &matrices);
-            bench_backend(c, "numeric", modes, &numeric, &matrices);
+        validate::with_arm!(&model, DOF, |arm| {
+            let numeric = Arm::new(
+                NumericModel::<DOF>::new(&model).expect("numeric backend fits the model"),
+                arm.matrices.clone(),
+            );
+            bench_backend(c, "generated", modes, &arm);
+            bench_solve(c, modes, &arm);
+            bench_backend(c, "numeric", modes, &numeric);
         })
         .expect("every generated module fits the paper's spec");
     }
@@ -157,9 +153,10 @@ const CHAINED_GROUP: &str = "chained";
 /// `sin_cos` of the two angles.
 fn chained_two_modes(c: &mut Criterion) {
     let model = paper_model(2).expect("the paper's spec with 2 modes per link is valid");
-    validate::with_model!(&model, DOF, |arm, matrices| {
+    validate::with_arm!(&model, DOF, |arm| {
+        let backend = &arm.dynamics;
         let (q0, qd) = representative_state::<DOF>();
-        let force = matrices.generalised_force(TORQUE);
+        let force = arm.matrices.generalised_force(TORQUE);
         let mut group = c.benchmark_group(CHAINED_GROUP);
         let mut q = q0;
         group.bench_function("sin_cos", |b| {
@@ -172,7 +169,7 @@ fn chained_two_modes(c: &mut Criterion) {
         let mut q = q0;
         group.bench_function("mass_matrix_and_bias", |b| {
             b.iter(|| {
-                let (mass, bias) = arm.mass_matrix_and_bias(&q, &qd);
+                let (mass, bias) = backend.mass_matrix_and_bias(&q, &qd);
                 for i in 0..DOF {
                     q[i] += 0.0 * (mass[i][i] + bias[i]);
                 }
@@ -181,8 +178,7 @@ fn chained_two_modes(c: &mut Criterion) {
         let mut q = q0;
         group.bench_function("acceleration", |b| {
             b.iter(|| {
-                let qdd =
-                    joint_acceleration(&arm, &matrices, &q, &qd, &force).expect("regular state");
+                let qdd = joint_acceleration(&arm, &q, &qd, &force).expect("regular state");
                 for i in 0..DOF {
                     q[i] += 0.0 * qdd[i];
                 }

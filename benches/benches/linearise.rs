@@ -23,13 +23,13 @@ use generated::modes2::{generic, Params, DOF};
 use generated::JointTrig;
 use nalgebra::{DMatrix, SMatrix, SVector};
 use num_dual::{Derivative, DualNum, DualSVec64};
+use validate::dynamics::forward_dynamics;
 use validate::linear::state_space::{
     acceleration_jacobians, state_matrices, state_matrices_into, OperatingPoint,
 };
 use validate::model::generated::GeneratedModes2;
 use validate::model::numeric::NumericModel;
-use validate::model::{Dynamics, Linearisable, ModelMatrices};
-use validate::simulate::joint_acceleration;
+use validate::model::{Arm, Dynamics, Linearisable, ModelMatrices};
 
 /// The routes, in the order of the printed table.
 const ROUTES: [&str; 5] = [
@@ -124,8 +124,7 @@ fn generated_dual(
 
 /// Central differences of the generated `Q̈` in each of the `2 DOF + 2` inputs.
 fn central_differences(
-    backend: &GeneratedModes2,
-    matrices: &ModelMatrices<DOF>,
+    arm: &Arm<GeneratedModes2, DOF>,
     point: &OperatingPoint<DOF>,
 ) -> DMatrix<f64> {
     let x: Vec<f64> = point
@@ -138,8 +137,10 @@ fn central_differences(
     let acceleration = |x: &[f64]| {
         let q: [f64; DOF] = std::array::from_fn(|k| x[k]);
         let qd: [f64; DOF] = std::array::from_fn(|k| x[DOF + k]);
-        let force = matrices.generalised_force([x[2 * DOF], x[2 * DOF + 1]]);
-        joint_acceleration(backend, matrices, &q, &qd, &force, 0.0).expect("regular point")
+        let force = arm.matrices.generalised_force([x[2 * DOF], x[2 * DOF + 1]]);
+        forward_dynamics(arm, (&q, &qd), &force, 0.0)
+            .expect("regular point")
+            .qdd
     };
     let mut jacobian = DMatrix::zeros(DOF, x.len());
     for k in 0..x.len() {
@@ -157,15 +158,15 @@ fn central_differences(
 
 fn state_matrices_two_modes(c: &mut Criterion) {
     let model = paper_model(2).expect("the paper's spec with 2 modes per link is valid");
-    let matrices = ModelMatrices::<DOF>::from_modal(&model).expect("matrices fit the model");
-    let backend = GeneratedModes2::new(&model).expect("generated backend fits the model");
+    let arm = GeneratedModes2::arm(&model).expect("generated backend and matrices fit the model");
+    let (backend, matrices) = (&arm.dynamics, &arm.matrices);
     let numeric = NumericModel::<DOF>::new(&model).expect("numeric backend fits the model");
     let params = Params::from_source(&model);
     let (q, qd) = representative_state::<DOF>();
     let point = OperatingPoint { q, qd, tau: TORQUE };
 
     // Before timing: the routes agree (the exact ones to round-off).
-    let (a, b) = state_matrices(&backend, &matrices, &point).expect("regular point");
+    let (a, b) = state_matrices(&arm, &point).expect("regular point");
     let exact = DMatrix::from_fn(DOF, 14, |i, j| {
         if j < 2 * DOF {
             a[(DOF + i, j)]
@@ -174,13 +175,13 @@ fn state_matrices_two_modes(c: &mut Criterion) {
         }
     });
     let relative = |x: &DMatrix<f64>| (x - &exact).norm() / exact.norm();
-    let dual = relative(&generated_dual(&params, &matrices, &point));
+    let dual = relative(&generated_dual(&params, matrices, &point));
     let numeric_error = relative(
         &numeric
-            .acceleration_jacobian_by_ad(&matrices, &q, &qd, &TORQUE)
+            .acceleration_jacobian_by_ad(matrices, &q, &qd, &TORQUE)
             .expect("M is positive definite"),
     );
-    let differences = relative(&central_differences(&backend, &matrices, &point));
+    let differences = relative(&central_differences(&arm, &point));
     eprintln!(
         "relative to the generated route: generated_dual {dual:.1e}, numeric_dual \
          {numeric_error:.1e}, central_differences {differences:.1e}"
@@ -189,56 +190,43 @@ fn state_matrices_two_modes(c: &mut Criterion) {
 
     let mut group = c.benchmark_group("state_matrices");
     group.bench_function(BenchmarkId::new("generated", 2), |bench| {
-        bench.iter(|| state_matrices(&backend, &matrices, black_box(&point)))
+        bench.iter(|| state_matrices(&arm, black_box(&point)))
     });
     // The same into reused `A`, `B` (`state_matrices_into`): what a loop over many points
     // pays, without the two allocations.
     let (mut a_reused, mut b_reused) =
         (DMatrix::zeros(2 * DOF, 2 * DOF), DMatrix::zeros(2 * DOF, 2));
     group.bench_function(BenchmarkId::new("generated_into", 2), |bench| {
-        bench.iter(|| {
-            state_matrices_into(
-                &backend,
-                &matrices,
-                black_box(&point),
-                (&mut a_reused, &mut b_reused),
-            )
-        })
+        bench.iter(|| state_matrices_into(&arm, black_box(&point), (&mut a_reused, &mut b_reused)))
     });
     group.bench_function(BenchmarkId::new("generated_dual", 2), |bench| {
-        bench.iter(|| generated_dual(&params, &matrices, black_box(&point)))
+        bench.iter(|| generated_dual(&params, matrices, black_box(&point)))
     });
     group.bench_function(BenchmarkId::new("central_differences", 2), |bench| {
-        bench.iter(|| central_differences(&backend, &matrices, black_box(&point)))
+        bench.iter(|| central_differences(&arm, black_box(&point)))
     });
     group.bench_function(BenchmarkId::new(MASS_AND_BIAS, 2), |bench| {
         bench.iter(|| backend.mass_matrix_and_bias(black_box(&q), &qd))
     });
     group.sample_size(10);
     group.bench_function(BenchmarkId::new("numeric_dual", 2), |bench| {
-        bench.iter(|| numeric.acceleration_jacobian_by_ad(&matrices, black_box(&q), &qd, &TORQUE))
+        bench.iter(|| numeric.acceleration_jacobian_by_ad(matrices, black_box(&q), &qd, &TORQUE))
     });
     group.finish();
 
     // Where the generated route's time goes: the closed-form derivative terms alone
     // (`∂(M w + h + G)/∂Q`, `∂h/∂Q̇` at `w = Q̈`), then `Q̈` and its Jacobian blocks without
     // the assembly into `A`, `B` (the rest is the forward dynamics and the solves).
-    let qdd = joint_acceleration(
-        &backend,
-        &matrices,
-        &q,
-        &qd,
-        &matrices.generalised_force(TORQUE),
-        0.0,
-    )
-    .expect("regular point");
+    let qdd = forward_dynamics(&arm, (&q, &qd), &matrices.generalised_force(TORQUE), 0.0)
+        .expect("regular point")
+        .qdd;
     let mut parts = c.benchmark_group("state_matrices_parts");
     parts.bench_function(
         BenchmarkId::new("acceleration_jacobian_terms", 2),
         |bench| bench.iter(|| backend.acceleration_jacobian_terms(black_box(&q), &qd, &qdd)),
     );
     parts.bench_function(BenchmarkId::new("acceleration_jacobians", 2), |bench| {
-        bench.iter(|| acceleration_jacobians(&backend, &matrices, black_box(&point)))
+        bench.iter(|| acceleration_jacobians(&arm, black_box(&point)))
     });
     parts.finish();
 }

@@ -27,7 +27,7 @@ use criterion::{criterion_group, BenchmarkId, Criterion, SamplingMode};
 use model_spec::{Experiment, ModalModel, Spec, TipLoadPreset, Torque};
 use validate::model::generated::{BackendError, GeneratedModes1, GeneratedModes2, GeneratedModes3};
 use validate::model::numeric::NumericModel;
-use validate::model::{Dynamics, ModelMatrices};
+use validate::model::{Arm, Dynamics};
 use validate::paper::{reproduce, ReproductionOptions};
 use validate::simulate::{simulate, simulate_batch, BatchRun, Outputs};
 
@@ -47,8 +47,7 @@ fn bench_run<const DOF: usize, B: Dynamics<DOF>>(
     backend_name: &str,
     modes: usize,
     step: Option<f64>,
-    backend: &B,
-    matrices: &ModelMatrices<DOF>,
+    arm: &Arm<B, DOF>,
 ) {
     let (torque, options) = paper_run(step);
     let group_name = if step.is_some() {
@@ -61,15 +60,8 @@ fn bench_run<const DOF: usize, B: Dynamics<DOF>>(
     group.sampling_mode(SamplingMode::Flat);
     group.bench_function(BenchmarkId::new(backend_name, modes), |b| {
         b.iter(|| {
-            simulate(
-                backend,
-                matrices,
-                &torque,
-                black_box([0.0; DOF]),
-                [0.0; DOF],
-                &options,
-            )
-            .expect("the paper's run completes")
+            simulate(arm, &torque, black_box([0.0; DOF]), [0.0; DOF], &options)
+                .expect("the paper's run completes")
         })
     });
     group.finish();
@@ -82,23 +74,25 @@ fn bench_modes<const DOF: usize, G: Dynamics<DOF>>(
     modes: usize,
     step: Option<f64>,
     with_numeric: bool,
-    build: impl Fn(&ModalModel) -> Result<G, BackendError>,
+    build: impl Fn(&ModalModel) -> Result<Arm<G, DOF>, BackendError>,
 ) {
     let model = paper_model(modes).expect("the paper's spec with 1 to 3 modes per link is valid");
-    let matrices = ModelMatrices::<DOF>::from_modal(&model).expect("matrices fit the model");
-    let generated = build(&model).expect("generated backend fits the model");
-    bench_run(c, "generated", modes, step, &generated, &matrices);
+    let generated = build(&model).expect("generated backend and matrices fit the model");
+    bench_run(c, "generated", modes, step, &generated);
     if with_numeric {
-        let numeric = NumericModel::<DOF>::new(&model).expect("numeric backend fits the model");
-        bench_run(c, "numeric", modes, step, &numeric, &matrices);
+        let numeric = Arm::new(
+            NumericModel::<DOF>::new(&model).expect("numeric backend fits the model"),
+            generated.matrices.clone(),
+        );
+        bench_run(c, "numeric", modes, step, &numeric);
     }
 }
 
 /// The 5 s paper run on every backend (3 modes per link at half the step, generated only).
 fn paper_runs(c: &mut Criterion) {
-    bench_modes::<4, _>(c, 1, None, true, GeneratedModes1::new);
-    bench_modes::<6, _>(c, 2, None, true, GeneratedModes2::new);
-    bench_modes::<8, _>(c, 3, Some(THREE_MODE_STEP), false, GeneratedModes3::new);
+    bench_modes::<4, _>(c, 1, None, true, GeneratedModes1::arm);
+    bench_modes::<6, _>(c, 2, None, true, GeneratedModes2::arm);
+    bench_modes::<8, _>(c, 3, Some(THREE_MODE_STEP), false, GeneratedModes3::arm);
 }
 
 /// Criterion group of the 5 s runs with state-only outputs.
@@ -110,30 +104,24 @@ const LANES_GROUP: &str = "four_runs_5s_state_only";
 /// The paper's 5 s run, 2 modes per link, with state-only outputs.
 fn state_only_run(c: &mut Criterion) {
     let model = paper_model(2).expect("the paper's spec with 2 modes per link is valid");
-    let matrices = ModelMatrices::<6>::from_modal(&model).expect("matrices fit the model");
-    let arm = GeneratedModes2::new(&model).expect("generated backend fits the model");
+    let arm = GeneratedModes2::arm(&model).expect("generated backend and matrices fit the model");
     let (torque, options) = paper_run(None);
     let options = options.with_outputs(Outputs::State);
     let mut group = c.benchmark_group(STATE_RUN_GROUP);
     group.sampling_mode(SamplingMode::Flat);
     group.bench_function(BenchmarkId::new("generated", 2), |b| {
         b.iter(|| {
-            simulate(
-                &arm,
-                &matrices,
-                &torque,
-                black_box([0.0; 6]),
-                [0.0; 6],
-                &options,
-            )
-            .expect("the paper's run completes")
+            simulate(&arm, &torque, black_box([0.0; 6]), [0.0; 6], &options)
+                .expect("the paper's run completes")
         })
     });
-    // The yardstick that carries between machines: issue 11 set its targets where this call
-    // took 132 ns, so the targets are 4 ms / 132 ns and 4.5 ms / 132 ns of it.
+    // The yardstick that carries between machines: the run-time targets in benches/README.md
+    // were set on a machine where this call took 132 ns, so the targets are 4 ms / 132 ns and
+    // 4.5 ms / 132 ns of it.
     let (q, qd) = benches::representative_state::<6>();
+    let backend = &arm.dynamics;
     group.bench_function(BenchmarkId::new(YARDSTICK, 2), |b| {
-        b.iter(|| arm.mass_matrix_and_bias(black_box(&q), &qd))
+        b.iter(|| backend.mass_matrix_and_bias(black_box(&q), &qd))
     });
     group.finish();
 }
@@ -141,8 +129,9 @@ fn state_only_run(c: &mut Criterion) {
 /// `mass_matrix_and_bias` in the state-only group, measured right after the run.
 const YARDSTICK: &str = "mass_matrix_and_bias";
 
-/// Issue 11's targets for the 5 s runs in units of the yardstick: (group, target ms) on a
-/// machine where `mass_matrix_and_bias` took 132 ns.
+/// The targets in benches/README.md for the 5 s runs, 2 modes per link (full outputs
+/// ≤ 4.5 ms, state only ≤ 4 ms), in units of the yardstick: (group, target ms) on a machine
+/// where `mass_matrix_and_bias` took 132 ns.
 const RUN_TARGETS: [(&str, f64); 2] = [(RUN_GROUP, 4.5), (STATE_RUN_GROUP, 4.0)];
 
 /// The reproduction's paper runs, 2 modes per link (every payload of the paper's experiment
@@ -158,18 +147,14 @@ fn batch(c: &mut Criterion) {
                 .and_then(|spec| spec.with_tip_loads(preset).with_payload_mass(payload))
                 .expect("the paper's payloads are valid");
             let model = ModalModel::new(&spec).expect("mode shapes");
-            arms.push((
-                GeneratedModes2::new(&model).expect("2 modes per link"),
-                ModelMatrices::<6>::from_modal(&model).expect("matrices"),
-            ));
+            arms.push(GeneratedModes2::arm(&model).expect("2 modes per link"));
         }
     }
     let (torque, options) = paper_run(None);
     let runs: Vec<BatchRun<'_, 6, GeneratedModes2>> = arms
         .iter()
-        .map(|(backend, matrices)| BatchRun {
-            backend,
-            matrices,
+        .map(|arm| BatchRun {
+            arm,
             torque: &torque,
             q0: [0.0; 6],
             qd0: [0.0; 6],
@@ -196,8 +181,7 @@ fn batch(c: &mut Criterion) {
 /// link: at once in `f64x4` lanes, and one at a time by `simulate`, both on this thread.
 fn lanes(c: &mut Criterion) {
     let model = paper_model(2).expect("the paper's spec with 2 modes per link is valid");
-    let matrices = ModelMatrices::<6>::from_modal(&model).expect("matrices fit the model");
-    let arm = GeneratedModes2::new(&model).expect("generated backend fits the model");
+    let arm = GeneratedModes2::arm(&model).expect("generated backend and matrices fit the model");
     let (_, options) = paper_run(None);
     let options = options.with_outputs(Outputs::State);
     let runs = [1.0, 0.5, -0.7, 1.5].map(|scale| LaneRun {
@@ -211,13 +195,13 @@ fn lanes(c: &mut Criterion) {
     let mut group = c.benchmark_group(LANES_GROUP);
     group.sampling_mode(SamplingMode::Flat);
     group.bench_function("f64x4_lanes", |b| {
-        b.iter(|| simulate_lanes(&arm, &matrices, black_box(&runs), &options))
+        b.iter(|| simulate_lanes(&arm, black_box(&runs), &options))
     });
     group.bench_function("f64_one_at_a_time", |b| {
         b.iter(|| {
             black_box(&runs)
                 .clone()
-                .map(|run| simulate(&arm, &matrices, &run.torque, run.q0, run.qd0, &options))
+                .map(|run| simulate(&arm, &run.torque, run.q0, run.qd0, &options))
         })
     });
     group.finish();

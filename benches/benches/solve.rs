@@ -1,6 +1,6 @@
 //! The linear algebra of one `Q̈`: factorisation and solve of the paper's `M` (at the
 //! benchmark state, for the mode count of every generated module), by the product's
-//! fixed-size `L D Lᵀ` (`validate::simulate::solve::LdlFactor`: row by row, reciprocal
+//! fixed-size `L D Lᵀ` (`validate::dynamics::solve::LdlFactor`: row by row, reciprocal
 //! pivots) against the variants it was chosen from, all on `[[f64; DOF]; DOF]` with const
 //! generics: nalgebra's `SMatrix` Cholesky (the previous product), `L D Lᵀ` dividing by
 //! each pivot, `L D Lᵀ` column by column (right-looking), and Cholesky `L Lᵀ` (a square
@@ -20,8 +20,8 @@ use std::time::Duration;
 use benches::{paper_model, representative_state};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use nalgebra::SMatrix;
-use validate::model::{Dynamics, ModelMatrices};
-use validate::simulate::solve::LdlFactor;
+use validate::dynamics::solve::LdlFactor;
+use validate::model::{Arm, Dynamics, ModelMatrices};
 
 /// `M x = b` by nalgebra's stack Cholesky, as `validate` did before `LdlFactor`.
 fn nalgebra_cholesky<const DOF: usize>(m: &[[f64; DOF]; DOF], b: &[f64; DOF]) -> [f64; DOF] {
@@ -174,9 +174,9 @@ type Solver<const DOF: usize> = fn(&[[f64; DOF]; DOF], &[f64; DOF]) -> [f64; DOF
 fn bench_modes<const DOF: usize, B: Dynamics<DOF>>(
     c: &mut Criterion,
     modes: usize,
-    backend: &B,
-    matrices: &ModelMatrices<DOF>,
+    arm: &Arm<B, DOF>,
 ) {
+    let (backend, matrices) = (&arm.dynamics, &arm.matrices);
     let (q, qd) = representative_state::<DOF>();
     let (mass, bias) = backend.mass_matrix_and_bias(&q, &qd);
     let force = matrices.generalised_force([0.2, 0.2]);
@@ -230,8 +230,8 @@ fn bench_modes<const DOF: usize, B: Dynamics<DOF>>(
 fn solves(c: &mut Criterion) {
     for modes in generated::MODULES {
         let model = paper_model(modes).expect("the paper's spec with a generated mode count");
-        validate::with_model!(&model, DOF, |arm, matrices| {
-            bench_modes(c, modes, &arm, &matrices);
+        validate::with_arm!(&model, DOF, |arm| {
+            bench_modes(c, modes, &arm);
         })
         .expect("every generated module fits the paper's spec");
     }

@@ -1,9 +1,10 @@
-//! The SIMD-lanes experiment of issue 11: four runs of the paper's arm (2 modes per link,
-//! one set of parameters) at once, each number a `wide::f64x4` whose lane `l` belongs to
-//! run `l`. The lanes go through exactly the code of a lone `validate::simulate` run with
+//! The SIMD-lanes experiment: four runs of the paper's arm (2 modes per link, one set of
+//! parameters) at once, each number a `wide::f64x4` whose lane `l` belongs to run `l`, to see
+//! whether lanes reach the target in benches/README.md of at least twice the runs per second
+//! per core. The lanes go through exactly the code of a lone `validate::simulate` run with
 //! state-only outputs, at another scalar type: the generic closed form
 //! (`generated::modes2::generic::mass_matrix_and_bias`), `ModelMatrices::net_force`, the
-//! `L D Lᵀ` factor and solve (`validate::simulate::solve::LdlFactor`) and the RK4 step
+//! `L D Lᵀ` factor and solve (`validate::dynamics::solve::LdlFactor`) and the RK4 step
 //! (`validate::simulate::rk4_step_with`); only the trigonometry of the angles, the torque
 //! and the checks are per lane, in `f64`. So each lane gives the bits of its `f64` run
 //! (`tests/lanes.rs`), and `benches/runs.rs` measures whether the lanes pay.
@@ -15,9 +16,9 @@
 use generated::modes2::{generic, DOF};
 use generated::JointTrig;
 use model_spec::Torque;
+use validate::dynamics::solve::LdlFactor;
 use validate::model::generated::GeneratedModes2;
-use validate::model::ModelMatrices;
-use validate::simulate::solve::LdlFactor;
+use validate::model::Arm;
 use validate::simulate::torque::held_over_step;
 use validate::simulate::{
     max_stable_step, rk4_step_with, simulate, Outputs, SimulationError, SimulationOptions,
@@ -50,26 +51,25 @@ fn pack(lane: impl Fn(usize) -> f64) -> f64x4 {
 /// The four runs of `runs` on `arm` with `options` (whose outputs are taken as
 /// [`Outputs::State`]), carried in lanes; each result as `validate::simulate` gives it.
 pub fn simulate_lanes(
-    arm: &GeneratedModes2,
-    matrices: &ModelMatrices<DOF>,
+    arm: &Arm<GeneratedModes2, DOF>,
     runs: &[LaneRun; LANES],
     options: &SimulationOptions,
 ) -> [Result<Trajectory<DOF>, SimulationError>; LANES] {
     let options = options.with_outputs(Outputs::State);
     let one_at_a_time = || {
         runs.clone()
-            .map(|run| simulate(arm, matrices, &run.torque, run.q0, run.qd0, &options))
+            .map(|run| simulate(arm, &run.torque, run.q0, run.qd0, &options))
     };
     // Whatever `simulate` would refuse is left to it, so that its error says why.
     let valid_runs = runs.iter().all(|run| {
         run.torque.validate().is_ok() && run.q0.iter().chain(&run.qd0).all(|v| v.is_finite())
     });
     let stable = !options.check_stability
-        || max_stable_step(arm, matrices).is_ok_and(|limit| options.step <= limit.max_step);
+        || max_stable_step(arm).is_ok_and(|limit| options.step <= limit.max_step);
     let Some(steps) = options.step_count().ok().filter(|_| valid_runs && stable) else {
         return one_at_a_time();
     };
-    match lanes(arm, matrices, runs, &options, steps) {
+    match lanes(arm, runs, &options, steps) {
         Ok(trajectories) => trajectories.map(Ok),
         Err(LaneFailed) => one_at_a_time(),
     }
@@ -77,8 +77,7 @@ pub fn simulate_lanes(
 
 /// The lanes' loop: `simulate_with_feedback`'s loop with every state a lane vector.
 fn lanes(
-    arm: &GeneratedModes2,
-    matrices: &ModelMatrices<DOF>,
+    arm: &Arm<GeneratedModes2, DOF>,
     runs: &[LaneRun; LANES],
     options: &SimulationOptions,
     steps: usize,
@@ -96,7 +95,7 @@ fn lanes(
     });
     let mut q: [f64x4; DOF] = std::array::from_fn(|k| pack(|l| runs[l].q0[k]));
     let mut qd: [f64x4; DOF] = std::array::from_fn(|k| pack(|l| runs[l].qd0[k]));
-    let params = arm.params();
+    let (params, matrices) = (arm.dynamics.params(), &arm.matrices);
     for k in 0..=steps {
         let t = k as f64 * h;
         let held: [[f64; 2]; LANES] =

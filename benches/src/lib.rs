@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::time::SystemTime;
 
 use model_spec::{Experiment, ModalModel, ModelError, Spec, SpecError, Torque};
-use validate::model::{Dynamics, ModelMatrices};
+use validate::model::{Arm, Dynamics};
 use validate::simulate::SimulationOptions;
 
 /// Why a benchmark could not be set up.
@@ -52,16 +52,18 @@ pub fn representative_state<const DOF: usize>() -> ([f64; DOF], [f64; DOF]) {
     (q, qd)
 }
 
-/// `Q̈ = M⁻¹ (B τ − h − D Q̇ − K Q)`: `validate::simulate::joint_acceleration`, the function
-/// every RK4 stage evaluates. `None` if a value is not finite or `M` is not positive definite.
+/// `Q̈ = M⁻¹ (B τ − h − D Q̇ − K Q)`: `validate::dynamics::forward_dynamics`, the function
+/// every RK4 stage evaluates, with the factor of `M` dropped. `None` if a value is not finite
+/// or `M` is not positive definite.
 pub fn joint_acceleration<const DOF: usize, B: Dynamics<DOF>>(
-    backend: &B,
-    matrices: &ModelMatrices<DOF>,
+    arm: &Arm<B, DOF>,
     q: &[f64; DOF],
     qd: &[f64; DOF],
     force: &[f64; DOF],
 ) -> Option<[f64; DOF]> {
-    validate::simulate::joint_acceleration(backend, matrices, q, qd, force, 0.0).ok()
+    validate::dynamics::forward_dynamics(arm, (q, qd), force, 0.0)
+        .ok()
+        .map(|solved| solved.qdd)
 }
 
 /// The paper's experiment (`Experiment::paper()`: 5 s from rest, bang-bang 0.2 N m for 1 s
@@ -170,13 +172,15 @@ mod tests {
     #[test]
     fn acceleration_of_generated_and_numeric_backends_agree() {
         let model = paper_model(2).expect("model");
-        let matrices = ModelMatrices::<6>::from_modal(&model).expect("matrices");
-        let generated = GeneratedModes2::new(&model).expect("generated");
-        let numeric = NumericModel::<6>::new(&model).expect("numeric");
+        let generated = GeneratedModes2::arm(&model).expect("generated");
+        let numeric = Arm::new(
+            NumericModel::<6>::new(&model).expect("numeric"),
+            generated.matrices.clone(),
+        );
         let (q, qd) = representative_state::<6>();
-        let force = matrices.generalised_force([0.2, -0.1]);
-        let a = joint_acceleration(&generated, &matrices, &q, &qd, &force).expect("generated Q̈");
-        let b = joint_acceleration(&numeric, &matrices, &q, &qd, &force).expect("numeric Q̈");
+        let force = generated.matrices.generalised_force([0.2, -0.1]);
+        let a = joint_acceleration(&generated, &q, &qd, &force).expect("generated Q̈");
+        let b = joint_acceleration(&numeric, &q, &qd, &force).expect("numeric Q̈");
         let scale = a.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
         assert!(scale > 0.1, "the state must move the arm (|Q̈| = {scale})");
         for (x, y) in a.iter().zip(&b) {

@@ -6,7 +6,6 @@ use benches::lanes::{simulate_lanes, LaneRun};
 use benches::{paper_model, paper_run};
 use model_spec::Torque;
 use validate::model::generated::GeneratedModes2;
-use validate::model::ModelMatrices;
 use validate::simulate::{simulate, Outputs, SimulationOptions, Trajectory};
 
 fn bits(run: &Trajectory<6>) -> Vec<u64> {
@@ -54,15 +53,14 @@ fn four_runs() -> [LaneRun; 4] {
 #[test]
 fn each_lane_gives_the_bits_of_its_lone_run() {
     let model = paper_model(2).expect("model");
-    let arm = GeneratedModes2::new(&model).expect("2 modes");
-    let matrices = ModelMatrices::<6>::from_modal(&model).expect("matrices");
+    let arm = GeneratedModes2::arm(&model).expect("2 modes");
     let options = SimulationOptions::new(1e-3, 2.0).with_outputs(Outputs::State);
     let runs = four_runs();
-    let lanes = simulate_lanes(&arm, &matrices, &runs, &options);
+    let lanes = simulate_lanes(&arm, &runs, &options);
     for (lane, (result, run)) in lanes.iter().zip(&runs).enumerate() {
         let lane_run = result.as_ref().expect("the lane's run completes");
-        let alone = simulate(&arm, &matrices, &run.torque, run.q0, run.qd0, &options)
-            .expect("the lone run completes");
+        let alone =
+            simulate(&arm, &run.torque, run.q0, run.qd0, &options).expect("the lone run completes");
         assert_eq!(lane_run.len(), 2001);
         assert!(
             bits(lane_run) == bits(&alone),
@@ -80,17 +78,16 @@ fn each_lane_gives_the_bits_of_its_lone_run() {
 #[test]
 fn a_failing_lane_gives_the_errors_of_the_lone_runs() {
     let model = paper_model(2).expect("model");
-    let arm = GeneratedModes2::new(&model).expect("2 modes");
-    let matrices = ModelMatrices::<6>::from_modal(&model).expect("matrices");
+    let arm = GeneratedModes2::arm(&model).expect("2 modes");
     // A huge hub torque in lane 3 drives the state out of bounds.
     let mut runs = four_runs();
     runs[3].torque = Torque::Step {
         amplitude: [1e9, 0.0],
     };
     let options = SimulationOptions::new(1e-3, 1.0).with_outputs(Outputs::State);
-    let lanes = simulate_lanes(&arm, &matrices, &runs, &options);
+    let lanes = simulate_lanes(&arm, &runs, &options);
     for (result, run) in lanes.iter().zip(&runs) {
-        let alone = simulate(&arm, &matrices, &run.torque, run.q0, run.qd0, &options);
+        let alone = simulate(&arm, &run.torque, run.q0, run.qd0, &options);
         match (result, alone) {
             (Ok(lane), Ok(alone)) => assert!(bits(lane) == bits(&alone)),
             (Err(lane), Err(alone)) => assert_eq!(lane.to_string(), alone.to_string()),

@@ -14,7 +14,7 @@ use std::cell::Cell;
 use benches::{paper_model, paper_run};
 use validate::model::generated::{GeneratedModes1, GeneratedModes2, GeneratedModes3};
 use validate::model::numeric::NumericModel;
-use validate::model::{Dynamics, ModelMatrices};
+use validate::model::{Arm, Dynamics, ModelMatrices};
 use validate::simulate::{simulate, Outputs, SimulationOptions};
 
 /// The system allocator, counting the allocations (and reallocations) of each thread.
@@ -68,15 +68,14 @@ fn allocations_so_far() -> u64 {
 /// steps of `step` seconds from rest, recording `outputs` (the trajectory is dropped
 /// afterwards, uncounted).
 fn allocations_of_run<const DOF: usize, B: Dynamics<DOF>>(
-    backend: &B,
-    matrices: &ModelMatrices<DOF>,
+    arm: &Arm<B, DOF>,
     (step, steps): (f64, usize),
     outputs: Outputs,
 ) -> u64 {
     let (torque, _) = paper_run(None);
     let options = SimulationOptions::new(step, steps as f64 * step).with_outputs(outputs);
     let before = allocations_so_far();
-    let run = simulate(backend, matrices, &torque, [0.0; DOF], [0.0; DOF], &options);
+    let run = simulate(arm, &torque, [0.0; DOF], [0.0; DOF], &options);
     let after = allocations_so_far();
     let run = run.expect("the paper's run completes");
     assert_eq!(run.len(), steps + 1);
@@ -86,27 +85,22 @@ fn allocations_of_run<const DOF: usize, B: Dynamics<DOF>>(
 /// Asserts that doubling the run from 5 000 to 10 000 steps of `step` seconds adds no
 /// allocation, with either kind of outputs, and that the counter does see the set-up
 /// allocations (so a zero difference is not a dead counter).
-fn assert_loop_allocates_nothing<const DOF: usize, B: Dynamics<DOF>>(
-    backend: &B,
-    matrices: &ModelMatrices<DOF>,
-    step: f64,
-) {
+fn assert_loop_allocates_nothing<const DOF: usize, B: Dynamics<DOF>>(arm: &Arm<B, DOF>, step: f64) {
     // Time, Q, Q̇ and torque always; energy and end-point accelerations with full outputs.
     for (outputs, vectors) in [(Outputs::Full, 6), (Outputs::State, 4)] {
-        assert_loop_allocates_nothing_with(backend, matrices, step, outputs, vectors);
+        assert_loop_allocates_nothing_with(arm, step, outputs, vectors);
     }
 }
 
 fn assert_loop_allocates_nothing_with<const DOF: usize, B: Dynamics<DOF>>(
-    backend: &B,
-    matrices: &ModelMatrices<DOF>,
+    arm: &Arm<B, DOF>,
     step: f64,
     outputs: Outputs,
     vectors: u64,
 ) {
-    allocations_of_run(backend, matrices, (step, 1), outputs);
-    let short = allocations_of_run(backend, matrices, (step, 5_000), outputs);
-    let long = allocations_of_run(backend, matrices, (step, 10_000), outputs);
+    allocations_of_run(arm, (step, 1), outputs);
+    let short = allocations_of_run(arm, (step, 5_000), outputs);
+    let long = allocations_of_run(arm, (step, 10_000), outputs);
     assert!(
         short >= vectors,
         "the {vectors} output vectors are allocated before the loop, yet only {short} allocations were counted"
@@ -130,26 +124,20 @@ const THREE_MODE_STEP: f64 = 5e-4;
 #[test]
 fn generated_backend_runs_allocate_only_before_the_loop() {
     let model = paper_model(1).expect("model");
-    let matrices = ModelMatrices::<4>::from_modal(&model).expect("matrices");
     assert_loop_allocates_nothing(
-        &GeneratedModes1::new(&model).expect("backend"),
-        &matrices,
+        &GeneratedModes1::arm(&model).expect("backend and matrices"),
         PAPER_STEP,
     );
 
     let model = paper_model(2).expect("model");
-    let matrices = ModelMatrices::<6>::from_modal(&model).expect("matrices");
     assert_loop_allocates_nothing(
-        &GeneratedModes2::new(&model).expect("backend"),
-        &matrices,
+        &GeneratedModes2::arm(&model).expect("backend and matrices"),
         PAPER_STEP,
     );
 
     let model = paper_model(3).expect("model");
-    let matrices = ModelMatrices::<8>::from_modal(&model).expect("matrices");
     assert_loop_allocates_nothing(
-        &GeneratedModes3::new(&model).expect("backend"),
-        &matrices,
+        &GeneratedModes3::arm(&model).expect("backend and matrices"),
         THREE_MODE_STEP,
     );
 }
@@ -159,8 +147,7 @@ fn numeric_backend_runs_allocate_only_before_the_loop() {
     let model = paper_model(1).expect("model");
     let matrices = ModelMatrices::<4>::from_modal(&model).expect("matrices");
     assert_loop_allocates_nothing(
-        &NumericModel::<4>::new(&model).expect("backend"),
-        &matrices,
+        &Arm::new(NumericModel::<4>::new(&model).expect("backend"), matrices),
         PAPER_STEP,
     );
 }
@@ -198,8 +185,11 @@ impl Dynamics<4> for AllocatingArm {
 fn counter_sees_each_allocation_of_a_backend_that_allocates_per_stage() {
     let model = paper_model(1).expect("model");
     let matrices = ModelMatrices::<4>::from_modal(&model).expect("matrices");
-    let arm = AllocatingArm(GeneratedModes1::new(&model).expect("backend"));
-    let run = |steps| allocations_of_run(&arm, &matrices, (PAPER_STEP, steps), Outputs::State);
+    let arm = Arm::new(
+        AllocatingArm(GeneratedModes1::new(&model).expect("backend")),
+        matrices,
+    );
+    let run = |steps| allocations_of_run(&arm, (PAPER_STEP, steps), Outputs::State);
     run(1);
     let (short, long) = (run(5_000), run(10_000));
     // Four RK4 stages per step, each one `mass_matrix_and_bias` → `rigid_and_coupling_terms` call.

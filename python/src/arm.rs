@@ -1,22 +1,22 @@
 //! One generated module (`generated::modes1/2/3`) and its constant matrices behind an
 //! object-safe interface over slices, so that one Python class holds a model of any mode
-//! count: `validate::with_model!` picks the module once, when the model is built, and every
+//! count: `validate::with_arm!` picks the module once, when the model is built, and every
 //! call afterwards is a virtual call into code compiled for that module's `DOF`.
 //!
-//! Every method takes slices of exactly [`Arm::dof`] entries (the bindings check the shapes
+//! Every method takes slices of exactly [`AnyArm::dof`] entries (the bindings check the shapes
 //! first) and calls the same `validate` function the `flexarm` command calls.
 
 use model_spec::{ModalModel, Torque};
-use validate::linear::modal::{HubCondition, LinearisedModel, ModalError};
+use validate::dynamics::{forward_dynamics, DynamicsError};
+use validate::linear::modal::{HubCondition, ModalError, ModalSystem};
+use validate::linear::modal_report::{linear_summary, ModalReport};
 use validate::linear::state_space::{
     linearise, LinearisationError, OperatingPoint, Output, StateSpace,
 };
 use validate::model::generated::BackendError;
-use validate::model::{Linearisable, ModelMatrices};
-use validate::paper::linearised::{linear_summary, ModalReport};
+use validate::model::{Arm, Linearisable};
 use validate::simulate::{
-    joint_acceleration, simulate, simulate_with_feedback, SimulationError, SimulationOptions,
-    Trajectory,
+    simulate, simulate_with_feedback, SimulationError, SimulationOptions, Trajectory,
 };
 
 /// A state-feedback torque over slices: `(t, Q, Q̇) → [τ_1, τ_2]`, as
@@ -66,7 +66,7 @@ pub struct Modal {
 }
 
 /// The model of one generated module, over slices (see the module doc).
-pub trait Arm: Send + Sync {
+pub trait AnyArm: Send + Sync {
     /// Number of generalised coordinates, `2 + 2 n`.
     fn dof(&self) -> usize;
     /// `M(Q)`, row-major into `mass` (`DOF²` entries).
@@ -76,14 +76,14 @@ pub trait Arm: Send + Sync {
     /// The bias `h + G = f + g + G` (`G = 0` without gravity), from the backend's `mass_matrix_and_bias`
     /// that the simulation calls.
     fn bias(&self, q: &[f64], qd: &[f64], h: &mut [f64]);
-    /// `Q̈ = M⁻¹ (B τ − h − D Q̇ − K Q)`, one evaluation of `joint_acceleration`.
+    /// `Q̈ = M⁻¹ (B τ − h − G − D Q̇ − K Q)`, one evaluation of `forward_dynamics`.
     fn acceleration(
         &self,
         q: &[f64],
         qd: &[f64],
         torque: [f64; 2],
         qdd: &mut [f64],
-    ) -> Result<(), SimulationError>;
+    ) -> Result<(), DynamicsError>;
     /// `T(Q, Q̇)`, J.
     fn kinetic_energy(&self, q: &[f64], qd: &[f64]) -> f64;
     /// `U(q)`, J.
@@ -127,20 +127,18 @@ pub trait Arm: Send + Sync {
 ///
 /// # Errors
 /// [`BackendError::UnsupportedModesPerLink`] if no module has its modes per link.
-pub fn arm_of(modal_model: &ModalModel) -> Result<Box<dyn Arm>, BackendError> {
-    validate::with_model!(modal_model, DOF, |backend, matrices| {
+pub fn arm_of(modal_model: &ModalModel) -> Result<Box<dyn AnyArm>, BackendError> {
+    validate::with_arm!(modal_model, DOF, |arm| {
         Box::new(Module::<DOF, _> {
-            backend,
-            matrices,
+            arm,
             model: modal_model.clone(),
-        }) as Box<dyn Arm>
+        }) as Box<dyn AnyArm>
     })
 }
 
-/// A backend of `DOF` coordinates and its constant matrices.
+/// The arm of `DOF` coordinates: a backend and its constant matrices.
 struct Module<const DOF: usize, B> {
-    backend: B,
-    matrices: ModelMatrices<DOF>,
+    arm: Arm<B, DOF>,
     /// The modes and modal constants (the tip deflections of the linearised outputs).
     model: ModalModel,
 }
@@ -150,24 +148,30 @@ fn state<const DOF: usize>(values: &[f64]) -> [f64; DOF] {
     std::array::from_fn(|i| values[i])
 }
 
-impl<const DOF: usize, B: Linearisable<DOF> + Send + 'static> Arm for Module<DOF, B> {
+impl<const DOF: usize, B: Linearisable<DOF> + Send + 'static> AnyArm for Module<DOF, B> {
     fn dof(&self) -> usize {
         DOF
     }
 
     fn mass_matrix(&self, q: &[f64], mass: &mut [f64]) {
-        let matrix = self.backend.mass_matrix(&state(q));
+        let matrix = self.arm.dynamics.mass_matrix(&state(q));
         mass.copy_from_slice(matrix.as_flattened());
     }
 
     fn rigid_and_coupling_terms(&self, q: &[f64], qd: &[f64], f: &mut [f64], g: &mut [f64]) {
-        let (rigid, coupling) = self.backend.rigid_and_coupling_terms(&state(q), &state(qd));
+        let (rigid, coupling) = self
+            .arm
+            .dynamics
+            .rigid_and_coupling_terms(&state(q), &state(qd));
         f.copy_from_slice(&rigid);
         g.copy_from_slice(&coupling);
     }
 
     fn bias(&self, q: &[f64], qd: &[f64], h: &mut [f64]) {
-        let (_, bias) = self.backend.mass_matrix_and_bias(&state(q), &state(qd));
+        let (_, bias) = self
+            .arm
+            .dynamics
+            .mass_matrix_and_bias(&state(q), &state(qd));
         h.copy_from_slice(&bias);
     }
 
@@ -177,39 +181,32 @@ impl<const DOF: usize, B: Linearisable<DOF> + Send + 'static> Arm for Module<DOF
         qd: &[f64],
         torque: [f64; 2],
         qdd: &mut [f64],
-    ) -> Result<(), SimulationError> {
-        let force = self.matrices.generalised_force(torque);
+    ) -> Result<(), DynamicsError> {
+        let force = self.arm.matrices.generalised_force(torque);
         // `time` only labels errors; a single evaluation has no time of its own.
-        let acceleration = joint_acceleration(
-            &self.backend,
-            &self.matrices,
-            &state(q),
-            &state(qd),
-            &force,
-            0.0,
-        )?;
-        qdd.copy_from_slice(&acceleration);
+        let solved = forward_dynamics(&self.arm, (&state(q), &state(qd)), &force, 0.0)?;
+        qdd.copy_from_slice(&solved.qdd);
         Ok(())
     }
 
     fn kinetic_energy(&self, q: &[f64], qd: &[f64]) -> f64 {
-        self.backend.kinetic_energy(&state(q), &state(qd))
+        self.arm.dynamics.kinetic_energy(&state(q), &state(qd))
     }
 
     fn potential_energy(&self, q: &[f64]) -> f64 {
-        self.backend.potential_energy(&state(q))
+        self.arm.dynamics.potential_energy(&state(q))
     }
 
     fn tip_positions(&self, q: &[f64]) -> [[f64; 2]; 2] {
-        self.backend.tip_positions(&state(q))
+        self.arm.dynamics.tip_positions(&state(q))
     }
 
     fn stiffness(&self) -> Vec<f64> {
-        self.matrices.stiffness().as_flattened().to_vec()
+        self.arm.matrices.stiffness().as_flattened().to_vec()
     }
 
     fn damping(&self) -> Vec<f64> {
-        self.matrices.damping().as_flattened().to_vec()
+        self.arm.matrices.damping().as_flattened().to_vec()
     }
 
     fn simulate(
@@ -219,15 +216,7 @@ impl<const DOF: usize, B: Linearisable<DOF> + Send + 'static> Arm for Module<DOF
         qd0: &[f64],
         options: &SimulationOptions,
     ) -> Result<Run, SimulationError> {
-        simulate(
-            &self.backend,
-            &self.matrices,
-            torque,
-            state(q0),
-            state(qd0),
-            options,
-        )
-        .map(Run::from)
+        simulate(&self.arm, torque, state(q0), state(qd0), options).map(Run::from)
     }
 
     fn simulate_with_feedback(
@@ -238,22 +227,14 @@ impl<const DOF: usize, B: Linearisable<DOF> + Send + 'static> Arm for Module<DOF
         options: &SimulationOptions,
     ) -> Result<Run, SimulationError> {
         let feedback = |t: f64, q: &[f64; DOF], qd: &[f64; DOF]| feedback(t, q, qd);
-        simulate_with_feedback(
-            &self.backend,
-            &self.matrices,
-            feedback,
-            state(q0),
-            state(qd0),
-            options,
-        )
-        .map(Run::from)
+        simulate_with_feedback(&self.arm, feedback, state(q0), state(qd0), options).map(Run::from)
     }
 
     fn modal(&self, theta2: f64, modes_per_link: usize) -> Result<Modal, ModalError> {
         let mut q = [0.0; DOF];
         q[1] = theta2;
-        let summary = linear_summary(&self.backend, &self.matrices, &q, modes_per_link)?;
-        let linearised = LinearisedModel::of_backend(&self.backend, &self.matrices, &q);
+        let summary = linear_summary(&self.arm, &q, modes_per_link)?;
+        let linearised = ModalSystem::of_arm(&self.arm, &q);
         let shapes = |hubs| -> Result<Vec<Vec<f64>>, ModalError> {
             Ok(linearised
                 .natural_modes(hubs)?
@@ -280,6 +261,6 @@ impl<const DOF: usize, B: Linearisable<DOF> + Send + 'static> Arm for Module<DOF
             qd: state(qd),
             tau,
         };
-        linearise(&self.backend, &self.matrices, &self.model, &point, outputs)
+        linearise(&self.arm, &self.model, &point, outputs)
     }
 }

@@ -12,26 +12,26 @@
 
 mod arm;
 mod convert;
+mod reproduction;
+mod torque_input;
 
 use std::path::PathBuf;
-use std::time::Instant;
 
-use model_spec::{Experiment, ModalModel, Spec, TipLoadPreset, Torque};
+use model_spec::{ModalModel, Spec, TipLoadPreset};
 use numpy::{AllowTypeChange, PyArray1, PyArrayLikeDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyString};
+use pyo3::types::PyDict;
 use validate::linear::state_space::Output;
 use validate::model::coordinate_names;
-use validate::model::linearised::ModelKind;
-use validate::paper::files::write_reproduction_files;
-use validate::paper::{self, ReproductionOptions};
-use validate::simulate::{SimulationError, SimulationOptions};
+use validate::simulate::SimulationOptions;
 
-use arm::{arm_of, Arm, Run};
+use arm::{arm_of, AnyArm, Run};
 use convert::{
     array, common_rows, dict_to_toml, json_to_py, toml_to_py, value_error, Batch, Layout,
 };
+use reproduction::reproduce;
+use torque_input::open_loop_torque;
 
 /// The names of the two motor torques.
 const TORQUE_NAMES: [&str; 2] = ["tau1", "tau2"];
@@ -59,7 +59,7 @@ const TORQUE_NAMES: [&str; 2] = ["tau1", "tau2"];
 #[pyclass(frozen, module = "flexarm")]
 struct Model {
     /// The generated module and constant matrices of the spec.
-    arm: Box<dyn Arm>,
+    arm: Box<dyn AnyArm>,
     /// The spec with the overrides applied.
     spec: Spec,
     /// `θ1, θ2, q11, …`.
@@ -348,7 +348,8 @@ impl Model {
         scalar_if_single(energies)
     }
 
-    /// Strain energy ``U(q) = ½ qᵀ K q``, J: a float, or shape ``(k,)`` for a batch.
+    /// Potential energy ``U = U_e + U_g``, J: the strain energy ``½ qᵀ K q`` plus the gravity
+    /// potential (zero for the paper's horizontal arm); a float, or shape ``(k,)`` for a batch.
     fn potential_energy<'py>(
         &self,
         py: Python<'py>,
@@ -533,53 +534,6 @@ impl Model {
     }
 }
 
-impl Model {
-    /// A run under a Python controller (see `simulate`).
-    fn simulate_with_callable(
-        &self,
-        py: Python<'_>,
-        callable: &Bound<'_, PyAny>,
-        q0: &[f64],
-        qd0: &[f64],
-        options: &SimulationOptions,
-    ) -> PyResult<Run> {
-        let names = TORQUE_NAMES.map(String::from);
-        let layout = Layout {
-            name: "the torque callable's result",
-            entries: &names,
-            modes_per_link: None,
-        };
-        // The controller's own exception, re-raised as it is once the run has stopped.
-        let mut raised: Option<PyErr> = None;
-        let mut feedback = |t: f64, q: &[f64], qd: &[f64]| -> Result<[f64; 2], String> {
-            let result = callable
-                .call1((t, PyArray1::from_slice(py, q), PyArray1::from_slice(py, qd)))
-                .map_err(|error| {
-                    let message = error.to_string();
-                    raised = Some(error);
-                    message
-                })?;
-            // The message alone (not `ValueError: …`): it becomes part of the run's error.
-            let message = |error: PyErr| error.value(py).to_string();
-            let torque = Batch::read(&result, &layout).map_err(message)?;
-            if common_rows(&[(layout.name, &torque)])
-                .map_err(message)?
-                .is_some()
-            {
-                return Err(format!("{}: expected shape (2,), got a batch", layout.name));
-            }
-            Ok([torque.row(0)[0], torque.row(0)[1]])
-        };
-        let run = self
-            .arm
-            .simulate_with_feedback(&mut feedback, q0, qd0, options);
-        match (run, raised) {
-            (Err(SimulationError::TorqueInput { .. }), Some(error)) => Err(error),
-            (run, _) => run.map_err(value_error),
-        }
-    }
-}
-
 /// A Python array-like result of one value per state: a float for a single state.
 fn scalar_if_single(values: Bound<'_, PyAny>) -> PyResult<Bound<'_, PyAny>> {
     let array: PyArrayLikeDyn<'_, f64, AllowTypeChange> = values.extract()?;
@@ -588,108 +542,6 @@ fn scalar_if_single(values: Bound<'_, PyAny>) -> PyResult<Bound<'_, PyAny>> {
     } else {
         Ok(values)
     }
-}
-
-/// The open-loop torque named by `simulate`'s `torque` argument (`None` is `"paper"`).
-fn open_loop_torque(torque: Option<&Bound<'_, PyAny>>, step: f64) -> PyResult<Torque> {
-    let paper = || Ok(Experiment::paper().torque);
-    let Some(torque) = torque else {
-        return paper();
-    };
-    if let Ok(name) = torque.cast::<PyString>() {
-        return match name.to_cow()?.as_ref() {
-            "paper" => paper(),
-            other => Err(value_error(format!(
-                "torque: expected \"paper\", an array of shape (n, 2) or a callable \
-                 (t, q, qd) -> (2,), got {other:?}"
-            ))),
-        };
-    }
-    let names = TORQUE_NAMES.map(String::from);
-    let samples = Batch::read(
-        torque,
-        &Layout {
-            name: "torque",
-            entries: &names,
-            modes_per_link: None,
-        },
-    )?;
-    let Some(count) = common_rows(&[("torque", &samples)])? else {
-        return Err(value_error(
-            "torque: expected samples of shape (n, 2), got one pair of shape (2,)",
-        ));
-    };
-    let times = (0..count).map(|k| k as f64 * step).collect();
-    let values = (0..count)
-        .map(|k| [samples.row(k)[0], samples.row(k)[1]])
-        .collect();
-    Torque::from_samples(times, values).map_err(value_error)
-}
-
-/// The paper's experiment (Section IV): the payload sweep under the bang-bang torque for
-/// every tip-load preset (``"physical"``, ``"as_printed"``, ``"hinged"``), as ``flexarm reproduce
-/// --out out_dir`` runs it, and its files in ``out_dir`` (created if missing):
-/// ``table2.md/.csv``, ``table3.md/.csv``, unless ``figures=False`` ``fig2``–``fig5`` and
-/// ``arm_snapshots`` (``.svg``, ``.png``; the other presets' with a ``_<preset>`` suffix), and
-/// ``results.json``.
-///
-/// ``reproduce(out_dir, spec=None, modes_per_link=None, figures=True, model="full")``
-///
-/// - ``spec``: as for ``Model`` (``None`` is Table I); each run replaces its payload and tip
-///   loads. The experiment is ``model_spec/experiments/paper_payload_sweep.toml``.
-/// - ``modes_per_link``: 1, 2 or 3 instead of the spec's.
-/// - ``model``: ``"full"`` (the full equations of motion) or ``"linearised"`` (the LTI model
-///   about rest), as ``flexarm reproduce --model``.
-///
-/// Returns a dict: ``files``, the paths written (``str``, in the order written), and
-/// ``results``, the content of ``results.json`` (number lists as numpy arrays).
-#[pyfunction]
-#[pyo3(signature = (out_dir, spec=None, modes_per_link=None, figures=true, model="full"))]
-fn reproduce<'py>(
-    py: Python<'py>,
-    out_dir: PathBuf,
-    spec: Option<&Bound<'py, PyAny>>,
-    modes_per_link: Option<usize>,
-    figures: bool,
-    model: &str,
-) -> PyResult<Bound<'py, PyDict>> {
-    let start = Instant::now();
-    let spec = spec_of(spec)?;
-    let model = ModelKind::ALL
-        .into_iter()
-        .find(|kind| kind.name() == model)
-        .ok_or_else(|| {
-            value_error(format!(
-                "model: expected \"full\" or \"linearised\", got {model:?}"
-            ))
-        })?;
-    let options = ReproductionOptions {
-        presets: TipLoadPreset::ALL.to_vec(),
-        modes_per_link,
-        model,
-        ..ReproductionOptions::default()
-    };
-    let files = py.detach(|| -> Result<Vec<PathBuf>, String> {
-        let reproduction =
-            paper::reproduce(&Experiment::paper(), &spec, &options).map_err(|e| e.to_string())?;
-        let compute_time_s = start.elapsed().as_secs_f64();
-        write_reproduction_files(&reproduction, &out_dir, figures, start, compute_time_s)
-            .map_err(|e| e.to_string())
-    });
-    let files = files.map_err(value_error)?;
-    let results_path = out_dir.join("results.json");
-    let results: serde_json::Value = std::fs::read_to_string(&results_path)
-        .map_err(|error| error.to_string())
-        .and_then(|text| serde_json::from_str(&text).map_err(|error| error.to_string()))
-        .map_err(|error| value_error(format!("{}: {error}", results_path.display())))?;
-    let result = PyDict::new(py);
-    let files: Vec<String> = files
-        .iter()
-        .map(|path| path.display().to_string())
-        .collect();
-    result.set_item("files", files)?;
-    result.set_item("results", json_to_py(py, &results)?)?;
-    Ok(result)
 }
 
 /// The closed-form dynamics of a planar two-link flexible manipulator with payload

@@ -1,12 +1,24 @@
 //! Validation, simulation and analysis of the two-link flexible arm model. The modules follow
-//! the data flow: [`model`] (the backends of eq. 27: generated closed form and numeric
-//! reference) → [`simulate`] (RK4 forward dynamics under a torque input) and [`linear`]
-//! (linearised modal analysis) → [`analysis`] (signal analysis of the runs) → [`paper`] (the
-//! paper's experiment, its report and figures); [`figures`] is the plot style and the
-//! drawings (charts, the deflected arm, animations) that `paper` and the `flexarm` command use.
+//! the data flow, each using only those before it:
+//!
+//! 1. [`model`]: the backends of eq. 27 (generated closed form, numeric reference, the LTI
+//!    model about rest) and [`model::Arm`], a backend with its constant matrices;
+//! 2. [`dynamics`]: eq. 27 solved for `Q̈` (forward dynamics, the `L D Lᵀ` solve);
+//! 3. [`linear`]: the arm linearised about a configuration or an operating point: modes, the
+//!    exact continuous arm, the state space, equilibria, RK4's stability region;
+//! 4. [`simulate`]: runs in time (RK4) under a torque input;
+//! 5. [`analysis`]: signal analysis of the runs (step metrics, spectra, peaks);
+//! 6. [`paper`]: the paper's experiment, its tables, report and figures;
+//! 7. [`studies`]: the mode-count convergence study and the paper-variant study, which combine
+//!    the layers above.
+//!
+//! [`figures`] is the plot style and the drawings (charts, the deflected arm, animations) that
+//! `paper`, `studies` and the `flexarm` command use.
 pub mod analysis;
+pub mod dynamics;
 pub mod figures;
 pub mod linear;
 pub mod model;
 pub mod paper;
 pub mod simulate;
+pub mod studies;

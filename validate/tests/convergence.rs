@@ -1,17 +1,17 @@
 //! The assumed-modes model linearised at rest against the exact continuous arm
-//! (`validate::linear::convergence`): the Rayleigh–Ritz property over a seeded sweep, the
+//! (`validate::studies::convergence`): the Rayleigh–Ritz property over a seeded sweep, the
 //! route to `M(Q₀)` for mode counts beyond the generated code, and what the study shows.
 
 mod common;
 use common::SplitMix64;
 
 use model_spec::{ModalModel, Spec, TipLoadPreset, MAX_MODES_PER_LINK};
-use validate::linear::convergence::{convergence_study, linearised_frequencies};
 use validate::linear::exact::exact_frequencies;
-use validate::linear::modal::{HubCondition, LinearisedModel, HUB_COORDINATES};
+use validate::linear::modal::{HubCondition, ModalSystem, HUB_COORDINATES};
+use validate::linear::modal_report::linear_summary;
 use validate::model::numeric::NumericModel;
 use validate::model::{Dynamics, ModelMatrices};
-use validate::paper::linearised::linear_summary;
+use validate::studies::convergence::{convergence_study, linearised_frequencies};
 
 /// Relative round-off allowed in the Rayleigh–Ritz inequalities: the assumed-modes side
 /// carries the quadrature of the mode shapes and two eigensolvers, the exact side its
@@ -96,10 +96,10 @@ fn the_numeric_route_gives_the_generated_model_s_frequencies_where_both_exist() 
             .expect("linearised")
             .frequencies;
         let model = ModalModel::new(&spec).unwrap();
-        let summary = validate::with_model!(&model, D, |arm, matrices| {
+        let summary = validate::with_arm!(&model, D, |arm| {
             let mut q = [0.0; D];
             q[1] = theta2;
-            linear_summary(&arm, &matrices, &q, n)
+            linear_summary(&arm, &q, n)
         })
         .expect("generated module")
         .expect("summary");
@@ -133,7 +133,7 @@ fn forty_quadrature_points_resolve_six_modes_per_link() {
         let matrices = ModelMatrices::<DOF>::from_modal(&model).unwrap();
         let mut rest = [0.0; DOF];
         rest[1] = theta2;
-        let linearised = LinearisedModel {
+        let linearised = ModalSystem {
             mass: fine.mass_matrix(&rest),
             stiffness: *matrices.stiffness(),
             damping: *matrices.damping(),

@@ -17,7 +17,7 @@ use validate::model::generated::{
 };
 use validate::model::numeric::NumericModel;
 use validate::model::{half_quadratic_form, Dynamics};
-use validate::with_model;
+use validate::with_arm;
 
 /// Largest accepted relative difference per quantity and state.
 const TOLERANCE: f64 = 1e-10;
@@ -137,9 +137,9 @@ fn generated_closed_form_agrees_with_numeric_energy_model_at_random_states() {
                     .with_tip_loads(preset);
                 let model = ModalModel::new(&spec).expect("the paper's spec has mode shapes");
                 let seed = 0xc0ff_ee00 + 10 * modes as u64 + u64::from(payload > 0.0);
-                let worst = with_model!(&model, DOF, |generated, _matrices| {
+                let worst = with_arm!(&model, DOF, |generated| {
                     let numeric = NumericModel::<DOF>::new(&model).expect("DOF fits the model");
-                    compare::<DOF>(&generated, &numeric, seed)
+                    compare::<DOF>(&generated.dynamics, &numeric, seed)
                 })
                 .expect("every count of SUPPORTED_MODES_PER_LINK has generated code");
                 let label = format!("{modes} mode(s), {preset:?}, payload {payload} kg");
@@ -177,7 +177,7 @@ fn with_model_refuses_mode_counts_without_generated_code() {
     // A count no module exists for; the dispatcher must refuse it before building anything.
     let unsupported = SUPPORTED_MODES_PER_LINK.iter().max().expect("some module") + 1;
     model.spec.modes_per_link = unsupported;
-    let result = with_model!(&model, DOF, |_generated, _matrices| DOF);
+    let result = with_arm!(&model, DOF, |_arm| DOF);
     assert_eq!(
         result,
         Err(BackendError::UnsupportedModesPerLink {
@@ -202,8 +202,8 @@ fn with_model_binds_the_module_of_the_models_mode_count() {
             .with_modes_per_link(modes)
             .expect("the paper's spec accepts the generated mode counts");
         let model = ModalModel::new(&spec).expect("the paper's spec has mode shapes");
-        let dof = with_model!(&model, DOF, |_generated, matrices| {
-            assert_eq!(matrices.stiffness().len(), DOF);
+        let dof = with_arm!(&model, DOF, |arm| {
+            assert_eq!(arm.matrices.stiffness().len(), DOF);
             DOF
         });
         assert_eq!(dof, Ok(2 + 2 * modes));

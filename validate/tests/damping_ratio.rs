@@ -25,7 +25,7 @@ fn every_mode_of_the_uncoupled_link_has_the_damping_ratio_of_the_spec() {
     for modes in SUPPORTED_MODES_PER_LINK {
         for payload_kg in [0.0, 0.5] {
             let model = model(modes, payload_kg, DampingSpec::Ratio(RATIO));
-            validate::with_model!(&model, DOF, |_arm, matrices| {
+            validate::with_arm!(&model, DOF, |arm| {
                 // Route 1: ζ = d / (2 √(k m)) of the single mode `m q̈ + d q̇ + k q = 0` of
                 // the uncoupled link (clamped at its hub, carrying its tip loads), with `k`
                 // and `d` from the matrices of eq. 27 the simulation uses and `m` the mode's
@@ -37,8 +37,8 @@ fn every_mode_of_the_uncoupled_link_has_the_damping_ratio_of_the_spec() {
                         let mass = constants.modal_mass[j][j]
                             + tips[index].mass * constants.phi_tip[j].powi(2)
                             + tips[index].inertia * constants.dphi_tip[j].powi(2);
-                        let ratio = matrices.damping()[k][k]
-                            / (2.0 * (matrices.stiffness()[k][k] * mass).sqrt());
+                        let ratio = arm.matrices.damping()[k][k]
+                            / (2.0 * (arm.matrices.stiffness()[k][k] * mass).sqrt());
                         assert!(
                             (ratio - RATIO).abs() <= 1e-9 * RATIO,
                             "{modes} modes, {payload_kg} kg, coordinate {}: ζ = {ratio}",

@@ -10,7 +10,7 @@ use common::SplitMix64;
 use model_spec::{ModalModel, Spec, TipLoadPreset};
 use validate::figures::arm::{ArmGeometry, POINTS_PER_LINK};
 use validate::model::Dynamics;
-use validate::with_model;
+use validate::with_arm;
 
 /// Round-off bound on a position of a 1 m arm, m (some 45 ulps of 1).
 const TOLERANCE: f64 = 1e-14;
@@ -35,11 +35,11 @@ fn the_drawn_joint_2_and_tip_are_the_generated_tip_positions() {
                     .expect("payload");
                 let model = ModalModel::new(&spec).expect("model");
                 let geometry = ArmGeometry::new(&model, POINTS_PER_LINK);
-                let worst = with_model!(&model, DOF, |arm, _matrices| {
+                let worst = with_arm!(&model, DOF, |arm| {
                     let mut worst: f64 = 0.0;
                     for _ in 0..STATES {
                         let (q, _) = rng.state::<DOF>();
-                        let [p2, p3] = arm.tip_positions(&q);
+                        let [p2, p3] = arm.dynamics.tip_positions(&q);
                         let shape = geometry.shape(&q, 1.0).expect("shape");
                         let link1_end = shape.links[0][shape.links[0].len() - 1];
                         worst = worst

@@ -12,13 +12,13 @@ use common::SplitMix64;
 use model_spec::{GravitySpec, ModalModel, Spec, TipLoadPreset, Torque};
 use nalgebra::{SMatrix, SVector};
 use validate::linear::equilibrium::{gravity_stiffness, static_equilibrium};
-use validate::linear::modal::{HubCondition, LinearisedModel, HUB_COORDINATES};
+use validate::linear::modal::{HubCondition, ModalSystem, HUB_COORDINATES};
 use validate::linear::state_space::{acceleration_jacobians, OperatingPoint};
 use validate::model::generated::{GeneratedModes2, SUPPORTED_MODES_PER_LINK};
 use validate::model::numeric::NumericModel;
-use validate::model::{Dynamics, ModelMatrices};
+use validate::model::{Arm, Dynamics};
 use validate::simulate::{simulate, SimulationOptions};
-use validate::with_model;
+use validate::with_arm;
 
 /// Largest accepted relative difference between the generated and the numeric route.
 const TOLERANCE: f64 = 1e-10;
@@ -38,15 +38,14 @@ fn relative(a: &[f64], b: &[f64]) -> f64 {
 
 /// `Q̈ = M⁻¹(B τ − (h + G) − D Q̇ − K Q)` from the backend's `mass_matrix_and_bias`.
 fn generated_acceleration<const DOF: usize>(
-    backend: &impl Dynamics<DOF>,
-    matrices: &ModelMatrices<DOF>,
+    arm: &Arm<impl Dynamics<DOF>, DOF>,
     q: &[f64; DOF],
     qd: &[f64; DOF],
     tau: [f64; 2],
 ) -> [f64; DOF] {
-    let (mass, bias) = backend.mass_matrix_and_bias(q, qd);
-    let force = matrices.generalised_force(tau);
-    let rhs = SVector::<f64, DOF>::from(matrices.net_force(q, qd, &force, &bias));
+    let (mass, bias) = arm.dynamics.mass_matrix_and_bias(q, qd);
+    let force = arm.matrices.generalised_force(tau);
+    let rhs = SVector::<f64, DOF>::from(arm.matrices.net_force(q, qd, &force, &bias));
     let solution = SMatrix::<f64, DOF, DOF>::from_fn(|i, j| mass[i][j])
         .cholesky()
         .expect("M is positive definite")
@@ -85,27 +84,27 @@ fn generated_gravity_agrees_with_the_numeric_reference_at_seeded_states() {
                     .with_tip_loads(preset);
                 let model = ModalModel::new(&spec).expect("the spec has mode shapes");
                 let scale = gravity_potential_scale(&spec);
-                let worst = with_model!(&model, DOF, |generated, matrices| {
+                let worst = with_arm!(&model, DOF, |generated| {
                     let numeric = NumericModel::<DOF>::new(&model).expect("DOF fits the model");
                     let mut worst = [0.0_f64; 4];
                     for _ in 0..STATES {
                         let (q, qd) = rng.state::<DOF>();
                         let tau = [rng.symmetric(0.5), rng.symmetric(0.5)];
-                        let gravity = generated.gravity_terms(&q);
+                        let gravity = generated.dynamics.gravity_terms(&q);
                         worst[0] = worst[0].max(relative(&gravity, &numeric.gravity_terms(&q)));
                         let strain = 0.5
                             * (0..DOF)
                                 .flat_map(|i| (0..DOF).map(move |j| (i, j)))
-                                .map(|(i, j)| q[i] * matrices.stiffness()[i][j] * q[j])
+                                .map(|(i, j)| q[i] * generated.matrices.stiffness()[i][j] * q[j])
                                 .sum::<f64>();
-                        let potential = generated.potential_energy(&q);
+                        let potential = generated.dynamics.potential_energy(&q);
                         let reference = numeric.gravity_potential_in(&q);
                         worst[1] = worst[1].max((potential - strain - reference).abs() / scale);
                         worst[2] =
                             worst[2].max(relative(&[potential], &[numeric.potential_energy(&q)]));
-                        let qdd = generated_acceleration(&generated, &matrices, &q, &qd, tau);
+                        let qdd = generated_acceleration(&generated, &q, &qd, tau);
                         let expected = numeric
-                            .acceleration_in(&matrices, &q, &qd, &tau)
+                            .acceleration_in(&generated.matrices, &q, &qd, &tau)
                             .expect("M is positive definite");
                         worst[3] = worst[3].max(relative(&qdd, &expected));
                     }
@@ -147,17 +146,10 @@ fn without_gravity_g_is_exactly_zero_and_the_bias_is_the_velocity_terms() {
 /// The largest `|E(t) − E(0)|` of a free run from `Q = 0` at rest (released from horizontal)
 /// with step `step` over 1 s.
 fn energy_drift(model: &ModalModel, step: f64) -> f64 {
-    with_model!(model, DOF, |arm, matrices| {
+    with_arm!(model, DOF, |arm| {
         let options = SimulationOptions::new(step, 1.0);
-        let run = simulate(
-            &arm,
-            &matrices,
-            &Torque::Zero,
-            [0.0; DOF],
-            [0.0; DOF],
-            &options,
-        )
-        .expect("the free run succeeds");
+        let run = simulate(&arm, &Torque::Zero, [0.0; DOF], [0.0; DOF], &options)
+            .expect("the free run succeeds");
         let start = run.energy[0];
         run.energy
             .iter()
@@ -193,8 +185,8 @@ fn released_arm_conserves_total_energy_with_fourth_order_drift() {
 fn tip_deflections(spec: &Spec, modes: usize) -> [f64; 2] {
     let spec = spec.with_modes_per_link(modes).unwrap();
     let model = ModalModel::new(&spec).unwrap();
-    with_model!(&model, DOF, |arm, matrices| {
-        let equilibrium = static_equilibrium(&arm, &matrices, [0.0, 0.0]).unwrap();
+    with_arm!(&model, DOF, |arm| {
+        let equilibrium = static_equilibrium(&arm, [0.0, 0.0]).unwrap();
         std::array::from_fn(|link| {
             let start = HUB_COORDINATES + link * modes;
             model.constants[link]
@@ -277,13 +269,13 @@ fn rigid_limit_hanging_frequencies_are_the_rigid_double_pendulums() {
     spec.payload.inertia = 1e-3;
     let model = ModalModel::new(&spec).unwrap();
     let hanging = [-std::f64::consts::FRAC_PI_2, 0.0];
-    let model_omega_squared = with_model!(&model, DOF, |arm, matrices| {
-        let equilibrium = static_equilibrium(&arm, &matrices, hanging).unwrap();
+    let model_omega_squared = with_arm!(&model, DOF, |arm| {
+        let equilibrium = static_equilibrium(&arm, hanging).unwrap();
         // Hanging straight down, gravity is axial in both links: no deflection, no torque.
         for value in &equilibrium.q[HUB_COORDINATES..] {
             assert!(value.abs() < 1e-15, "{:?}", equilibrium.q);
         }
-        let linearised = LinearisedModel::about_equilibrium(&arm, &matrices, &equilibrium.q);
+        let linearised = ModalSystem::about_equilibrium(&arm, &equilibrium.q);
         let modes = linearised.natural_modes(HubCondition::Free).unwrap();
         [
             modes[0].angular_frequency.powi(2),
@@ -349,8 +341,8 @@ fn gravity_stiffness_is_the_derivative_of_the_gravity_force() {
 #[test]
 fn linearisation_with_gravity_matches_the_numeric_reference() {
     let model = ModalModel::new(&Spec::from_toml_str(VERTICAL).unwrap()).unwrap();
-    let backend = GeneratedModes2::new(&model).unwrap();
-    let matrices = ModelMatrices::<{ GeneratedModes2::DOF }>::from_modal(&model).unwrap();
+    let arm = GeneratedModes2::arm(&model).unwrap();
+    let matrices = arm.matrices.clone();
     let numeric = NumericModel::<{ GeneratedModes2::DOF }>::new(&model).unwrap();
     let mut rng = SplitMix64(13);
     let (q, qd) = rng.state();
@@ -359,7 +351,7 @@ fn linearisation_with_gravity_matches_the_numeric_reference() {
         qd,
         tau: [0.1, -0.05],
     };
-    let jacobians = acceleration_jacobians(&backend, &matrices, &point).unwrap();
+    let jacobians = acceleration_jacobians(&arm, &point).unwrap();
     let reference = numeric
         .acceleration_jacobian_by_ad(&matrices, &point.q, &point.qd, &point.tau)
         .unwrap();

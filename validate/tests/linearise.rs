@@ -16,15 +16,15 @@ mod common;
 use common::SplitMix64;
 use model_spec::{ModalModel, Spec, TipLoadPreset};
 use nalgebra::DMatrix;
-use validate::linear::modal::{ComplexEigenvalue, HubCondition, LinearisedModel};
+use validate::dynamics::forward_dynamics;
+use validate::linear::modal::{ComplexEigenvalue, HubCondition, ModalSystem};
 use validate::linear::state_space::{
     acceleration_jacobians, linearise, state_matrices, state_matrices_into, AccelerationJacobians,
     OperatingPoint, Output, StateSpace,
 };
 use validate::model::numeric::NumericModel;
-use validate::model::{Dynamics, ModelMatrices};
-use validate::simulate::joint_acceleration;
-use validate::with_model;
+use validate::model::{Arm, Dynamics};
+use validate::with_arm;
 
 /// Every tip-load preset of `model_spec`.
 const PRESETS: [TipLoadPreset; 2] = [TipLoadPreset::Physical, TipLoadPreset::AsPrinted];
@@ -70,16 +70,21 @@ fn a_and_b_equal_the_num_dual_derivatives_of_the_numeric_models_acceleration() {
     for modes in 1..=3 {
         for preset in PRESETS {
             let model = model(modes, preset);
-            let worst = with_model!(&model, DOF, |generated, matrices| {
+            let worst = with_arm!(&model, DOF, |generated| {
                 let numeric = NumericModel::<DOF>::new(&model).expect("DOF fits the model");
                 let mut rng = SplitMix64(0x11ea_0000 + modes as u64);
                 let mut worst = 0.0_f64;
                 for _ in 0..STATES {
                     let point = random_point::<DOF>(&mut rng);
-                    let exact = acceleration_jacobians(&generated, &matrices, &point)
-                        .expect("the point is regular");
+                    let exact =
+                        acceleration_jacobians(&generated, &point).expect("the point is regular");
                     let reference = numeric
-                        .acceleration_jacobian_by_ad(&matrices, &point.q, &point.qd, &point.tau)
+                        .acceleration_jacobian_by_ad(
+                            &generated.matrices,
+                            &point.q,
+                            &point.qd,
+                            &point.tau,
+                        )
                         .expect("M is positive definite");
                     worst = worst.max(relative(&lower_blocks(&exact), &reference));
                 }
@@ -135,17 +140,17 @@ fn flat<const DOF: usize>(point: &OperatingPoint<DOF>) -> Vec<f64> {
 /// Every output of the model at a point, the nonlinear way: `Q̈` by the forward dynamics,
 /// tip kinematics and normals from the `Dynamics` trait.
 fn nonlinear_outputs<const DOF: usize, B: Dynamics<DOF>>(
-    backend: &B,
-    matrices: &ModelMatrices<DOF>,
+    arm: &Arm<B, DOF>,
     model: &ModalModel,
     point: &OperatingPoint<DOF>,
 ) -> Vec<f64> {
-    let force = matrices.generalised_force(point.tau);
-    let qdd = joint_acceleration(backend, matrices, &point.q, &point.qd, &force, 0.0)
-        .expect("regular point");
-    let tips = backend.tip_positions(&point.q);
-    let accelerations = backend.tip_accelerations(&point.q, &point.qd, &qdd);
-    let normals = backend.link_normals(&point.q);
+    let force = arm.matrices.generalised_force(point.tau);
+    let qdd = forward_dynamics(arm, (&point.q, &point.qd), &force, 0.0)
+        .expect("regular point")
+        .qdd;
+    let tips = arm.dynamics.tip_positions(&point.q);
+    let accelerations = arm.dynamics.tip_accelerations(&point.q, &point.qd, &qdd);
+    let normals = arm.dynamics.link_normals(&point.q);
     let n = model.modes_per_link();
     Output::all(n)
         .iter()
@@ -173,28 +178,26 @@ fn a_b_c_d_equal_central_differences_of_the_generated_closed_form() {
     for modes in 1..=3 {
         for preset in PRESETS {
             let model = model(modes, preset);
-            let (worst_ab, worst_cd) = with_model!(&model, DOF, |generated, matrices| {
+            let (worst_ab, worst_cd) = with_arm!(&model, DOF, |generated| {
                 let mut rng = SplitMix64(0xcd00 + modes as u64);
                 let (mut worst_ab, mut worst_cd) = (0.0_f64, 0.0_f64);
                 for _ in 0..STATES {
                     let point = random_point::<DOF>(&mut rng);
-                    let system =
-                        linearise(&generated, &matrices, &model, &point, &Output::all(modes))
-                            .expect("regular point");
-                    let outputs = |x: &[f64]| {
-                        nonlinear_outputs(&generated, &matrices, &model, &split::<DOF>(x))
-                    };
+                    let system = linearise(&generated, &model, &point, &Output::all(modes))
+                        .expect("regular point");
+                    let outputs =
+                        |x: &[f64]| nonlinear_outputs(&generated, &model, &split::<DOF>(x));
                     let acceleration = |x: &[f64]| {
                         let p = split::<DOF>(x);
-                        let force = matrices.generalised_force(p.tau);
-                        joint_acceleration(&generated, &matrices, &p.q, &p.qd, &force, 0.0)
+                        let force = generated.matrices.generalised_force(p.tau);
+                        forward_dynamics(&generated, (&p.q, &p.qd), &force, 0.0)
                             .expect("regular point")
+                            .qdd
                             .to_vec()
                     };
                     let x = flat(&point);
                     let fd_lower = central_differences(&x, 1e-6, acceleration);
-                    let exact = acceleration_jacobians(&generated, &matrices, &point)
-                        .expect("regular point");
+                    let exact = acceleration_jacobians(&generated, &point).expect("regular point");
                     worst_ab = worst_ab.max(relative(&lower_blocks(&exact), &fd_lower));
                     let fd_outputs = central_differences(&x, 1e-6, outputs);
                     let mut cd = DMatrix::zeros(system.c.nrows(), 2 * DOF + 2);
@@ -233,16 +236,15 @@ fn at_rest_the_eigenvalues_of_a_are_the_modal_analysis_plus_four_exact_rigid_zer
     for modes in 1..=3 {
         for preset in PRESETS {
             let model = model(modes, preset);
-            let (system, damped, overdamped) = with_model!(&model, DOF, |generated, matrices| {
+            let (system, damped, overdamped) = with_arm!(&model, DOF, |generated| {
                 let system = linearise(
                     &generated,
-                    &matrices,
                     &model,
                     &OperatingPoint::<DOF>::rest(),
                     &Output::DEFAULT,
                 )
                 .expect("rest is regular");
-                let modal = LinearisedModel::of_backend(&generated, &matrices, &[0.0; DOF]);
+                let modal = ModalSystem::of_arm(&generated, &[0.0; DOF]);
                 let (damped, overdamped) = modal
                     .damped_modes(HubCondition::Free)
                     .expect("modal analysis");
@@ -325,10 +327,9 @@ fn zero_order_hold_of_the_double_integrator_is_exact() {
 #[test]
 fn zero_order_hold_reproduces_a_fine_rk4_step_response_of_the_lti_model() {
     let model = model(2, TipLoadPreset::Physical);
-    let system = with_model!(&model, DOF, |generated, matrices| {
+    let system = with_arm!(&model, DOF, |generated| {
         linearise(
             &generated,
-            &matrices,
             &model,
             &OperatingPoint::<DOF>::rest(),
             &Output::DEFAULT,
@@ -364,14 +365,14 @@ fn zero_order_hold_reproduces_a_fine_rk4_step_response_of_the_lti_model() {
 #[test]
 fn state_matrices_into_reused_buffers_equals_state_matrices() {
     let model = model(2, TipLoadPreset::Physical);
-    with_model!(&model, DOF, |arm, matrices| {
+    with_arm!(&model, DOF, |arm| {
         let mut rng = SplitMix64(0x1a7e);
         // Buffers of the wrong shape, then reused ones full of the previous point's values.
         let (mut a, mut b) = (DMatrix::from_element(3, 5, f64::NAN), DMatrix::zeros(1, 1));
         for _ in 0..5 {
             let point = random_point::<DOF>(&mut rng);
-            state_matrices_into(&arm, &matrices, &point, (&mut a, &mut b)).expect("regular point");
-            let (a_new, b_new) = state_matrices(&arm, &matrices, &point).expect("regular point");
+            state_matrices_into(&arm, &point, (&mut a, &mut b)).expect("regular point");
+            let (a_new, b_new) = state_matrices(&arm, &point).expect("regular point");
             assert_eq!((a.shape(), b.shape()), ((2 * DOF, 2 * DOF), (2 * DOF, 2)));
             assert!(a
                 .iter()
@@ -389,10 +390,10 @@ fn state_matrices_into_reused_buffers_equals_state_matrices() {
 #[test]
 fn bad_points_and_steps_give_errors_naming_them() {
     let model = model(1, TipLoadPreset::Physical);
-    with_model!(&model, DOF, |generated, matrices| {
+    with_arm!(&model, DOF, |generated| {
         let mut point = OperatingPoint::<DOF>::rest();
         point.qd[2] = f64::NAN;
-        let error = acceleration_jacobians(&generated, &matrices, &point).expect_err("NaN");
+        let error = acceleration_jacobians(&generated, &point).expect_err("NaN");
         assert_eq!(error.to_string(), "Q̇ entry 3 is not finite (NaN)");
     })
     .expect("1 mode has generated code");

@@ -7,7 +7,7 @@
 use model_spec::Torque;
 use model_spec::{ModalModel, Spec};
 use validate::model::generated::GeneratedModes2;
-use validate::model::ModelMatrices;
+use validate::model::{Arm, ModelMatrices};
 use validate::simulate::{simulate, SimulationOptions, Trajectory};
 
 const DOF: usize = GeneratedModes2::DOF;
@@ -32,10 +32,9 @@ fn run(
     duration: f64,
 ) -> Trajectory<DOF> {
     let model = model();
-    let backend = GeneratedModes2::new(&model).unwrap();
+    let arm = Arm::new(GeneratedModes2::new(&model).unwrap(), matrices.clone());
     simulate(
-        &backend,
-        matrices,
+        &arm,
         torque,
         q0,
         [0.0; DOF],

@@ -10,9 +10,9 @@ use std::fmt::Write;
 use std::sync::OnceLock;
 
 use model_spec::{DampingSpec, Experiment, Spec, TipLoadPreset};
-use validate::model::linearised::ModelKind;
-use validate::paper::variants::{compare_variants, damping_label, VariantStudy};
+use validate::model::lti::ModelKind;
 use validate::paper::{reproduce, PresetReproduction, Reproduction, ReproductionOptions};
+use validate::studies::variants::{compare_variants, damping_label, VariantStudy};
 
 /// The reproduction of the embedded paper experiment on the embedded paper spec, run once.
 fn reproduction() -> &'static Reproduction {

@@ -6,7 +6,8 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 use model_spec::Torque;
-use validate::model::{Dynamics, ModelMatrices};
+use validate::model::linear_system::LinearSystem;
+use validate::model::{Arm, ModelMatrices};
 use validate::simulate::{simulate, SimulationOptions};
 
 struct CountingAllocator;
@@ -42,8 +43,15 @@ fn allocations_during(run: impl FnOnce()) -> usize {
     ALLOCATIONS.with(Cell::get) - before
 }
 
-/// A hub driven by torque plus two coupled spring-mass modes (constant mass matrix).
-struct HubWithModes;
+/// A hub driven by torque plus two coupled spring-mass modes (constant mass matrix), with a
+/// small quadratic velocity term so that the bias path does real work.
+fn hub_with_modes() -> LinearSystem<4> {
+    let mut stiffness = [[0.0; 4]; 4];
+    stiffness[2][2] = MODAL_STIFFNESS;
+    stiffness[3][3] = MODAL_STIFFNESS;
+    LinearSystem::new(MASS, stiffness)
+        .with_bias(|_, qd| [0.01 * qd[1] * qd[1], -0.01 * qd[0] * qd[1], 0.0, 0.0])
+}
 
 const MASS: [[f64; 4]; 4] = [
     [1.0, 0.1, 0.05, 0.02],
@@ -52,40 +60,6 @@ const MASS: [[f64; 4]; 4] = [
     [0.02, 0.01, 0.0, 0.1],
 ];
 const MODAL_STIFFNESS: f64 = 400.0;
-
-impl Dynamics<4> for HubWithModes {
-    fn mass_matrix(&self, _q: &[f64; 4]) -> [[f64; 4]; 4] {
-        MASS
-    }
-    fn rigid_and_coupling_terms(&self, _q: &[f64; 4], qd: &[f64; 4]) -> ([f64; 4], [f64; 4]) {
-        // A small quadratic velocity term so the bias path does real work.
-        (
-            [0.01 * qd[1] * qd[1], -0.01 * qd[0] * qd[1], 0.0, 0.0],
-            [0.0; 4],
-        )
-    }
-    fn kinetic_energy(&self, _q: &[f64; 4], qd: &[f64; 4]) -> f64 {
-        let mut sum = 0.0;
-        for i in 0..4 {
-            for j in 0..4 {
-                sum += qd[i] * MASS[i][j] * qd[j];
-            }
-        }
-        0.5 * sum
-    }
-    fn potential_energy(&self, q: &[f64; 4]) -> f64 {
-        0.5 * MODAL_STIFFNESS * (q[2] * q[2] + q[3] * q[3])
-    }
-    fn tip_positions(&self, q: &[f64; 4]) -> [[f64; 2]; 2] {
-        [[q[0], q[2]], [q[1], q[3]]]
-    }
-    fn tip_accelerations(&self, _q: &[f64; 4], _qd: &[f64; 4], qdd: &[f64; 4]) -> [[f64; 2]; 2] {
-        [[qdd[0], qdd[2]], [qdd[1], qdd[3]]]
-    }
-    fn link_normals(&self, _q: &[f64; 4]) -> [[f64; 2]; 2] {
-        [[0.0, 1.0], [0.0, 1.0]]
-    }
-}
 
 fn matrices() -> ModelMatrices<4> {
     let mut stiffness = [[0.0; 4]; 4];
@@ -99,7 +73,7 @@ fn matrices() -> ModelMatrices<4> {
 
 #[test]
 fn rk4_loop_allocates_nothing_per_step() {
-    let matrices = matrices();
+    let arm = Arm::new(hub_with_modes(), matrices());
     let torque = Torque::BangBang {
         amplitude: [0.2, 0.2],
         width: 1.0,
@@ -116,15 +90,7 @@ fn rk4_loop_allocates_nothing_per_step() {
                 };
                 let mut steps_run = 0;
                 let allocations = allocations_during(|| {
-                    let run = simulate(
-                        &HubWithModes,
-                        &matrices,
-                        torque,
-                        [0.0; 4],
-                        [0.0; 4],
-                        &options,
-                    )
-                    .expect("run");
+                    let run = simulate(&arm, torque, [0.0; 4], [0.0; 4], &options).expect("run");
                     steps_run = run.len() - 1;
                     drop(run);
                 });

@@ -10,8 +10,8 @@ use model_spec::{Experiment, ModalModel, Spec};
 use nalgebra::{DMatrix, DVector};
 use validate::linear::state_space::{linearise, OperatingPoint, Output};
 use validate::model::generated::GeneratedModes2;
-use validate::model::linearised::LinearisedAtRest;
-use validate::model::{Dynamics, ModelMatrices};
+use validate::model::lti::LtiAtRest;
+use validate::model::{Arm, Dynamics, ModelMatrices};
 use validate::simulate::torque::held_over_step;
 use validate::simulate::{simulate, SimulationOptions, Trajectory};
 
@@ -45,12 +45,10 @@ fn linearised_run(
     experiment: &Experiment,
     options: &SimulationOptions,
 ) -> Trajectory<DOF> {
-    let backend = GeneratedModes2::new(model).unwrap();
-    let matrices = ModelMatrices::<DOF>::from_modal(model).unwrap();
-    let linearised = LinearisedAtRest::of_backend(&backend, &matrices);
+    let arm = GeneratedModes2::arm(model).unwrap();
+    let linearised = Arm::new(LtiAtRest::of_arm(&arm), arm.matrices.clone());
     simulate(
         &linearised,
-        &matrices,
         &experiment.torque,
         [0.0; DOF],
         [0.0; DOF],
@@ -102,20 +100,12 @@ fn its_end_point_accelerations_are_the_state_space_outputs_at_rest() {
     let model = ModalModel::new(&Spec::paper()).unwrap();
     let experiment = Experiment::paper();
     let run = linearised_run(&model, &experiment, &SimulationOptions::new(1e-3, 1.5));
-    let backend = GeneratedModes2::new(&model).unwrap();
-    let matrices = ModelMatrices::<DOF>::from_modal(&model).unwrap();
+    let arm = GeneratedModes2::arm(&model).unwrap();
     let outputs = [
         Output::TransverseAcceleration { link: 0 },
         Output::TransverseAcceleration { link: 1 },
     ];
-    let system = linearise(
-        &backend,
-        &matrices,
-        &model,
-        &OperatingPoint::<DOF>::rest(),
-        &outputs,
-    )
-    .unwrap();
+    let system = linearise(&arm, &model, &OperatingPoint::<DOF>::rest(), &outputs).unwrap();
     let mut worst = 0.0_f64;
     let mut scale = 0.0_f64;
     for k in 0..run.len() {

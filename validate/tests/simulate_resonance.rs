@@ -6,8 +6,9 @@
 
 use model_spec::Torque;
 use validate::analysis::peaks::{find_peaks, PeakOptions};
-use validate::linear::modal::{HubCondition, LinearisedModel};
-use validate::model::{Dynamics, ModelMatrices};
+use validate::linear::modal::{HubCondition, ModalSystem};
+use validate::model::linear_system::LinearSystem;
+use validate::model::{Arm, ModelMatrices};
 use validate::paper::spectra::{padded_length, record_psd};
 use validate::simulate::{simulate, SimulationOptions};
 
@@ -21,51 +22,24 @@ const REDUCED_MASS: f64 = MODAL_MASS - COUPLING * COUPLING / HUB_INERTIA;
 const NATURAL_FREQUENCY_HZ: f64 = 7.3;
 const DAMPING_RATIO: f64 = 0.05;
 
-struct HubWithMode {
-    stiffness: f64,
-}
-
-impl Dynamics<2> for HubWithMode {
-    fn mass_matrix(&self, _q: &[f64; 2]) -> [[f64; 2]; 2] {
-        [[HUB_INERTIA, COUPLING], [COUPLING, MODAL_MASS]]
-    }
-    fn rigid_and_coupling_terms(&self, _q: &[f64; 2], _qd: &[f64; 2]) -> ([f64; 2], [f64; 2]) {
-        ([0.0; 2], [0.0; 2])
-    }
-    fn kinetic_energy(&self, _q: &[f64; 2], qd: &[f64; 2]) -> f64 {
-        0.5 * (HUB_INERTIA * qd[0] * qd[0]
-            + 2.0 * COUPLING * qd[0] * qd[1]
-            + MODAL_MASS * qd[1] * qd[1])
-    }
-    fn potential_energy(&self, q: &[f64; 2]) -> f64 {
-        0.5 * self.stiffness * q[1] * q[1]
-    }
-    fn tip_positions(&self, q: &[f64; 2]) -> [[f64; 2]; 2] {
-        [[0.0, q[0]], [0.0, q[1]]]
-    }
-    fn tip_accelerations(&self, _q: &[f64; 2], _qd: &[f64; 2], qdd: &[f64; 2]) -> [[f64; 2]; 2] {
-        [[0.0, qdd[0]], [0.0, qdd[1]]]
-    }
-    fn link_normals(&self, _q: &[f64; 2]) -> [[f64; 2]; 2] {
-        [[0.0, 1.0], [0.0, 1.0]]
-    }
-}
-
 #[test]
 fn free_decay_spectrum_peaks_at_the_linearised_damped_frequency() {
     let omega = std::f64::consts::TAU * NATURAL_FREQUENCY_HZ;
     let stiffness = omega * omega * REDUCED_MASS;
     let damping = 2.0 * DAMPING_RATIO * (stiffness * REDUCED_MASS).sqrt();
-    let arm = HubWithMode { stiffness };
-    let matrices = ModelMatrices::new(
+    // `a_2` of the linear system is `Q̈` of its last coordinate, the mode.
+    let system = LinearSystem::new(
+        [[HUB_INERTIA, COUPLING], [COUPLING, MODAL_MASS]],
         [[0.0, 0.0], [0.0, stiffness]],
-        [[0.0, 0.0], [0.0, damping]],
-        [1.0, 1.0],
+    );
+    let arm = Arm::new(
+        system,
+        ModelMatrices::new(system.stiffness, [[0.0, 0.0], [0.0, damping]], [1.0, 1.0]),
     );
 
-    let linearised = LinearisedModel {
+    let linearised = ModalSystem {
         rigid_coordinates: 1,
-        ..LinearisedModel::of_backend(&arm, &matrices, &[0.0; 2])
+        ..ModalSystem::of_arm(&arm, &[0.0; 2])
     };
     let modes = linearised
         .analyse(HubCondition::Free)
@@ -83,7 +57,6 @@ fn free_decay_spectrum_peaks_at_the_linearised_damped_frequency() {
     };
     let run = simulate(
         &arm,
-        &matrices,
         &torque,
         [0.0; 2],
         [0.0; 2],

@@ -1,4 +1,4 @@
-//! `flexarm convergence`: the mode-count convergence study (`validate::linear::convergence`)
+//! `flexarm convergence`: the mode-count convergence study (`validate::studies::convergence`)
 //! at one payload and joint angle: for each tip-load preset and 1 to 6 modes per link, the
 //! assumed-modes frequencies linearised at rest and their relative errors against the exact
 //! continuous arm, hubs free and clamped, and the largest stable RK4 step; as Markdown tables
@@ -11,8 +11,8 @@ use clap::Args;
 use model_spec::{TipLoadPreset, MAX_MODES_PER_LINK};
 
 use super::{parse_angle, write_plot, ArmArgs, CliResult};
-use validate::figures::accuracy::accuracy_figures;
-use validate::linear::convergence::{convergence_study, ConvergenceStudy, REPORTED_FREQUENCIES};
+use validate::studies::accuracy_figures::accuracy_figures;
+use validate::studies::convergence::{convergence_study, ConvergenceStudy, REPORTED_FREQUENCIES};
 
 /// Options of `flexarm convergence`.
 #[derive(Debug, Args)]

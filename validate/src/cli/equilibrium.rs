@@ -12,8 +12,8 @@ use serde::Serialize;
 
 use super::{coordinate_names, parse_values, CliResult, ModelArgs};
 use validate::linear::equilibrium::static_equilibrium;
-use validate::linear::modal::{HubCondition, LinearisedModel, HUB_COORDINATES};
-use validate::model::Dynamics;
+use validate::linear::modal::{HubCondition, ModalSystem, HUB_COORDINATES};
+use validate::model::{check_small_deflections, tip_deflections, Dynamics};
 
 /// Options of `flexarm equilibrium`.
 #[derive(Debug, Args)]
@@ -69,7 +69,7 @@ fn spec_of(args: &EquilibriumArgs) -> Result<Spec, model_spec::SpecError> {
 }
 
 /// The natural frequencies of `model` with the hubs `hubs`, ascending.
-fn frequencies<const DOF: usize>(model: &LinearisedModel<DOF>, hubs: HubCondition) -> Frequencies {
+fn frequencies<const DOF: usize>(model: &ModalSystem<DOF>, hubs: HubCondition) -> Frequencies {
     model
         .natural_modes(hubs)
         .map(|modes| modes.iter().map(|mode| mode.frequency_hz).collect())
@@ -81,20 +81,12 @@ pub fn run(args: &EquilibriumArgs) -> CliResult {
     let theta = parse_values("theta", &args.theta, &["theta1", "theta2"])?;
     let spec = spec_of(args)?;
     let model = ModalModel::new(&spec)?;
-    let modes = model.modes_per_link();
-    let report = validate::with_model!(&model, DOF, |arm, matrices| {
-        let equilibrium = static_equilibrium(&arm, &matrices, [theta[0], theta[1]])?;
+    let report = validate::with_arm!(&model, DOF, |arm| {
+        let equilibrium = static_equilibrium(&arm, [theta[0], theta[1]])?;
         let q = equilibrium.q;
-        let tip_deflection_m: [f64; 2] = std::array::from_fn(|link| {
-            let start = HUB_COORDINATES + link * modes;
-            model.constants[link]
-                .phi_tip
-                .iter()
-                .zip(&q[start..start + modes])
-                .map(|(phi, q)| phi * q)
-                .sum()
-        });
-        let mut linearised = LinearisedModel::about_equilibrium(&arm, &matrices, &q);
+        check_small_deflections(&model, &q)?;
+        let tip_deflection_m = tip_deflections(&model, &q);
+        let mut linearised = ModalSystem::about_equilibrium(&arm, &q);
         let hubs_free = frequencies(&linearised, HubCondition::Free);
         linearised.rigid_coordinates = HUB_COORDINATES;
         let hubs_clamped = frequencies(&linearised, HubCondition::Clamped);
@@ -104,7 +96,7 @@ pub fn run(args: &EquilibriumArgs) -> CliResult {
                 q: q[HUB_COORDINATES..].to_vec(),
                 holding_torque: equilibrium.holding_torque,
                 tip_deflection_m,
-                tip_positions: arm.tip_positions(&q),
+                tip_positions: arm.dynamics.tip_positions(&q),
             },
             iterations: equilibrium.iterations,
             residual: equilibrium.residual,

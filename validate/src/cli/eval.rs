@@ -1,6 +1,6 @@
-//! `flexarm eval`: the terms of eq. 27 at one state `(Q, Q̇)`, straight from the generated
-//! closed form of the model's mode count (the module `generated::with_module!` picks): `M(Q)`, `f(θ, θ̇)`,
-//! `g(Q, Q̇)`, `K`, `D`, `T`, `U` and the positions of `p_2`, `p_3`; as JSON or readable.
+//! `flexarm eval`: the terms of eq. 27 at one state `(Q, Q̇)` from the generated closed form of
+//! the model's mode count: `M(Q)`, `f(θ, θ̇)`, `g(Q, Q̇)`, `K`, `D`, `T`, `U` and the positions
+//! of `p_2`, `p_3`; as JSON or readable.
 
 use std::io::Write;
 
@@ -9,8 +9,8 @@ use model_spec::ModalModel;
 use serde::Serialize;
 
 use super::{coordinate_names, parse_state, CliResult, ModelArgs};
-use validate::model::generated::{generated_dof, BackendError};
-use validate::model::Dynamics;
+use validate::model::generated::generated_dof;
+use validate::model::{Arm, Dynamics};
 
 /// Options of `flexarm eval`.
 #[derive(Debug, Args)]
@@ -50,37 +50,26 @@ struct EvalJson {
     tip_positions: Vec<[f64; 2]>,
 }
 
-/// Evaluates the generated module `module` at `(q, qd)`.
-macro_rules! evaluate_module {
-    ($module:ident, $model:expr, $q:expr, $qd:expr) => {{
-        use validate::model::generated::GeneratedParams;
-        let backend = <$module::Params as GeneratedParams>::Backend::new($model)?;
-        let params = backend.params();
-        let mut q = [0.0; $module::DOF];
-        q.copy_from_slice($q);
-        let mut qd = [0.0; $module::DOF];
-        qd.copy_from_slice($qd);
-        let trig = generated::JointTrig::from_angles(q[0], q[1]);
-        let mut mass = [[0.0; $module::DOF]; $module::DOF];
-        $module::mass_matrix(params, &q, &trig, &mut mass);
-        let (rigid, coupling) = backend.rigid_and_coupling_terms(&q, &qd);
-        let mut stiffness = [[0.0; $module::DOF]; $module::DOF];
-        $module::stiffness_matrix(params, &mut stiffness);
-        let mut damping = [[0.0; $module::DOF]; $module::DOF];
-        $module::damping_matrix(params, &mut damping);
-        let mut tips = [[0.0; 2]; 2];
-        $module::tip_positions(params, &q, &trig, &mut tips);
-        EvalJson {
-            mass_matrix: mass.iter().map(|row| row.to_vec()).collect(),
-            f: rigid.to_vec(),
-            g: coupling.to_vec(),
-            stiffness: stiffness.iter().map(|row| row.to_vec()).collect(),
-            damping: damping.iter().map(|row| row.to_vec()).collect(),
-            kinetic_energy: $module::kinetic_energy(params, &q, &qd, &trig),
-            potential_energy: $module::potential_energy(params, &q, &trig),
-            tip_positions: tips.to_vec(),
-        }
-    }};
+/// The terms of eq. 27 of `arm` at `(q, qd)` (slices of `DOF` entries, checked by the caller).
+fn evaluate<const DOF: usize, B: Dynamics<DOF>>(
+    arm: &Arm<B, DOF>,
+    q: &[f64],
+    qd: &[f64],
+) -> EvalJson {
+    let q: [f64; DOF] = std::array::from_fn(|k| q[k]);
+    let qd: [f64; DOF] = std::array::from_fn(|k| qd[k]);
+    let rows = |matrix: &[[f64; DOF]; DOF]| matrix.iter().map(|row| row.to_vec()).collect();
+    let (rigid, coupling) = arm.dynamics.rigid_and_coupling_terms(&q, &qd);
+    EvalJson {
+        mass_matrix: rows(&arm.dynamics.mass_matrix(&q)),
+        f: rigid.to_vec(),
+        g: coupling.to_vec(),
+        stiffness: rows(arm.matrices.stiffness()),
+        damping: rows(arm.matrices.damping()),
+        kinetic_energy: arm.dynamics.kinetic_energy(&q, &qd),
+        potential_energy: arm.dynamics.potential_energy(&q),
+        tip_positions: arm.dynamics.tip_positions(&q).to_vec(),
+    }
 }
 
 /// Runs `flexarm eval`.
@@ -92,10 +81,7 @@ pub fn run(args: &EvalArgs) -> CliResult {
     generated_dof(modes)?;
     let q = parse_state("q", &args.q, modes)?;
     let qd = parse_state("qdot", &args.qdot, modes)?;
-    let terms = generated::with_module!(modes, module => evaluate_module!(module, &model, &q, &qd))
-        .ok_or(BackendError::UnsupportedModesPerLink {
-            modes_per_link: modes,
-        })?;
+    let terms = validate::with_arm!(&model, DOF, |arm| evaluate(&arm, &q, &qd))?;
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     if args.json {
@@ -110,14 +96,17 @@ pub fn run(args: &EvalArgs) -> CliResult {
 fn write_matrix(out: &mut impl Write, name: &str, matrix: &[Vec<f64>]) -> std::io::Result<()> {
     writeln!(out, "{name}:")?;
     for row in matrix {
-        let cells: Vec<String> = row.iter().map(|v| format!("{v:>15.8e}")).collect();
+        let cells: Vec<String> = row.iter().map(|&v| super::matrix_entry(v, 15, 8)).collect();
         writeln!(out, "  [{}]", cells.join(" "))?;
     }
     Ok(())
 }
 
 fn write_vector(out: &mut impl Write, name: &str, values: &[f64]) -> std::io::Result<()> {
-    let cells: Vec<String> = values.iter().map(|v| format!("{v:>15.8e}")).collect();
+    let cells: Vec<String> = values
+        .iter()
+        .map(|&v| super::matrix_entry(v, 15, 8))
+        .collect();
     writeln!(out, "{name}: [{}]", cells.join(" "))
 }
 

@@ -62,7 +62,8 @@ pub fn run(args: &ExactArgs) -> CliResult {
             out,
             "exact natural frequencies of the continuous arm linearised at rest at θ2 = {} rad, \
              payload M_p = {} kg (Euler–Bernoulli links, no assumed modes)",
-            args.theta2, spec.payload.mass
+            super::readable_number(args.theta2),
+            spec.payload.mass
         )?;
         writeln!(out)?;
         writeln!(

@@ -109,13 +109,13 @@ pub fn run(args: &LineariseArgs) -> CliResult {
             return Err(format!("--discrete must be a positive step in s, got {step}").into());
         }
     }
-    let system = validate::with_model!(&model, DOF, |arm, matrices| {
+    let system = validate::with_arm!(&model, DOF, |arm| {
         let point = OperatingPoint::<DOF> {
             q: std::array::from_fn(|k| q[k]),
             qd: std::array::from_fn(|k| qd[k]),
             tau: [tau[0], tau[1]],
         };
-        linearise(&arm, &matrices, &model, &point, &outputs)
+        linearise(&arm, &model, &point, &outputs)
     })??;
     let eigenvalues = system.eigenvalues()?;
     let discrete = args
@@ -166,7 +166,7 @@ fn write_matrix(
     let header: Vec<String> = column_names.iter().map(|n| format!("{n:>14}")).collect();
     writeln!(out, "{:>10} {}", "", header.join(" "))?;
     for (name, row) in row_names.iter().zip(matrix.row_iter()) {
-        let cells: Vec<String> = row.iter().map(|v| format!("{v:>14.6e}")).collect();
+        let cells: Vec<String> = row.iter().map(|&v| super::matrix_entry(v, 14, 6)).collect();
         writeln!(out, "{name:>10} {}", cells.join(" "))?;
     }
     Ok(())

@@ -239,6 +239,22 @@ pub enum StateError {
 
 pub use validate::model::coordinate_names;
 
+/// A number as a person reads it in a sentence: as written (`0.5`, `-1.2`) unless it is huge
+/// or tiny, then in scientific notation (`1e308`, not a 309-digit integer).
+pub fn readable_number(value: f64) -> String {
+    if value != 0.0 && !(1e-6..1e15).contains(&value.abs()) {
+        format!("{value:e}")
+    } else {
+        format!("{value}")
+    }
+}
+
+/// A matrix or vector entry for a column of `width` characters with `precision` digits in
+/// scientific notation; a negative zero prints as `0`, since its sign carries no meaning here.
+pub fn matrix_entry(value: f64, width: usize, precision: usize) -> String {
+    format!("{:>width$.precision$e}", value + 0.0)
+}
+
 /// `--theta2`: a finite joint angle in rad.
 pub fn parse_angle(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {

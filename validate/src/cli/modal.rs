@@ -12,8 +12,8 @@ use model_spec::{ModalModel, Spec};
 use super::{write_plot, CliResult, ModelArgs};
 use validate::figures::arm::{ArmGeometry, POINTS_PER_LINK};
 use validate::figures::modal::modal_figures;
-use validate::linear::modal::LinearisedModel;
-use validate::paper::linearised::{linear_summary, LinearSummary};
+use validate::linear::modal::ModalSystem;
+use validate::linear::modal_report::{linear_summary, LinearSummary};
 
 /// Options of `flexarm modal`.
 #[derive(Debug, Args)]
@@ -55,13 +55,13 @@ pub fn run(args: &ModalArgs) -> CliResult {
     let geometry = ArmGeometry::new(&model, POINTS_PER_LINK);
     let reach = spec.links[0].length + spec.links[1].length;
     let configuration = configuration_line(&spec, args.theta2);
-    let (summary, figures) = validate::with_model!(&model, DOF, |arm, matrices| {
+    let (summary, figures) = validate::with_arm!(&model, DOF, |arm| {
         let mut q = [0.0; DOF];
         q[1] = args.theta2;
-        let summary = linear_summary(&arm, &matrices, &q, modes_per_link)?;
+        let summary = linear_summary(&arm, &q, modes_per_link)?;
         let figures = match &args.plot {
             Some(_) => {
-                let linearised = LinearisedModel::of_backend(&arm, &matrices, &q);
+                let linearised = ModalSystem::of_arm(&arm, &q);
                 modal_figures(&linearised, &q, &geometry, reach, &configuration)?
             }
             None => Vec::new(),
@@ -85,9 +85,12 @@ pub fn run(args: &ModalArgs) -> CliResult {
 /// The configuration and model of the analysis, one line.
 fn configuration_line(spec: &Spec, theta2: f64) -> String {
     format!(
-        "linearised at rest at θ1 = 0, θ2 = {theta2} rad, q = 0; tip loads {}, payload M_p = {} \
+        "linearised at rest at θ1 = 0, θ2 = {} rad, q = 0; tip loads {}, payload M_p = {} \
          kg, {} modes per link",
-        spec.tip_loads, spec.payload.mass, spec.modes_per_link
+        super::readable_number(theta2),
+        spec.tip_loads,
+        spec.payload.mass,
+        spec.modes_per_link
     )
 }
 

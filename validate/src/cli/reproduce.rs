@@ -5,7 +5,7 @@
 //! the documentation embeds, into `docs/figures/` (`validate::paper::plots::DOCS_FIGURES`),
 //! and nothing else. With `--model linearised`, every run integrates the LTI model about rest
 //! instead of the full equations. With `--variants`, the study of which model the paper
-//! simulated (`validate::paper::variants`): `variants.md` and `variants.json`.
+//! simulated (`validate::studies::variants`): `variants.md` and `variants.json`.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -14,12 +14,12 @@ use clap::Args;
 use model_spec::TipLoadPreset;
 
 use super::{generated_modes_help, load_experiment, load_spec, written_summary, CliResult};
-use validate::model::linearised::ModelKind;
+use validate::model::lti::ModelKind;
 use validate::paper::files::{write_reproduction_files, write_text_files};
-use validate::paper::plots::write_docs_figures;
 use validate::paper::report::terminal_summary;
-use validate::paper::variants::{compare_variants, variants_markdown};
 use validate::paper::{reproduce, ReproductionOptions};
+use validate::studies::docs_figures::write_docs_figures;
+use validate::studies::variants::{compare_variants, variants_markdown};
 
 /// Options of `flexarm reproduce`.
 #[derive(Debug, Args)]

@@ -14,9 +14,9 @@ use model_spec::{ModalModel, Torque};
 use super::{coordinate_names, load_experiment, CliResult, ModelArgs};
 use validate::figures::animation::{write_animation, AnimationOptions, AnimationSummary};
 use validate::figures::arm::{ArmGeometry, POINTS_PER_LINK};
-use validate::model::linearised::{LinearisedAtRest, ModelKind};
+use validate::model::lti::{LtiAtRest, ModelKind};
 use validate::model::numeric::NumericModel;
-use validate::model::{Dynamics, ModelMatrices};
+use validate::model::{check_small_deflections, Arm, Dynamics};
 use validate::simulate::{simulate, SimulationOptions, Trajectory};
 
 /// Which implementation of the equations of motion runs.
@@ -207,6 +207,7 @@ pub fn run(args: &SimulateArgs) -> CliResult {
             payload: payload_kg > 0.0,
         }),
         modes,
+        model: &model,
     };
     if args.linearity == ModelKind::Linearised && backend == BackendChoice::Numeric {
         return Err(
@@ -216,17 +217,20 @@ pub fn run(args: &SimulateArgs) -> CliResult {
         );
     }
     let linearity = args.linearity;
-    let (written, animated) = validate::with_model!(&model, DOF, |arm, matrices| {
+    let (written, animated) = validate::with_arm!(&model, DOF, |arm| {
         match (linearity, backend) {
             (ModelKind::Linearised, _) => {
-                let linearised = LinearisedAtRest::of_backend(&arm, &matrices);
-                run_and_write(&linearised, &matrices, torque, &options, &output)
+                let linearised = Arm::new(LtiAtRest::of_arm(&arm), arm.matrices.clone());
+                run_and_write(&linearised, torque, &options, &output)
             }
             (ModelKind::Full, BackendChoice::Generated) => {
-                run_and_write(&arm, &matrices, torque, &options, &output)
+                run_and_write(&arm, torque, &options, &output)
             }
             (ModelKind::Full, BackendChoice::Numeric) => match NumericModel::<DOF>::new(&model) {
-                Ok(reference) => run_and_write(&reference, &matrices, torque, &options, &output),
+                Ok(reference) => {
+                    let reference = Arm::new(reference, arm.matrices.clone());
+                    run_and_write(&reference, torque, &options, &output)
+                }
                 Err(error) => Err(error.into()),
             },
         }
@@ -264,6 +268,8 @@ struct Output<'a> {
     animation: Option<Animation<'a>>,
     /// Modes per link (for the CSV header).
     modes: usize,
+    /// The model, for the small-deflection check of the run.
+    model: &'a ModalModel,
 }
 
 /// An animation to write.
@@ -278,13 +284,12 @@ struct Animation<'a> {
 /// Simulates, writes the CSV and the animation; returns the sample count and what the
 /// animation wrote.
 fn run_and_write<const DOF: usize, B: Dynamics<DOF>>(
-    backend: &B,
-    matrices: &ModelMatrices<DOF>,
+    arm: &Arm<B, DOF>,
     torque: &Torque,
     options: &SimulationOptions,
     output: &Output<'_>,
 ) -> Result<(usize, Option<AnimationSummary>), Box<dyn std::error::Error + Send + Sync>> {
-    let trajectory = simulate(backend, matrices, torque, [0.0; DOF], [0.0; DOF], options)?;
+    let trajectory = simulate(arm, torque, [0.0; DOF], [0.0; DOF], options)?;
     if let Some(path) = output.csv {
         let file = std::fs::File::create(path)
             .map_err(|error| format!("cannot create {}: {error}", path.display()))?;
@@ -310,7 +315,22 @@ fn run_and_write<const DOF: usize, B: Dynamics<DOF>>(
         )?),
         None => None,
     };
+    warn_of_large_deflections(output.model, &trajectory);
     Ok((trajectory.len(), animated))
+}
+
+/// Warns on standard error at the first sample whose tip deflection passes the model's small
+/// deflections (`validate::model::SMALL_DEFLECTION_LIMIT`): the run is written, but its
+/// numbers beyond that sample are outside what the model describes.
+fn warn_of_large_deflections<const DOF: usize>(model: &ModalModel, trajectory: &Trajectory<DOF>) {
+    let first = trajectory.q.iter().enumerate().find_map(|(k, q)| {
+        check_small_deflections(model, q)
+            .err()
+            .map(|large| (trajectory.time[k], large))
+    });
+    if let Some((time, large)) = first {
+        eprintln!("warning: at t = {time} s {large}");
+    }
 }
 
 #[cfg(test)]

@@ -9,7 +9,6 @@
 //! of one figure come from the same code. SVG output is deterministic (the same inputs give
 //! the same bytes), which lets a test compare the committed figures with fresh ones.
 
-pub mod accuracy;
 pub mod animation;
 pub mod arm;
 pub mod chart;

@@ -9,7 +9,7 @@
 //! undeformed arm is [`DISPLAY_FRACTION`] of the reach `l_1 + l_2` (found by bisection on
 //! the drawn geometry itself, so the figure's statement holds as drawn).
 
-use crate::linear::modal::{HubCondition, LinearisedModel, ModalError, NaturalMode};
+use crate::linear::modal::{HubCondition, ModalError, ModalSystem, NaturalMode};
 
 use super::arm::{ArmDrawing, ArmError, ArmGeometry, ArmPanel, ArmPlot, ArmShape, Bodies, Pen};
 use super::colour;
@@ -93,7 +93,7 @@ fn display_amplitude(
 /// The figures `modal_hubs_free` and `modal_hubs_clamped` of `linearised` at `q0`;
 /// `context` (the model and configuration, one line) goes under each title.
 pub fn modal_figures<const DOF: usize>(
-    linearised: &LinearisedModel<DOF>,
+    linearised: &ModalSystem<DOF>,
     q0: &[f64; DOF],
     geometry: &ArmGeometry,
     reach: f64,
@@ -213,9 +213,9 @@ mod tests {
         let mut q0 = vec![0.0; 6];
         q0[1] = 0.4;
         let reach = model.spec.links[0].length + model.spec.links[1].length;
-        let figures = crate::with_model!(&model, DOF, |arm, matrices| {
+        let figures = crate::with_arm!(&model, DOF, |arm| {
             let q: [f64; DOF] = std::array::from_fn(|k| q0[k]);
-            let linearised = LinearisedModel::of_backend(&arm, &matrices, &q);
+            let linearised = ModalSystem::of_arm(&arm, &q);
             modal_figures(&linearised, &q, &geometry, reach, "test")
         })
         .expect("backend")

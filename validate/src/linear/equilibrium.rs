@@ -8,12 +8,12 @@
 //!
 //! About the equilibrium, with the holding torque held constant, the arm obeys
 //! `M(Q*) δQ̈ + D δQ̇ + (K + K_g) δQ = 0` with the gravity stiffness `K_g = ∂G/∂Q` at `Q*`
-//! ([`gravity_stiffness`], [`LinearisedModel::about_equilibrium`]).
+//! ([`gravity_stiffness`], [`ModalSystem::about_equilibrium`]).
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::linear::modal::{LinearisedModel, HUB_COORDINATES};
-use crate::model::{Linearisable, ModelMatrices};
+use crate::linear::modal::{ModalSystem, HUB_COORDINATES};
+use crate::model::{Arm, Linearisable};
 
 /// Newton iterations before [`EquilibriumError::NoConvergence`]. The residual is nearly
 /// affine in `q` (gravity is linear in the deflections but for the tip rotation `E_1`), so a
@@ -79,21 +79,22 @@ pub fn gravity_stiffness<const DOF: usize, B: Linearisable<DOF>>(
 
 /// The modal forces `K_ff q + G_f(Q)` and the Newton matrix `K_ff + K_g,ff` at `Q`.
 fn residual_and_jacobian<const DOF: usize, B: Linearisable<DOF>>(
-    backend: &B,
-    matrices: &ModelMatrices<DOF>,
+    arm: &Arm<B, DOF>,
     q: &[f64; DOF],
 ) -> (DVector<f64>, DMatrix<f64>) {
     let n = DOF - HUB_COORDINATES;
-    let gravity = backend.gravity_terms(q);
-    let stiffness = gravity_stiffness(backend, q);
+    let gravity = arm.dynamics.gravity_terms(q);
+    let stiffness = gravity_stiffness(&arm.dynamics, q);
     let residual = DVector::from_fn(n, |i, _| {
         let row = HUB_COORDINATES + i;
-        let elastic: f64 = (0..DOF).map(|k| matrices.stiffness()[row][k] * q[k]).sum();
+        let elastic: f64 = (0..DOF)
+            .map(|k| arm.matrices.stiffness()[row][k] * q[k])
+            .sum();
         elastic + gravity[row]
     });
     let jacobian = DMatrix::from_fn(n, n, |i, j| {
         let (row, col) = (HUB_COORDINATES + i, HUB_COORDINATES + j);
-        matrices.stiffness()[row][col] + stiffness[row][col]
+        arm.matrices.stiffness()[row][col] + stiffness[row][col]
     });
     (residual, jacobian)
 }
@@ -105,8 +106,7 @@ fn residual_and_jacobian<const DOF: usize, B: Linearisable<DOF>>(
 /// # Errors
 /// [`EquilibriumError::SingularStiffness`] or [`EquilibriumError::NoConvergence`].
 pub fn static_equilibrium<const DOF: usize, B: Linearisable<DOF>>(
-    backend: &B,
-    matrices: &ModelMatrices<DOF>,
+    arm: &Arm<B, DOF>,
     theta: [f64; 2],
 ) -> Result<StaticEquilibrium<DOF>, EquilibriumError> {
     let mut q = [0.0; DOF];
@@ -114,7 +114,7 @@ pub fn static_equilibrium<const DOF: usize, B: Linearisable<DOF>>(
     let largest = |v: &DVector<f64>| v.iter().fold(0.0_f64, |a, b| a.max(b.abs()));
     let mut step_size = f64::INFINITY;
     for iteration in 1..=MAX_NEWTON_ITERATIONS {
-        let (residual, jacobian) = residual_and_jacobian(backend, matrices, &q);
+        let (residual, jacobian) = residual_and_jacobian(arm, &q);
         let step = jacobian
             .lu()
             .solve(&residual)
@@ -129,17 +129,17 @@ pub fn static_equilibrium<const DOF: usize, B: Linearisable<DOF>>(
                 .iter()
                 .fold(0.0_f64, |a, b| a.max(b.abs()));
         if step_size <= STEP_TOLERANCE * scale {
-            let (residual, _) = residual_and_jacobian(backend, matrices, &q);
-            let gravity = backend.gravity_terms(&q);
+            let (residual, _) = residual_and_jacobian(arm, &q);
+            let gravity = arm.dynamics.gravity_terms(&q);
             return Ok(StaticEquilibrium {
                 q,
-                holding_torque: std::array::from_fn(|i| gravity[i] / matrices.gear_ratio[i]),
+                holding_torque: std::array::from_fn(|i| gravity[i] / arm.matrices.gear_ratio[i]),
                 residual: largest(&residual),
                 iterations: iteration,
             });
         }
     }
-    let (residual, _) = residual_and_jacobian(backend, matrices, &q);
+    let (residual, _) = residual_and_jacobian(arm, &q);
     Err(EquilibriumError::NoConvergence {
         iterations: MAX_NEWTON_ITERATIONS,
         step: step_size,
@@ -147,21 +147,20 @@ pub fn static_equilibrium<const DOF: usize, B: Linearisable<DOF>>(
     })
 }
 
-impl<const DOF: usize> LinearisedModel<DOF> {
+impl<const DOF: usize> ModalSystem<DOF> {
     /// The arm linearised about a static configuration `q` under gravity, the holding torque
     /// held constant: `M(q) δQ̈ + D δQ̇ + (K + K_g) δQ = 0` with the gravity stiffness
     /// `K_g = ∂G/∂Q` at `q`. Under gravity the hub angles have a stiffness of their own (the
     /// pendulum), so no coordinate is rigid (`rigid_coordinates = 0`: "hubs free" analyses
     /// every coordinate together, and its lowest modes are the pendulum's); set
     /// `rigid_coordinates` to [`HUB_COORDINATES`] for the hubs clamped. Without gravity
-    /// `K_g = 0` and this is [`LinearisedModel::of_backend`].
+    /// `K_g = 0` and this is [`ModalSystem::of_arm`].
     pub fn about_equilibrium<B: Linearisable<DOF>>(
-        backend: &B,
-        matrices: &ModelMatrices<DOF>,
+        arm: &Arm<B, DOF>,
         q: &[f64; DOF],
-    ) -> LinearisedModel<DOF> {
-        let mut model = LinearisedModel::of_backend(backend, matrices, q);
-        let gravity = gravity_stiffness(backend, q);
+    ) -> ModalSystem<DOF> {
+        let mut model = ModalSystem::of_arm(arm, q);
+        let gravity = gravity_stiffness(&arm.dynamics, q);
         for (row, gravity_row) in model.stiffness.iter_mut().zip(gravity) {
             for (k, g) in row.iter_mut().zip(gravity_row) {
                 *k += g;

@@ -17,7 +17,7 @@
 //!
 //! Computed with faer (dense LLᵀ, self-adjoint and real non-symmetric eigensolvers).
 
-use crate::model::{Dynamics, ModelMatrices};
+use crate::model::{Arm, Dynamics};
 use faer::linalg::triangular_solve::{
     solve_lower_triangular_in_place, solve_upper_triangular_in_place,
 };
@@ -189,7 +189,7 @@ pub enum ModalError {
 
 /// The constant-coefficient linearisation `M Q̈ + D Q̇ + K Q = 0` at one configuration.
 #[derive(Clone, Debug, PartialEq)]
-pub struct LinearisedModel<const DOF: usize> {
+pub struct ModalSystem<const DOF: usize> {
     /// Mass matrix `M` at the configuration, SI units.
     pub mass: [[f64; DOF]; DOF],
     /// Stiffness `K` (zero rigid rows and columns).
@@ -201,18 +201,14 @@ pub struct LinearisedModel<const DOF: usize> {
     pub rigid_coordinates: usize,
 }
 
-impl<const DOF: usize> LinearisedModel<DOF> {
+impl<const DOF: usize> ModalSystem<DOF> {
     /// The arm linearised at configuration `q` (at rest: the bias is quadratic in `Q̇`, so
     /// it drops out of the linearisation), with [`HUB_COORDINATES`] rigid coordinates.
-    pub fn of_backend<B: Dynamics<DOF>>(
-        backend: &B,
-        matrices: &ModelMatrices<DOF>,
-        q: &[f64; DOF],
-    ) -> LinearisedModel<DOF> {
-        LinearisedModel {
-            mass: backend.mass_matrix(q),
-            stiffness: *matrices.stiffness(),
-            damping: *matrices.damping(),
+    pub fn of_arm<B: Dynamics<DOF>>(arm: &Arm<B, DOF>, q: &[f64; DOF]) -> ModalSystem<DOF> {
+        ModalSystem {
+            mass: arm.dynamics.mass_matrix(q),
+            stiffness: *arm.matrices.stiffness(),
+            damping: *arm.matrices.damping(),
             rigid_coordinates: HUB_COORDINATES,
         }
     }
@@ -518,8 +514,8 @@ mod tests {
 
     /// Two masses on a line, `x1` absolute (rigid, "hub") and `u = x2 − x1` (flexible):
     /// `T = ½ m1 ẋ1² + ½ m2 (ẋ1 + u̇)²`, `U = ½ k u²`, damper `c` on `u̇`.
-    fn free_free_pair(m1: f64, m2: f64, k: f64, c: f64) -> LinearisedModel<2> {
-        LinearisedModel {
+    fn free_free_pair(m1: f64, m2: f64, k: f64, c: f64) -> ModalSystem<2> {
+        ModalSystem {
             mass: [[m1 + m2, m2], [m2, m2]],
             stiffness: [[0.0, 0.0], [0.0, k]],
             damping: [[0.0, 0.0], [0.0, c]],
@@ -581,7 +577,7 @@ mod tests {
     fn two_mass_chain_matches_the_textbook_frequencies_and_shapes() {
         // Wall–k–m–k–m: ω² = (3 ∓ √5)/2 · k/m, shapes [1, (1 ± √5)/2].
         let (m, k) = (2.0, 50.0);
-        let model = LinearisedModel {
+        let model = ModalSystem {
             mass: [[m, 0.0], [0.0, m]],
             stiffness: [[2.0 * k, -k], [-k, k]],
             damping: [[0.0; 2]; 2],
@@ -648,7 +644,7 @@ mod tests {
     fn overdamped_motion_is_reported_as_real_eigenvalues() {
         // m ü + c u̇ + k u = 0 with c² > 4 k m: λ = (−c ± √(c² − 4km)) / 2m.
         let (m, k, c) = (1.0, 4.0, 10.0);
-        let model = LinearisedModel {
+        let model = ModalSystem {
             mass: [[m]],
             stiffness: [[k]],
             damping: [[c]],
@@ -679,7 +675,7 @@ mod tests {
         let mut damping = [[0.0; 4]; 4];
         damping[2][2] = 0.1 * 300.0_f64.sqrt();
         damping[3][3] = 0.1 * 900.0_f64.sqrt();
-        let model = LinearisedModel {
+        let model = ModalSystem {
             mass,
             stiffness,
             damping,
@@ -756,7 +752,7 @@ mod tests {
         );
         // Clamped hubs ignore the rigid rows, so the load on them does not matter there.
         assert!(loaded.natural_modes(HubCondition::Clamped).is_ok());
-        let indefinite_mass = LinearisedModel {
+        let indefinite_mass = ModalSystem {
             mass: [[1.0, 2.0], [2.0, 1.0]],
             stiffness: [[1.0, 0.0], [0.0, 1.0]],
             damping: [[0.0; 2]; 2],
@@ -766,7 +762,7 @@ mod tests {
             indefinite_mass.natural_modes(HubCondition::Clamped),
             Err(ModalError::MassNotPositiveDefinite { .. })
         ));
-        let negative_stiffness = LinearisedModel {
+        let negative_stiffness = ModalSystem {
             mass: [[1.0]],
             stiffness: [[-4.0]],
             damping: [[0.0]],
@@ -776,7 +772,7 @@ mod tests {
             negative_stiffness.natural_modes(HubCondition::Clamped),
             Err(ModalError::NegativeStiffness { .. })
         ));
-        let too_many = LinearisedModel {
+        let too_many = ModalSystem {
             rigid_coordinates: 3,
             ..free_free_pair(1.0, 1.0, 1.0, 0.0)
         };

@@ -35,9 +35,9 @@
 use model_spec::ModalModel;
 use nalgebra::{DMatrix, SMatrix};
 
+use crate::dynamics::{forward_dynamics, DynamicsError};
 use crate::linear::modal::ComplexEigenvalue;
-use crate::model::{Linearisable, ModelMatrices};
-use crate::simulate::{solve_accelerations, SimulationError};
+use crate::model::{Arm, Linearisable};
 
 /// An operating point `(Q, Q̇, τ)` of the arm.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -171,7 +171,7 @@ pub enum LinearisationError {
     /// The forward dynamics failed at the point (a non-finite term, `M` not positive
     /// definite).
     #[error("the equations of motion cannot be solved at this point: {0}")]
-    Dynamics(#[from] SimulationError),
+    Dynamics(#[from] DynamicsError),
     /// A derivative of the equations of motion or of an output is not finite.
     #[error("the {quantity} of the linearisation is not finite")]
     NotFiniteDerivative {
@@ -224,24 +224,25 @@ pub struct AccelerationJacobians<const DOF: usize> {
 /// [`LinearisationError::Dynamics`] if `Q̈` cannot be computed,
 /// [`LinearisationError::NotFiniteDerivative`] if a derivative overflows.
 pub fn acceleration_jacobians<const DOF: usize, B: Linearisable<DOF>>(
-    backend: &B,
-    matrices: &ModelMatrices<DOF>,
+    arm: &Arm<B, DOF>,
     point: &OperatingPoint<DOF>,
 ) -> Result<AccelerationJacobians<DOF>, LinearisationError> {
     check_point(point)?;
-    let force = matrices.generalised_force(point.tau);
-    let solved = solve_accelerations(backend, matrices, &point.q, &point.qd, &force, 0.0)?;
+    let force = arm.matrices.generalised_force(point.tau);
+    let solved = forward_dynamics(arm, (&point.q, &point.qd), &force, 0.0)?;
     let qdd = solved.qdd;
-    let (mut by_q, mut by_qd) = backend.acceleration_jacobian_terms(&point.q, &point.qd, &qdd);
+    let (mut by_q, mut by_qd) = arm
+        .dynamics
+        .acceleration_jacobian_terms(&point.q, &point.qd, &qdd);
     for i in 0..DOF {
         for j in 0..DOF {
-            by_q[i][j] = -(by_q[i][j] + matrices.stiffness()[i][j]);
-            by_qd[i][j] = -(by_qd[i][j] + matrices.damping()[i][j]);
+            by_q[i][j] = -(by_q[i][j] + arm.matrices.stiffness()[i][j]);
+            by_qd[i][j] = -(by_qd[i][j] + arm.matrices.damping()[i][j]);
         }
     }
     let unit_torques = [[1.0, 0.0], [0.0, 1.0]];
     let input_columns: [[f64; DOF]; 2] =
-        unit_torques.map(|torque| matrices.generalised_force(torque));
+        unit_torques.map(|torque| arm.matrices.generalised_force(torque));
     let mut by_tau: [[f64; 2]; DOF] =
         std::array::from_fn(|i| [input_columns[0][i], input_columns[1][i]]);
     solved.mass_factor.solve_columns_in_place(&mut by_q);
@@ -269,13 +270,12 @@ pub fn acceleration_jacobians<const DOF: usize, B: Linearisable<DOF>>(
 /// # Errors
 /// As [`acceleration_jacobians`].
 pub fn state_matrices<const DOF: usize, B: Linearisable<DOF>>(
-    backend: &B,
-    matrices: &ModelMatrices<DOF>,
+    arm: &Arm<B, DOF>,
     point: &OperatingPoint<DOF>,
 ) -> Result<(DMatrix<f64>, DMatrix<f64>), LinearisationError> {
     let mut a = DMatrix::zeros(2 * DOF, 2 * DOF);
     let mut b = DMatrix::zeros(2 * DOF, 2);
-    state_matrices_into(backend, matrices, point, (&mut a, &mut b))?;
+    state_matrices_into(arm, point, (&mut a, &mut b))?;
     Ok((a, b))
 }
 
@@ -286,12 +286,11 @@ pub fn state_matrices<const DOF: usize, B: Linearisable<DOF>>(
 /// # Errors
 /// As [`acceleration_jacobians`]; `A` and `B` are then unchanged.
 pub fn state_matrices_into<const DOF: usize, B: Linearisable<DOF>>(
-    backend: &B,
-    matrices: &ModelMatrices<DOF>,
+    arm: &Arm<B, DOF>,
     point: &OperatingPoint<DOF>,
     (a, b): (&mut DMatrix<f64>, &mut DMatrix<f64>),
 ) -> Result<(), LinearisationError> {
-    let jacobians = acceleration_jacobians(backend, matrices, point)?;
+    let jacobians = acceleration_jacobians(arm, point)?;
     assemble_state_matrices(&jacobians, a, b);
     Ok(())
 }
@@ -370,19 +369,19 @@ pub fn state_names(modes_per_link: usize) -> Vec<String> {
 /// As [`acceleration_jacobians`]; [`LinearisationError::NotFiniteDerivative`] if an output
 /// row is not finite.
 pub fn linearise<const DOF: usize, B: Linearisable<DOF>>(
-    backend: &B,
-    matrices: &ModelMatrices<DOF>,
+    arm: &Arm<B, DOF>,
     model: &ModalModel,
     point: &OperatingPoint<DOF>,
     outputs: &[Output],
 ) -> Result<StateSpace, LinearisationError> {
     let modes = model.modes_per_link();
-    let jacobians = acceleration_jacobians(backend, matrices, point)?;
+    let jacobians = acceleration_jacobians(arm, point)?;
     let (mut a, mut b) = (DMatrix::zeros(2 * DOF, 2 * DOF), DMatrix::zeros(2 * DOF, 2));
     assemble_state_matrices(&jacobians, &mut a, &mut b);
-    let tips = backend.tip_jacobians(&point.q);
+    let tips = arm.dynamics.tip_jacobians(&point.q);
     let accelerations =
-        backend.transverse_acceleration_jacobians(&point.q, &point.qd, &jacobians.qdd);
+        arm.dynamics
+            .transverse_acceleration_jacobians(&point.q, &point.qd, &jacobians.qdd);
     let mut c = DMatrix::zeros(outputs.len(), 2 * DOF);
     let mut d = DMatrix::zeros(outputs.len(), 2);
     for (row, output) in outputs.iter().enumerate() {

@@ -19,7 +19,8 @@
 use std::ops::{Add, Mul, Sub};
 
 pub mod generated;
-pub mod linearised;
+pub mod linear_system;
+pub mod lti;
 pub mod numeric;
 
 /// The coordinate names `θ1, θ2, q11, …, q1n, q21, …, q2n` of `Q` for `modes_per_link`
@@ -32,6 +33,110 @@ pub fn coordinate_names(modes_per_link: usize) -> Vec<String> {
         }
     }
     names
+}
+
+/// The largest tip deflection the model is meant for, as a fraction of the link's length. The
+/// assumed-modes model linearises the tip rotation `E_i` and keeps each point's axial
+/// coordinate (MODEL.md, "The arm": small deflections); beyond about a tenth of the length its
+/// errors are no longer small, so results past this limit are refused or flagged.
+pub const SMALL_DEFLECTION_LIMIT: f64 = 0.1;
+
+/// The transverse tip deflections `v_i(l_i) = Σ_j φ_ij(l_i) q_ij` of both links at `Q`, m.
+pub fn tip_deflections(model: &model_spec::ModalModel, q: &[f64]) -> [f64; 2] {
+    let modes = model.modes_per_link();
+    std::array::from_fn(|link| {
+        let start = 2 + link * modes;
+        model.constants[link]
+            .phi_tip
+            .iter()
+            .zip(&q[start..start + modes])
+            .map(|(phi, q)| phi * q)
+            .sum()
+    })
+}
+
+/// A tip deflection beyond [`SMALL_DEFLECTION_LIMIT`].
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error(
+    "link {}'s tip deflection of {deflection:.4} m is {:.0} % of its length {length} m, beyond the \
+     model's small deflections (at most {:.0} % of the length): the model does not describe \
+     this state",
+    .link + 1,
+    100.0 * deflection.abs() / length,
+    100.0 * SMALL_DEFLECTION_LIMIT
+)]
+pub struct LargeDeflection {
+    /// Link index, from 0 (the message numbers links from 1).
+    pub link: usize,
+    /// `v_i(l_i)`, m.
+    pub deflection: f64,
+    /// `l_i`, m.
+    pub length: f64,
+}
+
+/// The first link whose tip deflection at `Q` exceeds [`SMALL_DEFLECTION_LIMIT`] of its
+/// length, as an error.
+pub fn check_small_deflections(
+    model: &model_spec::ModalModel,
+    q: &[f64],
+) -> Result<(), LargeDeflection> {
+    for (link, deflection) in tip_deflections(model, q).into_iter().enumerate() {
+        let length = model.spec.links[link].length;
+        if deflection.abs() > SMALL_DEFLECTION_LIMIT * length {
+            return Err(LargeDeflection {
+                link,
+                deflection,
+                length,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Writes a 0-based index as the 1-based number a reader sees (links and modes are numbered
+/// from 1 in the paper and in every output).
+pub(crate) fn serialize_one_based<S: serde::Serializer>(
+    index: &usize,
+    serializer: S,
+) -> Result<S::Ok, S::Error> {
+    serializer.serialize_u64(*index as u64 + 1)
+}
+
+/// The name of coordinate `index` (from 0) of `Q` with `dof` coordinates, as
+/// [`coordinate_names`] writes it.
+pub fn coordinate_name(index: usize, dof: usize) -> String {
+    let modes_per_link = dof.saturating_sub(2) / 2;
+    match index {
+        0 | 1 => format!("θ{}", index + 1),
+        _ if modes_per_link == 0 => format!("Q{}", index + 1),
+        _ => {
+            let modal = index - 2;
+            format!(
+                "q{}{}",
+                modal / modes_per_link + 1,
+                modal % modes_per_link + 1
+            )
+        }
+    }
+}
+
+/// A model of the arm ready to run: a backend of eq. 27 ([`Dynamics`]: the generated closed
+/// form, the numeric reference, the LTI model about rest, or a test system) with the
+/// constant matrices `K`, `D` and the gear ratios that go with it. Everything that runs or
+/// analyses the arm (forward dynamics, simulation, linearisation, modal analysis) takes one.
+#[derive(Clone, Debug)]
+pub struct Arm<B, const DOF: usize> {
+    /// `M`, the bias, energies and tip kinematics.
+    pub dynamics: B,
+    /// `K`, `D`, `B`.
+    pub matrices: ModelMatrices<DOF>,
+}
+
+impl<B, const DOF: usize> Arm<B, DOF> {
+    /// The backend `dynamics` with its constant matrices.
+    pub fn new(dynamics: B, matrices: ModelMatrices<DOF>) -> Self {
+        Arm { dynamics, matrices }
+    }
 }
 
 /// A backend of the closed-form model: the generated code or the numeric energy-based

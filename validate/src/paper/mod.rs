@@ -8,19 +8,18 @@
 //! deterministic, whatever the thread count.
 //!
 //! Table III's answer for "mode j of link i": the hubs-free linearised modes at `Q = 0` are
-//! attributed to links by strain energy ([`linearised`]); mode j of link i is the j-th of
+//! attributed to links by strain energy
+//! ([`crate::linear::modal_report`]); mode j of link i is the j-th of
 //! link i's, and the reproduction's frequency for it is the peak of link i's
 //! input-normalised spectrum ([`spectra`]) nearest that mode's natural frequency, if one lies
 //! within `max(1/w, 25 %)` and is not nearer to another mode's natural frequency; otherwise
 //! it is "not resolved".
 
 pub mod files;
-pub mod linearised;
 pub mod plots;
 pub mod published;
 pub mod report;
 pub mod spectra;
-pub mod variants;
 
 use model_spec::{Experiment, ModalModel, ModelError, Spec, SpecError, TipLoadPreset, Torque};
 use rayon::prelude::*;
@@ -29,11 +28,11 @@ use serde::Serialize;
 use crate::analysis::step_metrics::step_metrics;
 use crate::linear::modal::ModalError;
 use crate::model::generated::BackendError;
-use crate::model::linearised::{LinearisedAtRest, ModelKind};
-use crate::model::{Dynamics, Linearisable, ModelMatrices};
+use crate::model::lti::{LtiAtRest, ModelKind};
+use crate::model::{Arm, Dynamics, Linearisable};
 use crate::simulate::{simulate_batch, BatchRun, SimulationError, SimulationOptions, Trajectory};
 
-use linearised::{linear_summary, LinearMode, LinearSummary};
+use crate::linear::modal_report::{linear_summary, LinearMode, LinearSummary};
 use published::{PaperStepRow, PaperTables, PaperTablesError};
 use spectra::{analyse_link, answering_peak, LinkSpectra, SpectraError, SpectrumSettings};
 
@@ -118,9 +117,6 @@ pub enum ReproduceError {
     /// The arm could not be drawn at a sample.
     #[error("arm drawing: {0}")]
     Arm(#[from] crate::figures::arm::ArmError),
-    /// The accuracy study behind the docs' error figures failed.
-    #[error("accuracy study: {0}")]
-    Convergence(#[from] crate::linear::convergence::ConvergenceError),
     /// A spectrum could not be analysed.
     #[error("{preset} tip loads, payload {payload_kg} kg: {source}")]
     Spectra {
@@ -132,15 +128,6 @@ pub enum ReproduceError {
         #[source]
         source: SpectraError,
     },
-}
-
-/// Writes a 0-based index as the 1-based number a reader sees (links and modes are numbered
-/// from 1 in the paper and in every output).
-pub(crate) fn serialize_one_based<S: serde::Serializer>(
-    index: &usize,
-    serializer: S,
-) -> Result<S::Ok, S::Error> {
-    serializer.serialize_u64(*index as u64 + 1)
 }
 
 /// Table II of one link in one run: MATLAB `stepinfo` metrics of `θ_i(t)` with
@@ -165,7 +152,7 @@ pub struct StepSummary {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ModeAnswer {
     /// Mode number within the link, 0-based ("mode 1" is 0; numbered from 1 in JSON).
-    #[serde(serialize_with = "serialize_one_based")]
+    #[serde(serialize_with = "crate::model::serialize_one_based")]
     pub mode: usize,
     /// The hubs-free linearised mode at `Q = 0` attributed to this link and number.
     pub linearised: Option<LinearMode>,
@@ -289,9 +276,11 @@ pub fn reproduce(
         )
         .collect::<Result<_, _>>()?;
     // 2. One batch of runs on the generated module for the mode count, then the analyses.
-    let runs: Vec<PayloadRun> =
-        crate::with_models!(&models, base_spec.modes_per_link, DOF, |arms| context
-            .run_all::<DOF, _>(&jobs, &arms, base_spec.modes_per_link))??;
+    let runs: Vec<PayloadRun> = crate::with_generated!(&models[0], |Backend, DOF| {
+        let arms: Vec<Arm<Backend, DOF>> =
+            models.iter().map(Backend::arm).collect::<Result<_, _>>()?;
+        context.run_all::<DOF, _>(&jobs, &arms, base_spec.modes_per_link)
+    })?;
     let mut runs = runs.into_iter();
     let presets = options
         .presets
@@ -323,25 +312,20 @@ struct RunContext<'a> {
 }
 
 impl RunContext<'_> {
-    /// Every run of `jobs` on its backend and matrices (`arms`, in the same order): the full
+    /// Every run of `jobs` on its arm (`arms`, in the same order): the full
     /// generated model, or the LTI model about rest built from it.
     fn run_all<const DOF: usize, B: Linearisable<DOF>>(
         &self,
         jobs: &[(TipLoadPreset, f64)],
-        arms: &[(B, ModelMatrices<DOF>)],
+        arms: &[Arm<B, DOF>],
         modes_per_link: usize,
     ) -> Result<Vec<PayloadRun>, ReproduceError> {
         match self.model {
             ModelKind::Full => self.simulate_and_analyse(jobs, arms, modes_per_link),
             ModelKind::Linearised => {
-                let linearised: Vec<(LinearisedAtRest<DOF>, ModelMatrices<DOF>)> = arms
+                let linearised: Vec<Arm<LtiAtRest<DOF>, DOF>> = arms
                     .iter()
-                    .map(|(arm, matrices)| {
-                        (
-                            LinearisedAtRest::of_backend(arm, matrices),
-                            matrices.clone(),
-                        )
-                    })
+                    .map(|arm| Arm::new(LtiAtRest::of_arm(arm), arm.matrices.clone()))
                     .collect();
                 self.simulate_and_analyse(jobs, &linearised, modes_per_link)
             }
@@ -353,15 +337,14 @@ impl RunContext<'_> {
     fn simulate_and_analyse<const DOF: usize, B: Dynamics<DOF>>(
         &self,
         jobs: &[(TipLoadPreset, f64)],
-        arms: &[(B, ModelMatrices<DOF>)],
+        arms: &[Arm<B, DOF>],
         modes_per_link: usize,
     ) -> Result<Vec<PayloadRun>, ReproduceError> {
         let options = SimulationOptions::new(self.experiment.step, self.experiment.duration);
         let batch: Vec<BatchRun<'_, DOF, B>> = arms
             .iter()
-            .map(|(backend, matrices)| BatchRun {
-                backend,
-                matrices,
+            .map(|arm| BatchRun {
+                arm,
                 torque: self.torque,
                 q0: [0.0; DOF],
                 qd0: [0.0; DOF],
@@ -372,19 +355,13 @@ impl RunContext<'_> {
         jobs.par_iter()
             .zip(arms.par_iter())
             .zip(trajectories.into_par_iter())
-            .map(|((&(preset, payload_kg), (arm, matrices)), trajectory)| {
+            .map(|((&(preset, payload_kg), arm), trajectory)| {
                 let trajectory = trajectory.map_err(|source| ReproduceError::Simulation {
                     preset,
                     payload_kg,
                     source,
                 })?;
-                self.analyse(
-                    arm,
-                    matrices,
-                    trajectory,
-                    (preset, payload_kg),
-                    modes_per_link,
-                )
+                self.analyse(arm, trajectory, (preset, payload_kg), modes_per_link)
             })
             .collect()
     }
@@ -392,8 +369,7 @@ impl RunContext<'_> {
     /// Table II, Table III and the linearised analyses of one run.
     fn analyse<const DOF: usize, B: Dynamics<DOF>>(
         &self,
-        arm: &B,
-        matrices: &ModelMatrices<DOF>,
+        arm: &Arm<B, DOF>,
         trajectory: Trajectory<DOF>,
         (preset, payload_kg): (TipLoadPreset, f64),
         modes_per_link: usize,
@@ -404,10 +380,10 @@ impl RunContext<'_> {
             source,
         };
         let linear_at_rest =
-            linear_summary(arm, matrices, &[0.0; DOF], modes_per_link).map_err(modal_error)?;
+            linear_summary(arm, &[0.0; DOF], modes_per_link).map_err(modal_error)?;
         let final_coordinates = trajectory.q.last().copied().unwrap_or([0.0; DOF]);
-        let linear_at_final = linear_summary(arm, matrices, &final_coordinates, modes_per_link)
-            .map_err(modal_error)?;
+        let linear_at_final =
+            linear_summary(arm, &final_coordinates, modes_per_link).map_err(modal_error)?;
 
         let motor1_torque: Vec<f64> = trajectory.torque.iter().map(|t| t[0]).collect();
         let joint_angles: [Vec<f64>; 2] =

@@ -5,48 +5,21 @@
 //! - `arm_snapshots`: the arm itself at `t = w/2, w, 3w/2, 2w` and at the end of the run
 //!   (`w`: the bang-bang half-period; the paper's 0.5, 1, 1.5, 2 and 5 s) for the lightest and
 //!   the heaviest payload, overlaid ([`crate::figures::arm`]);
-//! - the set of figures the documentation embeds ([`DOCS_FIGURES`]; with the accuracy
-//!   study's error figures, [`crate::figures::accuracy`]), which
-//!   `flexarm reproduce --docs` writes into `docs/figures/` and a test compares with the
-//!   committed files.
+//!
+//! The set the documentation embeds, with the accuracy study's error figures, is
+//! `crate::studies::docs_figures`.
 
 use std::path::{Path, PathBuf};
 
 use model_spec::{ModalModel, Torque};
 
-use crate::figures::accuracy::{accuracy_figures, ACCURACY_FIGURES};
 use crate::figures::arm::{
     deflection_note, ArmDrawing, ArmGeometry, ArmPanel, ArmPlot, Bodies, LegendEntry, Pen,
     POINTS_PER_LINK,
 };
 use crate::figures::chart::{Curve, Figure, LegendPosition};
-use crate::figures::modes::mode_shape_figures;
 use crate::figures::{colour, write_svg_and_png, PlotError};
-use crate::linear::convergence::convergence_study;
 use crate::paper::{PresetReproduction, ReproduceError, Reproduction};
-
-/// The figures the documentation embeds (README.md, REPRODUCTION.md, docs/ACCURACY.md), as
-/// file stems; each is written as `<stem>.svg` and `<stem>.png` by [`write_docs_figures`].
-pub const DOCS_FIGURES: [&str; 18] = [
-    "fig2",
-    "fig3",
-    "fig4",
-    "fig5",
-    "fig4_normalised",
-    "fig5_normalised",
-    "fig2_as_printed",
-    "fig3_as_printed",
-    "fig4_as_printed",
-    "fig5_as_printed",
-    "fig2_hinged",
-    "fig3_hinged",
-    "fig4_hinged",
-    "fig5_hinged",
-    "arm_snapshots",
-    "modes_link1",
-    ACCURACY_FIGURES[0],
-    ACCURACY_FIGURES[1],
-];
 
 /// The modal coordinates in the snapshot figure are drawn multiplied by this factor (1: to
 /// scale; the Table I links bend by centimetres, which shows at scale).
@@ -273,39 +246,6 @@ pub fn arm_snapshot_figure(
         columns: 1,
         size: SNAPSHOT_SIZE,
     })
-}
-
-/// Writes exactly the figures of [`DOCS_FIGURES`] into `directory`: Figures 2–5 of every
-/// preset, the arm snapshots of the first preset, the mode shapes of link 1 of the
-/// reproduction's base spec (its own payload and tip loads), and the accuracy study's error
-/// figures for the base spec's arm at `θ2 = 0` (docs/ACCURACY.md; the same figures as
-/// `flexarm convergence --plot`). Returns the files written.
-pub fn write_docs_figures(
-    reproduction: &Reproduction,
-    directory: &Path,
-) -> Result<Vec<PathBuf>, ReproduceError> {
-    let wanted = |stem: &String| DOCS_FIGURES.contains(&stem.as_str());
-    let mut charts: Vec<(String, Figure)> = Vec::new();
-    for (index, preset) in reproduction.presets.iter().enumerate() {
-        let suffix = preset_suffix(reproduction, index);
-        charts.extend(
-            paper_figures(preset)
-                .into_iter()
-                .map(|(stem, figure)| (format!("{stem}{suffix}"), figure)),
-        );
-    }
-    let model = ModalModel::new(&reproduction.base_spec)?;
-    charts.extend(mode_shape_figures(&model));
-    charts.retain(|(stem, _)| wanted(stem));
-    let mut written = write_svg_and_png(&charts, directory)?;
-    let snapshots = vec![(
-        "arm_snapshots".to_string(),
-        arm_snapshot_figure(reproduction, 0)?,
-    )];
-    written.extend(write_svg_and_png(&snapshots, directory)?);
-    let study = convergence_study(&reproduction.base_spec, 0.0)?;
-    written.extend(write_svg_and_png(&accuracy_figures(&study), directory)?);
-    Ok(written)
 }
 
 #[cfg(test)]

@@ -10,7 +10,7 @@ use serde::Serialize;
 use super::{ModeAnswer, PresetReproduction, Reproduction};
 
 /// A value with `decimals` decimals, or `—` if absent.
-pub(super) fn fixed(value: Option<f64>, decimals: usize) -> String {
+pub(crate) fn fixed(value: Option<f64>, decimals: usize) -> String {
     value.map_or_else(|| "—".to_string(), |v| format!("{v:.decimals$}"))
 }
 
@@ -30,7 +30,7 @@ fn difference(a: Option<f64>, b: Option<f64>) -> Option<f64> {
 }
 
 /// Payload in grams for display (the sweep's payloads are whole grams).
-pub(super) fn grams(payload_kg: f64) -> String {
+pub(crate) fn grams(payload_kg: f64) -> String {
     let g = payload_kg * 1e3;
     if (g - g.round()).abs() < 1e-9 {
         format!("{}", g.round())

@@ -7,16 +7,14 @@
 use rayon::prelude::*;
 
 use super::{simulate, SimulationError, SimulationOptions, Trajectory};
-use crate::model::{Dynamics, ModelMatrices};
+use crate::model::{Arm, Dynamics};
 use model_spec::Torque;
 
 /// One run of a batch: the arguments of [`simulate`].
 #[derive(Debug)]
 pub struct BatchRun<'a, const DOF: usize, B> {
-    /// The backend of the equations of motion.
-    pub backend: &'a B,
-    /// Its `K`, `D` and gear ratios.
-    pub matrices: &'a ModelMatrices<DOF>,
+    /// The arm: its backend and constant matrices.
+    pub arm: &'a Arm<B, DOF>,
     /// The torque input.
     pub torque: &'a Torque,
     /// `Q(0)`.
@@ -41,14 +39,7 @@ impl<const DOF: usize, B: Dynamics<DOF>> BatchRun<'_, DOF, B> {
     /// # Errors
     /// Those of [`simulate`].
     pub fn run(&self) -> Result<Trajectory<DOF>, SimulationError> {
-        simulate(
-            self.backend,
-            self.matrices,
-            self.torque,
-            self.q0,
-            self.qd0,
-            &self.options,
-        )
+        simulate(self.arm, self.torque, self.q0, self.qd0, &self.options)
     }
 }
 
@@ -80,14 +71,9 @@ mod tests {
                 ModalModel::new(&spec).expect("mode shapes")
             })
             .collect();
-        let arms: Vec<(GeneratedModes1, ModelMatrices<4>)> = models
+        let arms: Vec<Arm<GeneratedModes1, 4>> = models
             .iter()
-            .map(|model| {
-                (
-                    GeneratedModes1::new(model).expect("1 mode per link"),
-                    ModelMatrices::from_modal(model).expect("matrices"),
-                )
-            })
+            .map(|model| GeneratedModes1::arm(model).expect("1 mode per link"))
             .collect();
         let torques: Vec<Torque> = [0.1, 0.2, -0.3]
             .iter()
@@ -97,11 +83,10 @@ mod tests {
             })
             .collect();
         let mut runs = Vec::new();
-        for (arm, matrices) in &arms {
+        for arm in &arms {
             for (k, torque) in torques.iter().enumerate() {
                 runs.push(BatchRun {
-                    backend: arm,
-                    matrices,
+                    arm,
                     torque,
                     q0: [0.0, 0.1 * k as f64, 0.0, 0.0],
                     qd0: [0.0; 4],

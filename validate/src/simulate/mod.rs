@@ -1,314 +1,46 @@
-//! Forward dynamics `Q̈ = M⁻¹ (B τ − f − g − D Q̇ − K Q)` (MODEL.md eq. 27, `B τ =
-//! [G_1 τ_1, G_2 τ_2, 0, …]`) integrated by classical fourth-order Runge–Kutta at a fixed
-//! step, with the torque sampled at the start of each step and held over it (all four
-//! stages use `τ(t_k)`), as in the paper's experiment.
+//! Forward dynamics (`crate::dynamics`) integrated in time by classical fourth-order
+//! Runge–Kutta at a fixed step, with the torque sampled at the start of each step and held
+//! over it (all four stages use `τ(t_k)`), as in the paper's experiment.
 //!
-//! The pieces: [`forward`] (eq. 27 solved for `Q̈`, one fixed-size `L D Lᵀ` solve per stage,
-//! [`solve`]), [`rk4`] (one integrator step), [`stability`] (RK4's stability region and the
-//! largest stable step), [`torque`] (how a run samples its torque input), [`batch`] (many
-//! independent runs on rayon's threads). This module drives a run: it validates the
-//! options, checks the step, steps and records; the per-sample outputs (energy, end-point
-//! accelerations) only when [`SimulationOptions::outputs`] asks for them. The torque is open-loop ([`simulate`], a
-//! [`Torque`]) or a state feedback evaluated at each step start ([`simulate_with_feedback`]).
-//! The loop allocates nothing, since all output is preallocated before it. A run stops with a
-//! [`SimulationError`] on a non-finite value, a state beyond
-//! [`SimulationOptions::divergence_bound`] or a mass matrix that is not positive definite,
-//! naming the time and the cause. Before running, [`max_stable_step`] checks the step
-//! against RK4's stability region for the eigenvalues of the linearised state matrix at
-//! `Q = 0`.
+//! The pieces: [`options`] (step, duration, what a sample records), [`trajectory`] (the
+//! record), [`error`] (why a run stopped), [`rk4`] (one integrator step), [`stability`]
+//! (RK4's stability region and the largest stable step), [`torque`] (how a run samples its
+//! torque input), [`batch`] (many independent runs on rayon's threads). This module drives a
+//! run: it validates the options, checks the step, steps and records; the per-sample outputs
+//! (energy, end-point accelerations) only when [`SimulationOptions::outputs`] asks for them.
+//! The torque is open-loop ([`simulate`], a [`Torque`]) or a state feedback evaluated at each
+//! step start ([`simulate_with_feedback`]). The loop allocates nothing, since all output is
+//! preallocated before it. A run stops with a [`SimulationError`] on a non-finite value, a
+//! state beyond [`SimulationOptions::divergence_bound`] or a mass matrix that is not
+//! positive definite, naming the time and the cause. Before running, [`max_stable_step`]
+//! checks the step against RK4's stability region for the eigenvalues of the linearised
+//! state matrix at `Q = 0`.
 
 pub mod batch;
-pub mod forward;
+pub mod error;
+pub mod options;
 pub mod rk4;
-pub mod solve;
 pub mod stability;
 pub mod torque;
+pub mod trajectory;
 
+pub use crate::linear::rk4_region::{rk4_step_limit, stability_limit_of, StabilityLimit};
 pub use batch::{simulate_batch, BatchRun};
-pub use forward::{
-    joint_acceleration, joint_acceleration_keeping_mass, solve_accelerations, Accelerations,
-};
+pub use error::SimulationError;
+pub use options::{Outputs, SimulationOptions, DEFAULT_DIVERGENCE_BOUND, MAX_SAMPLES};
 pub use rk4::{rk4_step, rk4_step_with};
-pub use solve::{LdlFactor, NotPositiveDefinite};
-pub use stability::{max_stable_step, rk4_step_limit, stability_limit_of, StabilityLimit};
+pub use stability::max_stable_step;
+pub use trajectory::Trajectory;
 
-use crate::linear::modal::{ComplexEigenvalue, ModalError};
-use crate::model::{Dynamics, ModelMatrices, SampleOutputs};
-use model_spec::{SpecError, Torque};
+use crate::dynamics::{forward_dynamics_into, DynamicsError};
+use crate::linear::modal::ComplexEigenvalue;
+use crate::model::{Arm, Dynamics, SampleOutputs};
+use model_spec::Torque;
 use torque::held_over_step;
-
-/// Default bound on every `|Q_i|` and `|Q̇_i|` (rad, rad/s, modal units) beyond which a run
-/// is declared divergent. Physical motions of the arm stay many orders of magnitude below it;
-/// a numerically unstable RK4 run passes it within a few dozen steps of leaving the
-/// stability region.
-pub const DEFAULT_DIVERGENCE_BOUND: f64 = 1e6;
-
-/// Largest number of samples (steps + 1) a run may store: about 1.4 GB for `DOF = 6`.
-/// Guards against an absurd step/duration pair exhausting memory.
-pub const MAX_SAMPLES: usize = 10_000_000;
-
-/// Relative slack when checking that the duration is a whole number of steps, so that
-/// decimal inputs like 5 s / 1 ms (not exact in binary) are accepted.
-const WHOLE_STEPS_TOLERANCE: f64 = 1e-9;
-
-/// Integration settings.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SimulationOptions {
-    /// Fixed RK4 step `h`, s (> 0).
-    pub step: f64,
-    /// Length of the run, s (> 0, a whole number of steps within 1e-9 relative).
-    pub duration: f64,
-    /// Bound on every `|Q_i|`, `|Q̇_i|` (rad, rad/s, modal units) beyond which the run stops
-    /// as divergent; default [`DEFAULT_DIVERGENCE_BOUND`].
-    pub divergence_bound: f64,
-    /// Refuse a step outside RK4's stability region for the linearisation at `Q = 0`
-    /// (see [`max_stable_step`]); default `true`.
-    pub check_stability: bool,
-    /// What a run records at each sample; default [`Outputs::Full`].
-    pub outputs: Outputs,
-}
-
-/// What a run records at each sample `t_k`.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Outputs {
-    /// The state, the held torque, the end-point accelerations and the energy.
-    #[default]
-    Full,
-    /// The state and the held torque only: [`Trajectory::tip_acceleration`] and
-    /// [`Trajectory::energy`] stay empty, and the run skips their evaluation (a sixth of a
-    /// 2-mode run's instructions, `benches/README.md`).
-    State,
-}
-
-impl SimulationOptions {
-    /// Options with the given step and duration (s) and the default bound and check.
-    pub fn new(step: f64, duration: f64) -> SimulationOptions {
-        SimulationOptions {
-            step,
-            duration,
-            divergence_bound: DEFAULT_DIVERGENCE_BOUND,
-            check_stability: true,
-            outputs: Outputs::Full,
-        }
-    }
-
-    /// These options with the per-sample outputs `outputs`.
-    pub fn with_outputs(self, outputs: Outputs) -> SimulationOptions {
-        SimulationOptions { outputs, ..self }
-    }
-
-    /// The paper's run: `h = 1 ms` for 5 s.
-    pub fn paper() -> SimulationOptions {
-        SimulationOptions::new(1e-3, 5.0)
-    }
-
-    /// Number of steps `duration / step`, after validating both.
-    pub fn step_count(&self) -> Result<usize, SimulationError> {
-        for (field, value) in [("step", self.step), ("duration", self.duration)] {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(SimulationError::InvalidOption {
-                    field,
-                    value,
-                    reason: "must be a positive finite number of seconds",
-                });
-            }
-        }
-        if self.divergence_bound.is_nan() || self.divergence_bound <= 0.0 {
-            return Err(SimulationError::InvalidOption {
-                field: "divergence_bound",
-                value: self.divergence_bound,
-                reason: "must be positive",
-            });
-        }
-        let ratio = self.duration / self.step;
-        let steps = ratio.round();
-        if (ratio - steps).abs() > WHOLE_STEPS_TOLERANCE * ratio.max(1.0) || steps < 1.0 {
-            return Err(SimulationError::DurationNotWholeSteps {
-                duration: self.duration,
-                step: self.step,
-            });
-        }
-        if steps >= MAX_SAMPLES as f64 {
-            return Err(SimulationError::TooManySteps {
-                steps,
-                limit: MAX_SAMPLES - 1,
-            });
-        }
-        Ok(steps as usize)
-    }
-}
-
-impl Default for SimulationOptions {
-    /// [`SimulationOptions::paper`].
-    fn default() -> Self {
-        SimulationOptions::paper()
-    }
-}
-
-/// A simulated run, one entry per sample `t_k = k h`, `k = 0 … N` (including `t = 0`).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Trajectory<const DOF: usize> {
-    /// The step `h`, s.
-    pub step: f64,
-    /// Sample times `t_k = k h`, s.
-    pub time: Vec<f64>,
-    /// Generalised coordinates `Q(t_k)` (rad for θ1, θ2; modal units for q).
-    pub q: Vec<[f64; DOF]>,
-    /// Velocities `Q̇(t_k)`.
-    pub qd: Vec<[f64; DOF]>,
-    /// Motor torques `[τ_1, τ_2]`, N m, sampled at `t_k` and held over `[t_k, t_k + h)`.
-    pub torque: Vec<[f64; 2]>,
-    /// End-point transverse accelerations `[a_1, a_2]`, `a_i = n_iᵀ p̈_{i+1}`, m/s², with the
-    /// `Q̈` of the state at `t_k` under the held torque; empty for [`Outputs::State`].
-    pub tip_acceleration: Vec<[f64; 2]>,
-    /// Total energy `T + U`, J; empty for [`Outputs::State`].
-    pub energy: Vec<f64>,
-}
-
-impl<const DOF: usize> Trajectory<DOF> {
-    /// Number of samples.
-    pub fn len(&self) -> usize {
-        self.time.len()
-    }
-
-    /// Whether there are no samples (never the case for a finished run).
-    pub fn is_empty(&self) -> bool {
-        self.time.is_empty()
-    }
-
-    /// The history of coordinate `index` of `Q` (e.g. 0 for θ1), or `None` if out of range.
-    pub fn coordinate(&self, index: usize) -> Option<Vec<f64>> {
-        (index < DOF).then(|| self.q.iter().map(|q| q[index]).collect())
-    }
-
-    /// The history of `a_i` for link `link` (0 or 1), m/s², or `None` if out of range.
-    pub fn tip_acceleration_of(&self, link: usize) -> Option<Vec<f64>> {
-        (link < 2).then(|| self.tip_acceleration.iter().map(|a| a[link]).collect())
-    }
-}
-
-/// Why a simulation did not run or stopped.
-#[derive(Debug, thiserror::Error)]
-pub enum SimulationError {
-    /// An option is out of range.
-    #[error("simulation option `{field}` = {value}: {reason}")]
-    InvalidOption {
-        /// Option name.
-        field: &'static str,
-        /// Its value.
-        value: f64,
-        /// What is required.
-        reason: &'static str,
-    },
-    /// The duration is not a whole number of steps.
-    #[error("duration {duration} s is not a whole number of steps of {step} s")]
-    DurationNotWholeSteps {
-        /// Requested duration, s.
-        duration: f64,
-        /// Requested step, s.
-        step: f64,
-    },
-    /// The run would store more than [`MAX_SAMPLES`] samples.
-    #[error("{steps} steps exceed the limit of {limit}")]
-    TooManySteps {
-        /// Requested number of steps.
-        steps: f64,
-        /// Largest allowed number of steps.
-        limit: usize,
-    },
-    /// The torque input breaks a rule (the error names the field).
-    #[error(transparent)]
-    Torque(#[from] SpecError),
-    /// The initial state has a NaN or infinite entry.
-    #[error("initial {which}[{}] is not finite ({value})", .index + 1)]
-    InitialStateNotFinite {
-        /// `q0` or `qd0`.
-        which: &'static str,
-        /// Coordinate index, from 0 (the message numbers coordinates from 1).
-        index: usize,
-        /// The value.
-        value: f64,
-    },
-    /// The step lies outside RK4's stability region for the linearised arm.
-    #[error(
-        "step {step} s cannot be stable: RK4 needs h ≤ {max_stable_step:.6e} s for the \
-         linearised eigenvalue λ = {eigenvalue_re:.6e} ± {eigenvalue_im_abs:.6e}i 1/s at Q = 0; \
-         use a step of at most {max_stable_step:.6e} s"
-    )]
-    UnstableStep {
-        /// Requested step, s.
-        step: f64,
-        /// Largest stable step, s.
-        max_stable_step: f64,
-        /// Real part of the limiting eigenvalue, 1/s.
-        eigenvalue_re: f64,
-        /// `|Im λ|` of the limiting eigenvalue, rad/s.
-        eigenvalue_im_abs: f64,
-    },
-    /// The linearisation for the stability check failed.
-    #[error("stability check: {0}")]
-    Stability(#[from] ModalError),
-    /// `M(Q)` has no Cholesky factor.
-    #[error("mass matrix not positive definite at t = {time} s")]
-    MassNotPositiveDefinite {
-        /// Stage time, s.
-        time: f64,
-    },
-    /// A NaN or infinity appeared.
-    #[error(
-        "{quantity} is not finite at t = {time} s (entry {}); the run stopped",
-        .index + 1
-    )]
-    NotFinite {
-        /// Stage or sample time, s.
-        time: f64,
-        /// `mass matrix`, `bias`, `acceleration`, `position` or `velocity`.
-        quantity: &'static str,
-        /// Entry index, from 0, row-major for the mass matrix (the message numbers entries
-        /// from 1).
-        index: usize,
-    },
-    /// A state-feedback torque input ([`simulate_with_feedback`]) failed.
-    #[error("the torque input failed at t = {time} s: {message}")]
-    TorqueInput {
-        /// Start of the step, s.
-        time: f64,
-        /// The input's reason.
-        message: String,
-    },
-    /// A state-feedback torque input returned a NaN or infinite torque.
-    #[error("torque tau{motor} is not finite at t = {time} s ({value}); the run stopped")]
-    TorqueNotFinite {
-        /// Start of the step, s.
-        time: f64,
-        /// The motor, 1 or 2.
-        motor: usize,
-        /// The value.
-        value: f64,
-    },
-    /// The state passed the divergence bound.
-    #[error(
-        "the run diverged at t = {time} s: |{quantity}[{}]| = {value:e} exceeds {bound:e}",
-        .index + 1
-    )]
-    Diverged {
-        /// Sample time, s.
-        time: f64,
-        /// `position` or `velocity`.
-        quantity: &'static str,
-        /// Coordinate index, from 0 (the message numbers coordinates from 1).
-        index: usize,
-        /// The value.
-        value: f64,
-        /// The bound, [`SimulationOptions::divergence_bound`].
-        bound: f64,
-    },
-}
 
 /// Integrate the arm from `Q(0) = q0`, `Q̇(0) = qd0` under `torque` (see the module doc).
 pub fn simulate<const DOF: usize, B: Dynamics<DOF>>(
-    backend: &B,
-    matrices: &ModelMatrices<DOF>,
+    arm: &Arm<B, DOF>,
     torque: &Torque,
     q0: [f64; DOF],
     qd0: [f64; DOF],
@@ -318,7 +50,7 @@ pub fn simulate<const DOF: usize, B: Dynamics<DOF>>(
     torque.validate()?;
     let open_loop =
         |t: f64, _: &[f64; DOF], _: &[f64; DOF]| Ok(held_over_step(torque, t, options.step));
-    simulate_with_feedback(backend, matrices, open_loop, q0, qd0, options)
+    simulate_with_feedback(arm, open_loop, q0, qd0, options)
 }
 
 /// Integrate the arm from `Q(0) = q0`, `Q̇(0) = qd0` under a state-feedback torque: at the
@@ -329,8 +61,7 @@ pub fn simulate<const DOF: usize, B: Dynamics<DOF>>(
 /// [`SimulationError::TorqueInput`]; a torque that is not finite with
 /// [`SimulationError::TorqueNotFinite`].
 pub fn simulate_with_feedback<const DOF: usize, B, F>(
-    backend: &B,
-    matrices: &ModelMatrices<DOF>,
+    arm: &Arm<B, DOF>,
     mut feedback: F,
     q0: [f64; DOF],
     qd0: [f64; DOF],
@@ -352,16 +83,21 @@ where
     }
     let h = options.step;
     if options.check_stability {
-        let limit = max_stable_step(backend, matrices)?;
+        let limit = max_stable_step(arm)?;
         if h > limit.max_step {
             let lambda = limit
                 .limiting_eigenvalue
                 .unwrap_or(ComplexEigenvalue { re: 0.0, im: 0.0 });
+            // The largest stable step that the run accepts: a whole number of steps.
+            let suggested_steps = (options.duration / limit.max_step).ceil();
             return Err(SimulationError::UnstableStep {
                 step: h,
                 max_stable_step: limit.max_step,
                 eigenvalue_re: lambda.re,
                 eigenvalue_im_abs: lambda.im.abs(),
+                suggested_step: options.duration / suggested_steps,
+                suggested_steps: suggested_steps as u64,
+                duration: options.duration,
             });
         }
     }
@@ -394,15 +130,15 @@ where
                 value: held_torque[motor],
             });
         }
-        let force = matrices.generalised_force(held_torque);
-        let qdd =
-            joint_acceleration_keeping_mass(backend, matrices, (&q, &qd), &force, t, &mut mass)?;
+        let force = arm.matrices.generalised_force(held_torque);
+        let qdd = forward_dynamics_into(arm, (&q, &qd), &force, t, &mut mass)
+            .map_err(|source| dynamics_failure(source, &q, k))?;
         trajectory.time.push(t);
         trajectory.q.push(q);
         trajectory.qd.push(qd);
         trajectory.torque.push(held_torque);
         if full {
-            let outputs = backend.sample_outputs(&q, &qd, &qdd, &mass);
+            let outputs = arm.dynamics.sample_outputs(&q, &qd, &qdd, &mass);
             trajectory
                 .tip_acceleration
                 .push(transverse_components(&outputs));
@@ -413,10 +149,45 @@ where
         }
 
         // The first RK4 stage is `qdd`, already evaluated for this sample's output.
-        (q, qd) = rk4_step(backend, matrices, (&q, &qd), &qdd, &force, t, h)?;
+        (q, qd) = rk4_step(arm, (&q, &qd), &qdd, &force, t, h)
+            .map_err(|source| dynamics_failure(source, &q, k + 1))?;
         check_state(&q, &qd, (k + 1) as f64 * h, options.divergence_bound)?;
     }
     Ok(trajectory)
+}
+
+/// The error for eq. 27 failing at a stage of step `k` from the state `q` at its start: at the
+/// initial state a bad state, later a divergence, named by its largest coordinate.
+#[cold]
+#[inline(never)]
+fn dynamics_failure<const DOF: usize>(
+    source: DynamicsError,
+    q: &[f64; DOF],
+    k: usize,
+) -> SimulationError {
+    if k == 0 && source.time() == 0.0 {
+        return SimulationError::InitialDynamics(source);
+    }
+    let (index, value) =
+        q.iter()
+            .copied()
+            .enumerate()
+            .fold(
+                (0, 0.0),
+                |(i, v): (usize, f64), (j, w)| {
+                    if w.abs() > v.abs() {
+                        (j, w)
+                    } else {
+                        (i, v)
+                    }
+                },
+            );
+    SimulationError::DynamicsDiverged {
+        source,
+        index,
+        value,
+        dof: DOF,
+    }
 }
 
 /// `[n_1ᵀ p̈_2, n_2ᵀ p̈_3]`.
@@ -459,47 +230,10 @@ fn check_state<const DOF: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::dynamics::DynamicsError;
     use crate::model::half_quadratic_form;
-
-    /// A constant-mass linear system `M Q̈ + D Q̇ + K Q = B τ` (no bias). Tip stubs:
-    /// `p_2 = [Q_0, 0]`, `p_3 = [Q_{DOF−1}, 0]`, normals `e_x`, so `a_1 = Q̈_0`, `a_2 = Q̈_{DOF−1}`.
-    struct LinearSystem<const DOF: usize> {
-        mass: [[f64; DOF]; DOF],
-        stiffness: [[f64; DOF]; DOF],
-    }
-
-    impl<const DOF: usize> Dynamics<DOF> for LinearSystem<DOF> {
-        fn mass_matrix(&self, _q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
-            self.mass
-        }
-        fn rigid_and_coupling_terms(
-            &self,
-            _q: &[f64; DOF],
-            _qd: &[f64; DOF],
-        ) -> ([f64; DOF], [f64; DOF]) {
-            ([0.0; DOF], [0.0; DOF])
-        }
-        fn kinetic_energy(&self, _q: &[f64; DOF], qd: &[f64; DOF]) -> f64 {
-            half_quadratic_form(&self.mass, qd)
-        }
-        fn potential_energy(&self, q: &[f64; DOF]) -> f64 {
-            half_quadratic_form(&self.stiffness, q)
-        }
-        fn tip_positions(&self, q: &[f64; DOF]) -> [[f64; 2]; 2] {
-            [[q[0], 0.0], [q[DOF - 1], 0.0]]
-        }
-        fn tip_accelerations(
-            &self,
-            _q: &[f64; DOF],
-            _qd: &[f64; DOF],
-            qdd: &[f64; DOF],
-        ) -> [[f64; 2]; 2] {
-            [[qdd[0], 0.0], [qdd[DOF - 1], 0.0]]
-        }
-        fn link_normals(&self, _q: &[f64; DOF]) -> [[f64; 2]; 2] {
-            [[1.0, 0.0], [1.0, 0.0]]
-        }
-    }
+    use crate::model::linear_system::LinearSystem;
+    use crate::model::ModelMatrices;
 
     /// A rigid two-link arm (textbook `M(θ2)`, Coriolis/centrifugal `h`) with `N` extra
     /// "modal" spring-mass coordinates coupled to the joints by a constant inertia block `C`:
@@ -538,14 +272,17 @@ mod tests {
             }
         }
 
-        fn matrices(&self, damping: f64) -> ModelMatrices<DOF> {
+        fn with_damping(self, damping: f64) -> Arm<Self, DOF> {
             let mut stiffness = [[0.0; DOF]; DOF];
             let mut damping_matrix = [[0.0; DOF]; DOF];
             for i in 2..DOF {
                 stiffness[i][i] = self.modal_stiffness;
                 damping_matrix[i][i] = damping;
             }
-            ModelMatrices::new(stiffness, damping_matrix, [1.0, 1.0])
+            Arm::new(
+                self,
+                ModelMatrices::new(stiffness, damping_matrix, [1.0, 1.0]),
+            )
         }
     }
 
@@ -622,20 +359,20 @@ mod tests {
         mass: f64,
         stiffness: f64,
         damping: f64,
-    ) -> (LinearSystem<2>, ModelMatrices<2>) {
-        let system = LinearSystem {
-            mass: [[hub_inertia, 0.0], [0.0, mass]],
-            stiffness: [[0.0, 0.0], [0.0, stiffness]],
-        };
+    ) -> Arm<LinearSystem<2>, 2> {
+        let system = LinearSystem::new(
+            [[hub_inertia, 0.0], [0.0, mass]],
+            [[0.0, 0.0], [0.0, stiffness]],
+        );
         let matrices =
             ModelMatrices::new(system.stiffness, [[0.0, 0.0], [0.0, damping]], [2.0, 1.0]);
-        (system, matrices)
+        Arm::new(system, matrices)
     }
 
     #[test]
     fn rk4_error_falls_sixteenfold_when_the_step_halves() {
         let (hub_inertia, mass, stiffness, damping) = (0.5, 0.2, 20.0, 0.2);
-        let (system, matrices) = hub_and_mode(hub_inertia, mass, stiffness, damping);
+        let arm = hub_and_mode(hub_inertia, mass, stiffness, damping);
         let torque = Torque::Step {
             amplitude: [0.3, 0.0],
         };
@@ -649,8 +386,7 @@ mod tests {
         let exact_theta = 2.0 * 0.3 * duration * duration / (2.0 * hub_inertia);
         let error_at = |step: f64| {
             let run = simulate(
-                &system,
-                &matrices,
+                &arm,
                 &torque,
                 [0.0, 1.0],
                 [0.0, 0.0],
@@ -674,12 +410,10 @@ mod tests {
     #[test]
     fn energy_is_conserved_without_damping() {
         // Rigid arm with two coupled spring-mass modes, swinging freely from an initial spin.
-        let arm = CoupledArm::<4>::new([[0.02, -0.01], [0.015, 0.01]], 40.0);
-        let matrices = arm.matrices(0.0);
+        let arm = CoupledArm::<4>::new([[0.02, -0.01], [0.015, 0.01]], 40.0).with_damping(0.0);
         let options = SimulationOptions::new(1e-3, 5.0);
         let run = simulate(
             &arm,
-            &matrices,
             &Torque::Zero,
             [0.0, 0.3, 0.01, -0.02],
             [1.5, -2.0, 0.0, 0.1],
@@ -705,11 +439,9 @@ mod tests {
 
     #[test]
     fn damping_only_removes_energy() {
-        let arm = CoupledArm::<4>::new([[0.02, -0.01], [0.015, 0.01]], 40.0);
-        let matrices = arm.matrices(0.3);
+        let arm = CoupledArm::<4>::new([[0.02, -0.01], [0.015, 0.01]], 40.0).with_damping(0.3);
         let run = simulate(
             &arm,
-            &matrices,
             &Torque::Zero,
             [0.0, 0.3, 0.01, -0.02],
             [1.5, -2.0, 0.0, 0.1],
@@ -724,8 +456,7 @@ mod tests {
 
     #[test]
     fn stored_tip_accelerations_match_second_differences_of_tip_positions() {
-        let arm = CoupledArm::<4>::new([[0.02, -0.01], [0.015, 0.01]], 40.0);
-        let matrices = arm.matrices(0.1);
+        let arm = CoupledArm::<4>::new([[0.02, -0.01], [0.015, 0.01]], 40.0).with_damping(0.1);
         let torque = Torque::BangBang {
             amplitude: [0.2, 0.2],
             width: 0.5,
@@ -733,7 +464,6 @@ mod tests {
         let step = 1e-4;
         let run = simulate(
             &arm,
-            &matrices,
             &torque,
             [0.0; 4],
             [0.0; 4],
@@ -752,8 +482,8 @@ mod tests {
             if (k as f64 * step - 0.5).abs() < 2.0 * step {
                 continue;
             }
-            let p = |j: usize| arm.tip_positions(&run.q[j]);
-            let normals = arm.link_normals(&run.q[k]);
+            let p = |j: usize| arm.dynamics.tip_positions(&run.q[j]);
+            let normals = arm.dynamics.link_normals(&run.q[k]);
             for (link, normal) in normals.iter().enumerate() {
                 let second_difference: [f64; 2] = [0, 1].map(|axis| {
                     (p(k + 1)[link][axis] - 2.0 * p(k)[link][axis] + p(k - 1)[link][axis])
@@ -773,14 +503,13 @@ mod tests {
 
     #[test]
     fn samples_include_time_zero_and_the_held_torque() {
-        let (system, matrices) = hub_and_mode(1.0, 1.0, 1.0, 0.0);
+        let arm = hub_and_mode(1.0, 1.0, 1.0, 0.0);
         let torque = Torque::BangBang {
             amplitude: [0.2, -0.1],
             width: 1.0,
         };
         let run = simulate(
-            &system,
-            &matrices,
+            &arm,
             &torque,
             [0.0; 2],
             [0.0; 2],
@@ -805,15 +534,14 @@ mod tests {
 
     #[test]
     fn state_only_outputs_give_the_same_states_and_skip_energy_and_tip_accelerations() {
-        let arm = CoupledArm::<4>::new([[0.02, -0.01], [0.015, 0.01]], 40.0);
-        let matrices = arm.matrices(0.1);
+        let arm = CoupledArm::<4>::new([[0.02, -0.01], [0.015, 0.01]], 40.0).with_damping(0.1);
         let torque = Torque::BangBang {
             amplitude: [0.2, -0.1],
             width: 0.5,
         };
         let options = SimulationOptions::new(1e-3, 1.0);
         let run = |options: SimulationOptions| {
-            simulate(&arm, &matrices, &torque, [0.0; 4], [0.0; 4], &options).expect("run")
+            simulate(&arm, &torque, [0.0; 4], [0.0; 4], &options).expect("run")
         };
         let full = run(options);
         let state = run(options.with_outputs(Outputs::State));
@@ -835,15 +563,14 @@ mod tests {
 
     #[test]
     fn torque_changing_inside_a_step_takes_effect_at_the_next_step_start() {
-        let (system, matrices) = hub_and_mode(1.0, 1.0, 1.0, 0.0);
+        let arm = hub_and_mode(1.0, 1.0, 1.0, 0.0);
         let options = SimulationOptions::new(0.01, 0.05);
         let mid_step = Torque::from_samples(vec![0.0, 0.0105], vec![[1.0, 0.0], [-1.0, 0.0]])
             .expect("samples");
         let at_step =
             Torque::from_samples(vec![0.0, 0.02], vec![[1.0, 0.0], [-1.0, 0.0]]).expect("samples");
-        let run = |torque: &Torque| {
-            simulate(&system, &matrices, torque, [0.0; 2], [0.0; 2], &options).expect("run")
-        };
+        let run =
+            |torque: &Torque| simulate(&arm, torque, [0.0; 2], [0.0; 2], &options).expect("run");
         let (held, reference) = (run(&mid_step), run(&at_step));
         assert_eq!(held.torque[1], [1.0, 0.0]);
         assert_eq!(held.torque[2], [-1.0, 0.0]);
@@ -856,7 +583,7 @@ mod tests {
         // torque held over each step the hub is a double integrator, which RK4 integrates
         // exactly, so the run must follow the exact sampled-data recursion
         // θ_{k+1} = θ_k + h θ̇_k + h²/2 · 2 u_k, θ̇_{k+1} = θ̇_k + h · 2 u_k.
-        let (system, matrices) = hub_and_mode(1.0, 1.0, 1.0, 0.0);
+        let arm = hub_and_mode(1.0, 1.0, 1.0, 0.0);
         let (step, target, kp, kd) = (0.01, 0.5, 4.0, 3.0);
         let mut calls = Vec::new();
         let controller = |t: f64, q: &[f64; 2], qd: &[f64; 2]| {
@@ -864,8 +591,7 @@ mod tests {
             Ok([-kp * (q[0] - target) - kd * qd[0], 0.0])
         };
         let run = simulate_with_feedback(
-            &system,
-            &matrices,
+            &arm,
             controller,
             [0.0; 2],
             [0.0; 2],
@@ -887,12 +613,11 @@ mod tests {
 
     #[test]
     fn failing_or_non_finite_feedback_stops_the_run_and_says_when() {
-        let (system, matrices) = hub_and_mode(1.0, 1.0, 1.0, 0.0);
+        let arm = hub_and_mode(1.0, 1.0, 1.0, 0.0);
         let options = SimulationOptions::new(0.01, 1.0);
         let run = |controller: &dyn Fn(f64) -> Result<[f64; 2], String>| {
             simulate_with_feedback(
-                &system,
-                &matrices,
+                &arm,
                 |t, _: &[f64; 2], _: &[f64; 2]| controller(t),
                 [0.0; 2],
                 [0.0; 2],
@@ -920,31 +645,50 @@ mod tests {
     #[test]
     fn step_outside_the_rk4_region_is_refused_with_the_largest_stable_step() {
         // Undamped ω = 1000 rad/s: λ = ±1000 i, so RK4 needs h ≤ 2√2 / 1000 s.
-        let (system, matrices) = hub_and_mode(1.0, 1.0, 1e6, 0.0);
-        let limit = max_stable_step(&system, &matrices).expect("limit");
+        let arm = hub_and_mode(1.0, 1.0, 1e6, 0.0);
+        let limit = max_stable_step(&arm).expect("limit");
         let expected = 2.0 * 2.0_f64.sqrt() / 1000.0;
         assert!(
             (limit.max_step - expected).abs() < 1e-12 * expected,
             "{limit:?}"
         );
         let refused = simulate(
-            &system,
-            &matrices,
+            &arm,
             &Torque::Zero,
             [0.0, 1.0],
             [0.0; 2],
             &SimulationOptions::new(3e-3, 3.0),
         )
         .unwrap_err();
-        assert!(matches!(refused, SimulationError::UnstableStep { .. }));
+        let SimulationError::UnstableStep { suggested_step, .. } = refused else {
+            panic!("expected an unstable step, got {refused}");
+        };
         assert!(
             refused.to_string().contains("2.828427e-3"),
             "message: {refused}"
         );
+        // The step the message suggests, as printed, is one the run accepts: stable, and a
+        // whole number of steps of the duration (3 s / 1061 steps).
+        let printed: f64 = refused
+            .to_string()
+            .split("for example ")
+            .nth(1)
+            .and_then(|rest| rest.split(' ').next())
+            .and_then(|text| text.parse().ok())
+            .expect("a suggested step in the message");
+        assert_eq!(printed, suggested_step);
+        assert!(suggested_step <= limit.max_step);
+        simulate(
+            &arm,
+            &Torque::Zero,
+            [0.0, 1.0],
+            [0.0; 2],
+            &SimulationOptions::new(printed, 3.0),
+        )
+        .expect("the suggested step runs");
         // Just inside the limit the run completes and the mode does not grow.
         let accepted = simulate(
-            &system,
-            &matrices,
+            &arm,
             &Torque::Zero,
             [0.0, 1.0],
             [0.0; 2],
@@ -957,15 +701,7 @@ mod tests {
             check_stability: false,
             ..SimulationOptions::new(3e-3, 3.0)
         };
-        let diverged = simulate(
-            &system,
-            &matrices,
-            &Torque::Zero,
-            [0.0, 1.0],
-            [0.0; 2],
-            &unchecked,
-        )
-        .unwrap_err();
+        let diverged = simulate(&arm, &Torque::Zero, [0.0, 1.0], [0.0; 2], &unchecked).unwrap_err();
         assert!(
             matches!(diverged, SimulationError::Diverged { index: 1, .. }),
             "{diverged}"
@@ -973,69 +709,17 @@ mod tests {
     }
 
     /// Returns a NaN bias (rigid term) once `θ1` passes 0.5 rad.
-    struct PoisonedAbove(LinearSystem<2>);
-
-    impl Dynamics<2> for PoisonedAbove {
-        fn mass_matrix(&self, q: &[f64; 2]) -> [[f64; 2]; 2] {
-            self.0.mass_matrix(q)
-        }
-        fn rigid_and_coupling_terms(&self, q: &[f64; 2], _qd: &[f64; 2]) -> ([f64; 2], [f64; 2]) {
-            let f = if q[0] > 0.5 { f64::NAN } else { 0.0 };
-            ([f, 0.0], [0.0; 2])
-        }
-        fn kinetic_energy(&self, q: &[f64; 2], qd: &[f64; 2]) -> f64 {
-            self.0.kinetic_energy(q, qd)
-        }
-        fn potential_energy(&self, q: &[f64; 2]) -> f64 {
-            self.0.potential_energy(q)
-        }
-        fn tip_positions(&self, q: &[f64; 2]) -> [[f64; 2]; 2] {
-            self.0.tip_positions(q)
-        }
-        fn tip_accelerations(&self, q: &[f64; 2], qd: &[f64; 2], qdd: &[f64; 2]) -> [[f64; 2]; 2] {
-            self.0.tip_accelerations(q, qd, qdd)
-        }
-        fn link_normals(&self, q: &[f64; 2]) -> [[f64; 2]; 2] {
-            self.0.link_normals(q)
-        }
-    }
-
-    /// `M = diag(1 − θ1, 1)`: loses positive definiteness at θ1 = 1.
-    struct CollapsingMass(LinearSystem<2>);
-
-    impl Dynamics<2> for CollapsingMass {
-        fn mass_matrix(&self, q: &[f64; 2]) -> [[f64; 2]; 2] {
-            [[1.0 - q[0], 0.0], [0.0, 1.0]]
-        }
-        fn rigid_and_coupling_terms(&self, q: &[f64; 2], qd: &[f64; 2]) -> ([f64; 2], [f64; 2]) {
-            self.0.rigid_and_coupling_terms(q, qd)
-        }
-        fn kinetic_energy(&self, q: &[f64; 2], qd: &[f64; 2]) -> f64 {
-            self.0.kinetic_energy(q, qd)
-        }
-        fn potential_energy(&self, q: &[f64; 2]) -> f64 {
-            self.0.potential_energy(q)
-        }
-        fn tip_positions(&self, q: &[f64; 2]) -> [[f64; 2]; 2] {
-            self.0.tip_positions(q)
-        }
-        fn tip_accelerations(&self, q: &[f64; 2], qd: &[f64; 2], qdd: &[f64; 2]) -> [[f64; 2]; 2] {
-            self.0.tip_accelerations(q, qd, qdd)
-        }
-        fn link_normals(&self, q: &[f64; 2]) -> [[f64; 2]; 2] {
-            self.0.link_normals(q)
-        }
-    }
-
     #[test]
     fn nan_in_the_dynamics_stops_the_run_and_says_when() {
-        let (system, matrices) = hub_and_mode(1.0, 1.0, 1.0, 0.0);
-        let mut matrices = matrices;
-        matrices.gear_ratio = [1.0, 1.0];
+        let mut arm = hub_and_mode(1.0, 1.0, 1.0, 0.0);
+        arm.matrices.gear_ratio = [1.0, 1.0];
         // θ1 = t²/2 under τ = 1 N m, J = 1: passes 0.5 rad at t = 1 s.
         let error = simulate(
-            &PoisonedAbove(system),
-            &matrices,
+            &Arm::new(
+                arm.dynamics
+                    .with_bias(|q, _| [if q[0] > 0.5 { f64::NAN } else { 0.0 }, 0.0]),
+                arm.matrices.clone(),
+            ),
             &Torque::Step {
                 amplitude: [1.0, 0.0],
             },
@@ -1045,23 +729,28 @@ mod tests {
         )
         .unwrap_err();
         match error {
-            SimulationError::NotFinite { time, quantity, .. } => {
+            SimulationError::DynamicsDiverged {
+                source: DynamicsError::NotFinite { time, quantity, .. },
+                index: 0,
+                ..
+            } => {
                 assert_eq!(quantity, "bias");
                 assert!((1.0..1.002).contains(&time), "t = {time}");
             }
-            other => panic!("expected NotFinite, got {other}"),
+            other => panic!("expected a non-finite bias, got {other}"),
         }
     }
 
     #[test]
     fn mass_matrix_losing_definiteness_stops_the_run_and_says_when() {
-        let (system, matrices) = hub_and_mode(1.0, 1.0, 1.0, 0.0);
-        let mut matrices = matrices;
-        matrices.gear_ratio = [1.0, 1.0];
+        let mut arm = hub_and_mode(1.0, 1.0, 1.0, 0.0);
+        arm.matrices.gear_ratio = [1.0, 1.0];
         // θ1 = t (constant speed, no torque, no bias) reaches 1 rad at t = 1 s.
         let error = simulate(
-            &CollapsingMass(system),
-            &matrices,
+            &Arm::new(
+                arm.dynamics.with_mass(|q| [[1.0 - q[0], 0.0], [0.0, 1.0]]),
+                arm.matrices.clone(),
+            ),
             &Torque::Zero,
             [0.0; 2],
             [1.0, 0.0],
@@ -1069,22 +758,31 @@ mod tests {
         )
         .unwrap_err();
         assert!(
-            matches!(error, SimulationError::MassNotPositiveDefinite { time } if (0.999..=1.0005).contains(&time)),
+            matches!(
+                error,
+                SimulationError::DynamicsDiverged {
+                    source: DynamicsError::MassNotPositiveDefinite { time },
+                    ..
+                } if (0.999..=1.0005).contains(&time)
+            ),
             "{error}"
         );
-        assert!(error
-            .to_string()
-            .starts_with("mass matrix not positive definite at t = "));
+        // The message says that the run diverged, when, and in which coordinate.
+        let message = error.to_string();
+        assert!(
+            message.starts_with("the run diverged: mass matrix not positive definite at t = ")
+                && message.contains("the largest coordinate was θ1 = "),
+            "{message}"
+        );
     }
 
     #[test]
     fn exponential_growth_is_reported_as_divergence() {
         // Negative stiffness: from q = 1 at rest, q = cosh(100 t) and q̇ = 100 sinh(100 t);
         // the velocity passes 1e6 first, near t = ln(2e4)/100 ≈ 0.099 s.
-        let (system, matrices) = hub_and_mode(1.0, 1.0, -1e4, 0.0);
+        let arm = hub_and_mode(1.0, 1.0, -1e4, 0.0);
         let error = simulate(
-            &system,
-            &matrices,
+            &arm,
             &Torque::Zero,
             [0.0, 1.0],
             [0.0; 2],
@@ -1109,9 +807,9 @@ mod tests {
 
     #[test]
     fn invalid_options_and_initial_states_are_errors() {
-        let (system, matrices) = hub_and_mode(1.0, 1.0, 1.0, 0.0);
+        let arm = hub_and_mode(1.0, 1.0, 1.0, 0.0);
         let attempt = |options: SimulationOptions, q0: [f64; 2]| {
-            simulate(&system, &matrices, &Torque::Zero, q0, [0.0; 2], &options)
+            simulate(&arm, &Torque::Zero, q0, [0.0; 2], &options)
         };
         for (step, duration, field) in [
             (0.0, 1.0, "step"),
@@ -1148,8 +846,7 @@ mod tests {
         };
         assert!(matches!(
             simulate(
-                &system,
-                &matrices,
+                &arm,
                 &bad_torque,
                 [0.0; 2],
                 [0.0; 2],

@@ -3,31 +3,29 @@
 //! paper's zero-order hold of the torque: all four stages use `τ(t_k)`).
 //!
 //! The step is written once, over any number type `S` with IEEE `+` and `× f64`
-//! ([`rk4_step_with`]): [`rk4_step`] is it at `S = f64` with [`joint_acceleration`] as the
+//! ([`rk4_step_with`]): [`rk4_step`] is it at `S = f64` with [`forward_dynamics`] as the
 //! stage function; SIMD lanes that carry several runs at once call it with the same
 //! operations in the same order, so each lane reproduces the bits of its `f64` run.
 
 use std::ops::{Add, Mul};
 
-use super::forward::joint_acceleration;
-use super::SimulationError;
-use crate::model::{Dynamics, ModelMatrices};
+use crate::dynamics::{forward_dynamics, DynamicsError};
+use crate::model::{Arm, Dynamics};
 
 /// The state `(Q, Q̇)` at `t + h` from `(q, qd)` at `t`, given the first stage
 /// `qdd = Q̈(q, qd)` (which the caller has already evaluated for its output) and the held
 /// generalised force `force`. Stage times only label errors.
 #[inline]
 pub fn rk4_step<const DOF: usize, B: Dynamics<DOF>>(
-    backend: &B,
-    matrices: &ModelMatrices<DOF>,
+    arm: &Arm<B, DOF>,
     state: (&[f64; DOF], &[f64; DOF]),
     qdd: &[f64; DOF],
     force: &[f64; DOF],
     t: f64,
     h: f64,
-) -> Result<([f64; DOF], [f64; DOF]), SimulationError> {
+) -> Result<([f64; DOF], [f64; DOF]), DynamicsError> {
     rk4_step_with(state, qdd, h, |q, qd, offset| {
-        joint_acceleration(backend, matrices, q, qd, force, t + offset)
+        forward_dynamics(arm, (q, qd), force, t + offset).map(|solved| solved.qdd)
     })
 }
 

@@ -20,10 +20,12 @@
 use model_spec::{DampingSpec, Experiment, Spec, TipLoadPreset};
 use serde::Serialize;
 
-use super::published::PaperStepRow;
-use super::report::{fixed, grams};
-use super::{reproduce, PresetReproduction, ReproduceError, ReproductionOptions, StepSummary};
-use crate::model::linearised::ModelKind;
+use crate::model::lti::ModelKind;
+use crate::paper::published::PaperStepRow;
+use crate::paper::report::{fixed, grams};
+use crate::paper::{
+    reproduce, PresetReproduction, ReproduceError, ReproductionOptions, StepSummary,
+};
 
 /// The damping laws compared: the paper's `d_ij = 0.1 √K_ij`, and a modal ratio of 5 %.
 pub const DAMPING_VARIANTS: [DampingSpec; 2] = [
@@ -108,7 +110,7 @@ impl Direction {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Trend {
     /// Link, 0-based (numbered from 1 in JSON).
-    #[serde(serialize_with = "super::serialize_one_based")]
+    #[serde(serialize_with = "crate::model::serialize_one_based")]
     pub link: usize,
     /// The metric's name ([`METRICS`]).
     pub metric: &'static str,
@@ -126,7 +128,7 @@ pub struct Trend {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Table2Row {
     /// Link, 0-based (numbered from 1 in JSON).
-    #[serde(serialize_with = "super::serialize_one_based")]
+    #[serde(serialize_with = "crate::model::serialize_one_based")]
     pub link: usize,
     /// `M_p`, kg.
     pub payload_kg: f64,
@@ -244,7 +246,7 @@ pub fn compare_variants(
 fn score(variant: Variant, sweep: &PresetReproduction) -> VariantScore {
     // 1. Table II rows the paper lists, link 1 then link 2.
     let mut table2 = Vec::new();
-    for link in 0..super::LINKS {
+    for link in 0..crate::paper::LINKS {
         for run in &sweep.runs {
             let result = &run.links[link];
             if let Some(paper) = result.paper_steps {
@@ -272,7 +274,7 @@ fn score(variant: Variant, sweep: &PresetReproduction) -> VariantScore {
     }
     // 3. Trends and steps of each metric of each link.
     let mut trends = Vec::new();
-    for link in 0..super::LINKS {
+    for link in 0..crate::paper::LINKS {
         let rows: Vec<&Table2Row> = table2.iter().filter(|r| r.link == link).collect();
         for metric in &METRICS {
             trends.push(trend(link, metric, &rows));

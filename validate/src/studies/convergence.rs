@@ -24,12 +24,12 @@
 use model_spec::{ModalModel, ModelError, Spec, TipLoadPreset, MAX_MODES_PER_LINK};
 use serde::Serialize;
 
-use super::exact::{exact_frequencies, ExactError};
-use super::modal::{HubCondition, LinearisedModel, ModalError};
+use crate::linear::exact::{exact_frequencies, ExactError};
+use crate::linear::modal::{HubCondition, ModalError, ModalSystem, HUB_COORDINATES};
 use crate::model::generated::BackendError;
 use crate::model::numeric::NumericModel;
-use crate::model::{Dynamics, ModelMatrices};
-use crate::simulate::{max_stable_step, SimulationError};
+use crate::model::{Arm, Dynamics, ModelMatrices};
+use crate::simulate::max_stable_step;
 
 /// Why the study could not be made.
 #[derive(Debug, thiserror::Error)]
@@ -43,9 +43,6 @@ pub enum ConvergenceError {
     /// The linearised eigenproblem failed.
     #[error("linearised model: {0}")]
     Modal(#[from] ModalError),
-    /// The stability check failed.
-    #[error(transparent)]
-    Simulation(#[from] SimulationError),
     /// The exact reference failed.
     #[error(transparent)]
     Exact(#[from] ExactError),
@@ -126,7 +123,7 @@ pub fn relative_errors(assumed: &[f64], exact: &[f64]) -> Vec<f64> {
 
 /// The frequencies of `linearised` for one hub condition, Hz.
 fn natural_hz<const DOF: usize>(
-    linearised: &LinearisedModel<DOF>,
+    linearised: &ModalSystem<DOF>,
     hubs: HubCondition,
 ) -> Result<Vec<f64>, ModalError> {
     Ok(linearised
@@ -141,17 +138,19 @@ fn linearised_frequencies_of<const DOF: usize>(
     model: &ModalModel,
     theta2: f64,
 ) -> Result<LinearisedFrequencies, ConvergenceError> {
-    let numeric = NumericModel::<DOF>::new(model)?;
-    let matrices = ModelMatrices::<DOF>::from_modal(model)?;
+    let arm = Arm::new(
+        NumericModel::<DOF>::new(model)?,
+        ModelMatrices::<DOF>::from_modal(model)?,
+    );
     let mut rest = [0.0; DOF];
     rest[1] = theta2;
-    let linearised = LinearisedModel {
-        mass: numeric.mass_matrix(&rest),
-        stiffness: *matrices.stiffness(),
-        damping: *matrices.damping(),
-        rigid_coordinates: super::modal::HUB_COORDINATES,
+    let linearised = ModalSystem {
+        mass: arm.dynamics.mass_matrix(&rest),
+        stiffness: *arm.matrices.stiffness(),
+        damping: *arm.matrices.damping(),
+        rigid_coordinates: HUB_COORDINATES,
     };
-    let limit = max_stable_step(&numeric, &matrices)?;
+    let limit = max_stable_step(&arm)?;
     Ok(LinearisedFrequencies {
         frequencies: FrequencyPair {
             hubs_free_hz: natural_hz(&linearised, HubCondition::Free)?,

@@ -1,9 +1,10 @@
 //! Forward dynamics: eq. 27 solved for the accelerations,
-//! `Q̈ = M⁻¹ (B τ − f − g − D Q̇ − K Q)` (MODEL.md), with `M = L D Lᵀ` factorised on the stack
+//! `Q̈ = M⁻¹ (B τ − h − G − D Q̇ − K Q)` (MODEL.md), with `M = L D Lᵀ` factorised on the stack
 //! by the fixed-size [`LdlFactor`] (`super::solve`), so that an evaluation allocates nothing.
-//! Every RK4 stage of [`crate::simulate::simulate`] is one call of [`joint_acceleration`]; the
-//! linearisation (`crate::linear::state_space`) calls [`solve_accelerations`] to reuse the
-//! factor of `M`.
+//! [`forward_dynamics`] returns `Q̈` with the factor of `M` (the linearisation reuses it for
+//! the columns of `A` and `B`); [`forward_dynamics_into`] leaves `M` in the caller's array
+//! (a run's sample reads it again for `T = ½ Q̇ᵀ M Q̇`). Every RK4 stage is one call of
+//! [`forward_dynamics`].
 //!
 //! Finiteness is checked once, on `Q̈`: a NaN or infinity anywhere in the lower triangle of
 //! `M` (all the factorisation reads) or in `h` reaches `Q̈` or a pivot. Only then, off the
@@ -11,8 +12,8 @@
 //! still names the quantity, its entry and the time.
 
 use super::solve::LdlFactor;
-use super::SimulationError;
-use crate::model::{Dynamics, ModelMatrices};
+use super::DynamicsError;
+use crate::model::{Arm, Dynamics, ModelMatrices};
 
 /// `Q̈` at a state, with the factor `M(Q) = L D Lᵀ` it was solved with.
 #[derive(Clone, Debug)]
@@ -24,66 +25,50 @@ pub struct Accelerations<const DOF: usize> {
 }
 
 /// Forward dynamics, eq. 27 solved for the accelerations:
-/// `Q̈ = M⁻¹ (B τ − h − D Q̇ − K Q)` with `h = f + g` — one evaluation of
-/// [`Dynamics::mass_matrix_and_bias`] and one [`acceleration_from_terms`], exactly as every
-/// RK4 stage of [`crate::simulate::simulate`] does it. `force` is the generalised force `B τ`
-/// ([`ModelMatrices::generalised_force`]); `time` (s) only labels the errors (a non-finite
-/// value, a mass matrix that is not positive definite).
-#[inline]
-pub fn joint_acceleration<const DOF: usize, B: Dynamics<DOF>>(
-    backend: &B,
-    matrices: &ModelMatrices<DOF>,
-    q: &[f64; DOF],
-    qd: &[f64; DOF],
-    force: &[f64; DOF],
-    time: f64,
-) -> Result<[f64; DOF], SimulationError> {
-    solve_accelerations(backend, matrices, q, qd, force, time).map(|solved| solved.qdd)
-}
-
-/// [`joint_acceleration`], keeping the factor of `M`: one evaluation of `M` and `h`
-/// (`mass_matrix_and_bias_into`, into this function's own arrays), then
-/// [`acceleration_from_terms`].
+/// `Q̈ = M⁻¹ (B τ − h − G − D Q̇ − K Q)` with the factor `M = L D Lᵀ` it was solved with: one
+/// evaluation of [`Dynamics::mass_matrix_and_bias_into`] (into this function's own arrays),
+/// then [`acceleration_from_terms`]. `force` is the generalised force `B τ`
+/// ([`ModelMatrices::generalised_force`]); `time` (s) only labels the errors.
 ///
 /// # Errors
-/// [`SimulationError::NotFinite`] for a non-finite `M`, `h` or `Q̈`,
-/// [`SimulationError::MassNotPositiveDefinite`] if the factorisation fails.
+/// [`DynamicsError::NotFinite`] for a non-finite `M`, bias or `Q̈`,
+/// [`DynamicsError::MassNotPositiveDefinite`] if the factorisation fails.
 #[inline]
-pub fn solve_accelerations<const DOF: usize, B: Dynamics<DOF>>(
-    backend: &B,
-    matrices: &ModelMatrices<DOF>,
-    q: &[f64; DOF],
-    qd: &[f64; DOF],
+pub fn forward_dynamics<const DOF: usize, B: Dynamics<DOF>>(
+    arm: &Arm<B, DOF>,
+    (q, qd): (&[f64; DOF], &[f64; DOF]),
     force: &[f64; DOF],
     time: f64,
-) -> Result<Accelerations<DOF>, SimulationError> {
+) -> Result<Accelerations<DOF>, DynamicsError> {
     let mut mass = [[0.0; DOF]; DOF];
     let mut bias = [0.0; DOF];
-    backend.mass_matrix_and_bias_into(q, qd, &mut mass, &mut bias);
-    acceleration_from_terms(matrices, (&mass, &bias), (q, qd), force, time)
+    arm.dynamics
+        .mass_matrix_and_bias_into(q, qd, &mut mass, &mut bias);
+    acceleration_from_terms(&arm.matrices, (&mass, &bias), (q, qd), force, time)
 }
 
-/// [`joint_acceleration`] with `M(Q)` written into the caller's `mass`, for a caller that
+/// [`forward_dynamics`] with `M(Q)` written into the caller's `mass`, for a caller that
 /// reads it again: a run's sample takes `T = ½ Q̇ᵀ M Q̇` from the `M` its accelerations were
-/// solved with.
+/// solved with. Returns `Q̈`.
 ///
 /// # Errors
-/// As [`solve_accelerations`].
+/// As [`forward_dynamics`].
 #[inline]
-pub fn joint_acceleration_keeping_mass<const DOF: usize, B: Dynamics<DOF>>(
-    backend: &B,
-    matrices: &ModelMatrices<DOF>,
+pub fn forward_dynamics_into<const DOF: usize, B: Dynamics<DOF>>(
+    arm: &Arm<B, DOF>,
     (q, qd): (&[f64; DOF], &[f64; DOF]),
     force: &[f64; DOF],
     time: f64,
     mass: &mut [[f64; DOF]; DOF],
-) -> Result<[f64; DOF], SimulationError> {
+) -> Result<[f64; DOF], DynamicsError> {
     let mut bias = [0.0; DOF];
-    backend.mass_matrix_and_bias_into(q, qd, mass, &mut bias);
-    acceleration_from_terms(matrices, (mass, &bias), (q, qd), force, time).map(|solved| solved.qdd)
+    arm.dynamics
+        .mass_matrix_and_bias_into(q, qd, mass, &mut bias);
+    acceleration_from_terms(&arm.matrices, (mass, &bias), (q, qd), force, time)
+        .map(|solved| solved.qdd)
 }
 
-/// The linear-algebra share of [`joint_acceleration`] for given `M` and `h`: the right-hand
+/// The linear-algebra share of [`forward_dynamics`] for given `M` and `h`: the right-hand
 /// side `B τ − h − D Q̇ − K Q` ([`ModelMatrices::net_force`]) and its [`LdlFactor`] solve,
 /// with `Q̈` checked to be finite (see the module doc for how the error finds its cause).
 /// Inlined into every caller, so that the factor, when the caller drops it, is never
@@ -95,11 +80,11 @@ pub fn acceleration_from_terms<const DOF: usize>(
     (q, qd): (&[f64; DOF], &[f64; DOF]),
     force: &[f64; DOF],
     time: f64,
-) -> Result<Accelerations<DOF>, SimulationError> {
+) -> Result<Accelerations<DOF>, DynamicsError> {
     let rhs = matrices.net_force(q, qd, force, bias);
     let Ok(mass_factor) = LdlFactor::new(mass) else {
         return Err(first_non_finite_term(mass, bias, time)
-            .unwrap_or(SimulationError::MassNotPositiveDefinite { time }));
+            .unwrap_or(DynamicsError::MassNotPositiveDefinite { time }));
     };
     let qdd = mass_factor.solve(&rhs);
     if qdd.iter().all(|v| v.is_finite()) {
@@ -117,15 +102,15 @@ fn non_finite_acceleration<const DOF: usize>(
     bias: &[f64; DOF],
     qdd: &[f64; DOF],
     time: f64,
-) -> SimulationError {
-    first_non_finite_term(mass, bias, time).unwrap_or_else(|| SimulationError::NotFinite {
+) -> DynamicsError {
+    first_non_finite_term(mass, bias, time).unwrap_or_else(|| DynamicsError::NotFinite {
         time,
         quantity: "acceleration",
         index: qdd.iter().position(|v| !v.is_finite()).unwrap_or(0),
     })
 }
 
-/// [`SimulationError::NotFinite`] for the first non-finite entry of `M` (row-major), else of
+/// [`DynamicsError::NotFinite`] for the first non-finite entry of `M` (row-major), else of
 /// `h`; `None` if both are finite.
 #[cold]
 #[inline(never)]
@@ -133,8 +118,8 @@ fn first_non_finite_term<const DOF: usize>(
     mass: &[[f64; DOF]; DOF],
     bias: &[f64; DOF],
     time: f64,
-) -> Option<SimulationError> {
-    let not_finite = |quantity, index| SimulationError::NotFinite {
+) -> Option<DynamicsError> {
+    let not_finite = |quantity, index| DynamicsError::NotFinite {
         time,
         quantity,
         index,
@@ -190,18 +175,18 @@ mod tests {
         mass[2][1] = f64::NAN;
         assert_eq!(
             error_for(mass, [0.0; 3]),
-            "mass matrix is not finite at t = 0.25 s (entry 8); the run stopped"
+            "mass matrix is not finite at t = 0.25 s (entry 8)"
         );
         // On the diagonal a NaN fails the pivot check: still reported as not finite.
         let mut mass = MASS;
         mass[1][1] = f64::INFINITY;
         assert_eq!(
             error_for(mass, [0.0; 3]),
-            "mass matrix is not finite at t = 0.25 s (entry 5); the run stopped"
+            "mass matrix is not finite at t = 0.25 s (entry 5)"
         );
         assert_eq!(
             error_for(MASS, [0.0, 0.0, f64::NEG_INFINITY]),
-            "bias is not finite at t = 0.25 s (entry 3); the run stopped"
+            "bias is not finite at t = 0.25 s (entry 3)"
         );
         let mut indefinite = MASS;
         indefinite[2][2] = -1.0;

@@ -13,9 +13,9 @@
 
 use serde::Serialize;
 
-use crate::linear::modal::{HubCondition, LinearisedModel, ModalError, HUB_COORDINATES};
-use crate::model::{Dynamics, ModelMatrices};
-use crate::simulate::{stability_limit_of, StabilityLimit};
+use crate::linear::modal::{HubCondition, ModalError, ModalSystem, HUB_COORDINATES};
+use crate::linear::rk4_region::{stability_limit_of, StabilityLimit};
+use crate::model::{Arm, Dynamics};
 
 /// One hubs-free flexible mode of the linearised arm.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -28,11 +28,11 @@ pub struct LinearMode {
     pub damping_ratio: Option<f64>,
     /// Link (0-based; numbered from 1 in JSON) that stores most of the mode's strain energy
     /// (see the module doc).
-    #[serde(serialize_with = "super::serialize_one_based")]
+    #[serde(serialize_with = "crate::model::serialize_one_based")]
     pub link: usize,
     /// Number of the mode within its link, 0-based (numbered from 1 in JSON), ascending in
     /// frequency.
-    #[serde(serialize_with = "super::serialize_one_based")]
+    #[serde(serialize_with = "crate::model::serialize_one_based")]
     pub mode_of_link: usize,
     /// Share of the strain energy in link 1 and link 2 (sums to 1).
     pub strain_energy_share: [f64; 2],
@@ -51,6 +51,9 @@ pub struct LinearSummary {
     pub hubs_free_overdamped_per_s: Vec<f64>,
     /// Hubs-clamped undamped natural frequencies, Hz, ascending.
     pub hubs_clamped_hz: Vec<f64>,
+    /// The damped mode paired with each hubs-clamped natural mode (same order), `None` if
+    /// overdamped: `(damped frequency, Hz; damping ratio)`.
+    pub hubs_clamped_partners: Vec<Option<(f64, f64)>>,
     /// Hubs-clamped damped frequencies, Hz, ascending in `|λ|`.
     pub hubs_clamped_damped_hz: Vec<f64>,
     /// Their damping ratios, in the same order.
@@ -68,15 +71,14 @@ impl LinearSummary {
     }
 }
 
-/// The linearised analysis of `backend` at rest at configuration `q`, for `modes_per_link`
+/// The linearised analysis of `arm` at rest at configuration `q`, for `modes_per_link`
 /// modes per link (`DOF = 2 + 2 · modes_per_link`).
 pub fn linear_summary<const DOF: usize, B: Dynamics<DOF>>(
-    backend: &B,
-    matrices: &ModelMatrices<DOF>,
+    arm: &Arm<B, DOF>,
     q: &[f64; DOF],
     modes_per_link: usize,
 ) -> Result<LinearSummary, ModalError> {
-    let linearised = LinearisedModel::of_backend(backend, matrices, q);
+    let linearised = ModalSystem::of_arm(arm, q);
     let free = linearised.analyse(HubCondition::Free)?;
     let clamped = linearised.analyse(HubCondition::Clamped)?;
     let StabilityLimit { max_step, .. } =
@@ -85,7 +87,7 @@ pub fn linear_summary<const DOF: usize, B: Dynamics<DOF>>(
     let shares: Vec<[f64; 2]> = free
         .natural
         .iter()
-        .map(|mode| strain_energy_share(&mode.shape, matrices.stiffness(), modes_per_link))
+        .map(|mode| strain_energy_share(&mode.shape, arm.matrices.stiffness(), modes_per_link))
         .collect();
     let links = attribute_to_links(&shares, modes_per_link);
 
@@ -118,6 +120,11 @@ pub fn linear_summary<const DOF: usize, B: Dynamics<DOF>>(
         hubs_free_damping_ratio: free.damped.iter().map(|d| d.damping_ratio).collect(),
         hubs_free_overdamped_per_s: free.overdamped.clone(),
         hubs_clamped_hz: clamped.natural.iter().map(|m| m.frequency_hz).collect(),
+        hubs_clamped_partners: clamped
+            .damped_partners()
+            .iter()
+            .map(|damped| damped.map(|d| (d.damped_frequency_hz, d.damping_ratio)))
+            .collect(),
         hubs_clamped_damped_hz: clamped
             .damped
             .iter()
@@ -143,6 +150,37 @@ pub struct HubsFreeReport {
     pub link: Vec<usize>,
     /// Share of each undamped mode's strain energy in link 1.
     pub strain_energy_share_link1: Vec<f64>,
+    /// One record per undamped mode, in the order of `undamped_hz`: the lists above read
+    /// mode by mode, with the damped mode paired to each (`null` when it is overdamped).
+    pub modes: Vec<HubsFreeMode>,
+}
+
+/// One hubs-free flexible mode as `flexarm modal --json` lists it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct HubsFreeMode {
+    /// Undamped natural frequency, Hz.
+    pub undamped_hz: f64,
+    /// Damped frequency of the paired damped mode, Hz; `None` (JSON `null`) if overdamped.
+    pub damped_hz: Option<f64>,
+    /// Damping ratio of the paired damped mode; `None` if overdamped.
+    pub damping_ratio: Option<f64>,
+    /// Link (1 or 2) storing most of the mode's strain energy.
+    pub link: usize,
+    /// Number of the mode within its link (from 1), ascending in frequency.
+    pub mode_of_link: usize,
+    /// Share of the mode's strain energy in link 1.
+    pub strain_energy_share_link1: f64,
+}
+
+/// One hubs-clamped mode as `flexarm modal --json` lists it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct HubsClampedMode {
+    /// Undamped natural frequency, Hz.
+    pub undamped_hz: f64,
+    /// Damped frequency of the paired damped mode, Hz; `None` (JSON `null`) if overdamped.
+    pub damped_hz: Option<f64>,
+    /// Damping ratio of the paired damped mode; `None` if overdamped.
+    pub damping_ratio: Option<f64>,
 }
 
 /// The hubs-clamped part of a [`ModalReport`].
@@ -154,6 +192,8 @@ pub struct HubsClampedReport {
     pub damped_hz: Vec<f64>,
     /// Their damping ratios, same order.
     pub damping_ratio: Vec<f64>,
+    /// One record per undamped mode, in the order of `undamped_hz`.
+    pub modes: Vec<HubsClampedMode>,
 }
 
 /// A [`LinearSummary`] as people read it (`flexarm modal --json`, the Python package's
@@ -190,11 +230,33 @@ impl LinearSummary {
                     .iter()
                     .map(|m| m.strain_energy_share[0])
                     .collect(),
+                modes: self
+                    .hubs_free
+                    .iter()
+                    .map(|m| HubsFreeMode {
+                        undamped_hz: m.natural_hz,
+                        damped_hz: m.damped_hz,
+                        damping_ratio: m.damping_ratio,
+                        link: m.link + 1,
+                        mode_of_link: m.mode_of_link + 1,
+                        strain_energy_share_link1: m.strain_energy_share[0],
+                    })
+                    .collect(),
             },
             hubs_clamped: HubsClampedReport {
                 undamped_hz: self.hubs_clamped_hz.clone(),
                 damped_hz: clamped_damped,
                 damping_ratio: clamped_ratio,
+                modes: self
+                    .hubs_clamped_hz
+                    .iter()
+                    .zip(&self.hubs_clamped_partners)
+                    .map(|(&undamped_hz, partner)| HubsClampedMode {
+                        undamped_hz,
+                        damped_hz: partner.map(|(hz, _)| hz),
+                        damping_ratio: partner.map(|(_, ratio)| ratio),
+                    })
+                    .collect(),
             },
             max_stable_step_s: self
                 .max_stable_step_s

@@ -1,155 +1,18 @@
-//! Backends of the equations of motion: the generated closed form (`generated::modesN`)
-//! behind [`Dynamics`], the run-time choice of module by modes per link ([`with_model!`]), and
-//! the constant matrices of eq. 27 (`K`, `D`, `G`) built from a [`ModalModel`]. Each backend
-//! also implements [`Linearisable`]: the closed-form derivatives of eq. 27
-//! (`acceleration_jacobian_terms`), and forward-mode AD (num-dual) through the modules'
+//! The generated closed form behind [`Dynamics`]: one backend type per module of the
+//! `generated` crate (`GeneratedModesN` for `generated::modesN`), written by one macro, and
+//! the derivatives the linearisation reads ([`Linearisable`]): the closed-form
+//! `acceleration_jacobian_terms`, and forward-mode AD (num-dual) through the modules'
 //! scalar-generic tip kinematics for the output rows.
 
 use model_spec::ModalModel;
 use nalgebra::SVector;
 use num_dual::{Derivative, DualNum, DualSVec64};
 
+use super::{check_dof, BackendError};
 use crate::model::{
-    half_quadratic_form, Dynamics, Linearisable, ModelMatrices, SampleOutputs,
+    half_quadratic_form, Arm, Dynamics, Linearisable, ModelMatrices, SampleOutputs,
     TransverseAccelerationJacobian,
 };
-
-/// The `generated` crate, re-exported so that [`with_model!`] expands in crates that do not
-/// depend on it.
-pub use generated;
-
-/// Modes per link for which a generated closed-form module exists (`generated::MODULES`).
-pub const SUPPORTED_MODES_PER_LINK: [usize; generated::MODULES.len()] = generated::MODULES;
-
-/// [`SUPPORTED_MODES_PER_LINK`] as a person reads it in a message or a help text:
-/// `1, 2 or 3`.
-pub fn supported_modes_text() -> String {
-    or_list(&SUPPORTED_MODES_PER_LINK)
-}
-
-/// `a, b or c` (`a` alone, `a or b`).
-fn or_list(counts: &[usize]) -> String {
-    let words: Vec<String> = counts.iter().map(usize::to_string).collect();
-    match words.split_last() {
-        None => String::new(),
-        Some((last, [])) => last.clone(),
-        Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
-    }
-}
-
-/// Why a backend cannot be built for a modal model.
-#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-pub enum BackendError {
-    /// The backend's number of coordinates does not match the model's modes per link.
-    #[error(
-        "the model has {modes_per_link} modes per link, i.e. {expected} generalised coordinates, \
-         but the backend was instantiated for {dof}"
-    )]
-    DofMismatch {
-        /// `spec.modes_per_link` of the model.
-        modes_per_link: usize,
-        /// `2 + 2 · modes_per_link`.
-        expected: usize,
-        /// The backend's `DOF`.
-        dof: usize,
-    },
-    /// No generated module exists for this number of modes per link.
-    #[error(
-        "no generated closed-form module for {modes_per_link} modes per link \
-         (`modes_per_link` must be {})",
-        supported_modes_text()
-    )]
-    UnsupportedModesPerLink {
-        /// The requested `spec.modes_per_link`.
-        modes_per_link: usize,
-    },
-    /// A link of the modal model carries a different number of modes (or modal constants)
-    /// than `spec.modes_per_link` says.
-    #[error(
-        "link {} has {found} modes (or modal constants) but spec.modes_per_link is {expected}",
-        .link + 1
-    )]
-    ModeCountMismatch {
-        /// Link index, from 0 (the message numbers links from 1).
-        link: usize,
-        /// Number found in the model.
-        found: usize,
-        /// `spec.modes_per_link`.
-        expected: usize,
-    },
-    /// The numeric quadrature needs at least one point.
-    #[error("the quadrature needs at least one point per link, got {points}")]
-    TooFewQuadraturePoints {
-        /// Requested number of Gauss–Legendre points.
-        points: usize,
-    },
-}
-
-/// `2 + 2 · modes_per_link` if it equals `dof`.
-fn check_dof(modes_per_link: usize, dof: usize) -> Result<(), BackendError> {
-    let expected = 2 + 2 * modes_per_link;
-    if expected == dof {
-        Ok(())
-    } else {
-        Err(BackendError::DofMismatch {
-            modes_per_link,
-            expected,
-            dof,
-        })
-    }
-}
-
-impl<const DOF: usize> ModelMatrices<DOF> {
-    /// `K` (`K_i,jk = ∫EI_i φ_ij'' φ_ik''`, the modal constants of `model_spec`), `D`
-    /// (`diag d_ij`) in the modal block and the gear ratios `G_1`, `G_2` of the spec.
-    ///
-    /// # Errors
-    /// [`BackendError::DofMismatch`] if `DOF ≠ 2 + 2 · modes_per_link`,
-    /// [`BackendError::ModeCountMismatch`] if a link's constants have another size.
-    pub fn from_modal(model: &ModalModel) -> Result<Self, BackendError> {
-        let modes = model.spec.modes_per_link;
-        check_dof(modes, DOF)?;
-        let mut stiffness = [[0.0; DOF]; DOF];
-        let mut damping = [[0.0; DOF]; DOF];
-        for (link, constants) in model.constants.iter().enumerate() {
-            let mismatch = |found: usize| BackendError::ModeCountMismatch {
-                link,
-                found,
-                expected: modes,
-            };
-            if constants.stiffness.len() != modes {
-                return Err(mismatch(constants.stiffness.len()));
-            }
-            if constants.damping.len() != modes {
-                return Err(mismatch(constants.damping.len()));
-            }
-            let offset = 2 + link * modes;
-            for (j, row) in constants.stiffness.iter().enumerate() {
-                if row.len() != modes {
-                    return Err(mismatch(row.len()));
-                }
-                for (k, &value) in row.iter().enumerate() {
-                    stiffness[offset + j][offset + k] = value;
-                }
-                damping[offset + j][offset + j] = constants.damping[j];
-            }
-        }
-        Ok(Self::new(stiffness, damping, model.spec.hub.gear_ratio))
-    }
-}
-
-/// The number of generalised coordinates `2 + 2 n` of the generated module for `n` modes per
-/// link.
-///
-/// # Errors
-/// [`BackendError::UnsupportedModesPerLink`] unless [`SUPPORTED_MODES_PER_LINK`] has `n`.
-pub fn generated_dof(modes_per_link: usize) -> Result<usize, BackendError> {
-    if SUPPORTED_MODES_PER_LINK.contains(&modes_per_link) {
-        Ok(2 + 2 * modes_per_link)
-    } else {
-        Err(BackendError::UnsupportedModesPerLink { modes_per_link })
-    }
-}
 
 /// Cosines and sines of the joint angles `θ1 = Q[0]`, `θ2 = Q[1]`, which the `no_std`
 /// generated code takes as input.
@@ -220,9 +83,10 @@ fn transverse_acceleration_jacobians_by_ad<const DOF: usize>(
     })
 }
 
-/// The [`Dynamics`] backend of the generated module whose `Params` this is: how
-/// [`with_model!`] finds the backend of the module that `generated::with_module!` picks.
-pub trait GeneratedParams {
+/// The [`Dynamics`] backend of a generated module, found from the module's `Params` type:
+/// how [`with_generated!`](crate::with_generated) names the backend of the module that
+/// `generated::with_module!` picks.
+pub trait BackendOfModule {
     /// The backend of the module.
     type Backend;
 }
@@ -230,7 +94,7 @@ pub trait GeneratedParams {
 /// Writes the [`Dynamics`] wrapper of one generated module.
 macro_rules! generated_backend {
     ($name:ident, $module:ident, $modes:literal) => {
-        impl GeneratedParams for generated::$module::Params {
+        impl BackendOfModule for generated::$module::Params {
             type Backend = $name;
         }
 
@@ -266,6 +130,21 @@ macro_rules! generated_backend {
             /// The module's runtime constants.
             pub fn params(&self) -> &generated::$module::Params {
                 &self.params
+            }
+
+            /// The arm of `model`: this backend with the constant matrices of the same
+            /// model ([`ModelMatrices::from_modal`]).
+            ///
+            /// # Errors
+            /// [`BackendError::DofMismatch`] if `model.spec.modes_per_link` is not this
+            /// module's, [`BackendError::ModeCountMismatch`] for inconsistent constants.
+            pub fn arm(
+                model: &ModalModel,
+            ) -> Result<Arm<Self, { generated::$module::DOF }>, BackendError> {
+                Ok(Arm::new(
+                    Self::new(model)?,
+                    ModelMatrices::from_modal(model)?,
+                ))
             }
         }
 
@@ -517,89 +396,6 @@ generated_backend!(GeneratedModes1, modes1, 1);
 generated_backend!(GeneratedModes2, modes2, 2);
 generated_backend!(GeneratedModes3, modes3, 3);
 
-/// Runs an expression with the generated backend and the constant matrices that fit a modal
-/// model's `modes_per_link`, picked at run time by `generated::with_module!`; the expression
-/// is compiled once per module.
-///
-/// `with_model!(model, DOF, |dynamics, matrices| body)` binds the constant `DOF` (the number of
-/// generalised coordinates), `dynamics` (the module's backend, for example
-/// [`GeneratedModes2`], which implements `Dynamics<DOF>`) and `matrices` (`ModelMatrices<DOF>`),
-/// and evaluates to `Result<_, BackendError>`: `Ok(body)`, or
-/// [`BackendError::UnsupportedModesPerLink`] unless [`SUPPORTED_MODES_PER_LINK`]
-/// (`generated::MODULES`) has the model's modes per link.
-///
-/// ```
-/// use validate::model::Dynamics;
-/// # fn main() -> Result<(), Box<dyn std::error::Error>> {
-/// let modal_model = model_spec::ModalModel::new(&model_spec::Spec::paper())?;
-/// let energy = validate::with_model!(&modal_model, DOF, |arm, _matrices| {
-///     arm.kinetic_energy(&[0.0; DOF], &[1.0; DOF])
-/// })?;
-/// assert!(energy > 0.0);
-/// # Ok(())
-/// # }
-/// ```
-#[macro_export]
-macro_rules! with_model {
-    ($model:expr, $dof:ident, |$dynamics:ident, $matrices:ident| $body:expr) => {{
-        let modal_model = $model;
-        let modes_per_link = modal_model.spec.modes_per_link;
-        $crate::model::generated::generated::with_module!(modes_per_link, module => {
-            #[allow(non_upper_case_globals, reason = "the caller names the constant")]
-            const $dof: usize = module::DOF;
-            match (
-                <module::Params as $crate::model::generated::GeneratedParams>::Backend::new(modal_model),
-                $crate::model::ModelMatrices::<$dof>::from_modal(modal_model),
-            ) {
-                (::core::result::Result::Ok($dynamics), ::core::result::Result::Ok($matrices)) => {
-                    ::core::result::Result::Ok($body)
-                }
-                (::core::result::Result::Err(error), _)
-                | (_, ::core::result::Result::Err(error)) => ::core::result::Result::Err(error),
-            }
-        })
-        .unwrap_or_else(|| {
-            ::core::result::Result::Err($crate::model::generated::BackendError::UnsupportedModesPerLink {
-                modes_per_link,
-            })
-        })
-    }};
-}
-
-/// [`with_model!`] for many models of one mode count: `$arms` is a `Vec` of `(backend,
-/// matrices)`, one per model of `$models` (a `&[ModalModel]`, each with `$modes` modes per
-/// link), in their order, so that one batch of runs ([`crate::simulate::simulate_batch`])
-/// covers them all.
-///
-/// The whole expression is `Result<_, BackendError>`, as for [`with_model!`].
-#[macro_export]
-macro_rules! with_models {
-    ($models:expr, $modes:expr, $dof:ident, |$arms:ident| $body:expr) => {{
-        let modal_models: &[::model_spec::ModalModel] = $models;
-        let modes_per_link: usize = $modes;
-        $crate::model::generated::generated::with_module!(modes_per_link, module => {
-            #[allow(non_upper_case_globals, reason = "the caller names the constant")]
-            const $dof: usize = module::DOF;
-            let built: ::core::result::Result<::std::vec::Vec<_>, $crate::model::generated::BackendError> =
-                modal_models
-                    .iter()
-                    .map(|modal_model| {
-                        ::core::result::Result::Ok((
-                            <module::Params as $crate::model::generated::GeneratedParams>::Backend::new(modal_model)?,
-                            $crate::model::ModelMatrices::<$dof>::from_modal(modal_model)?,
-                        ))
-                    })
-                    .collect();
-            built.map(|$arms| $body)
-        })
-        .unwrap_or_else(|| {
-            ::core::result::Result::Err($crate::model::generated::BackendError::UnsupportedModesPerLink {
-                modes_per_link,
-            })
-        })
-    }};
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -655,12 +451,5 @@ mod tests {
                 assert!((bias[i] - (terms[i] + gravity[i])).abs() <= 1e-12 * (1.0 + bias[i].abs()));
             }
         }
-    }
-
-    #[test]
-    fn supported_counts_read_as_a_list_with_or() {
-        assert_eq!(or_list(&[1, 2, 3]), "1, 2 or 3");
-        assert_eq!(or_list(&[2, 4]), "2 or 4");
-        assert_eq!(or_list(&[2]), "2");
     }
 }

@@ -2,14 +2,14 @@
 //! through `flexarm reproduce --docs`): for each hub condition, one chart for each of the
 //! [`REPORTED_FREQUENCIES`] lowest frequencies, the signed relative error
 //! `(assumed − exact) / exact` of the assumed-modes model linearised at rest against the
-//! exact continuous arm ([`crate::linear::convergence`]), against modes per link on a log
+//! exact continuous arm ([`crate::studies::convergence`]), against modes per link on a log
 //! scale, one line per tip-load preset.
 
 use model_spec::TipLoadPreset;
 
-use super::chart::{Curve, Figure, LegendPosition, Panels};
-use crate::linear::convergence::{ConvergenceStudy, REPORTED_FREQUENCIES};
+use crate::figures::chart::{Curve, Figure, LegendPosition, Panels};
 use crate::linear::modal::HubCondition;
+use crate::studies::convergence::{ConvergenceStudy, REPORTED_FREQUENCIES};
 
 /// The file stems of the two figures, hubs free first.
 pub const ACCURACY_FIGURES: [&str; 2] = ["accuracy_hubs_free", "accuracy_hubs_clamped"];

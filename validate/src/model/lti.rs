@@ -18,7 +18,7 @@
 
 use serde::Serialize;
 
-use super::{half_quadratic_form, Dynamics, Linearisable, ModelMatrices};
+use super::{half_quadratic_form, Arm, Dynamics, Linearisable};
 
 /// Which equations of motion a run integrates (`--model` of `flexarm simulate` and
 /// `flexarm reproduce`).
@@ -28,8 +28,8 @@ pub enum ModelKind {
     /// The full nonlinear equations of motion, eq. 27.
     #[default]
     Full,
-    /// The LTI model about rest, [`LinearisedAtRest`]: `M(0)`, no bias, the same `K`, `D`
-    /// and `B`, with the linearised outputs (built from the generated closed form).
+    /// The LTI model about rest: `M(0)`, no bias, the same `K`, `D` and `B`, with the
+    /// linearised outputs (built from the generated closed form).
     Linearised,
 }
 
@@ -54,7 +54,7 @@ impl std::fmt::Display for ModelKind {
 
 /// The LTI model about rest of a backend (see the module doc).
 #[derive(Clone, Debug, PartialEq)]
-pub struct LinearisedAtRest<const DOF: usize> {
+pub struct LtiAtRest<const DOF: usize> {
     /// `M(0)`.
     mass: [[f64; DOF]; DOF],
     /// `K`.
@@ -73,23 +73,25 @@ pub struct LinearisedAtRest<const DOF: usize> {
     normals: [[f64; 2]; 2],
 }
 
-impl<const DOF: usize> LinearisedAtRest<DOF> {
-    /// The model of `backend` with the constant matrices `matrices`, linearised at `Q = 0`.
+impl<const DOF: usize> LtiAtRest<DOF> {
+    /// The model of `arm` (its backend and constant matrices) linearised at `Q = 0`.
     /// `K_g` is `∂(h + G)/∂Q` at rest (`acceleration_jacobian_terms` with `Q̇ = 0`, `w = 0`,
     /// where `∂h/∂Q` vanishes because `h` is quadratic in the rates).
-    pub fn of_backend<B: Linearisable<DOF>>(backend: &B, matrices: &ModelMatrices<DOF>) -> Self {
+    pub fn of_arm<B: Linearisable<DOF>>(arm: &Arm<B, DOF>) -> Self {
         let rest = [0.0; DOF];
-        let (gravity_stiffness, _) = backend.acceleration_jacobian_terms(&rest, &rest, &rest);
+        let (gravity_stiffness, _) = arm
+            .dynamics
+            .acceleration_jacobian_terms(&rest, &rest, &rest);
         Self {
-            mass: backend.mass_matrix(&rest),
-            stiffness: *matrices.stiffness(),
+            mass: arm.dynamics.mass_matrix(&rest),
+            stiffness: *arm.matrices.stiffness(),
             // At rest the strain energy is zero, so U(0) is the gravity potential alone.
-            gravity_potential: backend.potential_energy(&rest),
-            gravity: backend.gravity_terms(&rest),
+            gravity_potential: arm.dynamics.potential_energy(&rest),
+            gravity: arm.dynamics.gravity_terms(&rest),
             gravity_stiffness,
-            tips: backend.tip_positions(&rest),
-            tip_jacobians: backend.tip_jacobians(&rest),
-            normals: backend.link_normals(&rest),
+            tips: arm.dynamics.tip_positions(&rest),
+            tip_jacobians: arm.dynamics.tip_jacobians(&rest),
+            normals: arm.dynamics.link_normals(&rest),
         }
     }
 }
@@ -102,7 +104,7 @@ fn times_jacobians<const DOF: usize>(
     jacobians.map(|point| point.map(|row| row.iter().zip(x).map(|(a, b)| a * b).sum()))
 }
 
-impl<const DOF: usize> Dynamics<DOF> for LinearisedAtRest<DOF> {
+impl<const DOF: usize> Dynamics<DOF> for LtiAtRest<DOF> {
     fn mass_matrix(&self, _q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
         self.mass
     }

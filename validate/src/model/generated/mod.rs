@@ -1,0 +1,237 @@
+//! The generated closed form as a model of the arm: the backends ([`backend`]: one per module
+//! of the `generated` crate), the run-time choice of module for a modal model
+//! ([`with_generated!`](crate::with_generated), the one dispatch, and [`with_arm!`](crate::with_arm)
+//! on top of it), and the constant matrices of eq. 27 (`K`, `D`, the gear ratios) built from a
+//! [`ModalModel`].
+
+pub mod backend;
+
+pub use backend::{BackendOfModule, GeneratedModes1, GeneratedModes2, GeneratedModes3};
+
+use model_spec::ModalModel;
+
+use crate::model::ModelMatrices;
+
+/// The `generated` crate, re-exported so that [`with_generated!`](crate::with_generated)
+/// expands in crates that do not depend on it.
+pub use generated;
+
+/// Modes per link for which a generated closed-form module exists (`generated::MODULES`).
+pub const SUPPORTED_MODES_PER_LINK: [usize; generated::MODULES.len()] = generated::MODULES;
+
+/// [`SUPPORTED_MODES_PER_LINK`] as a person reads it in a message or a help text:
+/// `1, 2 or 3`.
+pub fn supported_modes_text() -> String {
+    or_list(&SUPPORTED_MODES_PER_LINK)
+}
+
+/// `a, b or c` (`a` alone, `a or b`).
+fn or_list(counts: &[usize]) -> String {
+    let words: Vec<String> = counts.iter().map(usize::to_string).collect();
+    match words.split_last() {
+        None => String::new(),
+        Some((last, [])) => last.clone(),
+        Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
+    }
+}
+
+/// Why a backend cannot be built for a modal model.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum BackendError {
+    /// The backend's number of coordinates does not match the model's modes per link.
+    #[error(
+        "the model has {modes_per_link} modes per link, i.e. {expected} generalised coordinates, \
+         but the backend was instantiated for {dof}"
+    )]
+    DofMismatch {
+        /// `spec.modes_per_link` of the model.
+        modes_per_link: usize,
+        /// `2 + 2 · modes_per_link`.
+        expected: usize,
+        /// The backend's `DOF`.
+        dof: usize,
+    },
+    /// No generated module exists for this number of modes per link.
+    #[error(
+        "no generated closed-form module for {modes_per_link} modes per link \
+         (`modes_per_link` must be {})",
+        supported_modes_text()
+    )]
+    UnsupportedModesPerLink {
+        /// The requested `spec.modes_per_link`.
+        modes_per_link: usize,
+    },
+    /// A link of the modal model carries a different number of modes (or modal constants)
+    /// than `spec.modes_per_link` says.
+    #[error(
+        "link {} has {found} modes (or modal constants) but spec.modes_per_link is {expected}",
+        .link + 1
+    )]
+    ModeCountMismatch {
+        /// Link index, from 0 (the message numbers links from 1).
+        link: usize,
+        /// Number found in the model.
+        found: usize,
+        /// `spec.modes_per_link`.
+        expected: usize,
+    },
+    /// The numeric quadrature needs at least one point.
+    #[error("the quadrature needs at least one point per link, got {points}")]
+    TooFewQuadraturePoints {
+        /// Requested number of Gauss–Legendre points.
+        points: usize,
+    },
+}
+
+/// `2 + 2 · modes_per_link` if it equals `dof`.
+pub(crate) fn check_dof(modes_per_link: usize, dof: usize) -> Result<(), BackendError> {
+    let expected = 2 + 2 * modes_per_link;
+    if expected == dof {
+        Ok(())
+    } else {
+        Err(BackendError::DofMismatch {
+            modes_per_link,
+            expected,
+            dof,
+        })
+    }
+}
+
+impl<const DOF: usize> ModelMatrices<DOF> {
+    /// `K` (`K_i,jk = ∫EI_i φ_ij'' φ_ik''`, the modal constants of `model_spec`), `D`
+    /// (`diag d_ij`) in the modal block and the gear ratios `G_1`, `G_2` of the spec.
+    ///
+    /// # Errors
+    /// [`BackendError::DofMismatch`] if `DOF ≠ 2 + 2 · modes_per_link`,
+    /// [`BackendError::ModeCountMismatch`] if a link's constants have another size.
+    pub fn from_modal(model: &ModalModel) -> Result<Self, BackendError> {
+        let modes = model.spec.modes_per_link;
+        check_dof(modes, DOF)?;
+        let mut stiffness = [[0.0; DOF]; DOF];
+        let mut damping = [[0.0; DOF]; DOF];
+        for (link, constants) in model.constants.iter().enumerate() {
+            let mismatch = |found: usize| BackendError::ModeCountMismatch {
+                link,
+                found,
+                expected: modes,
+            };
+            if constants.stiffness.len() != modes {
+                return Err(mismatch(constants.stiffness.len()));
+            }
+            if constants.damping.len() != modes {
+                return Err(mismatch(constants.damping.len()));
+            }
+            let offset = 2 + link * modes;
+            for (j, row) in constants.stiffness.iter().enumerate() {
+                if row.len() != modes {
+                    return Err(mismatch(row.len()));
+                }
+                for (k, &value) in row.iter().enumerate() {
+                    stiffness[offset + j][offset + k] = value;
+                }
+                damping[offset + j][offset + j] = constants.damping[j];
+            }
+        }
+        Ok(Self::new(stiffness, damping, model.spec.hub.gear_ratio))
+    }
+}
+
+/// The number of generalised coordinates `2 + 2 n` of the generated module for `n` modes per
+/// link.
+///
+/// # Errors
+/// [`BackendError::UnsupportedModesPerLink`] unless [`SUPPORTED_MODES_PER_LINK`] has `n`.
+pub fn generated_dof(modes_per_link: usize) -> Result<usize, BackendError> {
+    if SUPPORTED_MODES_PER_LINK.contains(&modes_per_link) {
+        Ok(2 + 2 * modes_per_link)
+    } else {
+        Err(BackendError::UnsupportedModesPerLink { modes_per_link })
+    }
+}
+
+/// Runs `body` with the generated backend type that fits a modal model, picked at run time by
+/// `generated::with_module!` (the module whose structure the model has); `body` is compiled
+/// once per module. This is the one place where `validate` turns a model into a module.
+///
+/// `with_generated!(model, |Backend, DOF| body)` binds the type `Backend` (for example
+/// [`GeneratedModes2`], which implements `Dynamics<DOF>`) and the constant `DOF` (the number
+/// of generalised coordinates). `body` is a `Result<_, E>` with `E: From<BackendError>`, and
+/// so is the whole expression: `body`, or [`BackendError::UnsupportedModesPerLink`] when no
+/// module fits.
+///
+/// ```
+/// use validate::model::{Arm, Dynamics};
+/// # fn main() -> Result<(), Box<dyn std::error::Error>> {
+/// let models: Vec<model_spec::ModalModel> = [0.0, 0.1]
+///     .iter()
+///     .map(|&payload| model_spec::ModalModel::new(&model_spec::Spec::paper().with_payload_mass(payload)?))
+///     .collect::<Result<_, _>>()?;
+/// let energies = validate::with_generated!(&models[0], |Backend, DOF| {
+///     let arms: Vec<Arm<Backend, DOF>> = models.iter().map(Backend::arm).collect::<Result<_, _>>()?;
+///     Ok::<_, validate::model::generated::BackendError>(
+///         arms.iter().map(|arm| arm.dynamics.kinetic_energy(&[0.0; DOF], &[1.0; DOF])).collect::<Vec<_>>(),
+///     )
+/// })?;
+/// assert!(energies[1] > energies[0]);
+/// # Ok(())
+/// # }
+/// ```
+#[macro_export]
+macro_rules! with_generated {
+    ($model:expr, |$backend:ident, $dof:ident| $body:expr) => {{
+        let modal_model: &::model_spec::ModalModel = $model;
+        let modes_per_link = modal_model.spec.modes_per_link;
+        $crate::model::generated::generated::with_module!(modes_per_link, module => {
+            #[allow(non_upper_case_globals, reason = "the caller names the constant")]
+            const $dof: usize = module::DOF;
+            #[allow(non_camel_case_types, reason = "the caller names the type")]
+            type $backend = <module::Params as $crate::model::generated::BackendOfModule>::Backend;
+            $body
+        })
+        .unwrap_or_else(|| {
+            ::core::result::Result::Err(
+                $crate::model::generated::BackendError::UnsupportedModesPerLink { modes_per_link }.into(),
+            )
+        })
+    }};
+}
+
+/// [`with_generated!`](crate::with_generated) for the common case, one model: `with_arm!(model, DOF, |arm| body)`
+/// binds `arm`, the [`Arm`](crate::model::Arm) of the generated backend with the model's
+/// matrices, and evaluates to `Result<body, BackendError>`.
+///
+/// ```
+/// use validate::model::Dynamics;
+/// # fn main() -> Result<(), Box<dyn std::error::Error>> {
+/// let modal_model = model_spec::ModalModel::new(&model_spec::Spec::paper())?;
+/// let energy = validate::with_arm!(&modal_model, DOF, |arm| {
+///     arm.dynamics.kinetic_energy(&[0.0; DOF], &[1.0; DOF])
+/// })?;
+/// assert!(energy > 0.0);
+/// # Ok(())
+/// # }
+/// ```
+#[macro_export]
+macro_rules! with_arm {
+    ($model:expr, $dof:ident, |$arm:ident| $body:expr) => {{
+        let arm_model: &::model_spec::ModalModel = $model;
+        $crate::with_generated!(arm_model, |GeneratedBackend, $dof| {
+            match GeneratedBackend::arm(arm_model) {
+                ::core::result::Result::Ok($arm) => ::core::result::Result::Ok($body),
+                ::core::result::Result::Err(error) => ::core::result::Result::Err(error),
+            }
+        })
+    }};
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn supported_counts_read_as_a_list_with_or() {
+        assert_eq!(or_list(&[1, 2, 3]), "1, 2 or 3");
+        assert_eq!(or_list(&[2, 4]), "2 or 4");
+        assert_eq!(or_list(&[2]), "2");
+    }
+}
