@@ -1,0 +1,22 @@
+//! The README's Rust example: the paper's arm with a 100 g payload, built from its spec and
+//! simulated through the paper's 5 s manoeuvre. Run it with
+//! `cargo run --release -p validate --example readme`; `validate/tests/docs_shell_blocks.rs`
+//! checks that the README shows exactly these lines from `use` to the end.
+
+use model_spec::{Experiment, ModalModel, Spec};
+use validate::model::{generated::GeneratedModes2, ModelMatrices};
+use validate::simulate::{simulate, SimulationOptions};
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    // Table I with a 100 g payload, 2 modes per link: mode shapes and modal constants
+    let model = ModalModel::new(&Spec::paper().with_payload_mass(0.1)?)?;
+    let arm = GeneratedModes2::new(&model)?; // the generated closed form (M, h, energies, tips)
+    let matrices = ModelMatrices::<6>::from_modal(&model)?; // K, D and the gear ratios
+    let paper = Experiment::paper(); // the bang-bang torque, 1 ms RK4 step, 5 s
+    let options = SimulationOptions::new(paper.step, paper.duration);
+    let rest = [0.0; 6]; // Q = [θ1, θ2, q11, q12, q21, q22] and Q̇ at t = 0
+    let run = simulate(&arm, &matrices, &paper.torque, rest, rest, &options)?;
+    let (q, a) = (run.q[5000], run.tip_acceleration[5000]); // the sample at t = 5 s
+    println!("θ = {:.4?} rad, tip accelerations {a:.3?} m/s²", &q[..2]);
+    Ok(())
+}
