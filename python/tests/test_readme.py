@@ -1,6 +1,8 @@
 """The README's Python section: its shell commands are the ones `.ci/run` runs, line for line,
-and its example runs and says what it claims."""
+and its short example runs and says what it claims; the tour of docs/PYTHON.md runs and says
+what it claims."""
 
+import io
 import pathlib
 import re
 
@@ -9,11 +11,23 @@ import numpy as np
 from conftest import REPO_ROOT
 
 
+def section_blocks(document, heading, language):
+    """The fenced blocks of `language` in the section `## heading` of `document`."""
+    text = (REPO_ROOT / document).read_text()
+    section = text.split(f"## {heading}\n", 1)[1].split("\n## ", 1)[0]
+    return re.findall(rf"```{language}\n(.*?)```", section, flags=re.DOTALL)
+
+
 def readme_blocks(language):
     """The fenced blocks of `language` in the README's section "From Python"."""
-    text = (REPO_ROOT / "README.md").read_text()
-    section = text.split("## From Python\n", 1)[1].split("\n## ", 1)[0]
-    return re.findall(rf"```{language}\n(.*?)```", section, flags=re.DOTALL)
+    return section_blocks("README.md", "From Python", language)
+
+
+def run_example(example, filename):
+    """Executes `example` and returns its names."""
+    names = {}
+    exec(compile(example, filename, "exec"), names)
+    return names
 
 
 def test_the_readme_commands_are_what_ci_runs():
@@ -24,11 +38,28 @@ def test_the_readme_commands_are_what_ci_runs():
     assert ci[start : start + len(lines)] == lines
 
 
-def test_the_readme_example_runs(tmp_path, monkeypatch, capsys):
+def test_the_readme_example_runs(cli, tmp_path, monkeypatch, capsys):
     (example,) = readme_blocks("python")
     monkeypatch.chdir(tmp_path)
-    names = {}
-    exec(compile(example, "README.md", "exec"), names)
+    names = run_example(example, "README.md")
+    assert names["model"].dof == 6 and names["model"].modes_per_link == 2
+    assert names["qdd"].shape == (6,)
+    a, b, c, d = names["A"], names["B"], names["C"], names["D"]
+    assert a.shape == (12, 12) and b.shape == (12, 2) and c.shape == (4, 12) and d.shape == (4, 2)
+    run = names["run"]
+    assert run["t"].shape == (5001,) and run["q"].shape == (5001, 6)
+    # θ at 5 s, bit for bit as `flexarm simulate` writes it for the same arm (columns t, θ1, θ2).
+    csv = cli.stdout("simulate", "--payload-kg", "0.1")
+    csv = np.loadtxt(io.StringIO(csv), delimiter=",", skiprows=1)
+    assert csv.shape[0] == 5001
+    assert np.array_equal(csv[-1, 1:3], run["q"][-1, :2])
+    assert str(run["q"][-1, :2]) in capsys.readouterr().out
+
+
+def test_the_python_tour_runs(tmp_path, monkeypatch, capsys):
+    (example,) = section_blocks("docs/PYTHON.md", "A tour", "python")
+    monkeypatch.chdir(tmp_path)
+    names = run_example(example, "docs/PYTHON.md")
     assert names["masses"].shape == (1000, 6, 6)
     assert np.array_equal(names["masses"][0], names["mass"])
     # The PD loop brings θ to within 0.01 rad of its set point in 5 s.
