@@ -16,7 +16,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let options = SimulationOptions::new(paper.step, paper.duration);
     let rest = [0.0; 6]; // Q = [θ1, θ2, q11, q12, q21, q22] and Q̇ at t = 0
     let run = simulate(&arm, &matrices, &paper.torque, rest, rest, &options)?;
-    let (q, a) = (run.q[5000], run.tip_acceleration[5000]); // the sample at t = 5 s
-    println!("θ = {:.4?} rad, tip accelerations {a:.3?} m/s²", &q[..2]);
+    let a2 = run.tip_acceleration_of(1).unwrap(); // link 2's end-point acceleration, m/s²
+    let peak = a2.iter().fold(0.0, |m: f64, a| m.max(a.abs()));
+    let theta = &run.q[5000][..2]; // θ1, θ2 at t = 5 s
+    println!("θ(5 s) = {theta:.4?} rad, peak |a2| = {peak:.3} m/s²");
     Ok(())
 }
