@@ -216,7 +216,7 @@ class Link:
 
 
 class Arm:
-    def __init__(self, p, n_el, beta, ea, element="ancf", ga=None, rho_j=None):
+    def __init__(self, p, n_el, beta, ea, element="ancf", ga=None, rho_j=None, lock_joints=False):
         self.p = p
         self.SC = exu.SystemContainer()
         mbs = self.SC.AddSystem()
@@ -274,6 +274,14 @@ class Arm:
                                             visualization=VObjectJointRevolute2D(show=False)))
         clamp(m_hub2, self.link2, "root")
 
+        if lock_joints:
+            # Hubs clamped (for the frequency check only): theta1 and theta2 held.
+            mbs.AddObject(ObjectJointGeneric(markerNumbers=[mbs.AddMarker(MarkerBodyRigid(
+                bodyNumber=ground, localPosition=[0, 0, 0])), m_hub1],
+                constrainedAxes=[0, 0, 0, 0, 0, 1], visualization=VObjectJointGeneric(show=False)))
+            mbs.AddObject(ObjectJointGeneric(markerNumbers=[m_tip1, m_hub2],
+                constrainedAxes=[0, 0, 0, 0, 0, 1], visualization=VObjectJointGeneric(show=False)))
+
         # Payload at link 2's tip.
         if p["J_p"] > 0.0:
             n_pay = mbs.AddNode(NodeRigidBody2D(referenceCoordinates=[l1 + l2, 0.0, 0.0]))
@@ -324,31 +332,42 @@ class Arm:
 # ---------------------------------------------------------------------------------------------
 
 
+def torque_breaks(profile, duration):
+    """Times in (0, duration) where the torque profile jumps."""
+    if profile["kind"] == "bang_bang":
+        w = profile["width"]
+        return [b for b in (w, 2.0 * w) if 0.0 < b < duration]
+    return []
+
+
 def simulate(arm, profile, duration, step, sample=1e-3, rho_inf=0.9, axial_force=False,
-             newton_tol=1e-8):
+             newton_tol=1e-8, index2=False):
     """Generalized-alpha integration from rest; returns (rows, wall seconds).
 
-    The torque is evaluated at the midpoint of each step and held over it, so that a switch
-    that falls on a step boundary is applied exactly there (no rounding of t = k h).
+    The run is split at the torque's jumps. Each piece has a constant torque and starts
+    with accelerations computed anew from the state and that torque, so a jump is applied
+    exactly at its time; a single run through the jump would blend the two torques over the
+    step after it, an O(h) impulse error.
     """
     mbs = arm.mbs
     ratio = sample / step
     every = int(round(ratio))
     if every < 1 or abs(ratio - every) > 1e-9:
         raise ValueError("the sample interval must be a whole multiple of the step")
-    n_steps = int(round(duration / step))
-    if abs(n_steps * step - duration) > 1e-9 * duration:
+    n_total = int(round(duration / step))
+    if abs(n_total * step - duration) > 1e-9 * duration:
         raise ValueError("the duration must be a whole multiple of the step")
+    edges = [0.0] + torque_breaks(profile, duration) + [duration]
+    k_edges = [int(round(e / step)) for e in edges]
+    for e, k in zip(edges, k_edges):
+        if abs(k * step - e) > 1e-9 * max(1.0, e):
+            raise ValueError(f"the torque jump at {e} s must fall on a step boundary")
 
     rows = [[0.0] + arm.outputs(axial_force)]
     state = {"k": 0}
 
-    def pre_step(mbs_, t):
-        arm.set_torque(torque_at(profile, t + 0.5 * step))
-        return True
-
     def post_step(mbs_, t):
-        # Called after every completed step (and once for the initial state, t = 0).
+        # Called after every completed step (and once for each piece's initial state).
         k = int(round(t / step))
         if k > state["k"]:
             state["k"] = k
@@ -356,17 +375,15 @@ def simulate(arm, profile, duration, step, sample=1e-3, rho_inf=0.9, axial_force
                 rows.append([k * step] + arm.outputs(axial_force))
         return True
 
-    mbs.SetPreStepUserFunction(pre_step)
     mbs.SetPostStepUserFunction(post_step)
 
     s = exu.SimulationSettings()
     ti = s.timeIntegration
-    ti.numberOfSteps = n_steps
-    ti.endTime = n_steps * step
     ti.adaptiveStep = False
     ti.verboseMode = VERBOSE
     ti.generalizedAlpha.spectralRadius = rho_inf
     ti.generalizedAlpha.computeInitialAccelerations = True
+    ti.generalizedAlpha.useIndex2Constraints = index2
     ti.newton.relativeTolerance = newton_tol
     ti.newton.absoluteTolerance = newton_tol
     ti.newton.useModifiedNewton = False
@@ -375,14 +392,23 @@ def simulate(arm, profile, duration, step, sample=1e-3, rho_inf=0.9, axial_force
     s.solutionSettings.writeInitialValues = False
     s.solutionSettings.sensorsWritePeriod = 1e9
 
-    arm.set_torque(torque_at(profile, 0.5 * step))
-    wall = time.perf_counter()
-    ok = mbs.SolveDynamic(s, solverType=exu.DynamicSolverType.GeneralizedAlpha, showHints=SHOW_HINTS)
-    wall = time.perf_counter() - wall
-    if not ok:
-        raise RuntimeError("Exudyn's solver did not converge")
-    if state["k"] != n_steps:
-        raise RuntimeError(f"expected {n_steps} steps, the solver took {state['k']}")
+    wall = 0.0
+    for piece, (k0, k1) in enumerate(zip(k_edges[:-1], k_edges[1:])):
+        if piece > 0:
+            current = mbs.systemData.GetSystemState(configuration=exu.ConfigurationType.Current)
+            mbs.systemData.SetSystemState(current, configuration=exu.ConfigurationType.Initial)
+        arm.set_torque(torque_at(profile, 0.5 * (k0 + k1) * step))
+        ti.startTime = k0 * step
+        ti.endTime = k1 * step
+        ti.numberOfSteps = k1 - k0
+        t0 = time.perf_counter()
+        ok = mbs.SolveDynamic(s, solverType=exu.DynamicSolverType.GeneralizedAlpha,
+                              showHints=SHOW_HINTS)
+        wall += time.perf_counter() - t0
+        if not ok:
+            raise RuntimeError("Exudyn's solver did not converge")
+        if state["k"] != k1:
+            raise RuntimeError(f"expected to reach step {k1}, the solver reached {state['k']}")
     return rows, wall
 
 
