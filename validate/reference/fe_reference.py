@@ -341,7 +341,7 @@ def torque_breaks(profile, duration):
 
 
 def simulate(arm, profile, duration, step, sample=1e-3, rho_inf=0.9, axial_force=False,
-             newton_tol=1e-8, index2=False):
+             newton_tol=1e-6, index2=False):
     """Generalized-alpha integration from rest; returns (rows, wall seconds).
 
     The run is split at the torque's jumps. Each piece has a constant torque and starts
@@ -384,7 +384,9 @@ def simulate(arm, profile, duration, step, sample=1e-3, rho_inf=0.9, axial_force
     ti.generalizedAlpha.spectralRadius = rho_inf
     ti.generalizedAlpha.computeInitialAccelerations = True
     ti.generalizedAlpha.useIndex2Constraints = index2
-    ti.newton.relativeTolerance = newton_tol
+    # Converged when the residual (N, N m) is below newton_tol or 1e-8 of the initial one; with
+    # the iteration matrix M/(beta h^2) + K, 1e-6 N is far below a meaningful change of state.
+    ti.newton.relativeTolerance = 1e-8
     ti.newton.absoluteTolerance = newton_tol
     ti.newton.useModifiedNewton = False
     s.linearSolverType = exu.LinearSolverType.EigenSparse

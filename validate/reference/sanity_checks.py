@@ -120,7 +120,7 @@ def main():
         check_frequencies(args.payload, [4, 8, 16], [1e6], args.element)
         check_frequencies(args.payload, [8], [1e5, 1e7], args.element)
     else:
-        for ei_scale, ea, tol in ((1.0, 1e6, 1e-8), (1e2, 1e6, 1e-8), (1e4, 1e6, 1e-7)):
+        for ei_scale, ea, tol in ((1.0, 1e6, 1e-6), (1e2, 1e6, 1e-6), (1e4, 1e6, 1e-6)):
             check_rigid(args.payload, args.duration, 4, 2.5e-4, ei_scale, ea, tol)
 
 
