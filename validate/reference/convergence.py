@@ -17,7 +17,7 @@ import numpy as np
 import fe_reference as fr
 
 
-def run(p, profile, duration, n, step, ea=1e6, beta=1e-4, rho_inf=0.9, newton_tol=1e-6):
+def run(p, profile, duration, n, step, ea=1e7, beta=1e-4, rho_inf=0.9, newton_tol=None):
     arm = fr.Arm(p, n, beta, ea)
     rows, wall = fr.simulate(arm, profile, duration, step, rho_inf=rho_inf, newton_tol=newton_tol)
     return np.array(rows), wall
@@ -55,7 +55,7 @@ def main():
     profile = fr.load_torque(fr.DEFAULT_EXPERIMENT)
     T = args.duration
     keep = window_mask(np.arange(int(round(T * 1000)) + 1) * 1e-3, profile, T)
-    print(f"payload {args.payload} kg, paper's bang-bang torque, [0, {T}] s, beta = 1e-4 s, EA = 1e6 N")
+    print(f"payload {args.payload} kg, paper's bang-bang torque, [0, {T}] s, beta = 1e-4 s, EA = 1e7 N")
 
     if args.only in (None, "mesh"):
         runs = []
@@ -75,16 +75,17 @@ def main():
         n, h = args.elements, args.step
         base, wb = run(p, profile, T, n, h)
         variants = [
-            ("EA = 1e7 N", dict(ea=1e7)),
-            ("EA = 1e5 N", dict(ea=1e5)),
+            ("EA = 1e8 N, n = 32", dict(ea=1e8, n=32)),
+            ("EA = 1e6 N", dict(ea=1e6)),
             ("spectral radius 0.6", dict(rho_inf=0.6)),
-            ("Newton tolerance 1e-4 N", dict(newton_tol=1e-4)),
+            ("Newton tolerance 1e-3 N", dict(newton_tol=1e-3)),
         ]
-        print(f"\nOther parameters against n = {n}, h = {h} s, EA = 1e6 N, spectral radius 0.9, Newton tolerance 1e-6 N\n")
+        print(f"\nOther parameters against n = {n}, h = {h} s, EA = 1e7 N, spectral radius 0.9, Newton tolerance 1e-5 N\n")
         print("| variant | theta1 (rad) | theta2 (rad) | theta2 outside jumps (rad) | v1 (m) | v2 (m) |")
         print("|---|---:|---:|---:|---:|---:|")
         for name, kw in variants:
-            r, _ = run(p, profile, T, n, h, **kw)
+            kw = dict(kw)
+            r, _ = run(p, profile, T, kw.pop("n", n), h, **kw)
             d = np.max(np.abs(r[:, 1:5] - base[:, 1:5]), axis=0)
             d2 = np.max(np.abs(r[keep, 2] - base[keep, 2]))
             print(f"| {name} | {d[0]:.1e} | {d[1]:.1e} | {d2:.1e} | {d[2]:.1e} | {d[3]:.1e} |")

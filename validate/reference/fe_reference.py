@@ -45,14 +45,12 @@ from exudyn.itemInterface import (
     NodePoint2DSlope1,
     NodeRigidBody2D,
     ObjectANCFCable2D,
-    ObjectBeamGeometricallyExact2D,
     ObjectGround,
     ObjectJointGeneric,
     ObjectJointRevolute2D,
     ObjectMassPoint2D,
     ObjectRigidBody2D,
     VObjectANCFCable2D,
-    VObjectBeamGeometricallyExact2D,
     VObjectGround,
     VObjectJointGeneric,
     VObjectJointRevolute2D,
@@ -143,7 +141,8 @@ def torque_at(profile, t):
 class Link:
     """One link as a chain of beam elements along the x axis of its reference frame."""
 
-    def __init__(self, mbs, element, x0, length, rho, ei, n_el, ea, beta, ga, rho_j):
+    def __init__(self, mbs, element, x0, length, rho, ei, n_el, ea, beta, reduced=0,
+                 beta_axial=0.0):
         self.element = element
         self.length = length
         self.n_el = n_el
@@ -161,27 +160,12 @@ class Link:
                     nodeNumbers=[self.nodes[e], self.nodes[e + 1]],
                     length=self.le, massPerLength=rho, bendingStiffness=ei,
                     axialStiffness=ea, bendingDamping=beta * ei,
+                    axialDamping=beta_axial * ea,
+                    useReducedOrderIntegration=reduced,
                     visualization=VObjectANCFCable2D(show=False))))
             self.root_local = [0.0, 0.0, 0.0]
             self.tip_local = [self.le, 0.0, 0.0]
             self.mid_local = [0.5 * self.le, 0.0, 0.0]
-        elif element == "ge2d":
-            # NodeRigidBody2D: [x, y, phi]; quadratic (three-node) Simo-Reissner element.
-            nn = 2 * n_el + 1
-            h = length / (nn - 1)
-            for k in range(nn):
-                self.nodes.append(mbs.AddNode(NodeRigidBody2D(
-                    referenceCoordinates=[x0 + k * h, 0.0, 0.0])))
-            for e in range(n_el):
-                self.elements.append(mbs.AddObject(ObjectBeamGeometricallyExact2D(
-                    nodeNumbers=self.nodes[2 * e:2 * e + 3],
-                    length=self.le, massPerLength=rho, crossSectionInertia=rho_j,
-                    bendingStiffness=ei, axialStiffness=ea, shearStiffness=ga,
-                    bendingDamping=beta * ei,
-                    visualization=VObjectBeamGeometricallyExact2D(show=False))))
-            self.root_local = [-0.5 * self.le, 0.0, 0.0]
-            self.tip_local = [0.5 * self.le, 0.0, 0.0]
-            self.mid_local = [0.0, 0.0, 0.0]
         else:
             raise ValueError(f"unknown element {element!r}")
 
@@ -198,13 +182,8 @@ class Link:
 
     def tip_tangent_angle(self, mbs, reference_angle):
         """Absolute angle of the beam's tangent at its tip, unwrapped near reference_angle."""
-        if self.element == "ancf":
-            q = np.asarray(mbs.GetNodeOutput(self.tip_node, OVT.Coordinates))
-            sx, sy = 1.0 + q[2], q[3]
-        else:
-            # Cross-section rotation; equals the tangent in the shear-rigid limit.
-            phi = float(mbs.GetNodeOutput(self.tip_node, OVT.Coordinates)[2])
-            sx, sy = math.cos(phi), math.sin(phi)
+        q = np.asarray(mbs.GetNodeOutput(self.tip_node, OVT.Coordinates))
+        sx, sy = 1.0 + q[2], q[3]  # the slope vector r' at the tip node
         c, s = math.cos(reference_angle), math.sin(reference_angle)
         return reference_angle + math.atan2(-s * sx + c * sy, c * sx + s * sy)
 
@@ -216,16 +195,14 @@ class Link:
 
 
 class Arm:
-    def __init__(self, p, n_el, beta, ea, element="ancf", ga=None, rho_j=None, lock_joints=False):
+    def __init__(self, p, n_el, beta, ea, element="ancf", lock_joints=False, reduced=0,
+                 beta_axial=0.0):
         self.p = p
+        self.ea = ea
         self.SC = exu.SystemContainer()
         mbs = self.SC.AddSystem()
         self.mbs = mbs
         l1, l2 = p["length"]
-        if ga is None:
-            ga = ea
-        if rho_j is None:
-            rho_j = 0.0
 
         ground = mbs.AddObject(ObjectGround(visualization=VObjectGround(show=False)))
 
@@ -240,8 +217,8 @@ class Arm:
         mbs.AddObject(ObjectJointRevolute2D(markerNumbers=[m_ground, m_hub1_pos],
                                             visualization=VObjectJointRevolute2D(show=False)))
 
-        self.link1 = Link(mbs, element, 0.0, l1, p["rho"][0], p["ei"][0], n_el, ea, beta, ga, rho_j)
-        self.link2 = Link(mbs, element, l1, l2, p["rho"][1], p["ei"][1], n_el, ea, beta, ga, rho_j)
+        self.link1 = Link(mbs, element, 0.0, l1, p["rho"][0], p["ei"][0], n_el, ea, beta, reduced, beta_axial)
+        self.link2 = Link(mbs, element, l1, l2, p["rho"][1], p["ei"][1], n_el, ea, beta, reduced, beta_axial)
 
         def clamp(m_body, link, which):
             if which == "root":
@@ -341,7 +318,7 @@ def torque_breaks(profile, duration):
 
 
 def simulate(arm, profile, duration, step, sample=1e-3, rho_inf=0.9, axial_force=False,
-             newton_tol=1e-6, index2=False):
+             newton_tol=None, index2=False):
     """Generalized-alpha integration from rest; returns (rows, wall seconds).
 
     The run is split at the torque's jumps. Each piece has a constant torque and starts
@@ -384,8 +361,11 @@ def simulate(arm, profile, duration, step, sample=1e-3, rho_inf=0.9, axial_force
     ti.generalizedAlpha.spectralRadius = rho_inf
     ti.generalizedAlpha.computeInitialAccelerations = True
     ti.generalizedAlpha.useIndex2Constraints = index2
-    # Converged when the residual (N, N m) is below newton_tol or 1e-8 of the initial one; with
-    # the iteration matrix M/(beta h^2) + K, 1e-6 N is far below a meaningful change of state.
+    # Converged when the residual (N, N m) is below newton_tol (default 1e-12 EA, the level
+    # that round-off in the axial forces allows) or 1e-8 of the initial one; with the iteration
+    # matrix M/(beta h^2) + K this is far below a meaningful change of state.
+    if newton_tol is None:
+        newton_tol = 1e-12 * arm.ea
     ti.newton.relativeTolerance = 1e-8
     ti.newton.absoluteTolerance = newton_tol
     ti.newton.useModifiedNewton = False
@@ -430,14 +410,10 @@ def main(argv=None):
     ap.add_argument("--payload", type=float, default=None, help="payload mass M_p, kg (default: the spec's)")
     ap.add_argument("--payload-inertia", type=float, default=None, help="payload inertia J_p, kg m^2 (default: the spec's)")
     ap.add_argument("--duration", type=float, default=5.0, help="s (default 5)")
-    ap.add_argument("--elements", type=int, default=8, help="elements per link (default 8)")
-    ap.add_argument("--step", type=float, default=2.5e-4, help="time step, s (default 2.5e-4)")
+    ap.add_argument("--elements", type=int, default=16, help="elements per link (default 16)")
+    ap.add_argument("--step", type=float, default=6.25e-5, help="time step, s (default 6.25e-5)")
     ap.add_argument("--beta", type=float, default=1e-4, help="Kelvin-Voigt bending damping time, s (default 1e-4)")
-    ap.add_argument("--ea", type=float, default=1e6, help="axial stiffness EA, N (default 1e6)")
-    ap.add_argument("--element", choices=["ancf", "ge2d"], default="ancf",
-                    help="ancf: ObjectANCFCable2D (default); ge2d: quadratic ObjectBeamGeometricallyExact2D")
-    ap.add_argument("--ga", type=float, default=None, help="ge2d only: shear stiffness GA, N (default EA)")
-    ap.add_argument("--rho-j", type=float, default=1e-8, help="ge2d only: cross-section rotary inertia, kg m (default 1e-8)")
+    ap.add_argument("--ea", type=float, default=1e7, help="axial stiffness EA, N (default 1e7)")
     ap.add_argument("--ei-scale", type=float, default=1.0, help="multiply both links' EI (rigid-limit checks)")
     ap.add_argument("--rho-inf", type=float, default=0.9, help="generalized-alpha spectral radius (default 0.9)")
     ap.add_argument("--sample", type=float, default=1e-3, help="output interval, s (default 1e-3)")
@@ -450,15 +426,14 @@ def main(argv=None):
 
     p = load_parameters(args.spec, args.payload, args.payload_inertia, args.ei_scale)
     profile = load_torque(args.experiment)
-    arm = Arm(p, args.elements, args.beta, args.ea, args.element, args.ga,
-              args.rho_j if args.element == "ge2d" else None)
+    arm = Arm(p, args.elements, args.beta, args.ea)
     rows, wall = simulate(arm, profile, args.duration, args.step, args.sample,
                           args.rho_inf, args.axial_force)
 
     columns = ["t", "theta1", "theta2", "v1", "v2"] + (["N1", "N2"] if args.axial_force else [])
     meta = {
         "exudyn": exu.__version__,
-        "element": args.element,
+        "element": "ObjectANCFCable2D",
         "elements_per_link": args.elements,
         "step_s": args.step,
         "integrator": f"generalized-alpha, spectral radius {args.rho_inf}",
@@ -471,9 +446,6 @@ def main(argv=None):
         "command": "python validate/reference/fe_reference.py " + " ".join(
             a if a != args.output else str(pathlib.Path(args.output)) for a in (argv if argv is not None else sys.argv[1:])),
     }
-    if args.element == "ge2d":
-        meta["GA_N"] = args.ga if args.ga is not None else args.ea
-        meta["rho_J_kgm"] = args.rho_j
     write_csv(args.output, rows, [json.dumps(meta)], columns)
     print(f"{args.output}: {len(rows)} samples, {arm.n_coordinates} coordinates, {wall:.1f} s wall",
           file=sys.stderr)

@@ -113,12 +113,12 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("check", choices=["frequencies", "rigid"])
     ap.add_argument("--payload", type=float, default=0.0)
-    ap.add_argument("--element", choices=["ancf", "ge2d"], default="ancf")
+    ap.add_argument("--element", choices=["ancf"], default="ancf")
     ap.add_argument("--duration", type=float, default=5.0)
     args = ap.parse_args()
     if args.check == "frequencies":
-        check_frequencies(args.payload, [4, 8, 16], [1e6], args.element)
-        check_frequencies(args.payload, [8], [1e5, 1e7], args.element)
+        check_frequencies(args.payload, [4, 8, 16], [1e7], args.element)
+        check_frequencies(args.payload, [8], [1e6, 1e8], args.element)
     else:
         for ei_scale, ea, tol in ((1.0, 1e6, 1e-6), (1e2, 1e6, 1e-6), (1e4, 1e6, 1e-6)):
             check_rigid(args.payload, args.duration, 4, 2.5e-4, ei_scale, ea, tol)
