@@ -369,10 +369,10 @@ def simulate(arm, profile, duration, step, sample=1e-3, rho_inf=0.9, axial_force
     ti.newton.relativeTolerance = 1e-8
     ti.newton.absoluteTolerance = newton_tol
     ti.newton.useModifiedNewton = False
-    s.linearSolverType = exu.LinearSolverType.EigenSparse
-    s.solutionSettings.writeSolutionToFile = False
-    s.solutionSettings.writeInitialValues = False
-    s.solutionSettings.sensorsWritePeriod = 1e9
+    s.linearSolver.solverType = exu.LinearSolverType.EigenSparse
+    s.solution.file.write = False
+    s.solution.file.writeInitialValues = False
+    s.solution.sensors.writePeriod = 1e9
 
     wall = 0.0
     for piece, (k0, k1) in enumerate(zip(k_edges[:-1], k_edges[1:])):
