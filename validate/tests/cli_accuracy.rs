@@ -58,6 +58,10 @@ fn exact_prints_a_readable_table() {
     for expected in ["hubs free (Hz)", "hubs clamped (Hz)", "no assumed modes"] {
         assert!(text.contains(expected), "{text}");
     }
+    // A huge angle is written in scientific notation, not as a 309-digit integer.
+    let output = flexarm(&["exact", "--count", "1", "--theta2", "1e308"]);
+    let text = String::from_utf8_lossy(&output.stdout);
+    assert!(text.contains("θ2 = 1e308 rad"), "{text}");
 }
 
 #[test]

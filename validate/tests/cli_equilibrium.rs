@@ -132,6 +132,20 @@ fn bad_input_is_an_error_naming_it() {
             &["equilibrium", "--theta", "0,0", "--modes", "4"][..],
             "no generated closed-form module for 4 modes per link",
         ),
+        // 100 kg on Table I's links under gravity: metres of deflection on a 0.5 m link,
+        // far outside the model's small deflections.
+        (
+            &[
+                "equilibrium",
+                "--theta",
+                "0,0",
+                "--gravity",
+                "9.81",
+                "--payload-kg",
+                "100",
+            ][..],
+            "beyond the model's small deflections (at most 10 % of the length)",
+        ),
     ] {
         let output = flexarm(args);
         assert_eq!(output.status.code(), Some(2), "{args:?}");

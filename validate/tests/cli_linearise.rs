@@ -102,6 +102,29 @@ fn plain_output_lists_matrices_and_eigenvalues_with_frequencies_and_damping_rati
     ] {
         assert!(text.contains(needle), "missing `{needle}` in\n{text}");
     }
+    // The exact zeros of `A` at rest are written as zeros, without a sign.
+    assert!(text.contains("0.000000e0"), "{text}");
+    assert!(!text.contains("-0.000000e0"), "{text}");
+}
+
+#[test]
+fn help_texts_are_plain_words() {
+    for command in [
+        "simulate",
+        "modal",
+        "linearise",
+        "reproduce",
+        "equilibrium",
+        "exact",
+    ] {
+        let output = flexarm(&[command, "--help"]);
+        assert!(output.status.success(), "{command}");
+        let text = String::from_utf8_lossy(&output.stdout);
+        assert!(
+            !text.contains("[`"),
+            "{command} --help shows rustdoc links:\n{text}"
+        );
+    }
 }
 
 /// Runs `flexarm linearise ARGS` and returns its stderr, asserting exit code 2.

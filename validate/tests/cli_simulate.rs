@@ -133,6 +133,48 @@ fn three_modes_at_the_papers_step_are_refused_with_the_largest_stable_step() {
         &["step 0.001 s cannot be stable", "use a step of at most"],
     );
     assert!(output.stdout.is_empty(), "no partial CSV");
+    // The step the message suggests is one the run accepts.
+    let message = String::from_utf8_lossy(&output.stderr).into_owned();
+    let suggested = message
+        .split("for example ")
+        .nth(1)
+        .and_then(|rest| rest.split(' ').next())
+        .expect("a suggested step");
+    let accepted = flexarm(&[
+        "simulate",
+        "--modes",
+        "3",
+        "--step",
+        suggested,
+        "--out",
+        "/dev/null",
+    ]);
+    assert!(
+        accepted.status.success(),
+        "{suggested}: {}",
+        String::from_utf8_lossy(&accepted.stderr)
+    );
+}
+
+/// A torque far beyond the arm's range: the run stops, and says that it diverged, when, and
+/// in which coordinate.
+#[test]
+fn a_diverging_run_says_that_it_diverged_when_and_where() {
+    let dir = std::env::temp_dir().join(format!("flexarm-diverge-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let experiment = dir.join("huge_torque.toml");
+    std::fs::write(
+        &experiment,
+        "name = \"2000 N m\"\nduration = 1.0\nstep = 0.001\npayloads_kg = [0.0]\n\n\
+         [torque]\nkind = \"bang_bang\"\namplitude = [2000.0, 2000.0]\nwidth = 0.5\n",
+    )
+    .unwrap();
+    let output = flexarm(&["simulate", "--experiment", experiment.to_str().unwrap()]);
+    assert_refused(
+        &output,
+        &["the run diverged", "at t = ", "the largest coordinate was"],
+    );
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]

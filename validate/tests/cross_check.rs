@@ -171,7 +171,7 @@ fn generated_closed_form_agrees_with_numeric_energy_model_at_random_states() {
 }
 
 #[test]
-fn with_model_refuses_mode_counts_without_generated_code() {
+fn with_arm_refuses_mode_counts_without_generated_code() {
     let spec = Spec::paper();
     let mut model = ModalModel::new(&spec).expect("the paper's spec has mode shapes");
     // A count no module exists for; the dispatcher must refuse it before building anything.
@@ -196,7 +196,7 @@ fn with_model_refuses_mode_counts_without_generated_code() {
 }
 
 #[test]
-fn with_model_binds_the_module_of_the_models_mode_count() {
+fn with_arm_binds_the_module_of_the_models_mode_count() {
     for modes in SUPPORTED_MODES_PER_LINK {
         let spec = Spec::paper()
             .with_modes_per_link(modes)

@@ -84,7 +84,7 @@ pub enum SimulationError {
     /// the mass matrix is positive definite and every term finite, which a run reaches
     /// only by diverging (a torque far beyond the arm's range, or an unstable step).
     #[error(
-        "the run diverged: {source}; at the start of that step the largest coordinate was {} = {value:e}",
+        "the run diverged: {source}; at the start of that step the largest coordinate was {} = {value:.6e}",
         coordinate_name(*.index, *.dof)
     )]
     DynamicsDiverged {
