@@ -6,4 +6,5 @@
 pub mod accuracy_figures;
 pub mod convergence;
 pub mod docs_figures;
+pub mod reference;
 pub mod variants;
