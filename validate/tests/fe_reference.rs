@@ -61,13 +61,13 @@ fn the_paper_kinematics_stay_within_their_measured_distance_of_the_reference() {
                 let windows = distances(preset, modes, payload);
                 let first_second = windows[1];
                 assert_eq!(first_second.window_s, 1.0);
-                for joint in 0..2 {
+                for (joint, (&distance, &limit)) in
+                    first_second.theta_rad.iter().zip(&bound).enumerate()
+                {
                     assert!(
-                        first_second.theta_rad[joint] <= bound[joint],
-                        "{payload} g {preset:?} {modes} modes: θ{} {:.4} rad beyond {}",
-                        joint + 1,
-                        first_second.theta_rad[joint],
-                        bound[joint]
+                        distance <= limit,
+                        "{payload} g {preset:?} {modes} modes: θ{} {distance:.4} rad beyond {limit}",
+                        joint + 1
                     );
                 }
                 for window in &windows {
