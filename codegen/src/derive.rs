@@ -15,7 +15,7 @@
 //! and `s_i = sin θ_i`; a derivative by θ_i is taken by the chain rule
 //! `∂/∂θ_i = −s_i ∂/∂c_i + c_i ∂/∂s_i`, and `s_2² = 1 − c_2²` is used to keep `T` small.
 
-use crate::symbols::Symbols;
+use crate::symbols::{Kinematics, Symbols};
 use symbolica::prelude::*;
 
 type Vec2 = [Atom; 2];
@@ -75,8 +75,9 @@ pub struct Derivation {
 }
 
 impl Derivation {
-    /// The derivation in its steps: kinematics in frame 1, the energies, the Euler–Lagrange
-    /// terms, the split of the bias, and the tip kinematics in the inertial frame.
+    /// The derivation in its steps: kinematics in frame 1 (those of `s.kinematics`), the
+    /// energies, the Euler–Lagrange terms, the split of the bias, and the tip kinematics in
+    /// the inertial frame.
     pub fn new(s: &Symbols) -> Derivation {
         let arm = Frame1Kinematics::new(s);
         let kinetic_energy = kinetic_energy(s, &arm);
@@ -169,33 +170,55 @@ impl AccelerationJacobianTerms {
 }
 
 /// The arm's points in frame 1 (eqs. 1–5), as functions of the spatial coordinate `x` where
-/// they lie on a link.
+/// they lie on a link. With [`Kinematics::Foreshortened`] a point of link i lies at
+/// `x + u_i(x)` along it, with `u_i(x) = −½ Σ_jk q_ij q_ik Ψ_i,jk(x)`, and `E_1` is the
+/// rotation by the tip slope to second order.
 struct Frame1Kinematics {
-    /// A point of link 1: `w_1 = [x, v_1(x)]`.
+    /// A point of link 1: `w_1 = [x + u_1(x), v_1(x)]` (`u_1 = 0` for the paper's kinematics).
     link1: Vec2,
-    /// `T_2` in frame 1: `R = E_1 A(θ2)` with `E_1 = [[1, −v_1'(l_1)], [v_1'(l_1), 1]]`.
+    /// `T_2` in frame 1: `R = E_1 A(θ2)` with `E_1 = [[1, −s], [s, 1]]` (paper) or
+    /// `[[1 − s²/2, −s], [s, 1 − s²/2]]` (foreshortened), `s = v_1'(l_1)`.
     link2_rotation: Mat2,
-    /// A point of link 2: `p_2 + R [x, v_2(x)]`.
+    /// A point of link 2: `p_2 + R [x + u_2(x), v_2(x)]`.
     link2: Vec2,
-    /// Joint 2, `p_2 = [l_1, v_1(l_1)]`.
+    /// Joint 2, `p_2 = [l_1 + u_1(l_1), v_1(l_1)]`.
     joint2: Vec2,
-    /// The tip, `p_3 = p_2 + R [l_2, v_2(l_2)]`.
+    /// The tip, `p_3 = p_2 + R [l_2 + u_2(l_2), v_2(l_2)]`.
     tip: Vec2,
 }
 
 impl Frame1Kinematics {
     fn new(s: &Symbols) -> Frame1Kinematics {
         let x = Atom::var(s.x);
-        let link1 = [x.clone(), deflection(s, 1)];
-        let a = modal_sum(s, 1, &s.q, "slope");
-        let e1: Mat2 = [[num(1), -&a], [a.clone(), num(1)]];
+        let slope = modal_sum(s, 1, &s.q, "slope");
+        let (link1, e1, joint2, link2_local, tip_local) = match s.kinematics {
+            Kinematics::Paper => (
+                [x.clone(), deflection(s, 1)],
+                [[num(1), -&slope], [slope.clone(), num(1)]],
+                [s.p("l1"), modal_sum(s, 1, &s.q, "tip")],
+                [x, deflection(s, 2)],
+                [s.p("l2"), modal_sum(s, 2, &s.q, "tip")],
+            ),
+            Kinematics::Foreshortened => {
+                let cosine = &num(1) - &(&(&slope * &slope) / &num(2));
+                (
+                    [&x + &axial_shortening(s, 1), deflection(s, 1)],
+                    [[cosine.clone(), -&slope], [slope.clone(), cosine]],
+                    [
+                        &s.p("l1") + &tip_shortening(s, 1),
+                        modal_sum(s, 1, &s.q, "tip"),
+                    ],
+                    [&x + &axial_shortening(s, 2), deflection(s, 2)],
+                    [
+                        &s.p("l2") + &tip_shortening(s, 2),
+                        modal_sum(s, 2, &s.q, "tip"),
+                    ],
+                )
+            }
+        };
         let link2_rotation = mat_mat(&e1, &rotation(s.c2, s.s2));
-        let joint2 = [s.p("l1"), modal_sum(s, 1, &s.q, "tip")];
-        let link2 = add2(&joint2, &mat_vec(&link2_rotation, &[x, deflection(s, 2)]));
-        let tip = add2(
-            &joint2,
-            &mat_vec(&link2_rotation, &[s.p("l2"), modal_sum(s, 2, &s.q, "tip")]),
-        );
+        let link2 = add2(&joint2, &mat_vec(&link2_rotation, &link2_local));
+        let tip = add2(&joint2, &mat_vec(&link2_rotation, &tip_local));
         Frame1Kinematics {
             link1,
             link2_rotation,
@@ -204,6 +227,37 @@ impl Frame1Kinematics {
             tip,
         }
     }
+}
+
+/// `−½ Σ_jk q_ij q_ik c_jk` over the modes of link `i` (1-based) for a symmetric `c`, from its
+/// distinct entries `j ≤ k`: `−½ c_jj q_ij²` on the diagonal, `−c_jk q_ij q_ik` off it.
+fn shortening(s: &Symbols, i: usize, entry: impl Fn(usize, usize) -> Atom) -> Atom {
+    let q = |j: usize| Atom::var(s.q[s.modal_index(i, j)]);
+    sum(crate::symbols::pairs(s.n).into_iter().map(|(j, k)| {
+        let product = &(&q(j) * &q(k)) * &entry(j, k);
+        if j == k {
+            -&(&product / &num(2))
+        } else {
+            -&product
+        }
+    }))
+}
+
+/// `u_i(x) = −½ Σ_jk q_ij q_ik Ψ_i,jk(x)`, with the values `Ψ_i,jk(x)` as integrand symbols.
+fn axial_shortening(s: &Symbols, i: usize) -> Atom {
+    let functions = &s.foreshortening[i - 1];
+    shortening(s, i, |j, k| {
+        let (_, symbol) = functions
+            .iter()
+            .find(|(pair, _)| *pair == (j, k))
+            .expect("a foreshortening function per pair");
+        Atom::var(*symbol)
+    })
+}
+
+/// `u_i(l_i) = −½ Σ_jk q_ij q_ik Ψ_i,jk(l_i)`, with the tip values as parameters.
+fn tip_shortening(s: &Symbols, i: usize) -> Atom {
+    shortening(s, i, |j, k| s.p(&format!("ftip{i}{j}{k}")))
 }
 
 /// `Σ terms`, folded from zero.
@@ -420,44 +474,69 @@ fn reduce_trig(s: &Symbols, e: &Atom) -> Atom {
     out
 }
 
-/// `∫₀^l ρ_i (integrand) dx` for an integrand that is a polynomial in `x` and the mode-shape
-/// values `φ_ij(x)`: each spatial monomial becomes its modal constant
-/// (1 → m_i, x → ∫ρx, x² → ∫ρx², φ_j → ∫ρφ_j, xφ_j → ∫ρxφ_j, φ_jφ_k → ∫ρφ_jφ_k).
+/// `∫₀^l ρ_i (integrand) dx` for an integrand that is a polynomial of degree at most two in `x`
+/// and the mode-shape values `φ_ij(x)` (and, foreshortened, the values `Ψ_i,jk(x)`): each
+/// spatial monomial becomes its modal constant (1 → m_i, x → ∫ρx, x² → ∫ρx², φ_j → ∫ρφ_j,
+/// xφ_j → ∫ρxφ_j, φ_jφ_k → ∫ρφ_jφ_k; Ψ_jk → ∫ρΨ_jk, xΨ_jk → ∫ρxΨ_jk, φ_lΨ_jk → ∫ρφ_lΨ_jk,
+/// Ψ_jkΨ_lm → ∫ρΨ_jkΨ_lm).
 fn integrate_link(s: &Symbols, link: usize, integrand: &Atom) -> Atom {
-    let n = s.n;
+    let table = spatial_constants(s, link);
     let mut spatial: Vec<Atom> = vec![Atom::var(s.x)];
     spatial.extend(s.shape[link - 1].iter().map(|&p| Atom::var(p)));
+    spatial.extend(
+        s.foreshortening[link - 1]
+            .iter()
+            .map(|&(_, p)| Atom::var(p)),
+    );
     let expanded = integrand.expand();
     let mut total = num(0);
-    let x = Atom::var(s.x);
     for (monomial, coefficient) in expanded.coefficient_list::<u8>(&spatial) {
-        let mut constant = None;
-        let one = num(1);
-        if monomial == one {
-            constant = Some(s.p(&format!("m{link}")));
-        } else if monomial == x {
-            constant = Some(s.p(&format!("sx{link}")));
-        } else if monomial == x.pow(num(2)) {
-            constant = Some(s.p(&format!("sxx{link}")));
-        }
-        for j in 1..=n {
-            let pj = Atom::var(s.shape[link - 1][j - 1]);
-            if monomial == pj {
-                constant = Some(s.p(&format!("a{link}{j}")));
-            } else if monomial == &x * &pj {
-                constant = Some(s.p(&format!("b{link}{j}")));
-            }
-            for k in j..=n {
-                let pk = Atom::var(s.shape[link - 1][k - 1]);
-                if monomial == &pj * &pk {
-                    constant = Some(s.p(&format!("e{link}{j}{k}")));
-                }
-            }
-        }
-        let constant = constant.unwrap_or_else(|| {
-            panic!("link {link}: spatial monomial {monomial} has no modal constant")
-        });
+        let constant = table
+            .iter()
+            .find(|(m, _)| *m == monomial)
+            .map(|(_, constant)| constant.clone())
+            .unwrap_or_else(|| {
+                panic!("link {link}: spatial monomial {monomial} has no modal constant")
+            });
         total = &total + &(&coefficient * &constant);
     }
     total.expand()
+}
+
+/// Every spatial monomial of a link integrand with its modal constant (see
+/// [`integrate_link`]), the paper's first and in the same order as before foreshortening.
+fn spatial_constants(s: &Symbols, link: usize) -> Vec<(Atom, Atom)> {
+    let n = s.n;
+    let x = Atom::var(s.x);
+    let mut table = vec![
+        (num(1), s.p(&format!("m{link}"))),
+        (x.clone(), s.p(&format!("sx{link}"))),
+        (x.pow(num(2)), s.p(&format!("sxx{link}"))),
+    ];
+    for j in 1..=n {
+        let pj = Atom::var(s.shape[link - 1][j - 1]);
+        table.push((pj.clone(), s.p(&format!("a{link}{j}"))));
+        table.push((&x * &pj, s.p(&format!("b{link}{j}"))));
+        for k in j..=n {
+            let pk = Atom::var(s.shape[link - 1][k - 1]);
+            table.push((&pj * &pk, s.p(&format!("e{link}{j}{k}"))));
+        }
+    }
+    let functions = &s.foreshortening[link - 1];
+    for (a, &((j, k), psi)) in functions.iter().enumerate() {
+        let psi = Atom::var(psi);
+        table.push((psi.clone(), s.p(&format!("fi{link}{j}{k}"))));
+        table.push((&x * &psi, s.p(&format!("fx{link}{j}{k}"))));
+        for l in 1..=n {
+            let pl = Atom::var(s.shape[link - 1][l - 1]);
+            table.push((&pl * &psi, s.p(&format!("fp{link}{l}{j}{k}"))));
+        }
+        for &((l, m), other) in &functions[a..] {
+            table.push((
+                &psi * &Atom::var(other),
+                s.p(&format!("ff{link}{j}{k}{l}{m}")),
+            ));
+        }
+    }
+    table
 }

@@ -1,18 +1,21 @@
 //! `codegen`: derives the closed-form model of MODEL.md with Symbolica and writes the
 //! `generated` crate (`generated/src/lib.rs` and one `modesN.rs` per mode count).
 //!
-//! Usage: `cargo codegen [--check] [--modes LIST] [--without PARTS] [--out DIR]`. With
+//! Usage: `cargo codegen [--check] [--modes LIST] [--kinematics LIST] [--without PARTS]
+//! [--out DIR]`. With
 //! `--check` nothing is written: the output is compared with the files on disk, a diff is
 //! printed and the exit code is 1 when they differ. Everything runs on one thread
 //! (Symbolica's restricted mode).
 //!
-//! The committed crate's module set is [`COMMITTED_MODES`]. Into `generated/src` (the default
+//! The committed crate's module set is [`COMMITTED_MODES`] with the paper's kinematics and
+//! [`COMMITTED_FORESHORTENED_MODES`] with the foreshortened ones. Into `generated/src` (the default
 //! `--out`) a run writes `lib.rs` declaring exactly that set, whatever subset `--modes`
 //! derives, so a subset run never leaves the workspace broken; a module outside the set (a
 //! mode count not committed, or a reduced structure from `--without`) is refused there and
 //! needs an explicit `--out DIR`, where `lib.rs` declares the modules derived in that run.
 //!
-//! Each module is derived in a child process of its own (`codegen --module N --to FILE`), one
+//! Each module is derived in a child process of its own (`codegen --module N --to FILE`, with
+//! `--kinematics foreshortened` for a foreshortened one), one
 //! after the other. Derived in one process, `modes2.rs` came out different depending on
 //! whether `modes1` had been derived before it (measured: another optimised instruction
 //! order); a fresh process per module makes `modesN.rs` depend on `N` (and `--without`) alone.
@@ -26,7 +29,7 @@ use clap::builder::PossibleValuesParser;
 use clap::error::ErrorKind;
 use clap::{CommandFactory, Parser};
 use render::LibraryModule;
-use symbols::Structure;
+use symbols::{Kinematics, Structure};
 
 use std::ops::RangeInclusive;
 use std::path::{Path, PathBuf};
@@ -37,6 +40,13 @@ use std::time::Instant;
 /// the one list of them. `generated/src/lib.rs` declares these modules and emits them as
 /// `generated::MODULES` and the dispatch macro `generated::with_module!`.
 const COMMITTED_MODES: [usize; 3] = [1, 2, 3];
+
+/// Modes per link of the committed modules with the foreshortened kinematics
+/// (`modesN_foreshortened`): `generated::FORESHORTENED_MODULES` and
+/// `generated::with_foreshortened_module!`. Not 3: `modes2_foreshortened` already took 422 s
+/// and 1.69 MB (against 24 s and 227 kB for `modes2`), and the third mode multiplies both
+/// again (see benches/README.md, "Foreshortened modules").
+const COMMITTED_FORESHORTENED_MODES: [usize; 2] = [1, 2];
 
 /// Mode counts per link that `--modes` accepts.
 const DERIVABLE_MODES: RangeInclusive<usize> = 1..=4;
@@ -55,11 +65,13 @@ struct Cli {
         long,
         value_name = "LIST",
         value_delimiter = ',',
-        value_parser = parse_mode_count,
-        default_values_t = COMMITTED_MODES,
-        hide_default_value = true
+        value_parser = parse_mode_count
     )]
     modes: Vec<usize>,
+    /// Kinematics of the modules to derive, comma-separated: `paper`, `foreshortened`
+    /// [default: both, each for the mode counts committed with it unless `--modes` is given].
+    #[arg(long, value_name = "LIST", value_delimiter = ',', value_parser = kinematics_names())]
+    kinematics: Vec<String>,
     /// Optional bodies to leave out (exactly zero in the derivation), comma-separated. The
     /// result is a reduced module, which needs `--out`.
     #[arg(long, value_name = "PARTS", value_delimiter = ',', value_parser = part_names())]
@@ -89,6 +101,17 @@ fn parse_mode_count(text: &str) -> Result<usize, String> {
     }
 }
 
+fn kinematics_names() -> PossibleValuesParser {
+    PossibleValuesParser::new(Kinematics::ALL.map(Kinematics::name))
+}
+
+fn kinematics_of(name: &str) -> Kinematics {
+    Kinematics::ALL
+        .into_iter()
+        .find(|k| k.name() == name)
+        .expect("clap accepts only the names of Kinematics::ALL")
+}
+
 fn part_names() -> PossibleValuesParser {
     PossibleValuesParser::new(Structure::PARTS.map(|(name, _)| name))
 }
@@ -99,8 +122,8 @@ struct Plan {
     out: PathBuf,
     /// The modules `lib.rs` declares.
     library: Vec<LibraryModule>,
-    /// The modules this run derives, as (modes per link, module name).
-    derived: Vec<(usize, String)>,
+    /// The modules this run derives.
+    derived: Vec<LibraryModule>,
     structure: Structure,
 }
 
@@ -110,17 +133,38 @@ impl Plan {
         let mut modes = cli.modes.clone();
         modes.sort_unstable();
         modes.dedup();
-        let derived: Vec<(usize, String)> = modes
+        let kinematics: Vec<Kinematics> = if cli.kinematics.is_empty() {
+            Kinematics::ALL.to_vec()
+        } else {
+            Kinematics::ALL
+                .into_iter()
+                .filter(|k| cli.kinematics.iter().any(|name| kinematics_of(name) == *k))
+                .collect()
+        };
+        // Without `--modes`, each kinematics derives the mode counts committed with it.
+        let modes_given = !modes.is_empty();
+        let derived: Vec<LibraryModule> = kinematics
             .iter()
-            .map(|&n| (n, structure.module_name(n)))
+            .flat_map(|&kinematics| {
+                let counts: Vec<usize> = if modes_given {
+                    modes.clone()
+                } else {
+                    committed_modes(kinematics).to_vec()
+                };
+                counts.into_iter().map(move |n| LibraryModule {
+                    name: structure.module_name(n, kinematics),
+                    modes_per_link: n,
+                    kinematics,
+                })
+            })
             .collect();
         let committed = committed_modules();
         let out = cli.out.clone().unwrap_or_else(committed_dir);
         let library = if writes_committed_crate(&out) {
             let foreign: Vec<String> = derived
                 .iter()
-                .filter(|(_, name)| !committed.iter().any(|m| &m.name == name))
-                .map(|(_, name)| format!("`{name}`"))
+                .filter(|d| !committed.contains(d))
+                .map(|d| format!("`{}`", d.name))
                 .collect();
             if !foreign.is_empty() {
                 let names: Vec<&str> = committed.iter().map(|m| m.name.as_str()).collect();
@@ -135,13 +179,7 @@ impl Plan {
             }
             committed
         } else {
-            derived
-                .iter()
-                .map(|(n, name)| LibraryModule {
-                    name: name.clone(),
-                    modes_per_link: *n,
-                })
-                .collect()
+            derived.clone()
         };
         Ok(Plan {
             out,
@@ -154,17 +192,20 @@ impl Plan {
     /// `lib.rs` and each derived module, as (file name, text).
     fn render(&self, timings: bool) -> Result<Vec<(String, String)>, String> {
         let mut files = vec![("lib.rs".to_string(), render::library(&self.library))];
-        for (n, name) in &self.derived {
+        for module in &self.derived {
             let start = Instant::now();
-            let text = derive_in_child(*n, &self.structure)
-                .map_err(|message| format!("modes_per_link = {n}: {message}"))?;
+            let n = module.modes_per_link;
+            let text = derive_in_child(n, &self.structure, module.kinematics)
+                .map_err(|message| format!("{}: {message}", module.name))?;
             if timings {
                 eprintln!(
-                    "modes_per_link = {n}: derived and emitted in {:.2} s",
-                    start.elapsed().as_secs_f64()
+                    "{} (modes_per_link = {n}): derived and emitted in {:.2} s, {} bytes",
+                    module.name,
+                    start.elapsed().as_secs_f64(),
+                    text.len()
                 );
             }
-            files.push((format!("{name}.rs"), text));
+            files.push((format!("{}.rs", module.name), text));
         }
         Ok(files)
     }
@@ -175,13 +216,27 @@ fn committed_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../generated/src")
 }
 
-/// The modules of the committed crate, from [`COMMITTED_MODES`].
+/// The mode counts committed with `kinematics`.
+fn committed_modes(kinematics: Kinematics) -> &'static [usize] {
+    match kinematics {
+        Kinematics::Paper => &COMMITTED_MODES,
+        Kinematics::Foreshortened => &COMMITTED_FORESHORTENED_MODES,
+    }
+}
+
+/// The modules of the committed crate, from [`COMMITTED_MODES`] and
+/// [`COMMITTED_FORESHORTENED_MODES`]: the paper's first, in the order `lib.rs` declares them.
 fn committed_modules() -> Vec<LibraryModule> {
-    COMMITTED_MODES
-        .iter()
-        .map(|&n| LibraryModule {
-            name: Structure::FULL.module_name(n),
-            modes_per_link: n,
+    Kinematics::ALL
+        .into_iter()
+        .flat_map(|kinematics| {
+            committed_modes(kinematics)
+                .iter()
+                .map(move |&n| LibraryModule {
+                    name: Structure::FULL.module_name(n, kinematics),
+                    modes_per_link: n,
+                    kinematics,
+                })
         })
         .collect()
 }
@@ -207,7 +262,15 @@ fn main() -> ExitCode {
         .try_fold(Structure::FULL, |structure, part| structure.without(part))
         .unwrap_or_else(|message| usage_error(ErrorKind::InvalidValue, message));
     if let (Some(n), Some(to)) = (cli.module, &cli.to) {
-        return derive_here(n, structure, to);
+        let kinematics = match cli.kinematics.as_slice() {
+            [] => Kinematics::Paper,
+            [name] => kinematics_of(name),
+            _ => usage_error(
+                ErrorKind::ArgumentConflict,
+                "--module derives one module: give at most one --kinematics".to_string(),
+            ),
+        };
+        return derive_here(n, structure, kinematics, to);
     }
     let plan = Plan::new(&cli, structure)
         .unwrap_or_else(|message| usage_error(ErrorKind::ArgumentConflict, message));
@@ -226,8 +289,8 @@ fn main() -> ExitCode {
 }
 
 /// Child mode: derives one module in this process and writes it to `to`.
-fn derive_here(n: usize, structure: Structure, to: &Path) -> ExitCode {
-    match std::fs::write(to, render::module(n, structure)) {
+fn derive_here(n: usize, structure: Structure, kinematics: Kinematics, to: &Path) -> ExitCode {
+    match std::fs::write(to, render::module(n, structure, kinematics)) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: cannot write {}: {e}", to.display());
@@ -273,16 +336,24 @@ fn check(out: &Path, files: &[(String, String)]) -> ExitCode {
 }
 
 /// Runs `codegen --module n` in a fresh process and returns the module's text.
-fn derive_in_child(n: usize, structure: &Structure) -> Result<String, String> {
+fn derive_in_child(
+    n: usize,
+    structure: &Structure,
+    kinematics: Kinematics,
+) -> Result<String, String> {
     let exe =
         std::env::current_exe().map_err(|e| format!("cannot locate the codegen binary: {e}"))?;
     let to = std::env::temp_dir().join(format!(
-        "flexarm-codegen-{}-modes{n}.rs",
-        std::process::id()
+        "flexarm-codegen-{}-{}.rs",
+        std::process::id(),
+        structure.module_name(n, kinematics)
     ));
     let mut command = std::process::Command::new(exe);
     if !structure.absent().is_empty() {
         command.args(["--without", &structure.absent().join(",")]);
+    }
+    if kinematics != Kinematics::Paper {
+        command.args(["--kinematics", kinematics.name()]);
     }
     let output = command
         .args(["--module", &n.to_string(), "--to"])

@@ -6,7 +6,7 @@
 
 use crate::derive::{AccelerationJacobianTerms, Derivation};
 use crate::emit::{emit, Input, Kind, OpCount};
-use crate::symbols::{Parameter, Structure, Symbols};
+use crate::symbols::{Kinematics, Parameter, Structure, Symbols};
 use askama::Template;
 use symbolica::prelude::*;
 
@@ -72,35 +72,56 @@ struct ModuleTemplate {
     modal_names: Vec<String>,
     params: Vec<Parameter>,
     functions: Vec<Function>,
+    /// The lengths of `T_i e_y` as the comment of `link_normals` states them.
+    normal_lengths: String,
 }
 
 /// One module that `lib.rs` declares.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct LibraryModule {
-    /// Module name, `modesN` (with `_without_…` for a reduced structure).
+    /// Module name, `modesN` (with `_foreshortened`, `_without_…`).
     pub name: String,
     /// Assumed modes per link, `N`.
     pub modes_per_link: usize,
+    /// The kinematics it is derived with.
+    pub kinematics: Kinematics,
 }
 
 #[derive(Template)]
 #[template(path = "lib.rs.txt", escape = "none")]
 struct LibraryTemplate<'a> {
+    /// Every module, in declaration order.
     modules: &'a [LibraryModule],
+    /// Those with the paper's kinematics (`MODULES`, `with_module!`).
+    paper: Vec<&'a LibraryModule>,
+    /// Those with the foreshortened kinematics (`FORESHORTENED_MODULES`,
+    /// `with_foreshortened_module!`).
+    foreshortened: Vec<&'a LibraryModule>,
 }
 
 /// `generated/src/lib.rs` declaring `modules`, with `MODULES` and the dispatch macro
-/// `with_module!` over them.
+/// `with_module!` over those of the paper's kinematics, and `FORESHORTENED_MODULES` and
+/// `with_foreshortened_module!` over the foreshortened ones.
 pub fn library(modules: &[LibraryModule]) -> String {
-    LibraryTemplate { modules }
-        .render()
-        .expect("lib.rs template renders")
+    let of = |kinematics: Kinematics| -> Vec<&LibraryModule> {
+        modules
+            .iter()
+            .filter(|m| m.kinematics == kinematics)
+            .collect()
+    };
+    LibraryTemplate {
+        modules,
+        paper: of(Kinematics::Paper),
+        foreshortened: of(Kinematics::Foreshortened),
+    }
+    .render()
+    .expect("lib.rs template renders")
 }
 
 /// `generated/src/modesN.rs` (or a module of a reduced structure): the derivation, its
 /// closed-form functions in order, then the constant matrices of eq. 27.
-pub fn module(n: usize, structure: Structure) -> String {
-    let s = Symbols::new(n, structure);
+pub fn module(n: usize, structure: Structure, kinematics: Kinematics) -> String {
+    let s = Symbols::new(n, structure, kinematics);
     let d = Derivation::new(&s);
     let mut functions = ClosedForms::new(&s);
     functions.dynamics(&d);
@@ -109,7 +130,7 @@ pub fn module(n: usize, structure: Structure) -> String {
     functions.linearisation(&s, &d);
     let mut functions = functions.functions;
     functions.extend(constant_matrices(&s));
-    let (structure_text, command_text) = provenance(n, structure);
+    let (structure_text, command_text) = provenance(n, structure, kinematics);
     ModuleTemplate {
         n,
         structure_text,
@@ -120,6 +141,7 @@ pub fn module(n: usize, structure: Structure) -> String {
             .collect(),
         params: s.params.clone(),
         functions,
+        normal_lengths: normal_lengths(kinematics).to_string(),
     }
     .render()
     .expect("module template renders")
@@ -134,6 +156,7 @@ const STATE_RATE: &str = "p: &Params, q: &[{S}; DOF], qd: &[{S}; DOF], trig: &Jo
 struct ClosedForms {
     /// How each symbol is read in the emitted Rust.
     inputs: Vec<Input>,
+    kinematics: Kinematics,
     dof: usize,
     functions: Vec<Function>,
 }
@@ -205,6 +228,7 @@ impl ClosedForms {
         }
         ClosedForms {
             inputs,
+            kinematics: s.kinematics,
             dof: s.dof(),
             functions: Vec::new(),
         }
@@ -394,9 +418,13 @@ impl ClosedForms {
             tip_outputs.clone(),
             &[],
         );
+        let normal_doc = match self.kinematics {
+            Kinematics::Paper => "Transverse directions `T_i e_y` of link 1 and link 2 (not normalised: `|T_2 e_y| = √(1 + v_1'(l_1)²)`\nwith the linearised `E_1`), dimensionless.",
+            Kinematics::Foreshortened => "Transverse directions `T_i e_y` of link 1 and link 2 (not normalised: `|T_2 e_y| = √(1 + v_1'(l_1)⁴/4)`\nwith the second-order `E_1`), dimensionless.",
+        };
         self.push(
             "link_normal_directions",
-            "Transverse directions `T_i e_y` of link 1 and link 2 (not normalised: `|T_2 e_y| = √(1 + v_1'(l_1)²)`\nwith the linearised `E_1`), dimensionless.",
+            normal_doc,
             format!("{STATE}, out: &mut [[{{S}}; 2]; 2]"),
             d.normal_directions
                 .iter()
@@ -518,8 +546,30 @@ fn constant_matrices(s: &Symbols) -> Vec<Function> {
     ]
 }
 
+/// The lengths of `T_1 e_y`, `T_2 e_y` that the comment in `link_normals` states.
+fn normal_lengths(kinematics: Kinematics) -> &'static str {
+    match kinematics {
+        Kinematics::Paper => "`|T_1 e_y| = 1` and `|T_2 e_y| = √(1 + v_1'(l_1)²)`",
+        Kinematics::Foreshortened => "`|T_1 e_y| = 1` and `|T_2 e_y| = √(1 + v_1'(l_1)⁴/4)`",
+    }
+}
+
 /// The preamble's account of the structure and of the command that regenerates the file.
-fn provenance(n: usize, structure: Structure) -> (String, String) {
+fn provenance(n: usize, structure: Structure, kinematics: Kinematics) -> (String, String) {
+    if kinematics == Kinematics::Foreshortened {
+        let (structure_text, command_text) = provenance(n, structure, Kinematics::Paper);
+        let command_text = if structure == Structure::FULL {
+            command_text
+        } else {
+            command_text.replace(" --out DIR", " --kinematics foreshortened --out DIR")
+        };
+        return (
+            format!(
+                "{structure_text}, with the foreshortened\n//! kinematics of MODEL.md \"Foreshortening\" (a link shortens as it bends, `E_1` to second\n//! order)"
+            ),
+            command_text,
+        );
+    }
     if structure == Structure::FULL {
         (
             "(hub inertias, motor-2 mass, payload mass and\n//! payload inertia all present as runtime parameters)".to_string(),

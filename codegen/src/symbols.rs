@@ -95,14 +95,49 @@ impl Structure {
             .any(|(name, fields)| !self.present(name) && fields.contains(&field))
     }
 
-    /// Module name: `modesN`, with `_without_<part>` for each absent part.
-    pub fn module_name(&self, n: usize) -> String {
-        let mut name = format!("modes{n}");
+    /// Module name: `modesN`, then `_foreshortened` for the foreshortened kinematics, and
+    /// `_without_<part>` for each absent part.
+    pub fn module_name(&self, n: usize, kinematics: Kinematics) -> String {
+        let mut name = format!("modes{n}{}", kinematics.module_suffix());
         for part in self.absent() {
             name.push_str("_without_");
             name.push_str(part);
         }
         name
+    }
+}
+
+/// Which kinematics the derivation uses (MODEL.md "Coordinates and kinematics" and
+/// "Foreshortening").
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kinematics {
+    /// The paper's: a point of a link keeps its axial coordinate `x`, and the joint-2 frame
+    /// turns by the first-order `E_1 = [[1, −s], [s, 1]]`, `s = v_1'(l_1)`.
+    Paper,
+    /// An inextensible link shortens as it bends: the point at `x` moves along the link by
+    /// `u_i(x) = −½ Σ_jk q_ij q_ik Ψ_i,jk(x)`, `Ψ_i,jk(x) = ∫₀ˣ φ_ij' φ_ik' dξ`, and `E_1` is
+    /// the rotation by `s` to second order, `[[1 − s²/2, −s], [s, 1 − s²/2]]`.
+    Foreshortened,
+}
+
+impl Kinematics {
+    /// Both, in the order of the committed module set.
+    pub const ALL: [Kinematics; 2] = [Kinematics::Paper, Kinematics::Foreshortened];
+
+    /// The name `--kinematics` accepts.
+    pub fn name(self) -> &'static str {
+        match self {
+            Kinematics::Paper => "paper",
+            Kinematics::Foreshortened => "foreshortened",
+        }
+    }
+
+    /// What the module name gains: nothing for the paper's kinematics.
+    fn module_suffix(self) -> &'static str {
+        match self {
+            Kinematics::Paper => "",
+            Kinematics::Foreshortened => "_foreshortened",
+        }
     }
 }
 
@@ -124,6 +159,11 @@ pub struct Symbols {
     /// of the integrand (replaced by modal constants after expansion).
     pub x: Symbol,
     pub shape: [Vec<Symbol>; 2],
+    /// The foreshortening functions `Ψ_i,jk(x)` (`j ≤ k`, 1-based, `[link][(j, k)]`) as plain
+    /// symbols of the integrand, like `shape`; empty for the paper's kinematics.
+    pub foreshortening: [Vec<((usize, usize), Symbol)>; 2],
+    /// Which kinematics.
+    pub kinematics: Kinematics,
     /// Every runtime parameter, in `Params` field order.
     pub params: Vec<Parameter>,
     /// Which optional bodies are present.
@@ -135,7 +175,11 @@ impl Symbols {
     /// one fixed order (coordinates, mode shapes, parameters, trigonometric values, `x`): the
     /// optimised instruction order was measured to depend on the process's history (see
     /// `main.rs`), so this order is part of what makes the output reproducible.
-    pub fn new(n: usize, structure: Structure) -> Symbols {
+    ///
+    /// The foreshortened kinematics' symbols (the functions `Ψ_i,jk(x)` and their modal
+    /// constants) come after all of these, so that the paper's modules create exactly the
+    /// symbols they always did, in the same order.
+    pub fn new(n: usize, structure: Structure, kinematics: Kinematics) -> Symbols {
         let (q, qd) = coordinates(n);
         let shape = [1, 2].map(|i| {
             (1..=n)
@@ -155,6 +199,18 @@ impl Symbols {
         // Created last, so that every symbol of the horizontal model keeps its place in the
         // creation order.
         params.gravity();
+        let mut foreshortening = [Vec::new(), Vec::new()];
+        if kinematics == Kinematics::Foreshortened {
+            for (i, functions) in [1, 2].into_iter().zip(foreshortening.iter_mut()) {
+                *functions = pairs(n)
+                    .into_iter()
+                    .map(|(j, k)| ((j, k), sym(&format!("psi{i}{j}{k}"))))
+                    .collect();
+            }
+            for i in 1..=2 {
+                params.foreshortening(i, n);
+            }
+        }
         Symbols {
             n,
             q,
@@ -165,6 +221,8 @@ impl Symbols {
             s2,
             x,
             shape,
+            foreshortening,
+            kinematics,
             params: params.params,
             structure,
         }
@@ -388,6 +446,73 @@ impl ParameterList {
                 ),
                 format!("Constant::Gravity {{ axis: {axis} }}"),
             );
+        }
+    }
+}
+
+/// The index pairs `(j, k)`, `1 ≤ j ≤ k ≤ n`, in row order: the distinct `Ψ_jk = Ψ_kj`.
+pub fn pairs(n: usize) -> Vec<(usize, usize)> {
+    (1..=n).flat_map(|j| (j..=n).map(move |k| (j, k))).collect()
+}
+
+impl ParameterList {
+    /// The modal constants of the foreshortened kinematics of link `i` (1-based) with `n`
+    /// modes, over the distinct pairs `(j, k)`, `j ≤ k`, of `Ψ_i,jk(x) = ∫₀ˣ φ_ij' φ_ik' dξ`:
+    /// its tip value, `∫ρ Ψ`, `∫ρ x Ψ`, `∫ρ φ_l Ψ` and `∫ρ Ψ_jk Ψ_lm` (`(j, k) ≤ (l, m)`).
+    fn foreshortening(&mut self, i: usize, n: usize) {
+        let li = i - 1;
+        let pairs = pairs(n);
+        for &(j, k) in &pairs {
+            let (r, c) = (j - 1, k - 1);
+            self.add(
+                format!("ftip{i}{j}{k}"),
+                format!("Tip foreshortening function `Ψ_{i},{j}{k}(l_{i}) = ∫₀^l φ_{i}{j}' φ_{i}{k}' dx`, 1/m."),
+                format!("Constant::TipForeshortening {{ link: {li}, row: {r}, col: {c} }}"),
+            );
+        }
+        for &(j, k) in &pairs {
+            let (r, c) = (j - 1, k - 1);
+            self.add(
+                format!("fi{i}{j}{k}"),
+                format!("`∫ρ_{i} Ψ_{i},{j}{k} dx`, kg/m."),
+                format!("Constant::ForeshorteningIntegral {{ link: {li}, row: {r}, col: {c} }}"),
+            );
+        }
+        for &(j, k) in &pairs {
+            let (r, c) = (j - 1, k - 1);
+            self.add(
+                format!("fx{i}{j}{k}"),
+                format!("`∫ρ_{i} x Ψ_{i},{j}{k} dx`, kg."),
+                format!("Constant::ForeshorteningFirstMoment {{ link: {li}, row: {r}, col: {c} }}"),
+            );
+        }
+        for l in 1..=n {
+            for &(j, k) in &pairs {
+                let (r, c) = (j - 1, k - 1);
+                self.add(
+                    format!("fp{i}{l}{j}{k}"),
+                    format!("`∫ρ_{i} φ_{i}{l} Ψ_{i},{j}{k} dx`, kg/m."),
+                    format!(
+                        "Constant::ForeshorteningModalMoment {{ link: {li}, mode: {}, row: {r}, col: {c} }}",
+                        l - 1
+                    ),
+                );
+            }
+        }
+        for (a, &(j, k)) in pairs.iter().enumerate() {
+            for &(l, m) in &pairs[a..] {
+                self.add(
+                    format!("ff{i}{j}{k}{l}{m}"),
+                    format!("`∫ρ_{i} Ψ_{i},{j}{k} Ψ_{i},{l}{m} dx`, kg/m²."),
+                    format!(
+                        "Constant::ForeshorteningProduct {{ link: {li}, first: [{}, {}], second: [{}, {}] }}",
+                        j - 1,
+                        k - 1,
+                        l - 1,
+                        m - 1
+                    ),
+                );
+            }
         }
     }
 }

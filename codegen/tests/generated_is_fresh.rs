@@ -42,6 +42,9 @@ fn generator_checks() {
     let bad = codegen(&["--without", "gearbox"]);
     assert_eq!(bad.status.code(), Some(2));
     assert!(stderr(&bad).contains("--without"), "{}", stderr(&bad));
+    let bad = codegen(&["--kinematics", "curved"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(stderr(&bad).contains("--kinematics"), "{}", stderr(&bad));
 
     // A module the committed crate does not declare is refused in generated/src (before any
     // derivation), with the way out named; nothing is written there.
@@ -49,6 +52,7 @@ fn generator_checks() {
     for args in [
         &["--modes", "1", "--without", "payload_inertia"][..],
         &["--modes", "4"][..],
+        &["--modes", "4", "--kinematics", "foreshortened"][..],
         &["--check", "--modes", "1", "--without", "hub_inertias"][..],
     ] {
         let refused = codegen(args);
@@ -67,7 +71,7 @@ fn generator_checks() {
     }
     assert_eq!(file_names(&committed_dir()), before);
 
-    // The committed code is fresh.
+    // The committed code is fresh: the modules of both kinematics and lib.rs.
     let check = codegen(&["--check"]);
     assert!(
         check.status.success(),
@@ -78,7 +82,7 @@ fn generator_checks() {
     // A subset run writes the committed lib.rs (all modules) and the module it derives: the
     // check of a subset passes. Its modes2.rs is a second derivation in a fresh process,
     // byte-identical to the committed one, so the generator is deterministic.
-    let subset = codegen(&["--check", "--modes", "2"]);
+    let subset = codegen(&["--check", "--modes", "2", "--kinematics", "paper"]);
     assert!(
         subset.status.success(),
         "`--check --modes 2` reports the committed crate as stale:\n{}",
@@ -86,7 +90,8 @@ fn generator_checks() {
     );
 
     // Elsewhere (--out), lib.rs declares the modules derived in that run, so the directory is
-    // a crate source of its own, reduced structures included.
+    // a crate source of its own, reduced structures included. Its modes1_foreshortened.rs is
+    // a second derivation of the committed one, byte-identical.
     let dir = std::env::temp_dir().join(format!("flexarm-codegen-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.to_str().unwrap();
@@ -95,16 +100,29 @@ fn generator_checks() {
     let library = std::fs::read_to_string(dir.join("lib.rs")).unwrap();
     assert!(library.contains("pub mod modes1;") && !library.contains("pub mod modes2;"));
     assert!(library.contains("pub const MODULES: [usize; 1] = [1];"));
-    assert_eq!(
-        std::fs::read_to_string(dir.join("modes1.rs")).unwrap(),
-        std::fs::read_to_string(committed_dir().join("modes1.rs")).unwrap(),
-        "modes1.rs written with --out differs from the committed one"
-    );
-    let reduced = codegen(&["--modes", "1", "--without", "payload_inertia", "--out", out]);
+    assert!(library.contains("pub const FORESHORTENED_MODULES: [usize; 1] = [1];"));
+    for name in ["modes1.rs", "modes1_foreshortened.rs"] {
+        assert_eq!(
+            std::fs::read_to_string(dir.join(name)).unwrap(),
+            std::fs::read_to_string(committed_dir().join(name)).unwrap(),
+            "{name} written with --out differs from the committed one"
+        );
+    }
+    let reduced = codegen(&[
+        "--modes",
+        "1",
+        "--kinematics",
+        "paper",
+        "--without",
+        "payload_inertia",
+        "--out",
+        out,
+    ]);
     assert!(reduced.status.success(), "{}", stderr(&reduced));
     let library = std::fs::read_to_string(dir.join("lib.rs")).unwrap();
     assert!(library.contains("pub mod modes1_without_payload_inertia;"));
     assert!(library.contains("use $crate::modes1_without_payload_inertia as $module;"));
+    assert!(library.contains("pub const FORESHORTENED_MODULES: [usize; 0] = [];"));
     let module = std::fs::read_to_string(dir.join("modes1_without_payload_inertia.rs")).unwrap();
     assert!(!module.contains("pub jp: f64"), "J_p is still a parameter");
     std::fs::remove_dir_all(&dir).ok();

@@ -8,11 +8,13 @@
 //! - [`frequency`]: the frequency equation and a root search that cannot skip a root;
 //! - [`modes`]: the normalised mode shapes, accurate for all six modes;
 //! - [`quadrature`]: Gauss–Legendre rules;
-//! - [`model`]: the modal constants and [`ModalModel`].
+//! - [`model`]: the modal constants and [`ModalModel`];
+//! - [`foreshortening`]: the modal constants of the foreshortened kinematics.
 
 #![warn(missing_docs)]
 
 pub mod experiment;
+pub mod foreshortening;
 pub mod frequency;
 pub mod model;
 pub mod modes;
@@ -21,6 +23,7 @@ pub mod spec;
 pub mod torque;
 
 pub use experiment::Experiment;
+pub use foreshortening::ForeshorteningConstants;
 pub use model::{LinkConstants, ModalModel, ModelError};
 pub use modes::{clamped_mass_modes, LinkModes, ModeError, ModeShape};
 pub use quadrature::{gauss_legendre, GaussLegendre};

@@ -5,6 +5,7 @@
 use generated::{Constant, ConstantSource};
 use serde::Serialize;
 
+use crate::foreshortening::ForeshorteningConstants;
 use crate::modes::{clamped_mass_modes, LinkModes, ModeError};
 use crate::quadrature::GaussLegendre;
 use crate::spec::{DampingSpec, Spec, SpecError};
@@ -132,6 +133,10 @@ pub struct ModalModel {
     pub links: [LinkModes; 2],
     /// Their constant integrals.
     pub constants: [LinkConstants; 2],
+    /// Their constant integrals of the foreshortened kinematics (MODEL.md "Foreshortening"),
+    /// computed whatever `spec.foreshortening` says, so that any generated module can be
+    /// filled from any model.
+    pub foreshortening: [ForeshorteningConstants; 2],
 }
 
 impl ModalModel {
@@ -141,21 +146,24 @@ impl ModalModel {
         spec.validate()?;
         let tips = spec.tip_loads();
         let rule = GaussLegendre::modal();
-        let build = |index: usize| -> Result<(LinkModes, LinkConstants), ModelError> {
+        type Link = (LinkModes, LinkConstants, ForeshorteningConstants);
+        let build = |index: usize| -> Result<Link, ModelError> {
             let modes = clamped_mass_modes(&spec.links[index], tips[index], spec.modes_per_link)
                 .map_err(|source| ModelError::Mode {
                     link: index + 1,
                     source,
                 })?;
             let constants = LinkConstants::from_modes(&modes, spec.damping, &rule);
-            Ok((modes, constants))
+            let foreshortening = ForeshorteningConstants::from_modes(&modes, &rule);
+            Ok((modes, constants, foreshortening))
         };
-        let (modes1, constants1) = build(0)?;
-        let (modes2, constants2) = build(1)?;
+        let (modes1, constants1, foreshortening1) = build(0)?;
+        let (modes2, constants2, foreshortening2) = build(1)?;
         Ok(ModalModel {
             spec: spec.clone(),
             links: [modes1, modes2],
             constants: [constants1, constants2],
+            foreshortening: [foreshortening1, foreshortening2],
         })
     }
 
@@ -181,6 +189,16 @@ impl ModalModel {
                 .ok_or_else(out_of_range)
         };
         let joint = |values: &[f64; 2], i: usize| values.get(i).copied().ok_or_else(out_of_range);
+        let foreshortening = |i: usize| self.foreshortening.get(i).ok_or_else(out_of_range);
+        let tensor = |values: &[Vec<Vec<Vec<f64>>>], index: [usize; 4]| {
+            values
+                .get(index[0])
+                .and_then(|v| v.get(index[1]))
+                .and_then(|v| v.get(index[2]))
+                .and_then(|v| v.get(index[3]))
+                .copied()
+                .ok_or_else(out_of_range)
+        };
         match constant {
             Constant::Length { link: i } => self
                 .spec
@@ -210,6 +228,32 @@ impl ModalModel {
                 .get(axis)
                 .copied()
                 .ok_or_else(out_of_range),
+            Constant::TipForeshortening { link: i, row, col } => {
+                matrix(&foreshortening(i)?.tip, row, col)
+            }
+            Constant::ForeshorteningIntegral { link: i, row, col } => {
+                matrix(&foreshortening(i)?.integral, row, col)
+            }
+            Constant::ForeshorteningFirstMoment { link: i, row, col } => {
+                matrix(&foreshortening(i)?.first_moment, row, col)
+            }
+            Constant::ForeshorteningModalMoment {
+                link: i,
+                mode,
+                row,
+                col,
+            } => {
+                let moments = &foreshortening(i)?.modal_moment;
+                matrix(moments.get(mode).ok_or_else(out_of_range)?, row, col)
+            }
+            Constant::ForeshorteningProduct {
+                link: i,
+                first,
+                second,
+            } => tensor(
+                &foreshortening(i)?.product,
+                [first[0], first[1], second[0], second[1]],
+            ),
         }
     }
 }

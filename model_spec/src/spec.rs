@@ -182,9 +182,9 @@ impl GravitySpec {
     }
 }
 
-/// Structural damping law of the modes (MODEL.md "Damping"): exactly one of the two keys of
-/// the `[damping]` table. It serialises as that table, `{"sqrt_stiffness_factor": c}` or
-/// `{"ratio": ζ}`.
+/// Structural damping law of the modes (MODEL.md "Damping"): exactly one of the three keys of
+/// the `[damping]` table. It serialises as that table, `{"sqrt_stiffness_factor": c}`,
+/// `{"ratio": ζ}` or `{"kelvin_voigt": β}`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum DampingSpec {
@@ -193,6 +193,11 @@ pub enum DampingSpec {
     /// The modal damping ratio `ζ` of every assumed mode, dimensionless, ≥ 0:
     /// `d_ij = 2 ζ ω_ij m_i`, the damping of the uncoupled mode `m_i q̈ + d q̇ + ω² m_i q`.
     Ratio(f64),
+    /// Kelvin–Voigt (stiffness-proportional) damping `D = β K` on the modal block, `β` in s,
+    /// ≥ 0: the material's stress `EI (v'' + β v̇'')`. `K_i` is diagonal (to round-off, for
+    /// every tip-load preset: the modes are orthogonal in the inner product that includes the
+    /// tip loads), so `D = β K` is `d_ij = β K_i,jj`, the ratio `ζ_ij = β ω_ij / 2`.
+    KelvinVoigt(f64),
 }
 
 impl Default for DampingSpec {
@@ -209,6 +214,7 @@ impl DampingSpec {
         match self {
             DampingSpec::SqrtStiffnessFactor(factor) => factor * stiffness.sqrt(),
             DampingSpec::Ratio(ratio) => 2.0 * ratio * omega * modal_mass,
+            DampingSpec::KelvinVoigt(beta) => beta * stiffness,
         }
     }
 
@@ -217,42 +223,75 @@ impl DampingSpec {
         match self {
             DampingSpec::SqrtStiffnessFactor(_) => "damping.sqrt_stiffness_factor",
             DampingSpec::Ratio(_) => "damping.ratio",
+            DampingSpec::KelvinVoigt(_) => "damping.kelvin_voigt",
         }
     }
 
     /// The value of the key.
     pub fn value(self) -> f64 {
         match self {
-            DampingSpec::SqrtStiffnessFactor(value) | DampingSpec::Ratio(value) => value,
+            DampingSpec::SqrtStiffnessFactor(value)
+            | DampingSpec::Ratio(value)
+            | DampingSpec::KelvinVoigt(value) => value,
         }
     }
 }
 
-/// The `[damping]` table as written: both keys optional, so that giving both or neither is
-/// reported by [`DampingFile::law`] with a message naming both.
+/// The `[damping]` table as written: every key optional, so that giving more than one or none
+/// is reported by [`DampingFile::law`] with a message naming them all.
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct DampingFile {
     sqrt_stiffness_factor: Option<f64>,
     ratio: Option<f64>,
+    kelvin_voigt: Option<f64>,
 }
 
 impl DampingFile {
+    /// The rule that every error of the table states.
+    const RULE: &'static str =
+        "give exactly one of `sqrt_stiffness_factor`, `ratio` and `kelvin_voigt`";
+
     /// The one damping law the table gives.
     fn law(&self) -> Result<DampingSpec, SpecError> {
-        match (self.sqrt_stiffness_factor, self.ratio) {
-            (Some(factor), None) => Ok(DampingSpec::SqrtStiffnessFactor(factor)),
-            (None, Some(ratio)) => Ok(DampingSpec::Ratio(ratio)),
-            (Some(factor), Some(ratio)) => Err(SpecError::invalid(
+        let given: Vec<DampingSpec> = [
+            self.sqrt_stiffness_factor
+                .map(DampingSpec::SqrtStiffnessFactor),
+            self.ratio.map(DampingSpec::Ratio),
+            self.kelvin_voigt.map(DampingSpec::KelvinVoigt),
+        ]
+        .into_iter()
+        .flatten()
+        .collect();
+        match given.as_slice() {
+            [law] => Ok(*law),
+            [] => Err(SpecError::invalid(
                 "damping",
-                "give exactly one of `sqrt_stiffness_factor` and `ratio`",
-                format!("both (sqrt_stiffness_factor = {factor}, ratio = {ratio})"),
-            )),
-            (None, None) => Err(SpecError::invalid(
-                "damping",
-                "give exactly one of `sqrt_stiffness_factor` and `ratio`",
+                Self::RULE,
                 "neither".to_string(),
             )),
+            several => {
+                let keys: Vec<String> = several
+                    .iter()
+                    .map(|law| {
+                        format!(
+                            "{} = {}",
+                            law.field().trim_start_matches("damping."),
+                            law.value()
+                        )
+                    })
+                    .collect();
+                let count = if several.len() == 2 {
+                    "both"
+                } else {
+                    "all three"
+                };
+                Err(SpecError::invalid(
+                    "damping",
+                    Self::RULE,
+                    format!("{count} ({})", keys.join(", ")),
+                ))
+            }
         }
     }
 }
@@ -285,6 +324,10 @@ pub struct Spec {
     pub damping: DampingSpec,
     /// Gravity in the plane of motion (none by default).
     pub gravity: GravitySpec,
+    /// Whether the kinematics are foreshortened (MODEL.md "Foreshortening": an inextensible
+    /// link shortens as it bends, and `E_1` turns by the tip slope to second order); `false`,
+    /// the paper's kinematics, by default.
+    pub foreshortening: bool,
 }
 
 /// Everything that can be wrong with a spec or experiment file.
@@ -428,6 +471,8 @@ struct SpecFile {
     damping: Option<DampingFile>,
     #[serde(default)]
     gravity: GravitySpec,
+    #[serde(default)]
+    foreshortening: bool,
 }
 
 fn default_modes_per_link() -> i64 {
@@ -490,6 +535,7 @@ impl Spec {
             payload: file.payload,
             damping,
             gravity: file.gravity,
+            foreshortening: file.foreshortening,
         };
         spec.validate()?;
         Ok(spec)
@@ -573,6 +619,13 @@ impl Spec {
         Ok(spec)
     }
 
+    /// The same spec with the foreshortened kinematics (`true`) or the paper's (`false`).
+    pub fn with_foreshortening(&self, foreshortening: bool) -> Spec {
+        let mut spec = self.clone();
+        spec.foreshortening = foreshortening;
+        spec
+    }
+
     /// The same spec with another tip-load preset.
     pub fn with_tip_loads(&self, preset: TipLoadPreset) -> Spec {
         let mut spec = self.clone();
@@ -638,6 +691,7 @@ impl Spec {
         let _ = writeln!(out, "name = {:?}", self.name);
         let _ = writeln!(out, "modes_per_link = {}", self.modes_per_link);
         let _ = writeln!(out, "tip_loads = \"{}\"", self.tip_loads.as_str());
+        let _ = writeln!(out, "foreshortening = {}", self.foreshortening);
         for link in &self.links {
             let _ = writeln!(out, "\n[[link]]");
             let _ = writeln!(out, "rho = {}", toml_float(link.rho));
@@ -712,6 +766,7 @@ mod tests {
         assert_eq!(spec.tip_loads, TipLoadPreset::Physical);
         assert_eq!(spec.gravity, GravitySpec::default());
         assert_eq!(spec.gravity.vector(), [0.0, 0.0]);
+        assert!(!spec.foreshortening);
     }
 
     #[test]
@@ -779,6 +834,9 @@ mod tests {
                 acceleration: 9.81,
                 direction: [0.6, -0.8],
             })
+            .unwrap()
+            .with_foreshortening(true)
+            .with_damping(DampingSpec::KelvinVoigt(2e-3))
             .unwrap();
         assert_eq!(Spec::from_toml_str(&spec.to_toml()).unwrap(), spec);
     }

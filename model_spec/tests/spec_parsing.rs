@@ -470,14 +470,93 @@ fn damping_table_needs_exactly_one_of_its_two_keys() {
     );
     assert_eq!(
         spec_error(&both),
-        "damping: give exactly one of `sqrt_stiffness_factor` and `ratio`, \
+        "damping: give exactly one of `sqrt_stiffness_factor`, `ratio` and `kelvin_voigt`, \
          got both (sqrt_stiffness_factor = 0.1, ratio = 0.05)"
+    );
+    let with_kelvin_voigt = edited(
+        PAPER,
+        "sqrt_stiffness_factor",
+        0,
+        "kelvin_voigt = 0.002\nratio = 0.05",
+    );
+    assert_eq!(
+        spec_error(&with_kelvin_voigt),
+        "damping: give exactly one of `sqrt_stiffness_factor`, `ratio` and `kelvin_voigt`, \
+         got both (ratio = 0.05, kelvin_voigt = 0.002)"
+    );
+    let all = edited(
+        PAPER,
+        "sqrt_stiffness_factor",
+        0,
+        "sqrt_stiffness_factor = 0.1\nratio = 0.05\nkelvin_voigt = 0.002",
+    );
+    assert_eq!(
+        spec_error(&all),
+        "damping: give exactly one of `sqrt_stiffness_factor`, `ratio` and `kelvin_voigt`, \
+         got all three (sqrt_stiffness_factor = 0.1, ratio = 0.05, kelvin_voigt = 0.002)"
     );
     let neither = edited(PAPER, "sqrt_stiffness_factor", 0, "");
     assert_eq!(
         spec_error(&neither),
-        "damping: give exactly one of `sqrt_stiffness_factor` and `ratio`, got neither"
+        "damping: give exactly one of `sqrt_stiffness_factor`, `ratio` and `kelvin_voigt`, \
+         got neither"
     );
+}
+
+#[test]
+fn kelvin_voigt_damping_is_the_third_alternative() {
+    let text = edited(PAPER, "sqrt_stiffness_factor", 0, "kelvin_voigt = 0.002");
+    let spec = Spec::from_toml_str(&text).unwrap();
+    assert_eq!(spec.damping, model_spec::DampingSpec::KelvinVoigt(0.002));
+    assert_eq!(Spec::from_toml_str(&spec.to_toml()).unwrap(), spec);
+    // `D = β K`: every modal damping is β times its stiffness.
+    let model = model_spec::ModalModel::new(&spec).unwrap();
+    for constants in &model.constants {
+        for (j, &damping) in constants.damping.iter().enumerate() {
+            assert_eq!(damping, 0.002 * constants.stiffness[j][j]);
+        }
+    }
+}
+
+#[test]
+fn kelvin_voigt_damping_must_be_finite_and_non_negative() {
+    let negative = edited(PAPER, "sqrt_stiffness_factor", 0, "kelvin_voigt = -0.002");
+    assert_eq!(
+        spec_error(&negative),
+        "damping.kelvin_voigt: must be >= 0, got -0.002"
+    );
+    for literal in ["nan", "inf", "-inf"] {
+        let text = edited(
+            PAPER,
+            "sqrt_stiffness_factor",
+            0,
+            &format!("kelvin_voigt = {literal}"),
+        );
+        assert_eq!(
+            spec_error(&text),
+            format!(
+                "damping.kelvin_voigt: must be a finite number, got {}",
+                literal.replace("nan", "NaN")
+            )
+        );
+    }
+}
+
+#[test]
+fn foreshortening_is_off_by_default_and_a_boolean() {
+    assert!(!Spec::from_toml_str(PAPER).unwrap().foreshortening);
+    let on = edited(PAPER, "foreshortening", 0, "foreshortening = true");
+    let spec = Spec::from_toml_str(&on).unwrap();
+    assert!(spec.foreshortening);
+    assert_eq!(spec, Spec::paper().with_foreshortening(true));
+    assert_eq!(Spec::from_toml_str(&spec.to_toml()).unwrap(), spec);
+    let absent = edited(PAPER, "foreshortening", 0, "");
+    assert_eq!(Spec::from_toml_str(&absent).unwrap(), Spec::paper());
+    // Not a boolean: toml's message names the key, with line and column.
+    let wrong = edited(PAPER, "foreshortening", 0, "foreshortening = 1");
+    let message = spec_error(&wrong);
+    assert!(message.contains("foreshortening"), "{message}");
+    assert!(message.contains("line "), "{message}");
 }
 
 #[test]
