@@ -110,9 +110,9 @@ impl ForeshorteningConstants {
                     for (l, &phi_l) in phi.iter().enumerate() {
                         constants.modal_moment[l][j][k] += rho_w * phi_l * value;
                     }
-                    for l in 0..n {
-                        for m in 0..n {
-                            constants.product[j][k][l][m] += rho_w * value * psi[l][m];
+                    for (row, psi_row) in constants.product[j][k].iter_mut().zip(&psi) {
+                        for (entry, &other) in row.iter_mut().zip(psi_row) {
+                            *entry += rho_w * value * other;
                         }
                     }
                 }

@@ -3,7 +3,8 @@
 //! round-off: `M`, `f`, `g`, `T`, `U`, tip positions, tip accelerations and link normals at
 //! 1000 seeded random states (and `T` is `½ Q̇ᵀ M Q̇` for either model's `M`, the kinetic
 //! energy a run records) for every mode count, every tip-load preset and payloads 0 and
-//! 0.1 kg.
+//! 0.1 kg; the same for the foreshortened kinematics (`generated::modesN_foreshortened` against
+//! the numeric model with `spec.foreshortening`, MODEL.md "Foreshortening").
 //!
 //! Norm: for each quantity at each state, `‖generated − numeric‖_F / ‖numeric‖_F` (Frobenius,
 //! i.e. Euclidean over all entries; absolute value for the scalar energies). The worst value
@@ -13,11 +14,12 @@ mod common;
 use common::SplitMix64;
 use model_spec::{ModalModel, Spec, TipLoadPreset};
 use validate::model::generated::{
-    supported_modes_text, BackendError, GeneratedModes2, GeneratedModes3, SUPPORTED_MODES_PER_LINK,
+    supported_modes_text, BackendError, GeneratedModes2, GeneratedModes3,
+    FORESHORTENED_MODES_PER_LINK, SUPPORTED_MODES_PER_LINK,
 };
 use validate::model::numeric::NumericModel;
 use validate::model::{half_quadratic_form, Dynamics};
-use validate::with_model;
+use validate::{with_foreshortened_model, with_model};
 
 /// Largest accepted relative difference per quantity and state.
 const TOLERANCE: f64 = 1e-10;
@@ -167,6 +169,59 @@ fn generated_closed_form_agrees_with_numeric_energy_model_at_random_states() {
         .map(|(name, value)| format!("{name} {value:.1e}"))
         .collect();
     eprintln!("worst over all configurations: {}", summary.join(", "));
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn foreshortened_closed_form_agrees_with_numeric_energy_model_at_random_states() {
+    let mut failures = Vec::new();
+    let mut overall = [0.0_f64; QUANTITIES.len()];
+    for modes in FORESHORTENED_MODES_PER_LINK {
+        for preset in TipLoadPreset::ALL {
+            for payload in [0.0, 0.1] {
+                let spec = Spec::paper()
+                    .with_modes_per_link(modes)
+                    .and_then(|spec| spec.with_payload_mass(payload))
+                    .expect("the paper's spec accepts the generated mode counts and payloads up to 0.1 kg")
+                    .with_tip_loads(preset)
+                    .with_foreshortening(true);
+                let model = ModalModel::new(&spec).expect("the paper's spec has mode shapes");
+                let seed = 0xf0e5_0000 + 10 * modes as u64 + u64::from(payload > 0.0);
+                let worst = with_foreshortened_model!(&model, DOF, |generated, _matrices| {
+                    let numeric = NumericModel::<DOF>::new(&model).expect("DOF fits the model");
+                    assert!(numeric.foreshortening());
+                    compare::<DOF>(&generated, &numeric, seed)
+                })
+                .expect("every count of FORESHORTENED_MODES_PER_LINK has generated code");
+                let label =
+                    format!("foreshortened, {modes} mode(s), {preset:?}, payload {payload} kg");
+                let summary: Vec<String> = QUANTITIES
+                    .iter()
+                    .zip(&worst.values)
+                    .map(|(name, value)| format!("{name} {value:.1e}"))
+                    .collect();
+                eprintln!("{label}: {}", summary.join(", "));
+                for (index, value) in worst.values.iter().enumerate() {
+                    overall[index] = overall[index].max(*value);
+                    if *value > TOLERANCE {
+                        failures.push(format!(
+                            "{label}: {} differs by {value:e}",
+                            QUANTITIES[index]
+                        ));
+                    }
+                }
+            }
+        }
+    }
+    let summary: Vec<String> = QUANTITIES
+        .iter()
+        .zip(&overall)
+        .map(|(name, value)| format!("{name} {value:.1e}"))
+        .collect();
+    eprintln!(
+        "foreshortened, worst over all configurations: {}",
+        summary.join(", ")
+    );
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 

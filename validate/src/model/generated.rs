@@ -77,6 +77,18 @@ pub enum BackendError {
         /// `spec.modes_per_link`.
         expected: usize,
     },
+    /// The generated module's kinematics are not the model's: `spec.foreshortening` picks the
+    /// foreshortened modules (`generated::modesN_foreshortened`, [`with_foreshortened_model!`])
+    /// or the paper's (`generated::modesN`, [`with_model!`]).
+    #[error(
+        "the model's spec has foreshortening = {foreshortening}, but the backend was generated \
+         for foreshortening = {}",
+        !.foreshortening
+    )]
+    KinematicsMismatch {
+        /// `spec.foreshortening` of the model.
+        foreshortening: bool,
+    },
     /// The numeric quadrature needs at least one point.
     #[error("the quadrature needs at least one point per link, got {points}")]
     TooFewQuadraturePoints {
@@ -230,6 +242,9 @@ pub trait GeneratedParams {
 /// Writes the [`Dynamics`] wrapper of one generated module.
 macro_rules! generated_backend {
     ($name:ident, $module:ident, $modes:literal) => {
+        generated_backend!($name, $module, $modes, false);
+    };
+    ($name:ident, $module:ident, $modes:literal, $foreshortened:literal) => {
         impl GeneratedParams for generated::$module::Params {
             type Backend = $name;
         }
@@ -253,9 +268,15 @@ macro_rules! generated_backend {
             ///
             /// # Errors
             /// [`BackendError::DofMismatch`] if `model.spec.modes_per_link` is not this
-            /// module's.
+            /// module's, [`BackendError::KinematicsMismatch`] if `model.spec.foreshortening`
+            /// is not.
             pub fn new(model: &ModalModel) -> Result<Self, BackendError> {
                 check_dof(model.spec.modes_per_link, Self::DOF)?;
+                if model.spec.foreshortening != $foreshortened {
+                    return Err(BackendError::KinematicsMismatch {
+                        foreshortening: model.spec.foreshortening,
+                    });
+                }
                 let params = generated::$module::Params::from_source(model);
                 Ok(Self {
                     has_gravity: params.gx != 0.0 || params.gy != 0.0,
@@ -516,6 +537,46 @@ macro_rules! generated_backend {
 generated_backend!(GeneratedModes1, modes1, 1);
 generated_backend!(GeneratedModes2, modes2, 2);
 generated_backend!(GeneratedModes3, modes3, 3);
+generated_backend!(GeneratedModes1Foreshortened, modes1_foreshortened, 1, true);
+generated_backend!(GeneratedModes2Foreshortened, modes2_foreshortened, 2, true);
+
+/// Modes per link for which a generated module of the foreshortened kinematics exists
+/// (`generated::FORESHORTENED_MODULES`).
+pub const FORESHORTENED_MODES_PER_LINK: [usize; generated::FORESHORTENED_MODULES.len()] =
+    generated::FORESHORTENED_MODULES;
+
+/// [`with_model!`] for a model with `spec.foreshortening = true`: the same bindings, with the
+/// backend of `generated::modesN_foreshortened` picked by
+/// `generated::with_foreshortened_module!`;
+/// [`BackendError::UnsupportedModesPerLink`] unless [`FORESHORTENED_MODES_PER_LINK`] has the
+/// model's modes per link, [`BackendError::KinematicsMismatch`] for a model without
+/// foreshortening.
+#[macro_export]
+macro_rules! with_foreshortened_model {
+    ($model:expr, $dof:ident, |$dynamics:ident, $matrices:ident| $body:expr) => {{
+        let modal_model = $model;
+        let modes_per_link = modal_model.spec.modes_per_link;
+        $crate::model::generated::generated::with_foreshortened_module!(modes_per_link, module => {
+            #[allow(non_upper_case_globals, reason = "the caller names the constant")]
+            const $dof: usize = module::DOF;
+            match (
+                <module::Params as $crate::model::generated::GeneratedParams>::Backend::new(modal_model),
+                $crate::model::ModelMatrices::<$dof>::from_modal(modal_model),
+            ) {
+                (::core::result::Result::Ok($dynamics), ::core::result::Result::Ok($matrices)) => {
+                    ::core::result::Result::Ok($body)
+                }
+                (::core::result::Result::Err(error), _)
+                | (_, ::core::result::Result::Err(error)) => ::core::result::Result::Err(error),
+            }
+        })
+        .unwrap_or_else(|| {
+            ::core::result::Result::Err($crate::model::generated::BackendError::UnsupportedModesPerLink {
+                modes_per_link,
+            })
+        })
+    }};
+}
 
 /// Runs an expression with the generated backend and the constant matrices that fit a modal
 /// model's `modes_per_link`, picked at run time by `generated::with_module!`; the expression

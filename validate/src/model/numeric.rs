@@ -11,6 +11,12 @@
 //! link, from the kinematics, rather than the symbolic expansion into modal constants. So an
 //! agreement to round-off checks the derivation, the code generator and the modal constants
 //! together.
+//!
+//! With the model's `spec.foreshortening` it uses the foreshortened kinematics (MODEL.md
+//! "Foreshortening"): a point of link i lies at `x + u_i(x)` along the link with
+//! `u_i(x) = −½ ∫₀ˣ v_i'(ξ)² dξ`, integrated here at every node by the Gauss–Legendre rule
+//! on `[0, x]` (none of `model_spec`'s foreshortening constants is used), and `E_1` is the
+//! rotation by the tip slope to second order.
 
 use model_spec::{gauss_legendre, ModalModel};
 use nalgebra::SVector;
@@ -47,6 +53,13 @@ struct LinkSamples {
     tip_deflection: Vec<f64>,
     /// `φ_j'(l_i)`, 1/m.
     tip_slope: Vec<f64>,
+    /// `∫₀^{x_k} φ_j' φ_l' dξ` by the Gauss–Legendre rule on `[0, x_k]`, indexed `[k][j][l]`,
+    /// 1/m: `v'(ξ)² = Σ_jl q_j q_l φ_j'(ξ) φ_l'(ξ)`, so `∫₀^{x_k} v'² = Σ_jl q_j q_l` times
+    /// this, the rule's sum taken before the coordinates multiply it. Empty unless the
+    /// kinematics are foreshortened.
+    slope_products: Vec<Vec<Vec<f64>>>,
+    /// The same on `[0, l_i]`, `[j][l]`.
+    tip_slope_products: Vec<Vec<f64>>,
 }
 
 /// The pose of the arm (MODEL.md kinematics) in any scalar type.
@@ -82,6 +95,8 @@ pub struct NumericModel<const DOF: usize> {
     gravity: [f64; 2],
     /// Modes per link `n`, `DOF = 2 + 2 n`.
     modes_per_link: usize,
+    /// Whether the kinematics are foreshortened (`spec.foreshortening`).
+    foreshortening: bool,
 }
 
 impl<const DOF: usize> NumericModel<DOF> {
@@ -133,6 +148,28 @@ impl<const DOF: usize> NumericModel<DOF> {
                 .iter()
                 .map(|mode| mode.derivatives(spec.length))
                 .collect();
+            // `∫₀ˣ φ_j' φ_l' dξ` by the rule mapped onto `[0, x]`.
+            let slope_products_to = |end: f64| -> Vec<Vec<f64>> {
+                let mut products = vec![vec![0.0; modes.len()]; modes.len()];
+                for (&s, &w) in unit_nodes.iter().zip(&unit_weights) {
+                    let xi = 0.5 * end * (s + 1.0);
+                    let slopes: Vec<f64> = modes.iter().map(|mode| mode.dphi(xi)).collect();
+                    for (row, &a) in products.iter_mut().zip(&slopes) {
+                        for (entry, &b) in row.iter_mut().zip(&slopes) {
+                            *entry += 0.5 * end * w * a * b;
+                        }
+                    }
+                }
+                products
+            };
+            let (slope_products, tip_slope_products) = if model.spec.foreshortening {
+                (
+                    nodes.iter().map(|&x| slope_products_to(x)).collect(),
+                    slope_products_to(spec.length),
+                )
+            } else {
+                (Vec::new(), Vec::new())
+            };
             Ok(LinkSamples {
                 density: spec.rho,
                 bending_stiffness: spec.ei,
@@ -149,6 +186,8 @@ impl<const DOF: usize> NumericModel<DOF> {
                 weights,
                 tip_deflection: tip.iter().map(|d| d[0]).collect(),
                 tip_slope: tip.iter().map(|d| d[1]).collect(),
+                slope_products,
+                tip_slope_products,
             })
         };
         Ok(Self {
@@ -159,6 +198,7 @@ impl<const DOF: usize> NumericModel<DOF> {
             payload_inertia: model.spec.payload.inertia,
             gravity: model.spec.gravity.vector(),
             modes_per_link,
+            foreshortening: model.spec.foreshortening,
         })
     }
 
@@ -170,6 +210,24 @@ impl<const DOF: usize> NumericModel<DOF> {
     /// Gauss–Legendre points per link.
     pub fn quadrature_points(&self) -> usize {
         self.links[0].nodes.len()
+    }
+
+    /// Whether the kinematics are foreshortened.
+    pub fn foreshortening(&self) -> bool {
+        self.foreshortening
+    }
+
+    /// The axial shortening `u = −½ ∫ v'² = −½ Σ_jl q_j q_l P_jl` of a link with modal
+    /// coordinates `modal`, from its slope products `P` (zero for the paper's kinematics,
+    /// whose `P` is empty).
+    fn shortening<S: DualNum<f64> + Copy>(modal: &[S], products: &[Vec<f64>]) -> S {
+        let mut squared_slope = S::from(0.0);
+        for (row, &qj) in products.iter().zip(modal) {
+            for (&p, &ql) in row.iter().zip(modal) {
+                squared_slope += qj * ql * p;
+            }
+        }
+        squared_slope * -0.5
     }
 
     /// Modal coordinates `q_i1 … q_in` of link `link` inside `Q`.
@@ -198,11 +256,24 @@ impl<const DOF: usize> NumericModel<DOF> {
             tip_value(1, &self.links[1].tip_slope),
         ];
         let frame1 = rotation(coordinates[0]);
-        // E_1: the paper's linearised rotation by the tip slope of link 1.
-        let tip_rotation1 = [[one, -slope[0]], [slope[0], one]];
+        // E_1: the paper's linearised rotation by the tip slope of link 1, or the rotation to
+        // second order with foreshortening.
+        let cosine = if self.foreshortening {
+            one - slope[0] * slope[0] * 0.5
+        } else {
+            one
+        };
+        let tip_rotation1 = [[cosine, -slope[0]], [slope[0], cosine]];
         let frame2 = mat_mul(&mat_mul(&frame1, &tip_rotation1), &rotation(coordinates[1]));
-        let p2 = mat_vec(&frame1, &[S::from(self.links[0].length), deflection[0]]);
-        let link2_tip = mat_vec(&frame2, &[S::from(self.links[1].length), deflection[1]]);
+        // The tips' axial positions `l_i + u_i(l_i)` (`u_i = 0` without foreshortening).
+        let tip_axial: [S; 2] = std::array::from_fn(|link| {
+            Self::shortening(
+                self.modal(coordinates, link),
+                &self.links[link].tip_slope_products,
+            ) + self.links[link].length
+        });
+        let p2 = mat_vec(&frame1, &[tip_axial[0], deflection[0]]);
+        let link2_tip = mat_vec(&frame2, &[tip_axial[1], deflection[1]]);
         let p3 = [p2[0] + link2_tip[0], p2[1] + link2_tip[1]];
         let hub2_angle = coordinates[0] + slope[0] + coordinates[1];
         ArmPose {
@@ -215,8 +286,8 @@ impl<const DOF: usize> NumericModel<DOF> {
     }
 
     /// `Σ_k w_k f(r_i(x_k))`, the quadrature over link `link` of a function `f` of its points
-    /// `r_i(x) = p_i + T_i [x, v_i(x)]`, `v_i(x) = Σ_j φ_ij(x) q_ij`, in the `pose` of
-    /// `coordinates` (the energies' link integrals).
+    /// `r_i(x) = p_i + T_i [x + u_i(x), v_i(x)]`, `v_i(x) = Σ_j φ_ij(x) q_ij` (`u_i = 0`
+    /// without foreshortening), in the `pose` of `coordinates` (the energies' link integrals).
     fn link_quadrature<T: DualNum<f64> + Copy, R: DualNum<f64> + Copy>(
         &self,
         pose: &ArmPose<T>,
@@ -229,15 +300,29 @@ impl<const DOF: usize> NumericModel<DOF> {
         let frame = &pose.frames[link];
         let origin = &pose.origins[link];
         let mut integral = R::from(0.0);
-        for ((&x, &weight), phi) in samples.nodes.iter().zip(&samples.weights).zip(&samples.phi) {
+        for (node, ((&x, &weight), phi)) in samples
+            .nodes
+            .iter()
+            .zip(&samples.weights)
+            .zip(&samples.phi)
+            .enumerate()
+        {
             let deflection = modal
                 .iter()
                 .zip(phi)
                 .fold(T::from(0.0), |sum, (&q, &phi)| sum + q * phi);
-            let point = [
-                origin[0] + frame[0][0] * x + frame[0][1] * deflection,
-                origin[1] + frame[1][0] * x + frame[1][1] * deflection,
-            ];
+            let point = if self.foreshortening {
+                let axial = Self::shortening(modal, &samples.slope_products[node]) + x;
+                [
+                    origin[0] + frame[0][0] * axial + frame[0][1] * deflection,
+                    origin[1] + frame[1][0] * axial + frame[1][1] * deflection,
+                ]
+            } else {
+                [
+                    origin[0] + frame[0][0] * x + frame[0][1] * deflection,
+                    origin[1] + frame[1][0] * x + frame[1][1] * deflection,
+                ]
+            };
             integral += integrand(&point) * weight;
         }
         integral

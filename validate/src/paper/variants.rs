@@ -360,6 +360,7 @@ pub fn damping_label(damping: DampingSpec) -> String {
     match damping {
         DampingSpec::SqrtStiffnessFactor(c) => format!("d = {c} √K"),
         DampingSpec::Ratio(ratio) => format!("ζ = {ratio}"),
+        DampingSpec::KelvinVoigt(beta) => format!("D = {beta} s · K"),
     }
 }
 

@@ -1,0 +1,217 @@
+//! The foreshortened kinematics (MODEL.md "Foreshortening") behind `Dynamics`: without damping
+//! or torque the arm conserves `T + U` from a deflected state, with an RK4 drift that shrinks
+//! at fourth order in `h`; at `q = 0` (the rigid arm) and in the rigid terms `f` it is the
+//! paper's model to round-off, and its `M` departs from the paper's at first order in `q`
+//! (its joint block at second order); the backends
+//! refuse a model of the other kinematics. (Generated = numeric at random states is in
+//! `cross_check.rs`.)
+
+mod common;
+use common::SplitMix64;
+
+use model_spec::{DampingSpec, ModalModel, Spec, TipLoadPreset, Torque};
+use validate::model::generated::{
+    BackendError, GeneratedModes2, GeneratedModes2Foreshortened, FORESHORTENED_MODES_PER_LINK,
+};
+use validate::model::Dynamics;
+use validate::simulate::{simulate, SimulationOptions};
+use validate::{with_foreshortened_model, with_model};
+
+/// The paper's spec with `modes` modes per link, the given preset and payload, both
+/// kinematics.
+fn models(modes: usize, preset: TipLoadPreset, payload: f64) -> (ModalModel, ModalModel) {
+    let spec = Spec::paper()
+        .with_modes_per_link(modes)
+        .and_then(|spec| spec.with_payload_mass(payload))
+        .expect("a valid spec")
+        .with_tip_loads(preset);
+    (
+        ModalModel::new(&spec).expect("mode shapes"),
+        ModalModel::new(&spec.with_foreshortening(true)).expect("mode shapes"),
+    )
+}
+
+/// `‖a − b‖ / ‖b‖`.
+fn relative(a: &[f64], b: &[f64]) -> f64 {
+    let difference: f64 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum();
+    let norm: f64 = b.iter().map(|y| y * y).sum();
+    (difference / norm).sqrt()
+}
+
+/// The largest `|E(t) − E(0)|` of a free, undamped run of `model` over 0.5 s from the
+/// deflected state `q0` at rest, with step `step`, and `E(0)`.
+fn energy_drift(model: &ModalModel, step: f64) -> (f64, f64) {
+    with_foreshortened_model!(model, DOF, |arm, matrices| {
+        let mut q0 = [0.0; DOF];
+        let n = (DOF - 2) / 2;
+        // Both links bent in their first mode, with a little of every other.
+        for link in 0..2 {
+            for mode in 0..n {
+                q0[2 + link * n + mode] = if mode == 0 { 0.02 } else { 2e-3 };
+            }
+        }
+        let qd0 = std::array::from_fn(|k| if k < 2 { 1.0 } else { 0.0 });
+        let options = SimulationOptions::new(step, 0.5);
+        let run = simulate(&arm, &matrices, &Torque::Zero, q0, qd0, &options)
+            .expect("the free run succeeds");
+        let start = run.energy[0];
+        let drift = run
+            .energy
+            .iter()
+            .fold(0.0_f64, |worst, e| worst.max((e - start).abs()));
+        (drift, start)
+    })
+    .expect("a foreshortened module for the model")
+}
+
+#[test]
+fn free_undamped_arm_conserves_energy_with_fourth_order_drift() {
+    let spec = Spec::paper()
+        .with_damping(DampingSpec::SqrtStiffnessFactor(0.0))
+        .expect("no damping is valid")
+        .with_foreshortening(true);
+    let model = ModalModel::new(&spec).expect("mode shapes");
+    let (coarse, energy) = energy_drift(&model, 2.5e-4);
+    let (fine, _) = energy_drift(&model, 1.25e-4);
+    let order = (coarse / fine).log2();
+    eprintln!(
+        "foreshortened, 2 modes: energy drift over 0.5 s {coarse:.3e} J at h = 0.25 ms, \
+         {fine:.3e} J at h = 0.125 ms (of E = {energy:.4e} J); observed order {order:.2}"
+    );
+    assert!(coarse < 1e-7 * energy, "drift {coarse:e} J of {energy:e} J");
+    assert!(order > 3.5, "the drift shrinks at order {order:.2}, not 4");
+}
+
+#[test]
+fn rigid_arm_and_rigid_terms_are_the_papers() {
+    let mut rng = SplitMix64(0xf0e5_0001);
+    let mut worst = [0.0_f64; 4];
+    for modes in FORESHORTENED_MODES_PER_LINK {
+        for preset in TipLoadPreset::ALL {
+            let (paper, foreshortened) = models(modes, preset, 0.1);
+            let papers = with_model!(&paper, DOF, |arm, _matrices| {
+                with_foreshortened_model!(&foreshortened, FORESHORTENED_DOF, |other, _m| {
+                    assert_eq!(DOF, FORESHORTENED_DOF);
+                    let mut worst = [0.0_f64; 4];
+                    for _ in 0..200 {
+                        let mut q: [f64; DOF] = std::array::from_fn(|k| {
+                            rng.symmetric(if k < 2 { std::f64::consts::PI } else { 0.05 })
+                        });
+                        let qd: [f64; DOF] = std::array::from_fn(|_| rng.symmetric(5.0));
+                        let qd: [f64; FORESHORTENED_DOF] = std::array::from_fn(|k| qd[k]);
+                        let as_other = |v: &[f64; DOF]| -> [f64; FORESHORTENED_DOF] {
+                            std::array::from_fn(|k| v[k])
+                        };
+                        // f depends on θ, θ̇ alone: the same at any q.
+                        let (rigid, _) =
+                            arm.rigid_and_coupling_terms(&q, &std::array::from_fn(|k| qd[k]));
+                        let (other_rigid, _) = other.rigid_and_coupling_terms(&as_other(&q), &qd);
+                        worst[0] = worst[0].max(relative(&other_rigid, &rigid));
+                        // At q = 0 the links are straight: u = 0, E_1 = I, u̇ = 0.
+                        for value in q.iter_mut().skip(2) {
+                            *value = 0.0;
+                        }
+                        let mass = arm.mass_matrix(&q);
+                        let other_mass = other.mass_matrix(&as_other(&q));
+                        worst[1] =
+                            worst[1].max(relative(other_mass.as_flattened(), mass.as_flattened()));
+                        let positions = arm.tip_positions(&q);
+                        let other_positions = other.tip_positions(&as_other(&q));
+                        worst[2] = worst[2].max(relative(
+                            other_positions.as_flattened(),
+                            positions.as_flattened(),
+                        ));
+                        let energy = arm.kinetic_energy(&q, &std::array::from_fn(|k| qd[k]));
+                        let other_energy = other.kinetic_energy(&as_other(&q), &qd);
+                        worst[3] = worst[3].max((other_energy - energy).abs() / energy);
+                    }
+                    worst
+                })
+            })
+            .and_then(|inner| inner)
+            .expect("both modules exist");
+            for (w, p) in worst.iter_mut().zip(papers) {
+                *w = w.max(p);
+            }
+        }
+    }
+    eprintln!(
+        "foreshortened against the paper's: f {:.1e}, M(q = 0) {:.1e}, p(q = 0) {:.1e}, \
+         T(q = 0) {:.1e}",
+        worst[0], worst[1], worst[2], worst[3]
+    );
+    for value in worst {
+        assert!(value < 1e-13, "{worst:?}");
+    }
+}
+
+#[test]
+fn mass_matrix_departs_from_the_papers_at_the_order_the_kinematics_say() {
+    // The points move by `u = O(q²)` and `E_1` by `O(s²)`, so the joint block `M_θθ` (from
+    // `∂r/∂θ`) departs at second order; the axial velocity `u̇ = −Σ q_j q̇_k Ψ_jk` is first
+    // order in `q` and meets the rigid motion in the rows and columns of `q`, so the whole `M`
+    // departs at first order.
+    let (paper, foreshortened) = models(2, TipLoadPreset::Physical, 0.1);
+    let arm = GeneratedModes2::new(&paper).expect("2 modes");
+    let other = GeneratedModes2Foreshortened::new(&foreshortened).expect("2 modes");
+    let state = |scale: f64| {
+        [
+            0.3,
+            -0.7,
+            0.02 * scale,
+            -3e-3 * scale,
+            -0.015 * scale,
+            2e-3 * scale,
+        ]
+    };
+    let joints = |m: &[[f64; 6]; 6]| [m[0][0], m[0][1], m[1][0], m[1][1]];
+    let differences = |scale: f64| {
+        let q = state(scale);
+        let (mass, other_mass) = (arm.mass_matrix(&q), other.mass_matrix(&q));
+        (
+            relative(other_mass.as_flattened(), mass.as_flattened()),
+            relative(&joints(&other_mass), &joints(&mass)),
+        )
+    };
+    let ((whole, joint), (whole_half, joint_half)) = (differences(1.0), differences(0.5));
+    let (whole_order, joint_order) = ((whole / whole_half).log2(), (joint / joint_half).log2());
+    eprintln!(
+        "‖ΔM‖/‖M‖: {whole:.3e} at q, {whole_half:.3e} at q/2 (order {whole_order:.3}); \
+         joint block {joint:.3e}, {joint_half:.3e} (order {joint_order:.3})"
+    );
+    assert!(whole > 1e-6, "foreshortening changes M: {whole:e}");
+    assert!((whole_order - 1.0).abs() < 0.1, "order {whole_order}");
+    assert!(
+        (joint_order - 2.0).abs() < 0.1,
+        "joint block order {joint_order}"
+    );
+}
+
+#[test]
+fn backends_refuse_a_model_of_the_other_kinematics() {
+    let (paper, foreshortened) = models(2, TipLoadPreset::Physical, 0.0);
+    assert_eq!(
+        GeneratedModes2::new(&foreshortened).map(|_| ()),
+        Err(BackendError::KinematicsMismatch {
+            foreshortening: true
+        })
+    );
+    assert_eq!(
+        GeneratedModes2Foreshortened::new(&paper).map(|_| ()),
+        Err(BackendError::KinematicsMismatch {
+            foreshortening: false
+        })
+    );
+    let message = with_model!(&foreshortened, DOF, |_arm, _matrices| DOF)
+        .expect_err("the paper's modules refuse foreshortening")
+        .to_string();
+    assert_eq!(
+        message,
+        "the model's spec has foreshortening = true, but the backend was generated for \
+         foreshortening = false"
+    );
+    assert_eq!(
+        with_foreshortened_model!(&foreshortened, DOF, |_arm, _matrices| DOF),
+        Ok(6)
+    );
+}
