@@ -94,6 +94,9 @@ pub trait BackendOfModule {
 /// Writes the [`Dynamics`] wrapper of one generated module.
 macro_rules! generated_backend {
     ($name:ident, $module:ident, $modes:literal) => {
+        generated_backend!($name, $module, $modes, false);
+    };
+    ($name:ident, $module:ident, $modes:literal, $foreshortened:literal) => {
         impl BackendOfModule for generated::$module::Params {
             type Backend = $name;
         }
@@ -117,9 +120,15 @@ macro_rules! generated_backend {
             ///
             /// # Errors
             /// [`BackendError::DofMismatch`] if `model.spec.modes_per_link` is not this
-            /// module's.
+            /// module's, [`BackendError::KinematicsMismatch`] if `model.spec.foreshortening`
+            /// is not.
             pub fn new(model: &ModalModel) -> Result<Self, BackendError> {
                 check_dof(model.spec.modes_per_link, Self::DOF)?;
+                if model.spec.foreshortening != $foreshortened {
+                    return Err(BackendError::KinematicsMismatch {
+                        foreshortening: model.spec.foreshortening,
+                    });
+                }
                 let params = generated::$module::Params::from_source(model);
                 Ok(Self {
                     has_gravity: params.gx != 0.0 || params.gy != 0.0,
@@ -395,6 +404,8 @@ macro_rules! generated_backend {
 generated_backend!(GeneratedModes1, modes1, 1);
 generated_backend!(GeneratedModes2, modes2, 2);
 generated_backend!(GeneratedModes3, modes3, 3);
+generated_backend!(GeneratedModes1Foreshortened, modes1_foreshortened, 1, true);
+generated_backend!(GeneratedModes2Foreshortened, modes2_foreshortened, 2, true);
 
 #[cfg(test)]
 mod tests {

@@ -6,7 +6,10 @@
 
 pub mod backend;
 
-pub use backend::{BackendOfModule, GeneratedModes1, GeneratedModes2, GeneratedModes3};
+pub use backend::{
+    BackendOfModule, GeneratedModes1, GeneratedModes1Foreshortened, GeneratedModes2,
+    GeneratedModes2Foreshortened, GeneratedModes3,
+};
 
 use model_spec::ModalModel;
 
@@ -18,6 +21,11 @@ pub use generated;
 
 /// Modes per link for which a generated closed-form module exists (`generated::MODULES`).
 pub const SUPPORTED_MODES_PER_LINK: [usize; generated::MODULES.len()] = generated::MODULES;
+
+/// Modes per link for which a generated module of the foreshortened kinematics exists
+/// (`generated::FORESHORTENED_MODULES`).
+pub const FORESHORTENED_MODES_PER_LINK: [usize; generated::FORESHORTENED_MODULES.len()] =
+    generated::FORESHORTENED_MODULES;
 
 /// [`SUPPORTED_MODES_PER_LINK`] as a person reads it in a message or a help text:
 /// `1, 2 or 3`.
@@ -60,6 +68,29 @@ pub enum BackendError {
     UnsupportedModesPerLink {
         /// The requested `spec.modes_per_link`.
         modes_per_link: usize,
+    },
+    /// No generated module of the foreshortened kinematics exists for this number of modes
+    /// per link.
+    #[error(
+        "no generated closed-form module of the foreshortened kinematics for {modes_per_link} \
+         modes per link (with `foreshortening = true`, `modes_per_link` must be {})",
+        or_list(&FORESHORTENED_MODES_PER_LINK)
+    )]
+    UnsupportedForeshortenedModesPerLink {
+        /// The requested `spec.modes_per_link`.
+        modes_per_link: usize,
+    },
+    /// The generated module's kinematics are not the model's: `spec.foreshortening` picks the
+    /// foreshortened modules (`generated::modesN_foreshortened`) or the paper's
+    /// (`generated::modesN`).
+    #[error(
+        "the model's spec has foreshortening = {foreshortening}, but the backend was generated \
+         for foreshortening = {}",
+        !.foreshortening
+    )]
+    KinematicsMismatch {
+        /// `spec.foreshortening` of the model.
+        foreshortening: bool,
     },
     /// A link of the modal model carries a different number of modes (or modal constants)
     /// than `spec.modes_per_link` says.
@@ -150,14 +181,16 @@ pub fn generated_dof(modes_per_link: usize) -> Result<usize, BackendError> {
 }
 
 /// Runs `body` with the generated backend type that fits a modal model, picked at run time by
-/// `generated::with_module!` (the module whose structure the model has); `body` is compiled
-/// once per module. This is the one place where `validate` turns a model into a module.
+/// `generated::with_module!` or, when `spec.foreshortening` is set,
+/// `generated::with_foreshortened_module!` (the module whose structure the model has); `body`
+/// is compiled once per module. This is the one place where `validate` turns a model into a
+/// module.
 ///
 /// `with_generated!(model, |Backend, DOF| body)` binds the type `Backend` (for example
 /// [`GeneratedModes2`], which implements `Dynamics<DOF>`) and the constant `DOF` (the number
 /// of generalised coordinates). `body` is a `Result<_, E>` with `E: From<BackendError>`, and
-/// so is the whole expression: `body`, or [`BackendError::UnsupportedModesPerLink`] when no
-/// module fits.
+/// so is the whole expression: `body`, or [`BackendError::UnsupportedModesPerLink`]
+/// ([`BackendError::UnsupportedForeshortenedModesPerLink`]) when no module fits.
 ///
 /// ```
 /// use validate::model::{Arm, Dynamics};
@@ -181,18 +214,37 @@ macro_rules! with_generated {
     ($model:expr, |$backend:ident, $dof:ident| $body:expr) => {{
         let modal_model: &::model_spec::ModalModel = $model;
         let modes_per_link = modal_model.spec.modes_per_link;
-        $crate::model::generated::generated::with_module!(modes_per_link, module => {
-            #[allow(non_upper_case_globals, reason = "the caller names the constant")]
-            const $dof: usize = module::DOF;
-            #[allow(non_camel_case_types, reason = "the caller names the type")]
-            type $backend = <module::Params as $crate::model::generated::BackendOfModule>::Backend;
-            $body
-        })
-        .unwrap_or_else(|| {
-            ::core::result::Result::Err(
-                $crate::model::generated::BackendError::UnsupportedModesPerLink { modes_per_link }.into(),
-            )
-        })
+        if modal_model.spec.foreshortening {
+            $crate::model::generated::generated::with_foreshortened_module!(modes_per_link, module => {
+                #[allow(non_upper_case_globals, reason = "the caller names the constant")]
+                const $dof: usize = module::DOF;
+                #[allow(non_camel_case_types, reason = "the caller names the type")]
+                type $backend = <module::Params as $crate::model::generated::BackendOfModule>::Backend;
+                $body
+            })
+            .unwrap_or_else(|| {
+                ::core::result::Result::Err(
+                    $crate::model::generated::BackendError::UnsupportedForeshortenedModesPerLink {
+                        modes_per_link,
+                    }
+                    .into(),
+                )
+            })
+        } else {
+            $crate::model::generated::generated::with_module!(modes_per_link, module => {
+                #[allow(non_upper_case_globals, reason = "the caller names the constant")]
+                const $dof: usize = module::DOF;
+                #[allow(non_camel_case_types, reason = "the caller names the type")]
+                type $backend = <module::Params as $crate::model::generated::BackendOfModule>::Backend;
+                $body
+            })
+            .unwrap_or_else(|| {
+                ::core::result::Result::Err(
+                    $crate::model::generated::BackendError::UnsupportedModesPerLink { modes_per_link }
+                        .into(),
+                )
+            })
+        }
     }};
 }
 
