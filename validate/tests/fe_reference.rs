@@ -2,10 +2,10 @@
 //! `validate/reference/data/` (Exudyn; `validate/reference/README.md`): the paper's bang-bang
 //! at 0 and 100 g with Kelvin–Voigt bending damping `β = 1e-4 s` on both sides (`D = β K` on
 //! the modal coordinates). The bounds are the distances measured for the paper's kinematics
-//! (`docs/ACCURACY.md`, "Time domain"), so that a regression of the model shows.
+//! and for the foreshortened ones (`docs/ACCURACY.md`, "Time domain"), so that a regression
+//! of the model shows.
 
-use model_spec::{Experiment, ModalModel, Spec, TipLoadPreset};
-use validate::model::{Arm, ModelMatrices};
+use model_spec::{DampingSpec, Experiment, ModalModel, Spec, TipLoadPreset};
 use validate::simulate::{simulate, SimulationOptions};
 use validate::studies::reference::{ReferenceRun, WindowDistance};
 
@@ -21,26 +21,28 @@ fn reference(payload_grams: u32) -> ReferenceRun {
         .expect("a valid reference file")
 }
 
-/// The paper's run of the generated model (`preset`, `modes` per link, payload) with
-/// `D = β K`, against the reference over `[0, 0.3]`, `[0, 1]` and `[0, 2]` s.
-fn distances(preset: TipLoadPreset, modes: usize, payload_grams: u32) -> Vec<WindowDistance> {
+/// The paper's run of the generated model (`preset`, `modes` per link, payload, the paper's
+/// or the foreshortened kinematics) with `damping.kelvin_voigt = β`, against the reference
+/// over `[0, 0.3]`, `[0, 1]` and `[0, 2]` s.
+fn distances(
+    preset: TipLoadPreset,
+    modes: usize,
+    payload_grams: u32,
+    foreshortening: bool,
+) -> Vec<WindowDistance> {
     let spec = Spec::paper()
         .with_modes_per_link(modes)
         .and_then(|spec| spec.with_payload_mass(f64::from(payload_grams) * 1e-3))
+        .and_then(|spec| spec.with_damping(DampingSpec::KelvinVoigt(BETA)))
         .expect("a valid spec")
-        .with_tip_loads(preset);
+        .with_tip_loads(preset)
+        .with_foreshortening(foreshortening);
     let model = ModalModel::new(&spec).expect("mode shapes");
     let experiment = Experiment::paper();
     let step = if modes <= 2 { experiment.step } else { 2.5e-4 };
     let options = SimulationOptions::new(step, 2.0);
     let reference = reference(payload_grams);
     validate::with_arm!(&model, DOF, |arm| {
-        let stiffness = *arm.matrices.stiffness();
-        let damping = stiffness.map(|row| row.map(|k| BETA * k));
-        let arm = Arm::new(
-            arm.dynamics,
-            ModelMatrices::new(stiffness, damping, arm.matrices.gear_ratio),
-        );
         let run =
             simulate(&arm, &experiment.torque, [0.0; DOF], [0.0; DOF], &options).expect("the run");
         reference.distance(&model, &run, &[0.3, 1.0, 2.0])
@@ -58,7 +60,7 @@ fn the_paper_kinematics_stay_within_their_measured_distance_of_the_reference() {
     for (payload, bound) in PAPER_KINEMATICS_BOUND {
         for preset in [TipLoadPreset::Physical, TipLoadPreset::Hinged] {
             for modes in [2, 3] {
-                let windows = distances(preset, modes, payload);
+                let windows = distances(preset, modes, payload, false);
                 let first_second = windows[1];
                 assert_eq!(first_second.window_s, 1.0);
                 for (joint, (&distance, &limit)) in
@@ -82,5 +84,51 @@ fn the_paper_kinematics_stay_within_their_measured_distance_of_the_reference() {
                 }
             }
         }
+    }
+}
+
+/// The largest `|Δθ1|`, `|Δθ2|` over `[0, 1]` s measured for the foreshortened kinematics,
+/// rad, rounded up: with 2 modes per link `physical` 4.1 and 32.2 mrad at 0 g, 6.2 and 32.3 at
+/// 100 g; `hinged` 4.0 and 14.6 at 0 g, 5.8 and 14.6 at 100 g (docs/ACCURACY.md). The θ2
+/// difference lies in the first 0.3 s.
+const FORESHORTENED_BOUND: [(TipLoadPreset, u32, [f64; 2]); 4] = [
+    (TipLoadPreset::Physical, 0, [0.0045, 0.033]),
+    (TipLoadPreset::Physical, 100, [0.0066, 0.033]),
+    (TipLoadPreset::Hinged, 0, [0.0043, 0.0150]),
+    (TipLoadPreset::Hinged, 100, [0.0062, 0.0150]),
+];
+
+/// Foreshortening (untruncated, with the second-order joint rotation) brings θ1 to a few
+/// mrad of the reference over the first second, where the paper's kinematics are 40 to 75
+/// mrad away.
+#[test]
+fn foreshortening_brings_theta1_within_a_few_milliradians_of_the_reference() {
+    for (preset, payload, bound) in FORESHORTENED_BOUND {
+        let windows = distances(preset, 2, payload, true);
+        let paper = distances(preset, 2, payload, false);
+        for window in &windows {
+            println!(
+                "foreshortened, {payload} g {preset:?}, 2 modes, [0, {}] s: θ1 {:.2} mrad, θ2 {:.2} mrad, v1 {:.2} mm, v2 {:.2} mm",
+                window.window_s,
+                1e3 * window.theta_rad[0],
+                1e3 * window.theta_rad[1],
+                1e3 * window.tip_deflection_m[0],
+                1e3 * window.tip_deflection_m[1]
+            );
+        }
+        let first_second = windows[1];
+        for (joint, (&distance, &limit)) in first_second.theta_rad.iter().zip(&bound).enumerate() {
+            assert!(
+                distance <= limit,
+                "{payload} g {preset:?}: θ{} {distance:.4} rad beyond {limit}",
+                joint + 1
+            );
+        }
+        assert!(
+            first_second.theta_rad[0] * 5.0 < paper[1].theta_rad[0],
+            "{payload} g {preset:?}: θ1 {} against the paper's kinematics' {}",
+            first_second.theta_rad[0],
+            paper[1].theta_rad[0]
+        );
     }
 }
