@@ -3,16 +3,22 @@
 //! at fourth order in `h`; at `q = 0` (the rigid arm) and in the rigid terms `f` it is the
 //! paper's model to round-off, and its `M` departs from the paper's at first order in `q`
 //! (its joint block at second order); the backends
-//! refuse a model of the other kinematics. (Generated = numeric at random states is in
+//! refuse a model of the other kinematics. With a tilted gravity vector `G`, `U` agree with the
+//! numeric reference to 1e-10, and the linearisation's `∂Q̈/∂(Q, Q̇, τ)` (from the generated
+//! `acceleration_jacobian_terms`, `gravity_stiffness`) equals num-dual derivatives of the
+//! numeric model's `Q̈` to 1e-9. (Generated = numeric at random states without gravity is in
 //! `cross_check.rs`.)
 
 mod common;
 use common::SplitMix64;
 
-use model_spec::{DampingSpec, ModalModel, Spec, TipLoadPreset, Torque};
+use model_spec::{DampingSpec, GravitySpec, ModalModel, Spec, TipLoadPreset, Torque};
+use nalgebra::DMatrix;
+use validate::linear::state_space::{acceleration_jacobians, OperatingPoint};
 use validate::model::generated::{
     BackendError, GeneratedModes2, GeneratedModes2Foreshortened, FORESHORTENED_MODES_PER_LINK,
 };
+use validate::model::numeric::NumericModel;
 use validate::model::Dynamics;
 use validate::simulate::{simulate, SimulationOptions};
 use validate::{with_foreshortened_model, with_model};
@@ -214,4 +220,72 @@ fn backends_refuse_a_model_of_the_other_kinematics() {
         with_foreshortened_model!(&foreshortened, DOF, |_arm, _matrices| DOF),
         Ok(6)
     );
+}
+
+#[test]
+fn gravity_and_linearisation_agree_with_the_numeric_reference() {
+    let mut worst = [0.0_f64; 3];
+    for modes in FORESHORTENED_MODES_PER_LINK {
+        for preset in TipLoadPreset::ALL {
+            let spec = Spec::paper()
+                .with_modes_per_link(modes)
+                .and_then(|spec| spec.with_payload_mass(0.1))
+                .and_then(|spec| {
+                    spec.with_gravity(GravitySpec {
+                        acceleration: 9.81,
+                        direction: [0.3, -1.0],
+                    })
+                })
+                .expect("a valid spec")
+                .with_tip_loads(preset)
+                .with_foreshortening(true);
+            let model = ModalModel::new(&spec).expect("mode shapes");
+            let found = with_foreshortened_model!(&model, DOF, |arm, matrices| {
+                let numeric = NumericModel::<DOF>::new(&model).expect("DOF fits the model");
+                let mut rng = SplitMix64(0xf0e5_0100 + modes as u64);
+                let mut worst = [0.0_f64; 3];
+                for _ in 0..100 {
+                    let (q, qd) = rng.state::<DOF>();
+                    worst[0] =
+                        worst[0].max(relative(&arm.gravity_terms(&q), &numeric.gravity_terms(&q)));
+                    // U_g passes through zero: against the scale of the potential energy.
+                    let scale = 9.81 * 1.3 * 1.0;
+                    worst[1] = worst[1].max(
+                        (arm.potential_energy(&q) - numeric.potential_energy(&q)).abs() / scale,
+                    );
+                    let point = OperatingPoint {
+                        q,
+                        qd,
+                        tau: [rng.symmetric(0.5), rng.symmetric(0.5)],
+                    };
+                    let exact = acceleration_jacobians(&arm, &matrices, &point)
+                        .expect("the point is regular");
+                    let blocks = DMatrix::from_fn(DOF, 2 * DOF + 2, |i, k| {
+                        if k < DOF {
+                            exact.by_q[(i, k)]
+                        } else if k < 2 * DOF {
+                            exact.by_qd[(i, k - DOF)]
+                        } else {
+                            exact.by_tau[(i, k - 2 * DOF)]
+                        }
+                    });
+                    let reference = numeric
+                        .acceleration_jacobian_by_ad(&matrices, &point.q, &point.qd, &point.tau)
+                        .expect("M is positive definite");
+                    worst[2] = worst[2].max((&blocks - &reference).norm() / reference.norm());
+                }
+                worst
+            })
+            .expect("a foreshortened module");
+            for (w, f) in worst.iter_mut().zip(found) {
+                *w = w.max(f);
+            }
+        }
+    }
+    eprintln!(
+        "foreshortened with gravity: G {:.1e}, U {:.1e} (of g M l), ∂Q̈ {:.1e}",
+        worst[0], worst[1], worst[2]
+    );
+    assert!(worst[0] <= 1e-10 && worst[1] <= 1e-10, "{worst:?}");
+    assert!(worst[2] <= 1e-9, "{worst:?}");
 }
