@@ -29,7 +29,19 @@ def test_modal_equals_the_cli_json(cli, modes, theta2, payload):
     for hubs in ("hubs_free", "hubs_clamped"):
         assert report[hubs].keys() == expected[hubs].keys()
         for key, values in expected[hubs].items():
-            assert_agrees(report[hubs][key], values)
+            if key == "modes":
+                # One record per mode: the same fields, `None` (JSON null) where the mode is
+                # overdamped.
+                assert len(report[hubs][key]) == len(values)
+                for record, expected_record in zip(report[hubs][key], values):
+                    assert record.keys() == expected_record.keys()
+                    for field, value in expected_record.items():
+                        if value is None:
+                            assert record[field] is None, (hubs, field)
+                        else:
+                            assert_agrees(record[field], value)
+            else:
+                assert_agrees(report[hubs][key], values)
 
 
 @pytest.mark.parametrize("theta2", [0.0, 0.9])
