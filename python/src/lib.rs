@@ -38,7 +38,7 @@ const TORQUE_NAMES: [&str; 2] = ["tau1", "tau2"];
 
 /// The arm model of a spec: Table I of the paper unless another spec is given.
 ///
-/// ``Model(spec=None, payload_kg=None, modes_per_link=None, tip_loads=None)``
+/// ``Model(spec=None, payload_kg=None, modes_per_link=None, tip_loads=None, foreshortening=None)``
 ///
 /// - ``spec``: ``None`` (the paper's Table I, ``model_spec/specs/paper.toml``), the path of a
 ///   spec file (TOML), or a dict with the spec file's keys (``name``, ``modes_per_link``,
@@ -48,6 +48,9 @@ const TORQUE_NAMES: [&str; 2] = ["tau1", "tau2"];
 ///   ``"as_printed"`` or ``"hinged"``) replace the spec's values, as ``--payload-kg``, ``--modes`` and
 ///   ``--tip-loads`` do for the ``flexarm`` command. ``None`` keeps the spec's: for the
 ///   paper's spec, 0.0 kg, 2 modes per link and ``"physical"``.
+/// - ``foreshortening``: ``True`` for the foreshortened kinematics (geometric stiffening; 1 or
+///   2 modes per link), ``False`` for the paper's, as ``--foreshortening``; ``None`` keeps the
+///   spec's (``False`` for the paper's).
 ///
 /// Coordinates ``Q = [θ1, θ2, q11, …, q1n, q21, …, q2n]`` (rad, rad, modal units), ``dof =
 /// 2 + 2 n`` of them; SI units throughout. Every method that takes a state accepts one state,
@@ -180,12 +183,13 @@ impl Model {
 #[pymethods]
 impl Model {
     #[new]
-    #[pyo3(signature = (spec=None, payload_kg=None, modes_per_link=None, tip_loads=None))]
+    #[pyo3(signature = (spec=None, payload_kg=None, modes_per_link=None, tip_loads=None, foreshortening=None))]
     fn new(
         spec: Option<&Bound<'_, PyAny>>,
         payload_kg: Option<f64>,
         modes_per_link: Option<usize>,
         tip_loads: Option<&str>,
+        foreshortening: Option<bool>,
     ) -> PyResult<Model> {
         let mut spec = spec_of(spec)?;
         if let Some(kg) = payload_kg {
@@ -197,6 +201,9 @@ impl Model {
         if let Some(name) = tip_loads {
             let preset = TipLoadPreset::from_name(name).map_err(value_error)?;
             spec = spec.with_tip_loads(preset);
+        }
+        if let Some(foreshortening) = foreshortening {
+            spec = spec.with_foreshortening(foreshortening);
         }
         let modal_model = ModalModel::new(&spec).map_err(value_error)?;
         let arm = arm_of(&modal_model).map_err(value_error)?;

@@ -201,3 +201,50 @@ fn a_non_positive_step_or_duration_is_refused_naming_the_option() {
         assert_refused(&output, &[flag.trim_start_matches("--"), "positive"]);
     }
 }
+
+/// `--foreshortening true` runs the foreshortened closed form: from rest, where the links are
+/// straight, it starts as the paper's kinematics do and departs from them once they bend; 3 modes per link have no foreshortened module and are refused.
+#[test]
+fn foreshortening_is_an_option_of_the_run() {
+    let args = |foreshortening: &str| {
+        stdout_of(&[
+            "simulate",
+            "--duration",
+            "0.5",
+            "--foreshortening",
+            foreshortening,
+        ])
+    };
+    let (paper, foreshortened) = (rows(&args("false")), rows(&args("true")));
+    assert_eq!(paper, rows(&stdout_of(&["simulate", "--duration", "0.5"])));
+    assert_eq!(paper.len(), foreshortened.len());
+    // At rest the links are straight and both kinematics agree, end-point accelerations and
+    // energy included, to round-off.
+    for (a, b) in paper[0].iter().zip(&foreshortened[0]) {
+        assert!(
+            (a - b).abs() <= 1e-12 * a.abs().max(1e-9),
+            "{:?} vs {:?}",
+            paper[0],
+            foreshortened[0]
+        );
+    }
+    let last = paper.len() - 1;
+    assert!(
+        (paper[last][1] - foreshortened[last][1]).abs() > 1e-4,
+        "θ1(0.5 s): {} and {}",
+        paper[last][1],
+        foreshortened[last][1]
+    );
+    assert_refused(
+        &flexarm(&[
+            "simulate",
+            "--modes",
+            "3",
+            "--foreshortening",
+            "true",
+            "--step",
+            "0.0002",
+        ]),
+        &["no generated closed-form module of the foreshortened kinematics for 3 modes per link"],
+    );
+}

@@ -266,20 +266,22 @@ fn gravity_and_linearisation_agree_with_the_numeric_reference() {
                 let mut worst = [0.0_f64; 3];
                 for _ in 0..100 {
                     let (q, qd) = rng.state::<DOF>();
-                    worst[0] =
-                        worst[0].max(relative(&arm.dynamics.gravity_terms(&q), &numeric.gravity_terms(&q)));
+                    worst[0] = worst[0].max(relative(
+                        &arm.dynamics.gravity_terms(&q),
+                        &numeric.gravity_terms(&q),
+                    ));
                     // U_g passes through zero: against the scale of the potential energy.
                     let scale = 9.81 * 1.3 * 1.0;
                     worst[1] = worst[1].max(
-                        (arm.dynamics.potential_energy(&q) - numeric.potential_energy(&q)).abs() / scale,
+                        (arm.dynamics.potential_energy(&q) - numeric.potential_energy(&q)).abs()
+                            / scale,
                     );
                     let point = OperatingPoint {
                         q,
                         qd,
                         tau: [rng.symmetric(0.5), rng.symmetric(0.5)],
                     };
-                    let exact = acceleration_jacobians(&arm, &point)
-                        .expect("the point is regular");
+                    let exact = acceleration_jacobians(&arm, &point).expect("the point is regular");
                     let blocks = DMatrix::from_fn(DOF, 2 * DOF + 2, |i, k| {
                         if k < DOF {
                             exact.by_q[(i, k)]

@@ -145,6 +145,10 @@ pub struct ModelArgs {
     /// the spec's.
     #[arg(long, value_name = "PRESET", value_parser = parse_preset)]
     pub tip_loads: Option<TipLoadPreset>,
+    /// Kinematics with foreshortening (true) or the paper's (false), replacing the spec's
+    /// `foreshortening`; the foreshortened closed form exists for 1 or 2 modes per link.
+    #[arg(long, value_name = "BOOL", action = clap::ArgAction::Set)]
+    pub foreshortening: Option<bool>,
 }
 
 /// The help of `--modes` in [`ModelArgs`]: the mode counts of the mode shapes
@@ -178,6 +182,9 @@ impl ModelArgs {
         }
         if let Some(preset) = self.tip_loads {
             spec = spec.with_tip_loads(preset);
+        }
+        if let Some(foreshortening) = self.foreshortening {
+            spec = spec.with_foreshortening(foreshortening);
         }
         Ok(spec)
     }
