@@ -125,58 +125,21 @@ fn compare<const DOF: usize>(
     worst
 }
 
-#[test]
-fn generated_closed_form_agrees_with_numeric_energy_model_at_random_states() {
+/// Generated = numeric for every mode count of one kinematics, every preset and two
+/// payloads: the failures, one line each, and the worst difference per quantity printed.
+fn agreement_of_the_kinematics(
+    foreshortening: bool,
+    mode_counts: &[usize],
+    seed: u64,
+) -> Vec<String> {
+    let kinematics = if foreshortening {
+        "foreshortened, "
+    } else {
+        ""
+    };
     let mut failures = Vec::new();
     let mut overall = [0.0_f64; QUANTITIES.len()];
-    for modes in SUPPORTED_MODES_PER_LINK {
-        for preset in TipLoadPreset::ALL {
-            for payload in [0.0, 0.1] {
-                let spec = Spec::paper()
-                    .with_modes_per_link(modes)
-                    .and_then(|spec| spec.with_payload_mass(payload))
-                    .expect("the paper's spec accepts the generated mode counts and payloads up to 0.1 kg")
-                    .with_tip_loads(preset);
-                let model = ModalModel::new(&spec).expect("the paper's spec has mode shapes");
-                let seed = 0xc0ff_ee00 + 10 * modes as u64 + u64::from(payload > 0.0);
-                let worst = with_arm!(&model, DOF, |generated| {
-                    let numeric = NumericModel::<DOF>::new(&model).expect("DOF fits the model");
-                    compare::<DOF>(&generated.dynamics, &numeric, seed)
-                })
-                .expect("every count of SUPPORTED_MODES_PER_LINK has generated code");
-                let label = format!("{modes} mode(s), {preset:?}, payload {payload} kg");
-                let summary: Vec<String> = QUANTITIES
-                    .iter()
-                    .zip(&worst.values)
-                    .map(|(name, value)| format!("{name} {value:.1e}"))
-                    .collect();
-                eprintln!("{label}: {}", summary.join(", "));
-                for (index, value) in worst.values.iter().enumerate() {
-                    overall[index] = overall[index].max(*value);
-                    if *value > TOLERANCE {
-                        failures.push(format!(
-                            "{label}: {} differs by {value:e}",
-                            QUANTITIES[index]
-                        ));
-                    }
-                }
-            }
-        }
-    }
-    let summary: Vec<String> = QUANTITIES
-        .iter()
-        .zip(&overall)
-        .map(|(name, value)| format!("{name} {value:.1e}"))
-        .collect();
-    eprintln!("worst over all configurations: {}", summary.join(", "));
-    assert!(failures.is_empty(), "{}", failures.join("\n"));
-}
-
-#[test]
-fn foreshortened_closed_form_agrees_with_numeric_energy_model_at_random_states() {
-    let mut failures = Vec::new();
-    let mut overall = [0.0_f64; QUANTITIES.len()];
-    for modes in FORESHORTENED_MODES_PER_LINK {
+    for &modes in mode_counts {
         for preset in TipLoadPreset::ALL {
             for payload in [0.0, 0.1] {
                 let spec = Spec::paper()
@@ -184,17 +147,17 @@ fn foreshortened_closed_form_agrees_with_numeric_energy_model_at_random_states()
                     .and_then(|spec| spec.with_payload_mass(payload))
                     .expect("the paper's spec accepts the generated mode counts and payloads up to 0.1 kg")
                     .with_tip_loads(preset)
-                    .with_foreshortening(true);
+                    .with_foreshortening(foreshortening);
                 let model = ModalModel::new(&spec).expect("the paper's spec has mode shapes");
-                let seed = 0xf0e5_0000 + 10 * modes as u64 + u64::from(payload > 0.0);
+                let seed = seed + 10 * modes as u64 + u64::from(payload > 0.0);
                 let worst = with_arm!(&model, DOF, |generated| {
                     let numeric = NumericModel::<DOF>::new(&model).expect("DOF fits the model");
-                    assert!(numeric.foreshortening());
+                    assert_eq!(numeric.foreshortening(), foreshortening);
                     compare::<DOF>(&generated.dynamics, &numeric, seed)
                 })
-                .expect("every count of FORESHORTENED_MODES_PER_LINK has generated code");
+                .expect("every listed mode count has generated code");
                 let label =
-                    format!("foreshortened, {modes} mode(s), {preset:?}, payload {payload} kg");
+                    format!("{kinematics}{modes} mode(s), {preset:?}, payload {payload} kg");
                 let summary: Vec<String> = QUANTITIES
                     .iter()
                     .zip(&worst.values)
@@ -219,9 +182,21 @@ fn foreshortened_closed_form_agrees_with_numeric_energy_model_at_random_states()
         .map(|(name, value)| format!("{name} {value:.1e}"))
         .collect();
     eprintln!(
-        "foreshortened, worst over all configurations: {}",
+        "{kinematics}worst over all configurations: {}",
         summary.join(", ")
     );
+    failures
+}
+
+#[test]
+fn generated_closed_form_agrees_with_numeric_energy_model_at_random_states() {
+    let failures = agreement_of_the_kinematics(false, &SUPPORTED_MODES_PER_LINK, 0xc0ff_ee00);
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn foreshortened_closed_form_agrees_with_numeric_energy_model_at_random_states() {
+    let failures = agreement_of_the_kinematics(true, &FORESHORTENED_MODES_PER_LINK, 0xf0e5_0000);
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
