@@ -33,13 +33,3 @@ pub enum DynamicsError {
         index: usize,
     },
 }
-
-impl DynamicsError {
-    /// The time of the failed evaluation, s.
-    pub fn time(&self) -> f64 {
-        match *self {
-            DynamicsError::MassNotPositiveDefinite { time }
-            | DynamicsError::NotFinite { time, .. } => time,
-        }
-    }
-}

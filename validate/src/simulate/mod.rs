@@ -165,7 +165,7 @@ fn dynamics_failure<const DOF: usize>(
     q: &[f64; DOF],
     k: usize,
 ) -> SimulationError {
-    if k == 0 && source.time() == 0.0 {
+    if k == 0 {
         return SimulationError::InitialDynamics(source);
     }
     let (index, value) =

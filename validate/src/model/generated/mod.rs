@@ -211,16 +211,21 @@ pub fn generated_dof(modes_per_link: usize) -> Result<usize, BackendError> {
 /// ```
 #[macro_export]
 macro_rules! with_generated {
+    // The bindings of the module `generated::with_module!` or `with_foreshortened_module!`
+    // picked, and the body compiled against them.
+    (@bind $module:ident, $backend:ident, $dof:ident, $body:expr) => {{
+        #[allow(non_upper_case_globals, reason = "the caller names the constant")]
+        const $dof: usize = $module::DOF;
+        #[allow(non_camel_case_types, reason = "the caller names the type")]
+        type $backend = <$module::Params as $crate::model::generated::BackendOfModule>::Backend;
+        $body
+    }};
     ($model:expr, |$backend:ident, $dof:ident| $body:expr) => {{
         let modal_model: &::model_spec::ModalModel = $model;
         let modes_per_link = modal_model.spec.modes_per_link;
         if modal_model.spec.foreshortening {
             $crate::model::generated::generated::with_foreshortened_module!(modes_per_link, module => {
-                #[allow(non_upper_case_globals, reason = "the caller names the constant")]
-                const $dof: usize = module::DOF;
-                #[allow(non_camel_case_types, reason = "the caller names the type")]
-                type $backend = <module::Params as $crate::model::generated::BackendOfModule>::Backend;
-                $body
+                $crate::with_generated!(@bind module, $backend, $dof, $body)
             })
             .unwrap_or_else(|| {
                 ::core::result::Result::Err(
@@ -232,11 +237,7 @@ macro_rules! with_generated {
             })
         } else {
             $crate::model::generated::generated::with_module!(modes_per_link, module => {
-                #[allow(non_upper_case_globals, reason = "the caller names the constant")]
-                const $dof: usize = module::DOF;
-                #[allow(non_camel_case_types, reason = "the caller names the type")]
-                type $backend = <module::Params as $crate::model::generated::BackendOfModule>::Backend;
-                $body
+                $crate::with_generated!(@bind module, $backend, $dof, $body)
             })
             .unwrap_or_else(|| {
                 ::core::result::Result::Err(
