@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use model_spec::{Experiment, Spec, SpecError, TipLoadPreset, Torque};
+use model_spec::{DampingSpec, Experiment, Spec, SpecError, TipLoadPreset, Torque};
 
 const PAPER: &str = include_str!("../specs/paper.toml");
 const SWEEP: &str = include_str!("../experiments/paper_payload_sweep.toml");
@@ -69,6 +69,26 @@ fn the_hinged_spec_is_table_one_with_the_hinged_basis() {
     .unwrap();
     assert_eq!(hinged.tip_loads, TipLoadPreset::Hinged);
     let mut as_paper = hinged.with_tip_loads(TipLoadPreset::Physical);
+    as_paper.name = Spec::paper().name;
+    assert_eq!(as_paper, Spec::paper());
+}
+
+#[test]
+fn the_fe_reference_spec_is_table_one_foreshortened_with_kelvin_voigt_damping() {
+    let reference = Spec::from_path(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("specs/fe_reference.toml")
+            .as_path(),
+    )
+    .unwrap();
+    assert!(reference.foreshortening);
+    assert_eq!(reference.modes_per_link, 4);
+    assert_eq!(reference.damping, DampingSpec::KelvinVoigt(1e-4));
+    let mut as_paper = reference
+        .with_foreshortening(false)
+        .with_modes_per_link(2)
+        .and_then(|spec| spec.with_damping(Spec::paper().damping))
+        .unwrap();
     as_paper.name = Spec::paper().name;
     assert_eq!(as_paper, Spec::paper());
 }

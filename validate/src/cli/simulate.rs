@@ -15,16 +15,17 @@ use super::{coordinate_names, load_experiment, CliResult, ModelArgs};
 use validate::figures::animation::{write_animation, AnimationOptions, AnimationSummary};
 use validate::figures::arm::{ArmGeometry, POINTS_PER_LINK};
 use validate::model::lti::{LtiAtRest, ModelKind};
-use validate::model::numeric::NumericModel;
 use validate::model::{check_small_deflections, Arm, Dynamics};
 use validate::simulate::{simulate, SimulationOptions, Trajectory};
 
 /// Which implementation of the equations of motion runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum BackendChoice {
-    /// The generated closed form (`generated::modesN`).
+    /// The generated closed form (`generated::modesN`, `generated::modesN_foreshortened`).
     Generated,
-    /// The numeric energy-based reference (quadrature and automatic differentiation; slow).
+    /// The numeric energy-based reference (quadrature and automatic differentiation): every
+    /// mode count from 1 to 6 and both kinematics, including those without a generated
+    /// module, at about a thousand times the generated code's cost per step.
     Numeric,
 }
 
@@ -216,25 +217,22 @@ pub fn run(args: &SimulateArgs) -> CliResult {
                 .into(),
         );
     }
-    let linearity = args.linearity;
-    let (written, animated) = validate::with_arm!(&model, DOF, |arm| {
-        match (linearity, backend) {
-            (ModelKind::Linearised, _) => {
-                let linearised = Arm::new(LtiAtRest::of_arm(&arm), arm.matrices.clone());
-                run_and_write(&linearised, torque, &options, &output)
-            }
-            (ModelKind::Full, BackendChoice::Generated) => {
-                run_and_write(&arm, torque, &options, &output)
-            }
-            (ModelKind::Full, BackendChoice::Numeric) => match NumericModel::<DOF>::new(&model) {
-                Ok(reference) => {
-                    let reference = Arm::new(reference, arm.matrices.clone());
-                    run_and_write(&reference, torque, &options, &output)
-                }
-                Err(error) => Err(error.into()),
-            },
+    let (written, animated) = match (args.linearity, backend) {
+        (ModelKind::Linearised, _) => validate::with_arm!(&model, DOF, |arm| {
+            let linearised = Arm::new(LtiAtRest::of_arm(&arm), arm.matrices.clone());
+            run_and_write(&linearised, torque, &options, &output)
+        })??,
+        (ModelKind::Full, BackendChoice::Generated) => {
+            validate::with_arm!(&model, DOF, |arm| run_and_write(
+                &arm, torque, &options, &output
+            ))??
         }
-    })??;
+        (ModelKind::Full, BackendChoice::Numeric) => {
+            validate::with_numeric_arm!(&model, DOF, |arm| run_and_write(
+                &arm, torque, &options, &output
+            ))??
+        }
+    };
     if let Some(summary) = animated {
         println!(
             "wrote {} frames of {}x{} px, {} cs each ({} bytes) to {}",

@@ -23,7 +23,7 @@ use nalgebra::SVector;
 use num_dual::{gradient, hessian, Dual, Dual2, Dual64, DualNum, DualVec};
 
 use crate::model::generated::BackendError;
-use crate::model::{Dynamics, ModelMatrices};
+use crate::model::{Arm, Dynamics, ModelMatrices};
 
 /// Gauss–Legendre points per link used by [`NumericModel::new`]. The link integrands are
 /// products of two mode shapes (or of a mode shape and `x`, `x²`), entire functions that
@@ -95,8 +95,12 @@ pub struct NumericModel<const DOF: usize> {
     gravity: [f64; 2],
     /// Modes per link `n`, `DOF = 2 + 2 n`.
     modes_per_link: usize,
-    /// Whether the kinematics are foreshortened (`spec.foreshortening`).
+    /// Whether the points of a link shorten axially, `u_i(x) = −½ ∫₀ˣ v_i'²`
+    /// (`spec.foreshortening`).
     foreshortening: bool,
+    /// Whether `E_1` is the rotation by the tip slope to second order rather than the
+    /// paper's first-order `I + v_1'(l_1) J` (`spec.foreshortening`).
+    second_order_joint_rotation: bool,
 }
 
 impl<const DOF: usize> NumericModel<DOF> {
@@ -107,6 +111,19 @@ impl<const DOF: usize> NumericModel<DOF> {
     /// [`BackendError::ModeCountMismatch`] if a link does not carry `modes_per_link` shapes.
     pub fn new(model: &ModalModel) -> Result<Self, BackendError> {
         Self::with_quadrature_points(model, DEFAULT_QUADRATURE_POINTS)
+    }
+
+    /// The arm of `model` on the reference model: [`NumericModel::new`] with the constant
+    /// matrices of the same model ([`ModelMatrices::from_modal`]). It exists for every mode
+    /// count and both kinematics, generated module or not ([`with_numeric_arm!`](crate::with_numeric_arm)).
+    ///
+    /// # Errors
+    /// As [`NumericModel::new`] and [`ModelMatrices::from_modal`].
+    pub fn arm(model: &ModalModel) -> Result<Arm<Self, DOF>, BackendError> {
+        Ok(Arm::new(
+            Self::new(model)?,
+            ModelMatrices::from_modal(model)?,
+        ))
     }
 
     /// The reference model of `model` with `points` Gauss–Legendre points per link.
@@ -199,6 +216,33 @@ impl<const DOF: usize> NumericModel<DOF> {
             gravity: model.spec.gravity.vector(),
             modes_per_link,
             foreshortening: model.spec.foreshortening,
+            second_order_joint_rotation: model.spec.foreshortening,
+        })
+    }
+
+    /// The reference model of a foreshortened `model` with only the parts of its kinematics
+    /// asked for: the axial shortening of the links' points (`shortening`) and the joint-2
+    /// frame `E_1` as a rotation to second order (`second_order_joint_rotation`). Both give
+    /// [`NumericModel::new`]; neither gives the paper's kinematics. For the study of what
+    /// each part contributes (docs/ACCURACY.md, "Time domain").
+    ///
+    /// # Errors
+    /// As [`NumericModel::new`], and [`BackendError::KinematicsMismatch`] if `model` is not
+    /// foreshortened (its links' slope products are then not sampled).
+    pub fn with_kinematics_parts(
+        model: &ModalModel,
+        shortening: bool,
+        second_order_joint_rotation: bool,
+    ) -> Result<Self, BackendError> {
+        if !model.spec.foreshortening {
+            return Err(BackendError::KinematicsMismatch {
+                foreshortening: false,
+            });
+        }
+        Ok(Self {
+            foreshortening: shortening,
+            second_order_joint_rotation,
+            ..Self::new(model)?
         })
     }
 
@@ -212,9 +256,10 @@ impl<const DOF: usize> NumericModel<DOF> {
         self.links[0].nodes.len()
     }
 
-    /// Whether the kinematics are foreshortened.
+    /// Whether the kinematics are foreshortened (both parts: the axial shortening and the
+    /// second-order `E_1`).
     pub fn foreshortening(&self) -> bool {
-        self.foreshortening
+        self.foreshortening && self.second_order_joint_rotation
     }
 
     /// The axial shortening `u = −½ ∫ v'² = −½ Σ_jl q_j q_l P_jl` of a link with modal
@@ -258,7 +303,7 @@ impl<const DOF: usize> NumericModel<DOF> {
         let frame1 = rotation(coordinates[0]);
         // E_1: the paper's linearised rotation by the tip slope of link 1, or the rotation to
         // second order with foreshortening.
-        let cosine = if self.foreshortening {
+        let cosine = if self.second_order_joint_rotation {
             one - slope[0] * slope[0] * 0.5
         } else {
             one
@@ -267,10 +312,12 @@ impl<const DOF: usize> NumericModel<DOF> {
         let frame2 = mat_mul(&mat_mul(&frame1, &tip_rotation1), &rotation(coordinates[1]));
         // The tips' axial positions `l_i + u_i(l_i)` (`u_i = 0` without foreshortening).
         let tip_axial: [S; 2] = std::array::from_fn(|link| {
-            Self::shortening(
-                self.modal(coordinates, link),
-                &self.links[link].tip_slope_products,
-            ) + self.links[link].length
+            let products: &[Vec<f64>] = if self.foreshortening {
+                &self.links[link].tip_slope_products
+            } else {
+                &[]
+            };
+            Self::shortening(self.modal(coordinates, link), products) + self.links[link].length
         });
         let p2 = mat_vec(&frame1, &[tip_axial[0], deflection[0]]);
         let link2_tip = mat_vec(&frame2, &[tip_axial[1], deflection[1]]);
@@ -518,6 +565,24 @@ impl<const DOF: usize> Dynamics<DOF> for NumericModel<DOF> {
         (rigid_part, coupling)
     }
 
+    /// `M` and `h + G` with `h` evaluated once ([`NumericModel::bias_in`]), not as the sum
+    /// of its rigid and coupling parts, each of which costs a full evaluation here; `G` only
+    /// when there is gravity.
+    fn mass_matrix_and_bias(
+        &self,
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+    ) -> ([[f64; DOF]; DOF], [f64; DOF]) {
+        let mut bias = self.bias_in(q, qd);
+        if self.gravity != [0.0; 2] {
+            let gravity = self.gravity_terms_in(q);
+            for (h, g) in bias.iter_mut().zip(gravity) {
+                *h += g;
+            }
+        }
+        (self.mass_matrix_in(q), bias)
+    }
+
     /// `G = ∂U_g/∂Q` by forward-mode AD of the quadrature [`NumericModel::gravity_potential_in`].
     fn gravity_terms(&self, q: &[f64; DOF]) -> [f64; DOF] {
         self.gravity_terms_in(q)
@@ -598,4 +663,53 @@ fn mat_mul<S: DualNum<f64> + Copy>(a: &[[S; 2]; 2], b: &[[S; 2]; 2]) -> [[S; 2];
 /// 2 × 2 matrix times vector `a v`.
 fn mat_vec<S: DualNum<f64> + Copy>(a: &[[S; 2]; 2], v: &[S; 2]) -> [S; 2] {
     std::array::from_fn(|i| a[i][0] * v[0] + a[i][1] * v[1])
+}
+
+/// The reference model's counterpart of [`with_arm!`](crate::with_arm):
+/// `with_numeric_arm!(model, DOF, |arm| body)` binds `DOF = 2 + 2 n` for the model's `n`
+/// modes per link (1 to [`MAX_MODES_PER_LINK`](model_spec::MAX_MODES_PER_LINK)) and `arm`, the
+/// [`Arm`] of [`NumericModel`] with the model's matrices, and evaluates to
+/// `Result<body, BackendError>`. It needs no generated module: the route for mode counts
+/// and kinematics the generated code does not cover, at the reference model's cost (about
+/// a thousand times the generated code's per step).
+///
+/// ```
+/// use validate::model::Dynamics;
+/// # fn main() -> Result<(), Box<dyn std::error::Error>> {
+/// let spec = model_spec::Spec::paper().with_modes_per_link(5)?;
+/// let modal_model = model_spec::ModalModel::new(&spec)?;
+/// let dof = validate::with_numeric_arm!(&modal_model, DOF, |arm| {
+///     assert!(arm.dynamics.kinetic_energy(&[0.0; DOF], &[1.0; DOF]) > 0.0);
+///     DOF
+/// })?;
+/// assert_eq!(dof, 12);
+/// # Ok(())
+/// # }
+/// ```
+#[macro_export]
+macro_rules! with_numeric_arm {
+    (@dof $n:literal, $model:ident, $dof:ident, $arm:ident, $body:expr) => {{
+        #[allow(non_upper_case_globals, reason = "the caller names the constant")]
+        const $dof: usize = $n;
+        match $crate::model::numeric::NumericModel::<$dof>::arm($model) {
+            ::core::result::Result::Ok($arm) => ::core::result::Result::Ok($body),
+            ::core::result::Result::Err(error) => ::core::result::Result::Err(error),
+        }
+    }};
+    ($model:expr, $dof:ident, |$arm:ident| $body:expr) => {{
+        let numeric_model: &::model_spec::ModalModel = $model;
+        match numeric_model.spec.modes_per_link {
+            1 => $crate::with_numeric_arm!(@dof 4, numeric_model, $dof, $arm, $body),
+            2 => $crate::with_numeric_arm!(@dof 6, numeric_model, $dof, $arm, $body),
+            3 => $crate::with_numeric_arm!(@dof 8, numeric_model, $dof, $arm, $body),
+            4 => $crate::with_numeric_arm!(@dof 10, numeric_model, $dof, $arm, $body),
+            5 => $crate::with_numeric_arm!(@dof 12, numeric_model, $dof, $arm, $body),
+            6 => $crate::with_numeric_arm!(@dof 14, numeric_model, $dof, $arm, $body),
+            modes_per_link => ::core::result::Result::Err(
+                $crate::model::generated::BackendError::UnsupportedNumericModesPerLink {
+                    modes_per_link,
+                },
+            ),
+        }
+    }};
 }

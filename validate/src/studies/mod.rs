@@ -7,4 +7,5 @@ pub mod accuracy_figures;
 pub mod convergence;
 pub mod docs_figures;
 pub mod reference;
+pub mod time_convergence;
 pub mod variants;

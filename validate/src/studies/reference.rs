@@ -101,6 +101,30 @@ impl ReferenceRun {
         Ok(run)
     }
 
+    /// `trajectory`, a run of `model`, as a record of this kind: `θ1`, `θ2` and the tip
+    /// deflections `v_i(l_i)` ([`tip_deflections`]) at every `stride`-th sample (a stride of
+    /// 0 is taken as 1), so that runs at different steps and mode counts compare at common
+    /// times.
+    pub fn from_trajectory<const DOF: usize>(
+        model: &ModalModel,
+        trajectory: &Trajectory<DOF>,
+        stride: usize,
+    ) -> ReferenceRun {
+        let samples = (0..trajectory.time.len()).step_by(stride.max(1));
+        let mut run = ReferenceRun {
+            time: Vec::with_capacity(samples.len()),
+            theta: Vec::with_capacity(samples.len()),
+            tip_deflection: Vec::with_capacity(samples.len()),
+        };
+        for sample in samples {
+            let q = &trajectory.q[sample];
+            run.time.push(trajectory.time[sample]);
+            run.theta.push([q[0], q[1]]);
+            run.tip_deflection.push(tip_deflections(model, q));
+        }
+        run
+    }
+
     /// The largest differences of `trajectory` (a run of `model` sampled at the reference's
     /// times: the sample of the run nearest each reference time is compared, and both records
     /// must share their sample times to within a microsecond) over each window `[0, T]`.
@@ -110,6 +134,15 @@ impl ReferenceRun {
         trajectory: &Trajectory<DOF>,
         windows_s: &[f64],
     ) -> Vec<WindowDistance> {
+        self.distance_to(
+            &ReferenceRun::from_trajectory(model, trajectory, 1),
+            windows_s,
+        )
+    }
+
+    /// The largest differences of `other` from this record over each window `[0, T]`, at
+    /// this record's times that `other` also holds (to within a microsecond).
+    pub fn distance_to(&self, other: &ReferenceRun, windows_s: &[f64]) -> Vec<WindowDistance> {
         windows_s
             .iter()
             .map(|&window_s| {
@@ -122,16 +155,15 @@ impl ReferenceRun {
                     if time > window_s + 1e-9 {
                         break;
                     }
-                    let Some(sample) = nearest_sample(&trajectory.time, time) else {
+                    let Some(sample) = nearest_sample(&other.time, time) else {
                         continue;
                     };
-                    let q = &trajectory.q[sample];
-                    let deflection = tip_deflections(model, q);
                     for i in 0..2 {
-                        distance.theta_rad[i] =
-                            distance.theta_rad[i].max((q[i] - self.theta[k][i]).abs());
-                        distance.tip_deflection_m[i] = distance.tip_deflection_m[i]
-                            .max((deflection[i] - self.tip_deflection[k][i]).abs());
+                        distance.theta_rad[i] = distance.theta_rad[i]
+                            .max((other.theta[sample][i] - self.theta[k][i]).abs());
+                        distance.tip_deflection_m[i] = distance.tip_deflection_m[i].max(
+                            (other.tip_deflection[sample][i] - self.tip_deflection[k][i]).abs(),
+                        );
                     }
                 }
                 distance

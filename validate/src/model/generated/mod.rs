@@ -69,6 +69,16 @@ pub enum BackendError {
         /// The requested `spec.modes_per_link`.
         modes_per_link: usize,
     },
+    /// The reference model's dispatch ([`with_numeric_arm!`](crate::with_numeric_arm)) covers
+    /// 1 to `MAX_MODES_PER_LINK` modes per link, as a spec does.
+    #[error(
+        "the numeric reference model runs 1 to {} modes per link, got {modes_per_link}",
+        ::model_spec::MAX_MODES_PER_LINK
+    )]
+    UnsupportedNumericModesPerLink {
+        /// The requested `spec.modes_per_link`.
+        modes_per_link: usize,
+    },
     /// No generated module of the foreshortened kinematics exists for this number of modes
     /// per link.
     #[error(
