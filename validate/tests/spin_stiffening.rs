@@ -2,7 +2,7 @@
 //! uniform cantilever turning at a steady rate `Ω` about a held hub. Its first in-plane
 //! bending frequency obeys `ω² = ω0² + (S − 1) Ω²` for small `Ω`, with the Southwell
 //! coefficient `S = ∫₀ˡ ½ ρ (l² − x²) φ'² dx / ∫₀ˡ ρ φ² dx` of the mode `φ` (1.193 for the
-//! first clamped-free mode): the centrifugal tension stiffens the link by `S Ω²`, the
+//! first clamped-free mode; the law is the first order in `Ω²`): the centrifugal tension stiffens the link by `S Ω²`, the
 //! transverse part of the centrifugal force softens it by `Ω²`. A model that keeps each
 //! point's axial coordinate (the paper's kinematics) has the softening only,
 //! `ω² = ω0² − Ω²`, and predicts a divergence at `Ω = ω0` that a real link does not have.
@@ -159,7 +159,9 @@ fn a_spinning_link_stiffens_as_the_southwell_coefficient_says_with_foreshortenin
     let spec = cantilever_spec(3, true);
     let omega0 = exact_first_frequency(&spec);
     let expected = southwell_coefficient(spec.links[0].length) - 1.0;
-    for ratio in [0.1, 0.25, 0.5] {
+    // Southwell's law is the first order in Ω² (the exact curve bends below it as Ω grows,
+    // 1.8 % at Ω = ω0 / 2): the slope at small Ω.
+    for ratio in [0.05, 0.1, 0.25] {
         let spin = ratio * omega0;
         let omega = first_frequency::<8>(&spec, spin).expect("a stable link");
         let coefficient = (omega * omega - omega0 * omega0) / (spin * spin);
