@@ -7,6 +7,9 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use crate::control::{
+    ControllerFile, ControllerSpec, ResidualWindow, ShaperFile, ShaperSpec,
+};
 use crate::spec::{check_non_negative, check_positive, SpecError};
 use crate::torque::{samples_path, Torque};
 
@@ -26,6 +29,15 @@ pub struct Experiment {
     pub duration: f64,
     /// Payload masses `M_p`, kg (each ≥ 0, at least one).
     pub payloads_kg: Vec<f64>,
+    /// The input shaper applied to `torque`, if any (`[shaper]`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shaper: Option<ShaperSpec>,
+    /// The joint feedback added to `torque`, if any (`[controller]`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub controller: Option<ControllerSpec>,
+    /// The window of the residual-vibration metrics, if named (`[residual]`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub residual: Option<ResidualWindow>,
 }
 
 /// The experiment file as written.
@@ -37,6 +49,9 @@ struct ExperimentFile {
     step: f64,
     payloads_kg: Vec<f64>,
     torque: TorqueFile,
+    shaper: Option<ShaperFile>,
+    controller: Option<ControllerFile>,
+    residual: Option<ResidualWindow>,
 }
 
 /// The `[torque]` table as written; which keys are required depends on `kind`.
@@ -152,6 +167,12 @@ impl Experiment {
             step: file.step,
             duration: file.duration,
             payloads_kg: file.payloads_kg,
+            shaper: file.shaper.map(ShaperFile::into_spec).transpose()?,
+            controller: file
+                .controller
+                .map(|controller| controller.into_spec(directory))
+                .transpose()?,
+            residual: file.residual,
         };
         experiment.validate()?;
         Ok(experiment)
@@ -185,6 +206,15 @@ impl Experiment {
         }
         for (index, payload) in self.payloads_kg.iter().enumerate() {
             check_non_negative(&format!("payloads_kg[{}]", index + 1), *payload)?;
+        }
+        if let Some(shaper) = &self.shaper {
+            shaper.validate()?;
+        }
+        if let Some(controller) = &self.controller {
+            controller.validate()?;
+        }
+        if let Some(window) = &self.residual {
+            window.validate(self.duration)?;
         }
         self.torque.validate()
     }

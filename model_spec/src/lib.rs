@@ -5,6 +5,7 @@
 //! - [`spec`]: the TOML spec (Table I by default) and the tip-load presets;
 //! - [`experiment`]: the TOML experiment (torque input, RK4 step, payload sweep);
 //! - [`torque`]: the motor-torque inputs `τ(t)` and their CSV records;
+//! - [`control`]: an experiment's `[shaper]`, `[controller]` and `[residual]` tables;
 //! - [`frequency`]: the frequency equation and a root search that cannot skip a root;
 //! - [`modes`]: the normalised mode shapes, accurate for all six modes;
 //! - [`quadrature`]: Gauss–Legendre rules;
@@ -13,6 +14,7 @@
 
 #![warn(missing_docs)]
 
+pub mod control;
 pub mod experiment;
 pub mod foreshortening;
 pub mod frequency;
@@ -22,6 +24,10 @@ pub mod quadrature;
 pub mod spec;
 pub mod torque;
 
+pub use control::{
+    CancelledModes, ControlLaw, ControllerSpec, LqrWeights, Reference, ResidualWindow,
+    ShaperKind, ShaperSpec, DEFAULT_EI_TOLERANCE,
+};
 pub use experiment::Experiment;
 pub use foreshortening::ForeshorteningConstants;
 pub use model::{LinkConstants, ModalModel, ModelError};

@@ -7,10 +7,13 @@
 //!   positions, forward dynamics, RK4 runs (open-loop or under a Python controller) and the
 //!   linearised modal analysis.
 //! - `flexarm.reproduce`: the paper's experiment into a directory.
+//! - `flexarm.shaper`, `flexarm.run_experiment`: input shapers and experiments with a shaper
+//!   or a controller (`control.rs`).
 //!
 //! Errors are `ValueError`s carrying the messages of the `flexarm` command.
 
 mod arm;
+mod control;
 mod convert;
 mod reproduction;
 mod torque_input;
@@ -558,5 +561,7 @@ fn flexarm(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add("__version__", env!("CARGO_PKG_VERSION"))?;
     module.add_class::<Model>()?;
     module.add_function(wrap_pyfunction!(reproduce, module)?)?;
+    module.add_function(wrap_pyfunction!(control::shaper, module)?)?;
+    module.add_function(wrap_pyfunction!(control::run_experiment, module)?)?;
     Ok(())
 }

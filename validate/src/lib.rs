@@ -8,13 +8,17 @@
 //!    exact continuous arm, the state space, equilibria, RK4's stability region;
 //! 4. [`simulate`]: runs in time (RK4) under a torque input;
 //! 5. [`analysis`]: signal analysis of the runs (step metrics, spectra, peaks);
-//! 6. [`paper`]: the paper's experiment, its tables, report and figures;
-//! 7. [`studies`]: the mode-count convergence study and the paper-variant study, which combine
+//! 6. [`control`]: input shaping and joint feedback (PD, LQR) designed from the linear layer
+//!    and run by the simulation, the residual vibration they leave, and their robustness to
+//!    the payload;
+//! 7. [`paper`]: the paper's experiment, its tables, report and figures;
+//! 8. [`studies`]: the mode-count convergence study and the paper-variant study, which combine
 //!    the layers above.
 //!
 //! [`figures`] is the plot style and the drawings (charts, the deflected arm, animations) that
-//! `paper`, `studies` and the `flexarm` command use.
+//! `paper`, `studies`, `control` and the `flexarm` command use.
 pub mod analysis;
+pub mod control;
 pub mod dynamics;
 pub mod figures;
 pub mod linear;

@@ -44,6 +44,12 @@ enum Command {
     /// Static equilibrium under gravity at fixed joint angles: modal deflections, holding
     /// torques, tip deflections and positions, and the frequencies about it.
     Equilibrium(cli::equilibrium::EquilibriumArgs),
+    /// An input shaper (ZV, ZVD, EI) designed from the arm's hubs-free modes: impulse times
+    /// and amplitudes.
+    Shape(cli::shape::ShapeArgs),
+    /// Every shaper and controller designed at one payload and run at others: residual
+    /// vibration against the actual payload, table and figures.
+    Robustness(cli::robustness::RobustnessArgs),
 }
 
 fn main() -> ExitCode {
@@ -58,6 +64,8 @@ fn main() -> ExitCode {
         Command::Convergence(args) => cli::convergence::run(args),
         Command::Linearise(args) => cli::linearise::run(args),
         Command::Equilibrium(args) => cli::equilibrium::run(args),
+        Command::Shape(args) => cli::shape::run(args),
+        Command::Robustness(args) => cli::robustness::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -19,6 +19,8 @@ pub mod linearise;
 pub mod modal;
 pub mod modes;
 pub mod reproduce;
+pub mod robustness;
+pub mod shape;
 pub mod simulate;
 
 /// Exit code of a command that fails (bad input, unreadable file, failed computation).

@@ -3,13 +3,16 @@
 //! as CSV, one row per sample including `t = 0`, every number in Rust's shortest round-trip
 //! form (`{:?}`), so the file reads back to the same `f64`s. With `--animate FILE.gif`, also
 //! an animated GIF of the run (`validate::figures::animation`); the CSV then goes only to
-//! `--out`, if given.
+//! `--out`, if given. An experiment's `[shaper]` and `[controller]` shape its torque and
+//! close the loop (`validate::control`); `--metrics` prints the run's residual vibration, move
+//! time and peak torques, `--json` prints them with the designs as JSON (the CSV then goes
+//! only to `--out`).
 
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
-use model_spec::{ModalModel, Torque};
+use model_spec::ModalModel;
 
 use super::{coordinate_names, load_experiment, CliResult, ModelArgs};
 use validate::figures::animation::{write_animation, AnimationOptions, AnimationSummary};
@@ -17,7 +20,9 @@ use validate::figures::arm::{ArmGeometry, POINTS_PER_LINK};
 use validate::model::lti::{LtiAtRest, ModelKind};
 use validate::model::numeric::NumericModel;
 use validate::model::{check_small_deflections, Arm, Dynamics};
-use validate::simulate::{simulate, SimulationOptions, Trajectory};
+use validate::control::metrics::RunMetrics;
+use validate::control::ControlPlan;
+use validate::simulate::{SimulationOptions, Trajectory};
 
 /// Which implementation of the equations of motion runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -56,6 +61,16 @@ pub struct SimulateArgs {
     pub out: Option<PathBuf>,
     #[command(flatten)]
     pub animation: AnimateArgs,
+    /// Print the run's metrics: RMS and peak of the end-point accelerations and tip
+    /// deflections over the experiment's [residual] window (default: from the end of the
+    /// move to the end of the run), the move time and the peak torques. The CSV then goes
+    /// only to --out.
+    #[arg(long)]
+    pub metrics: bool,
+    /// Print the metrics and the shaper and LQR designs as JSON (the CSV then goes only to
+    /// --out).
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// The options of the animation.
@@ -190,11 +205,12 @@ pub fn run(args: &SimulateArgs) -> CliResult {
         args.step.unwrap_or(experiment.step),
         args.duration.unwrap_or(experiment.duration),
     );
-    let torque = &experiment.torque;
     let backend = args.backend;
+    let measured = args.metrics || args.json;
     let output = Output {
         csv: args.out.as_deref(),
-        csv_to_stdout: args.out.is_none() && animation.is_none(),
+        csv_to_stdout: args.out.is_none() && animation.is_none() && !measured,
+        measured,
         animation: animation.map(|(path, options)| Animation {
             path,
             options,
@@ -216,20 +232,19 @@ pub fn run(args: &SimulateArgs) -> CliResult {
                 .into(),
         );
     }
+    let plan = ControlPlan::new(&spec, &experiment, payload_kg, options)?;
     let linearity = args.linearity;
-    let (written, animated) = validate::with_arm!(&model, DOF, |arm| {
+    let (written, animated, metrics) = validate::with_arm!(&model, DOF, |arm| {
         match (linearity, backend) {
             (ModelKind::Linearised, _) => {
                 let linearised = Arm::new(LtiAtRest::of_arm(&arm), arm.matrices.clone());
-                run_and_write(&linearised, torque, &options, &output)
+                run_and_write(&linearised, &plan, &output)
             }
-            (ModelKind::Full, BackendChoice::Generated) => {
-                run_and_write(&arm, torque, &options, &output)
-            }
+            (ModelKind::Full, BackendChoice::Generated) => run_and_write(&arm, &plan, &output),
             (ModelKind::Full, BackendChoice::Numeric) => match NumericModel::<DOF>::new(&model) {
                 Ok(reference) => {
                     let reference = Arm::new(reference, arm.matrices.clone());
-                    run_and_write(&reference, torque, &options, &output)
+                    run_and_write(&reference, &plan, &output)
                 }
                 Err(error) => Err(error.into()),
             },
@@ -247,15 +262,58 @@ pub fn run(args: &SimulateArgs) -> CliResult {
         );
     }
     if let Some(path) = &args.out {
-        println!(
+        let line = format!(
             "wrote {written} samples ({} tip loads, payload {payload_kg} kg, {modes} modes per \
              link, {:?} backend) to {}",
             spec.tip_loads,
             backend,
             path.display()
         );
+        // Standard output stays pure JSON under --json.
+        if args.json {
+            eprintln!("{line}");
+        } else {
+            println!("{line}");
+        }
+    }
+    if let Some(metrics) = metrics {
+        if args.json {
+            let report = plan.report(payload_kg, metrics);
+            println!("{}", serde_json::to_string(&report)?);
+        } else {
+            print!("{}", metrics_text(&metrics));
+        }
     }
     Ok(())
+}
+
+/// The metrics as lines a person reads.
+pub fn metrics_text(metrics: &RunMetrics) -> String {
+    let [from, to] = metrics.window_s;
+    let (a, v) = (&metrics.end_point_acceleration, &metrics.tip_deflection);
+    let move_time = metrics
+        .move_time_s
+        .map_or("does not end within the run".to_string(), |t| format!("{t:.4} s"));
+    format!(
+        "residual vibration over {from:.4} to {to:.4} s ({} samples):\n  \
+         end-point acceleration a1: RMS {:.6e} m/s², peak {:.6e} m/s²\n  \
+         end-point acceleration a2: RMS {:.6e} m/s², peak {:.6e} m/s²\n  \
+         tip deflection v1(l1): RMS {:.6e} m, peak {:.6e} m\n  \
+         tip deflection v2(l2): RMS {:.6e} m, peak {:.6e} m\n\
+         move time: {move_time}\n\
+         peak torque: τ1 {:.6} N m, τ2 {:.6} N m\n",
+        metrics.window_samples,
+        a.rms[0],
+        a.peak[0],
+        a.rms[1],
+        a.peak[1],
+        v.rms[0],
+        v.peak[0],
+        v.rms[1],
+        v.peak[1],
+        metrics.peak_torque_nm[0],
+        metrics.peak_torque_nm[1],
+    )
 }
 
 /// Where a run goes.
@@ -264,6 +322,8 @@ struct Output<'a> {
     csv: Option<&'a Path>,
     /// Write the CSV to standard output.
     csv_to_stdout: bool,
+    /// Measure the run (`--metrics`, `--json`).
+    measured: bool,
     /// The animation, if any.
     animation: Option<Animation<'a>>,
     /// Modes per link (for the CSV header).
@@ -281,15 +341,16 @@ struct Animation<'a> {
     payload: bool,
 }
 
-/// Simulates, writes the CSV and the animation; returns the sample count and what the
-/// animation wrote.
+/// What a run wrote: the sample count, the animation, the metrics if asked for.
+type Written = (usize, Option<AnimationSummary>, Option<RunMetrics>);
+
+/// Simulates the plan, writes the CSV and the animation, measures the run if asked.
 fn run_and_write<const DOF: usize, B: Dynamics<DOF>>(
     arm: &Arm<B, DOF>,
-    torque: &Torque,
-    options: &SimulationOptions,
+    plan: &ControlPlan,
     output: &Output<'_>,
-) -> Result<(usize, Option<AnimationSummary>), Box<dyn std::error::Error + Send + Sync>> {
-    let trajectory = simulate(arm, torque, [0.0; DOF], [0.0; DOF], options)?;
+) -> Result<Written, Box<dyn std::error::Error + Send + Sync>> {
+    let trajectory = plan.simulate(arm)?;
     if let Some(path) = output.csv {
         let file = std::fs::File::create(path)
             .map_err(|error| format!("cannot create {}: {error}", path.display()))?;
@@ -316,7 +377,12 @@ fn run_and_write<const DOF: usize, B: Dynamics<DOF>>(
         None => None,
     };
     warn_of_large_deflections(output.model, &trajectory);
-    Ok((trajectory.len(), animated))
+    let metrics = if output.measured {
+        Some(plan.metrics(&trajectory, output.model)?)
+    } else {
+        None
+    };
+    Ok((trajectory.len(), animated, metrics))
 }
 
 /// Warns on standard error at the first sample whose tip deflection passes the model's small
