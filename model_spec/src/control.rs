@@ -250,14 +250,6 @@ impl Reference {
             Reference::Trajectory { theta, .. } => theta[theta.len() - 1],
         }
     }
-
-    /// The time the reference stops moving, s (0 for a set-point).
-    pub fn end_time(&self) -> f64 {
-        match self {
-            Reference::Setpoint { .. } => 0.0,
-            Reference::Trajectory { times, .. } => times[times.len() - 1],
-        }
-    }
 }
 
 /// LQR weights: `x = [Q − Q*; Q̇]`, cost `Σ xᵀ W x + uᵀ R u` per control period with diagonal

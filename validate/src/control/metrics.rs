@@ -5,10 +5,12 @@
 //! Over the samples `t_k` of the window `[from, to]` (both ends included):
 //! `RMS = √(Σ_k x_k² / N)`, `peak = max_k |x_k|`. The move time is when the command ends
 //! (open loop: the end of the step after the last non-zero torque sample) or, under a
-//! controller, when both hub angles have settled within [`SETTLING_BAND`] of their travel to
-//! the reference's end and stay there.
+//! controller, when the feed-forward command has ended and both hub angles have settled on
+//! the reference: within [`SETTLING_BAND`] of their travel, and staying there.
 
 use serde::Serialize;
+
+use model_spec::Reference;
 
 use crate::simulate::Trajectory;
 
@@ -77,17 +79,23 @@ pub fn command_end(trajectory_torque: &[[f64; 2]], step: f64) -> Option<f64> {
     }
 }
 
-/// When both hub angles settle within [`SETTLING_BAND`] of the travel from their start to
-/// `target` and stay there, no earlier than `not_before`; `None` if not by the end.
+/// When both hub angles have settled on the reference, no earlier than `not_before`: the
+/// first sample after which `|θ_i − θ_ref,i(t)|` stays within [`SETTLING_BAND`] of hub `i`'s
+/// travel (from its start to the reference's end, at least [`MIN_TRAVEL`]); `None` if not
+/// by the end of the run.
 pub fn settling_time<const DOF: usize>(
     trajectory: &Trajectory<DOF>,
-    target: [f64; 2],
+    reference: &Reference,
     not_before: f64,
 ) -> Option<f64> {
     let start = trajectory.q.first()?;
+    let target = reference.end();
     let band = [0, 1].map(|j| SETTLING_BAND * (target[j] - start[j]).abs().max(MIN_TRAVEL));
-    let outside = |q: &[f64; DOF]| (0..2).any(|j| (q[j] - target[j]).abs() > band[j]);
-    let last_outside = trajectory.q.iter().rposition(outside);
+    let outside = |k: usize| {
+        let (theta_ref, _) = reference.at(trajectory.time[k]);
+        (0..2).any(|j| (trajectory.q[k][j] - theta_ref[j]).abs() > band[j])
+    };
+    let last_outside = (0..trajectory.len()).rev().find(|&k| outside(k));
     let settled = match last_outside {
         None => 0.0,
         Some(k) if k + 1 == trajectory.len() => return None,

@@ -346,10 +346,8 @@ impl ControlPlan {
                     .iter()
                     .map(|&t| held_over_step(&self.torque, t, h))
                     .collect();
-                let not_before = command_end(&feed_forward, h)
-                    .unwrap_or(self.options.duration)
-                    .max(controller.reference.end_time());
-                settling_time(trajectory, controller.reference.end(), not_before)
+                let not_before = command_end(&feed_forward, h).unwrap_or(self.options.duration);
+                settling_time(trajectory, &controller.reference, not_before)
             }
         };
         let from = self

@@ -6,12 +6,13 @@
 //! - `none`, `zv`, `zvd`, `ei`: the experiment's command (the paper's bang-bang) unshaped and
 //!   shaped on the lowest `cancel` hubs-free modes at the design payload;
 //! - `pd`, `lqr`: the unshaped command as feed-forward plus joint feedback tracking the hub
-//!   angles that command gives at the design payload (sampled at every step until the command
-//!   ends, then held at `θ*`, their mean over the window), so every method makes the same
-//!   move and a feedback acts only where the arm departs from the design. PD: per joint
+//!   angles that command gives at the design payload (sampled at every step of the run), so
+//!   every method makes the same move and a feedback acts only where the arm departs from
+//!   the design. PD: per joint
 //!   `kp_i = J_i ω_c²`, `kd_i = 2 J_i ω_c` (critically damped about the joint inertia
 //!   `J_i = M_ii(0)` at the design payload) with `ω_c` = [`PD_BANDWIDTH_HZ`]; LQR: the
-//!   weights [`LQR_WEIGHTS`], the gain at `θ*`, at the control period = the run's step.
+//!   weights [`LQR_WEIGHTS`], the gain at the hub angles' end `θ*` (their mean over the
+//!   window), at the control period = the run's step.
 //!
 //! The window starts when the longest shaped command has ended (the command's end plus the
 //! longest shaper) and ends with the run, so that no method is measured during its own move.
@@ -149,11 +150,8 @@ pub fn robustness(
                 .collect();
             let mean =
                 [0, 1].map(|j| inside.iter().map(|q| q[j]).sum::<f64>() / inside.len() as f64);
-            let moving = run.time.iter().filter(|t| **t <= command).count();
-            let mut times = run.time[..moving].to_vec();
-            let mut theta: Vec<[f64; 2]> = run.q[..moving].iter().map(|q| [q[0], q[1]]).collect();
-            times.push(from);
-            theta.push(mean);
+            let times = run.time.clone();
+            let theta: Vec<[f64; 2]> = run.q.iter().map(|q| [q[0], q[1]]).collect();
             let mass = arm.dynamics.mass_matrix(&[0.0; DOF]);
             (
                 Reference::Trajectory { times, theta },
