@@ -236,7 +236,8 @@ impl Reference {
                 let k = times.partition_point(|&s| s <= t) - 1;
                 let span = times[k + 1] - times[k];
                 let fraction = (t - times[k]) / span;
-                let angle = [0, 1].map(|j| theta[k][j] + fraction * (theta[k + 1][j] - theta[k][j]));
+                let angle =
+                    [0, 1].map(|j| theta[k][j] + fraction * (theta[k + 1][j] - theta[k][j]));
                 let rate = [0, 1].map(|j| (theta[k + 1][j] - theta[k][j]) / span);
                 (angle, rate)
             }

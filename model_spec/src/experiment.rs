@@ -7,9 +7,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::control::{
-    ControllerFile, ControllerSpec, ResidualWindow, ShaperFile, ShaperSpec,
-};
+use crate::control::{ControllerFile, ControllerSpec, ResidualWindow, ShaperFile, ShaperSpec};
 use crate::spec::{check_non_negative, check_positive, SpecError};
 use crate::torque::{samples_path, Torque};
 

@@ -25,8 +25,8 @@ pub mod spec;
 pub mod torque;
 
 pub use control::{
-    CancelledModes, ControlLaw, ControllerSpec, LqrWeights, Reference, ResidualWindow,
-    ShaperKind, ShaperSpec, DEFAULT_EI_TOLERANCE,
+    CancelledModes, ControlLaw, ControllerSpec, LqrWeights, Reference, ResidualWindow, ShaperKind,
+    ShaperSpec, DEFAULT_EI_TOLERANCE,
 };
 pub use experiment::Experiment;
 pub use foreshortening::ForeshorteningConstants;

@@ -28,7 +28,11 @@ fn times_and_amplitudes(shaper: &Shaper) -> (Vec<f64>, Vec<f64>) {
 }
 
 fn assert_close(found: &[f64], expected: &[f64], tolerance: f64) {
-    assert_eq!(found.len(), expected.len(), "{found:?} against {expected:?}");
+    assert_eq!(
+        found.len(),
+        expected.len(),
+        "{found:?} against {expected:?}"
+    );
     for (f, e) in found.iter().zip(expected) {
         assert!((f - e).abs() <= tolerance, "{found:?} against {expected:?}");
     }
@@ -51,7 +55,11 @@ fn zv_zvd_and_ei_impulses_are_their_closed_forms() {
     let ei = Shaper::for_mode(ShaperKind::Ei, undamped, v).unwrap();
     let (t, a) = times_and_amplitudes(&ei);
     assert_close(&t, &[0.0, 0.25, 0.5], 1e-15);
-    assert_close(&a, &[(1.0 + v) / 4.0, (1.0 - v) / 2.0, (1.0 + v) / 4.0], 1e-15);
+    assert_close(
+        &a,
+        &[(1.0 + v) / 4.0, (1.0 - v) / 2.0, (1.0 + v) / 4.0],
+        1e-15,
+    );
 
     // Damped, ζ = 0.1 at a damped frequency of 3 Hz: K = exp(−ζπ/√(1 − ζ²)), T_d = 1/3 s.
     let zeta: f64 = 0.1;
@@ -153,7 +161,10 @@ fn shaper_impulses_sum_to_one_in_ascending_time_from_zero() {
         let total: f64 = shaper.impulses.iter().map(|i| i.amplitude).sum();
         assert!((total - 1.0).abs() < 1e-15, "{kind}: {total}");
         assert_eq!(shaper.impulses[0].time_s, 0.0);
-        assert!(shaper.impulses.windows(2).all(|w| w[0].time_s < w[1].time_s));
+        assert!(shaper
+            .impulses
+            .windows(2)
+            .all(|w| w[0].time_s < w[1].time_s));
         assert!(shaper.impulses.iter().all(|i| i.amplitude > 0.0));
         assert_eq!(shaper.duration_s, shaper.impulses.last().unwrap().time_s);
     }
@@ -173,7 +184,11 @@ fn a_shaped_command_keeps_its_total_impulse() {
     for motor in 0..2 {
         let before: f64 = held.iter().map(|tau| tau[motor] * h).sum();
         let after: f64 = shaped.iter().map(|tau| tau[motor] * h).sum();
-        assert!((after - before).abs() < 1e-13, "motor {}: {after} against {before}", motor + 1);
+        assert!(
+            (after - before).abs() < 1e-13,
+            "motor {}: {after} against {before}",
+            motor + 1
+        );
     }
     // The shaped command ends one step after the command and the shaper: 0.4 s + duration.
     let last = shaped.iter().rposition(|tau| tau != &[0.0, 0.0]).unwrap();

@@ -11,8 +11,9 @@ use std::path::PathBuf;
 use clap::Args;
 use model_spec::DEFAULT_EI_TOLERANCE;
 
-use super::{load_experiment, write_plot, CliResult, ModelArgs};
+use super::{load_experiment, written_summary, CliResult, ModelArgs};
 use validate::control::robustness::{robustness, RobustnessOptions};
+use validate::figures::write_svg_and_png;
 
 /// Options of `flexarm robustness`.
 #[derive(Debug, Args)]
@@ -32,7 +33,12 @@ pub struct RobustnessArgs {
     )]
     pub design_payload_kg: f64,
     /// The payloads every method runs at, kg [default: 0 to 0.1 by 0.01].
-    #[arg(long, value_name = "LIST", value_delimiter = ',', allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "LIST",
+        value_delimiter = ',',
+        allow_negative_numbers = true
+    )]
     pub payloads_kg: Option<Vec<f64>>,
     /// The number of lowest hubs-free modes each shaper cancels.
     #[arg(long, value_name = "K", default_value_t = 2)]
@@ -91,7 +97,15 @@ pub fn run(args: &RobustnessArgs) -> CliResult {
         let path = directory.join("robustness.md");
         std::fs::write(&path, &table)
             .map_err(|error| format!("cannot write {}: {error}", path.display()))?;
-        write_plot(&mut out, &study.figures(), directory, args.json)?;
+        let mut written = vec![path];
+        written.extend(write_svg_and_png(&study.figures(), directory)?);
+        let summary = written_summary(directory, &written);
+        // Standard output stays pure JSON under --json.
+        if args.json {
+            eprintln!("{summary}");
+        } else {
+            writeln!(out, "\n{summary}")?;
+        }
     }
     out.flush()?;
     Ok(())

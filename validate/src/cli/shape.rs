@@ -22,7 +22,12 @@ pub struct ShapeArgs {
     #[arg(long, value_name = "KIND", value_parser = parse_kind)]
     pub shaper: ShaperKind,
     /// Cancel the K lowest hubs-free modes.
-    #[arg(long, value_name = "K", default_value_t = 2, conflicts_with = "cancel_modes")]
+    #[arg(
+        long,
+        value_name = "K",
+        default_value_t = 2,
+        conflicts_with = "cancel_modes"
+    )]
     pub cancel: usize,
     /// Cancel these hubs-free modes instead, numbered from 1 in ascending frequency
     /// (e.g. 1,3).

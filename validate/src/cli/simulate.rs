@@ -15,13 +15,13 @@ use clap::{Args, ValueEnum};
 use model_spec::ModalModel;
 
 use super::{coordinate_names, load_experiment, CliResult, ModelArgs};
+use validate::control::metrics::RunMetrics;
+use validate::control::ControlPlan;
 use validate::figures::animation::{write_animation, AnimationOptions, AnimationSummary};
 use validate::figures::arm::{ArmGeometry, POINTS_PER_LINK};
 use validate::model::lti::{LtiAtRest, ModelKind};
 use validate::model::numeric::NumericModel;
 use validate::model::{check_small_deflections, Arm, Dynamics};
-use validate::control::metrics::RunMetrics;
-use validate::control::ControlPlan;
 use validate::simulate::{SimulationOptions, Trajectory};
 
 /// Which implementation of the equations of motion runs.
@@ -293,7 +293,9 @@ pub fn metrics_text(metrics: &RunMetrics) -> String {
     let (a, v) = (&metrics.end_point_acceleration, &metrics.tip_deflection);
     let move_time = metrics
         .move_time_s
-        .map_or("does not end within the run".to_string(), |t| format!("{t:.4} s"));
+        .map_or("does not end within the run".to_string(), |t| {
+            format!("{t:.4} s")
+        });
     format!(
         "residual vibration over {from:.4} to {to:.4} s ({} samples):\n  \
          end-point acceleration a1: RMS {:.6e} m/s², peak {:.6e} m/s²\n  \

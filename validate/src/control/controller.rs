@@ -73,7 +73,9 @@ pub fn design_lqr<const DOF: usize, B: Linearisable<DOF>>(
     // 1. The set-point must be an equilibrium at zero torque (no gravity load).
     let at_rest = acceleration_jacobians(arm, &point)?;
     if let Some(value) = at_rest.qdd.iter().copied().find(|v| v.abs() > 1e-9) {
-        return Err(ControlError::NotAnEquilibrium { acceleration: value });
+        return Err(ControlError::NotAnEquilibrium {
+            acceleration: value,
+        });
     }
     // 2. A, B at the set-point, held over the period.
     let discrete = linearise(arm, model, &point, &[])?.discretise(period)?;

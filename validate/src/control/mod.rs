@@ -34,7 +34,9 @@ use crate::linear::state_space::LinearisationError;
 use crate::model::generated::BackendError;
 use crate::model::{Arm, Dynamics};
 use crate::simulate::torque::held_over_step;
-use crate::simulate::{simulate, simulate_with_feedback, SimulationError, SimulationOptions, Trajectory};
+use crate::simulate::{
+    simulate, simulate_with_feedback, SimulationError, SimulationOptions, Trajectory,
+};
 use controller::JointController;
 use metrics::{command_end, run_metrics, settling_time, MetricsError, RunMetrics};
 use riccati::RiccatiError;

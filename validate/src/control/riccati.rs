@@ -64,10 +64,7 @@ pub fn solve_discrete_riccati(
             r.shape()
         )));
     }
-    let r_inverse = r
-        .clone()
-        .try_inverse()
-        .ok_or(RiccatiError::Singular("R"))?;
+    let r_inverse = r.clone().try_inverse().ok_or(RiccatiError::Singular("R"))?;
     let identity = DMatrix::<f64>::identity(n, n);
     let mut a_k = a.clone();
     let mut g_k = b * &r_inverse * b.transpose();
@@ -124,10 +121,7 @@ mod tests {
         let w = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![10.0, 1.0]));
         let r = DMatrix::from_element(1, 1, 1.0);
         let (p, k) = solve_discrete_riccati(&a, &b, &w, &r).unwrap();
-        let residual = a.transpose() * &p * &a
-            - a.transpose() * &p * &b * &k
-            - &p
-            + &w;
+        let residual = a.transpose() * &p * &a - a.transpose() * &p * &b * &k - &p + &w;
         assert!(residual.norm() < 1e-9 * p.norm(), "{residual}");
         let closed = &a - &b * &k;
         let radius = closed

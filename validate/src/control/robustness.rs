@@ -122,8 +122,8 @@ pub fn robustness(
         to: None,
     };
     window.validate(experiment.duration)?;
-    let with = |shaper: Option<ShaperSpec>, controller: Option<ControllerSpec>, torque| {
-        Experiment {
+    let with =
+        |shaper: Option<ShaperSpec>, controller: Option<ControllerSpec>, torque| Experiment {
             name: experiment.name.clone(),
             torque,
             step: experiment.step,
@@ -132,8 +132,7 @@ pub fn robustness(
             shaper,
             controller,
             residual: Some(window),
-        }
-    };
+        };
     // 2. The set-point: where the unshaped command leaves the hubs at the design payload.
     let unshaped = with(None, None, experiment.torque.clone());
     let plan = ControlPlan::new(spec, &unshaped, design, run_options.clone())?;
@@ -205,8 +204,7 @@ pub fn robustness(
         for &payload in &options.payloads_kg {
             let model = ModalModel::new(&spec.with_payload_mass(payload)?)?;
             let plan = ControlPlan::new(spec, case, payload, run_options.clone())?;
-            let metrics =
-                crate::with_arm!(&model, _DOF, |arm| plan
+            let metrics = crate::with_arm!(&model, _DOF, |arm| plan
                 .run(&arm, &model)
                 .map(|r| r.metrics))??;
             runs.push(metrics);
@@ -228,10 +226,12 @@ pub fn robustness(
 impl Robustness {
     /// The RMS end-point acceleration of `link` (0-based) of `method` at each payload, m/s².
     pub fn rms_acceleration(&self, method: &str, link: usize) -> Option<Vec<f64>> {
-        self.methods
-            .iter()
-            .find(|m| m.method == method)
-            .map(|m| m.runs.iter().map(|r| r.end_point_acceleration.rms[link]).collect())
+        self.methods.iter().find(|m| m.method == method).map(|m| {
+            m.runs
+                .iter()
+                .map(|r| r.end_point_acceleration.rms[link])
+                .collect()
+        })
     }
 
     /// The index of the design payload among the payloads run, if it is one of them.
