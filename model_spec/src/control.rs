@@ -502,28 +502,25 @@ impl ControllerSpec {
         check_reference(&self.reference)?;
         match &self.law {
             ControlLaw::Pd { kp, kd } => {
-                for j in 0..2 {
-                    check_non_negative(&format!("controller.kp[{}]", j + 1), kp[j])?;
-                    check_non_negative(&format!("controller.kd[{}]", j + 1), kd[j])?;
+                for (j, (p, d)) in kp.iter().zip(kd).enumerate() {
+                    check_non_negative(&format!("controller.kp[{}]", j + 1), *p)?;
+                    check_non_negative(&format!("controller.kd[{}]", j + 1), *d)?;
                 }
             }
             ControlLaw::Lqr {
                 weights,
                 design_payload_kg,
             } => {
-                for j in 0..2 {
-                    check_non_negative(
-                        &format!("controller.theta_weight[{}]", j + 1),
-                        weights.theta[j],
-                    )?;
-                    check_non_negative(
-                        &format!("controller.theta_rate_weight[{}]", j + 1),
-                        weights.theta_rate[j],
-                    )?;
-                    check_positive(
-                        &format!("controller.torque_weight[{}]", j + 1),
-                        weights.torque[j],
-                    )?;
+                for (field, values) in [
+                    ("theta_weight", weights.theta),
+                    ("theta_rate_weight", weights.theta_rate),
+                ] {
+                    for (j, value) in values.iter().enumerate() {
+                        check_non_negative(&format!("controller.{field}[{}]", j + 1), *value)?;
+                    }
+                }
+                for (j, value) in weights.torque.iter().enumerate() {
+                    check_positive(&format!("controller.torque_weight[{}]", j + 1), *value)?;
                 }
                 check_non_negative("controller.modal_weight", weights.modal)?;
                 check_non_negative("controller.modal_rate_weight", weights.modal_rate)?;

@@ -257,12 +257,22 @@ fn the_lqr_closed_loop_on_the_arm_has_the_eigenvalues_of_a_minus_b_k() {
     }
     let simulated = eigenvalues(&map).unwrap();
     assert_eq!(simulated.len(), design.closed_loop.len());
-    for (found, expected) in simulated.iter().zip(&design.closed_loop) {
-        let distance = (found.re - expected.re).hypot(found.im - expected.im);
+    // Each eigenvalue of A_d − B_d K has a simulated one within the error of RK4 over the
+    // period (20 steps of local error ~(λh)⁵/120 at the fastest |λ| ≈ 600 /s, h = 0.1 ms).
+    let mut unmatched = simulated.clone();
+    for expected in &design.closed_loop {
+        let (nearest, distance) = unmatched
+            .iter()
+            .enumerate()
+            .map(|(i, z)| (i, (z.re - expected.re).hypot(z.im - expected.im)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .unwrap();
         assert!(
             distance < 1e-7,
-            "simulated {found:?} against A_d − B_d K's {expected:?}"
+            "A_d − B_d K's {expected:?}: nearest simulated {:?} at {distance:e}",
+            unmatched[nearest]
         );
+        unmatched.remove(nearest);
     }
     assert!(simulated.iter().all(|z| z.modulus() < 1.0));
 }

@@ -272,8 +272,8 @@ impl Shaper {
                 for &(steps, fraction, amplitude) in &taps {
                     let later = at(k as isize - steps as isize);
                     let earlier = at(k as isize - steps as isize - 1);
-                    for motor in 0..2 {
-                        shaped[motor] += amplitude
+                    for (motor, value) in shaped.iter_mut().enumerate() {
+                        *value += amplitude
                             * ((1.0 - fraction) * later[motor] + fraction * earlier[motor]);
                     }
                 }
