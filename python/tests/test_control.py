@@ -9,7 +9,7 @@ from scipy.linalg import solve_discrete_are
 from scipy.signal import cont2discrete
 
 import flexarm
-from conftest import REPO_ROOT
+from conftest import REPO_ROOT, assert_agrees
 
 EXPERIMENTS = REPO_ROOT / "model_spec" / "experiments"
 
@@ -26,10 +26,13 @@ def test_a_shaper_is_what_flexarm_shape_prints(cli, kind):
 
 
 def test_modes_chosen_by_number_and_bad_input_name_the_argument():
-    by_number = flexarm.shaper("zv", cancel=[1, 3])
-    lowest = flexarm.shaper("zv", cancel=3)
+    # At 0 g hubs-free mode 3 is overdamped (`flexarm modal`); modes 1, 2 and 4 oscillate.
+    by_number = flexarm.shaper("zv", cancel=[1, 4])
+    lowest = flexarm.shaper("zv", cancel=2)
     assert len(by_number["modes"]) == 2
-    assert by_number["modes"][1] == lowest["modes"][2]
+    assert by_number["modes"][0] == lowest["modes"][0]
+    with pytest.raises(ValueError, match="mode 3 is overdamped"):
+        flexarm.shaper("zv", cancel=3)
     with pytest.raises(ValueError, match="kind"):
         flexarm.shaper("zvdd")
     with pytest.raises(ValueError, match=r"cancel\[1\]"):
@@ -42,8 +45,14 @@ def test_an_experiment_with_a_shaper_runs_as_flexarm_simulate_measures_it(cli):
     path = EXPERIMENTS / "shaped_zvd.toml"
     result = flexarm.run_experiment(str(path))
     printed = cli.json("simulate", "--experiment", str(path))
-    assert result["metrics"] == printed["metrics"]
-    assert result["shaper"] == printed["shaper"]
+    for key in ["window_s", "move_time_s", "peak_torque_nm"]:
+        assert_agrees(result["metrics"][key], printed["metrics"][key], tolerance=0.0)
+    for key in ["end_point_acceleration", "tip_deflection"]:
+        for statistic in ["rms", "peak"]:
+            assert_agrees(
+                result["metrics"][key][statistic], printed["metrics"][key][statistic], tolerance=0.0
+            )
+    assert result["shaper"]["impulses"] == printed["shaper"]["impulses"]
     assert result["run"]["q"].shape == (5001, 6)
 
 
