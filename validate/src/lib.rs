@@ -17,6 +17,7 @@
 pub mod analysis;
 pub mod dynamics;
 pub mod figures;
+pub mod fmi;
 pub mod linear;
 pub mod model;
 pub mod paper;

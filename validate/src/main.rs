@@ -44,6 +44,9 @@ enum Command {
     /// Static equilibrium under gravity at fixed joint angles: modal deflections, holding
     /// torques, tip deflections and positions, and the frequencies about it.
     Equilibrium(cli::equilibrium::EquilibriumArgs),
+    /// The arm as an FMI 2.0 FMU (Model Exchange and Co-Simulation) for Simulink, Modelica
+    /// tools and Python: inputs τ, states Q, Q̇, outputs θ, tip deflections, end points, a1, a2.
+    Fmu(cli::fmu::FmuArgs),
 }
 
 fn main() -> ExitCode {
@@ -58,6 +61,7 @@ fn main() -> ExitCode {
         Command::Convergence(args) => cli::convergence::run(args),
         Command::Linearise(args) => cli::linearise::run(args),
         Command::Equilibrium(args) => cli::equilibrium::run(args),
+        Command::Fmu(args) => cli::fmu::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -15,6 +15,7 @@ pub mod convergence;
 pub mod equilibrium;
 pub mod eval;
 pub mod exact;
+pub mod fmu;
 pub mod linearise;
 pub mod modal;
 pub mod modes;
