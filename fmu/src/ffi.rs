@@ -25,7 +25,10 @@ pub const FALSE: Boolean = 0;
 /// `fmi2Status`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[allow(dead_code, reason = "the host reads every status; the library returns some")]
+#[allow(
+    dead_code,
+    reason = "the host reads every status; the library returns some"
+)]
 pub enum Status {
     Ok = 0,
     Warning = 1,
@@ -51,14 +54,8 @@ pub const TERMINATED: StatusKind = 3;
 
 /// `fmi2CallbackLogger`: C-variadic, called with the format `"%s"` and the message, so that a
 /// `%` in a message is never read as a conversion.
-pub type Logger = unsafe extern "C" fn(
-    ComponentEnvironment,
-    FmiString,
-    Status,
-    FmiString,
-    FmiString,
-    ...
-);
+pub type Logger =
+    unsafe extern "C" fn(ComponentEnvironment, FmiString, Status, FmiString, FmiString, ...);
 
 /// `fmi2CallbackFunctions`.
 #[repr(C)]

@@ -7,7 +7,9 @@
 
 use model_spec::{DampingSpec, GravitySpec, Spec};
 use validate::dynamics::DynamicsError;
-use validate::fmi::variables::{variables, Causality, Parameter, Quantity, Variable, DEFAULT_MAX_STEP};
+use validate::fmi::variables::{
+    variables, Causality, Parameter, Quantity, Variable, DEFAULT_MAX_STEP,
+};
 
 use crate::plant::{plant, Outputs, Plant, PlantError};
 
@@ -51,21 +53,53 @@ pub enum FmuError {
     #[error("{function} is not allowed in the state {}", .mode.name())]
     WrongState { function: &'static str, mode: Mode },
     #[error("{function} belongs to {needs}, and this instance was created for {}", interface_name(*.interface))]
-    WrongInterface { function: &'static str, needs: &'static str, interface: Interface },
+    WrongInterface {
+        function: &'static str,
+        needs: &'static str,
+        interface: Interface,
+    },
     #[error("{function}: the argument {argument} is a null pointer")]
-    NullPointer { function: &'static str, argument: &'static str },
+    NullPointer {
+        function: &'static str,
+        argument: &'static str,
+    },
     #[error("{function}: no {kind} variable has the value reference {reference}")]
-    UnknownReference { function: &'static str, kind: &'static str, reference: u32 },
+    UnknownReference {
+        function: &'static str,
+        kind: &'static str,
+        reference: u32,
+    },
     #[error("{function}: {name} (value reference {reference}) cannot be set{reason}")]
-    NotSettable { function: &'static str, name: String, reference: u32, reason: &'static str },
+    NotSettable {
+        function: &'static str,
+        name: String,
+        reference: u32,
+        reason: &'static str,
+    },
     #[error("{function}: {name} = {value} is invalid: {reason}")]
-    InvalidValue { function: &'static str, name: String, value: f64, reason: String },
+    InvalidValue {
+        function: &'static str,
+        name: String,
+        value: f64,
+        reason: String,
+    },
     #[error("{function}: expected {expected} {what}, got {found}")]
-    WrongCount { function: &'static str, what: &'static str, expected: usize, found: usize },
+    WrongCount {
+        function: &'static str,
+        what: &'static str,
+        expected: usize,
+        found: usize,
+    },
     #[error("{function}: {message}")]
-    Argument { function: &'static str, message: String },
+    Argument {
+        function: &'static str,
+        message: String,
+    },
     #[error("{function} is not supported by this FMU ({reason})")]
-    Unsupported { function: &'static str, reason: &'static str },
+    Unsupported {
+        function: &'static str,
+        reason: &'static str,
+    },
     #[error("the equations of motion failed at t = {time} s: {source}")]
     Dynamics { time: f64, source: DynamicsError },
     #[error("the arm cannot be built: {0}")]
@@ -105,7 +139,10 @@ impl Parameters {
     fn apply(&self, spec: &Spec) -> Result<Spec, model_spec::SpecError> {
         let mut out = spec.with_payload_mass(self.payload_mass)?;
         out.payload.inertia = self.payload_inertia;
-        out = out.with_gravity(GravitySpec { acceleration: self.gravity, ..spec.gravity })?;
+        out = out.with_gravity(GravitySpec {
+            acceleration: self.gravity,
+            ..spec.gravity
+        })?;
         let damping = match spec.damping {
             DampingSpec::SqrtStiffnessFactor(_) => DampingSpec::SqrtStiffnessFactor(self.damping),
             DampingSpec::Ratio(_) => DampingSpec::Ratio(self.damping),
@@ -163,7 +200,12 @@ pub struct Instance {
 
 impl Instance {
     /// The instance of `spec` for `interface`, in the state Instantiated, at rest.
-    pub fn new(name: String, interface: Interface, spec: Spec, logging_on: bool) -> Result<Instance, FmuError> {
+    pub fn new(
+        name: String,
+        interface: Interface,
+        spec: Spec,
+        logging_on: bool,
+    ) -> Result<Instance, FmuError> {
         let plant = plant(&spec)?;
         let dof = plant.dof();
         Ok(Instance {
@@ -185,7 +227,12 @@ impl Instance {
 
     /// `fmi2Reset`: back to Instantiated with the start values, the plant of the spec.
     pub fn reset(&mut self) -> Result<(), FmuError> {
-        let fresh = Instance::new(self.name.clone(), self.interface, self.spec.clone(), self.logging_on)?;
+        let fresh = Instance::new(
+            self.name.clone(),
+            self.interface,
+            self.spec.clone(),
+            self.logging_on,
+        )?;
         *self = fresh;
         Ok(())
     }
@@ -200,16 +247,27 @@ impl Instance {
         if modes.contains(&self.mode) {
             Ok(())
         } else {
-            Err(FmuError::WrongState { function, mode: self.mode })
+            Err(FmuError::WrongState {
+                function,
+                mode: self.mode,
+            })
         }
     }
 
     /// An error unless the instance was created for `interface`.
-    pub fn require_interface(&self, function: &'static str, interface: Interface) -> Result<(), FmuError> {
+    pub fn require_interface(
+        &self,
+        function: &'static str,
+        interface: Interface,
+    ) -> Result<(), FmuError> {
         if self.interface == interface {
             Ok(())
         } else {
-            Err(FmuError::WrongInterface { function, needs: interface_name(interface), interface: self.interface })
+            Err(FmuError::WrongInterface {
+                function,
+                needs: interface_name(interface),
+                interface: self.interface,
+            })
         }
     }
 
@@ -217,7 +275,11 @@ impl Instance {
     fn variable(&self, function: &'static str, reference: u32) -> Result<&Variable, FmuError> {
         self.variables
             .get(reference as usize)
-            .ok_or(FmuError::UnknownReference { function, kind: "Real", reference })
+            .ok_or(FmuError::UnknownReference {
+                function,
+                kind: "Real",
+                reference,
+            })
     }
 
     /// `Q̈` and the outputs, evaluated if the cache is empty.
@@ -227,7 +289,10 @@ impl Instance {
             let outputs = self
                 .plant
                 .evaluate((&self.q, &self.qd), self.tau, &mut qdd)
-                .map_err(|source| FmuError::Dynamics { time: self.time, source })?;
+                .map_err(|source| FmuError::Dynamics {
+                    time: self.time,
+                    source,
+                })?;
             self.evaluation = Some(Evaluation { qdd, outputs });
         }
         Ok(self.evaluation.as_ref().expect("evaluated above"))
@@ -244,7 +309,9 @@ impl Instance {
             Quantity::Acceleration(i) => self.evaluation()?.qdd[i],
             Quantity::TipDeflection(link) => self.evaluation()?.outputs.tip_deflections[link],
             Quantity::Position { point, axis } => self.evaluation()?.outputs.positions[point][axis],
-            Quantity::TransverseAcceleration(link) => self.evaluation()?.outputs.transverse_accelerations[link],
+            Quantity::TransverseAcceleration(link) => {
+                self.evaluation()?.outputs.transverse_accelerations[link]
+            }
             Quantity::Energy => self.evaluation()?.outputs.energy,
         })
     }
@@ -252,13 +319,30 @@ impl Instance {
     /// `fmi2SetReal` of one variable: inputs in every state but Terminated and Error,
     /// parameters and start states before the end of initialisation; a parameter rebuilds the
     /// plant at once, so that an invalid value is refused by this call.
-    pub fn set_real(&mut self, function: &'static str, reference: u32, value: f64) -> Result<(), FmuError> {
+    pub fn set_real(
+        &mut self,
+        function: &'static str,
+        reference: u32,
+        value: f64,
+    ) -> Result<(), FmuError> {
         let variable = self.variable(function, reference)?;
-        let (name, quantity, causality) = (variable.name.clone(), variable.quantity, variable.causality);
-        let before_end_of_initialisation = matches!(self.mode, Mode::Instantiated | Mode::Initialization);
-        let not_settable = |reason| FmuError::NotSettable { function, name: name.clone(), reference, reason };
+        let (name, quantity, causality) =
+            (variable.name.clone(), variable.quantity, variable.causality);
+        let before_end_of_initialisation =
+            matches!(self.mode, Mode::Instantiated | Mode::Initialization);
+        let not_settable = |reason| FmuError::NotSettable {
+            function,
+            name: name.clone(),
+            reference,
+            reason,
+        };
         if !value.is_finite() {
-            return Err(FmuError::InvalidValue { function, name, value, reason: "not a finite number".into() });
+            return Err(FmuError::InvalidValue {
+                function,
+                name,
+                value,
+                reason: "not a finite number".into(),
+            });
         }
         match quantity {
             Quantity::Torque(motor) => {
@@ -270,16 +354,27 @@ impl Instance {
                 }
                 if parameter == Parameter::MaxStep {
                     if value <= 0.0 {
-                        return Err(FmuError::InvalidValue { function, name, value, reason: "the largest RK4 step must be positive, s".into() });
+                        return Err(FmuError::InvalidValue {
+                            function,
+                            name,
+                            value,
+                            reason: "the largest RK4 step must be positive, s".into(),
+                        });
                     }
                     self.parameters.max_step = value;
                     return Ok(());
                 }
                 let mut parameters = self.parameters;
                 parameters.set(parameter, value);
-                let spec = parameters
-                    .apply(&self.spec)
-                    .map_err(|error| FmuError::InvalidValue { function, name: name.clone(), value, reason: error.to_string() })?;
+                let spec =
+                    parameters
+                        .apply(&self.spec)
+                        .map_err(|error| FmuError::InvalidValue {
+                            function,
+                            name: name.clone(),
+                            value,
+                            reason: error.to_string(),
+                        })?;
                 self.plant = plant(&spec)?;
                 self.parameters = parameters;
             }
@@ -307,7 +402,10 @@ impl Instance {
     /// `fmi2SetTime`.
     pub fn set_time(&mut self, time: f64) -> Result<(), FmuError> {
         if !time.is_finite() {
-            return Err(FmuError::Argument { function: "fmi2SetTime", message: format!("the time {time} is not finite") });
+            return Err(FmuError::Argument {
+                function: "fmi2SetTime",
+                message: format!("the time {time} is not finite"),
+            });
         }
         self.time = time;
         Ok(())
@@ -316,7 +414,10 @@ impl Instance {
     /// `fmi2SetupExperiment`'s start time.
     pub fn set_start_time(&mut self, time: f64) -> Result<(), FmuError> {
         if !time.is_finite() {
-            return Err(FmuError::Argument { function: "fmi2SetupExperiment", message: format!("the start time {time} is not finite") });
+            return Err(FmuError::Argument {
+                function: "fmi2SetupExperiment",
+                message: format!("the start time {time} is not finite"),
+            });
         }
         self.time = time;
         Ok(())
@@ -354,7 +455,10 @@ impl Instance {
         }
         self.plant
             .accelerations((&self.q, &self.qd), self.tau, &mut dx[dof..])
-            .map_err(|source| FmuError::Dynamics { time: self.time, source })
+            .map_err(|source| FmuError::Dynamics {
+                time: self.time,
+                source,
+            })
     }
 
     /// `fmi2DoStep`: from `current` over `h` by RK4 steps no longer than `max_step`, the torque
@@ -362,28 +466,51 @@ impl Instance {
     pub fn do_step(&mut self, current: f64, h: f64) -> Result<(), FmuError> {
         const FUNCTION: &str = "fmi2DoStep";
         if !(h.is_finite() && h > 0.0) {
-            return Err(FmuError::Argument { function: FUNCTION, message: format!("the communication step size {h} must be positive and finite") });
+            return Err(FmuError::Argument {
+                function: FUNCTION,
+                message: format!("the communication step size {h} must be positive and finite"),
+            });
         }
         if !current.is_finite() || (current - self.time).abs() > 1e-6 * h {
             return Err(FmuError::Argument {
                 function: FUNCTION,
-                message: format!("the communication point {current} s is not the instance's time {} s", self.time),
+                message: format!(
+                    "the communication point {current} s is not the instance's time {} s",
+                    self.time
+                ),
             });
         }
         let ratio = h / self.parameters.max_step;
         let nearest = ratio.round();
-        let steps = if (ratio - nearest).abs() <= 1e-9 * nearest { nearest } else { ratio.ceil() }.max(1.0);
+        let steps = if (ratio - nearest).abs() <= 1e-9 * nearest {
+            nearest
+        } else {
+            ratio.ceil()
+        }
+        .max(1.0);
         if steps > 1e9 {
-            return Err(FmuError::Argument { function: FUNCTION, message: format!("a step of {h} s is more than 1e9 internal steps of {} s", self.parameters.max_step) });
+            return Err(FmuError::Argument {
+                function: FUNCTION,
+                message: format!(
+                    "a step of {h} s is more than 1e9 internal steps of {} s",
+                    self.parameters.max_step
+                ),
+            });
         }
         let steps = steps as usize;
         let sub = h / steps as f64;
         self.evaluation = None;
         self.plant
             .advance((&mut self.q, &mut self.qd), self.tau, (current, sub, steps))
-            .map_err(|source| FmuError::Dynamics { time: current, source })?;
+            .map_err(|source| FmuError::Dynamics {
+                time: current,
+                source,
+            })?;
         if let Some(index) = self.q.iter().chain(&self.qd).position(|v| !v.is_finite()) {
-            return Err(FmuError::Argument { function: FUNCTION, message: format!("state {} is not finite after the step", index + 1) });
+            return Err(FmuError::Argument {
+                function: FUNCTION,
+                message: format!("state {} is not finite after the step", index + 1),
+            });
         }
         self.time = current + h;
         Ok(())

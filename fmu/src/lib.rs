@@ -44,7 +44,8 @@ struct Hosted {
 
 impl Hosted {
     fn log(&self, status: Status, category: &str, message: &str) {
-        self.logger.log(&self.instance.name, status, category, message);
+        self.logger
+            .log(&self.instance.name, status, category, message);
     }
 }
 
@@ -78,7 +79,11 @@ unsafe fn call(
         }
         Err(_) => {
             hosted.instance.mode = Mode::Error;
-            hosted.log(Status::Error, "logStatusError", &format!("{function}: internal error"));
+            hosted.log(
+                Status::Error,
+                "logStatusError",
+                &format!("{function}: internal error"),
+            );
             Status::Error
         }
     }
@@ -168,7 +173,12 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
 ) -> Status {
     unsafe {
         call(c, "fmi2SetDebugLogging", |instance| {
-            slice(categories, n_categories, "fmi2SetDebugLogging", "categories")?;
+            slice(
+                categories,
+                n_categories,
+                "fmi2SetDebugLogging",
+                "categories",
+            )?;
             instance.logging_on = logging_on != FALSE;
             Ok(())
         })
@@ -178,16 +188,23 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
 // ---- Creation and destruction ----
 
 /// A C string argument as UTF-8.
-unsafe fn text(pointer: FmiString, function: &'static str, argument: &'static str) -> Result<String, FmuError> {
+unsafe fn text(
+    pointer: FmiString,
+    function: &'static str,
+    argument: &'static str,
+) -> Result<String, FmuError> {
     if pointer.is_null() {
         return Err(FmuError::NullPointer { function, argument });
     }
     // SAFETY: a NUL-terminated string from the host.
     let c_str = unsafe { CStr::from_ptr(pointer) };
-    c_str.to_str().map(str::to_owned).map_err(|_| FmuError::Argument {
-        function,
-        message: format!("{argument} is not UTF-8"),
-    })
+    c_str
+        .to_str()
+        .map(str::to_owned)
+        .map_err(|_| FmuError::Argument {
+            function,
+            message: format!("{argument} is not UTF-8"),
+        })
 }
 
 /// The folder that `fmuResourceLocation` (a `file:` URI) names.
@@ -212,13 +229,22 @@ fn instantiate(
     logging_on: bool,
 ) -> Result<Instance, FmuError> {
     const FUNCTION: &str = "fmi2Instantiate";
-    let argument = |message: String| FmuError::Argument { function: FUNCTION, message };
+    let argument = |message: String| FmuError::Argument {
+        function: FUNCTION,
+        message,
+    };
     let interface = match fmu_type {
         MODEL_EXCHANGE => Interface::ModelExchange,
         CO_SIMULATION => Interface::CoSimulation,
-        other => return Err(argument(format!("fmuType {other} is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)"))),
+        other => {
+            return Err(argument(format!(
+                "fmuType {other} is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)"
+            )))
+        }
     };
-    let path = resource_folder(resources).map_err(argument)?.join(SPEC_RESOURCE);
+    let path = resource_folder(resources)
+        .map_err(argument)?
+        .join(SPEC_RESOURCE);
     let spec_toml = std::fs::read_to_string(&path)
         .map_err(|error| argument(format!("cannot read {}: {error}", path.display())))?;
     let expected = guid(&spec_toml);
@@ -252,14 +278,22 @@ pub unsafe extern "C" fn fmi2Instantiate(
         // SAFETY: null or NUL-terminated strings from the host.
         let name = unsafe { text(instance_name, "fmi2Instantiate", "instanceName") }?;
         let guid_given = unsafe { text(fmu_guid, "fmi2Instantiate", "fmuGUID") }?;
-        let resources = unsafe { text(fmu_resource_location, "fmi2Instantiate", "fmuResourceLocation") }?;
+        let resources = unsafe {
+            text(
+                fmu_resource_location,
+                "fmi2Instantiate",
+                "fmuResourceLocation",
+            )
+        }?;
         instantiate(name, fmu_type, &guid_given, &resources, logging_on != FALSE)
     }));
     let name = if instance_name.is_null() {
         String::new()
     } else {
         // SAFETY: a NUL-terminated string from the host.
-        unsafe { CStr::from_ptr(instance_name) }.to_string_lossy().into_owned()
+        unsafe { CStr::from_ptr(instance_name) }
+            .to_string_lossy()
+            .into_owned()
     };
     match result {
         Ok(Ok(instance)) => Box::into_raw(Box::new(Hosted { logger, instance })).cast(),
@@ -268,7 +302,12 @@ pub unsafe extern "C" fn fmi2Instantiate(
             std::ptr::null_mut()
         }
         Err(_) => {
-            logger.log(&name, Status::Error, "logStatusError", "fmi2Instantiate: internal error");
+            logger.log(
+                &name,
+                Status::Error,
+                "logStatusError",
+                "fmi2Instantiate: internal error",
+            );
             std::ptr::null_mut()
         }
     }
@@ -299,7 +338,9 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
             if stop_time_defined != FALSE && !(stop_time >= start_time) {
                 return Err(FmuError::Argument {
                     function: "fmi2SetupExperiment",
-                    message: format!("the stop time {stop_time} is before the start time {start_time}"),
+                    message: format!(
+                        "the stop time {stop_time} is before the start time {start_time}"
+                    ),
                 });
             }
             instance.set_start_time(start_time)
@@ -411,44 +452,78 @@ unsafe fn no_variables_of(
             instance.require(function, modes)?;
             match references.first() {
                 None => Ok(()),
-                Some(&reference) => Err(FmuError::UnknownReference { function, kind, reference }),
+                Some(&reference) => Err(FmuError::UnknownReference {
+                    function,
+                    kind,
+                    reference,
+                }),
             }
         })
     }
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetInteger(c: Component, vr: *const ValueReference, nvr: usize, value: *mut Integer) -> Status {
+pub unsafe extern "C" fn fmi2GetInteger(
+    c: Component,
+    vr: *const ValueReference,
+    nvr: usize,
+    value: *mut Integer,
+) -> Status {
     let _ = value;
     unsafe { no_variables_of(c, "fmi2GetInteger", "Integer", vr, nvr, &READABLE) }
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetBoolean(c: Component, vr: *const ValueReference, nvr: usize, value: *mut Boolean) -> Status {
+pub unsafe extern "C" fn fmi2GetBoolean(
+    c: Component,
+    vr: *const ValueReference,
+    nvr: usize,
+    value: *mut Boolean,
+) -> Status {
     let _ = value;
     unsafe { no_variables_of(c, "fmi2GetBoolean", "Boolean", vr, nvr, &READABLE) }
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetString(c: Component, vr: *const ValueReference, nvr: usize, value: *mut FmiString) -> Status {
+pub unsafe extern "C" fn fmi2GetString(
+    c: Component,
+    vr: *const ValueReference,
+    nvr: usize,
+    value: *mut FmiString,
+) -> Status {
     let _ = value;
     unsafe { no_variables_of(c, "fmi2GetString", "String", vr, nvr, &READABLE) }
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetInteger(c: Component, vr: *const ValueReference, nvr: usize, value: *const Integer) -> Status {
+pub unsafe extern "C" fn fmi2SetInteger(
+    c: Component,
+    vr: *const ValueReference,
+    nvr: usize,
+    value: *const Integer,
+) -> Status {
     let _ = value;
     unsafe { no_variables_of(c, "fmi2SetInteger", "Integer", vr, nvr, &WRITABLE) }
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetBoolean(c: Component, vr: *const ValueReference, nvr: usize, value: *const Boolean) -> Status {
+pub unsafe extern "C" fn fmi2SetBoolean(
+    c: Component,
+    vr: *const ValueReference,
+    nvr: usize,
+    value: *const Boolean,
+) -> Status {
     let _ = value;
     unsafe { no_variables_of(c, "fmi2SetBoolean", "Boolean", vr, nvr, &WRITABLE) }
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetString(c: Component, vr: *const ValueReference, nvr: usize, value: *const FmiString) -> Status {
+pub unsafe extern "C" fn fmi2SetString(
+    c: Component,
+    vr: *const ValueReference,
+    nvr: usize,
+    value: *const FmiString,
+) -> Status {
     let _ = value;
     unsafe { no_variables_of(c, "fmi2SetString", "String", vr, nvr, &WRITABLE) }
 }
@@ -457,13 +532,20 @@ pub unsafe extern "C" fn fmi2SetString(c: Component, vr: *const ValueReference, 
 
 /// A function whose capability the model description does not declare.
 unsafe fn unsupported(c: Component, function: &'static str, reason: &'static str) -> Status {
-    unsafe { call(c, function, |_| Err(FmuError::Unsupported { function, reason })) }
+    unsafe {
+        call(c, function, |_| {
+            Err(FmuError::Unsupported { function, reason })
+        })
+    }
 }
 
 const NO_FMU_STATE: &str = "canGetAndSetFMUstate and canSerializeFMUstate are false";
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetFMUstate(c: Component, _state: *mut *mut std::ffi::c_void) -> Status {
+pub unsafe extern "C" fn fmi2GetFMUstate(
+    c: Component,
+    _state: *mut *mut std::ffi::c_void,
+) -> Status {
     unsafe { unsupported(c, "fmi2GetFMUstate", NO_FMU_STATE) }
 }
 
@@ -473,22 +555,39 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: Component, _state: *mut std::ffi::c_
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2FreeFMUstate(c: Component, _state: *mut *mut std::ffi::c_void) -> Status {
+pub unsafe extern "C" fn fmi2FreeFMUstate(
+    c: Component,
+    _state: *mut *mut std::ffi::c_void,
+) -> Status {
     unsafe { unsupported(c, "fmi2FreeFMUstate", NO_FMU_STATE) }
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: Component, _state: *mut std::ffi::c_void, _size: *mut usize) -> Status {
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: Component,
+    _state: *mut std::ffi::c_void,
+    _size: *mut usize,
+) -> Status {
     unsafe { unsupported(c, "fmi2SerializedFMUstateSize", NO_FMU_STATE) }
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SerializeFMUstate(c: Component, _state: *mut std::ffi::c_void, _bytes: *mut c_char, _size: usize) -> Status {
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: Component,
+    _state: *mut std::ffi::c_void,
+    _bytes: *mut c_char,
+    _size: usize,
+) -> Status {
     unsafe { unsupported(c, "fmi2SerializeFMUstate", NO_FMU_STATE) }
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: Component, _bytes: *const c_char, _size: usize, _state: *mut *mut std::ffi::c_void) -> Status {
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+    c: Component,
+    _bytes: *const c_char,
+    _size: usize,
+    _state: *mut *mut std::ffi::c_void,
+) -> Status {
     unsafe { unsupported(c, "fmi2DeSerializeFMUstate", NO_FMU_STATE) }
 }
 
@@ -502,7 +601,13 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     _dv_known: *const Real,
     _dv_unknown: *mut Real,
 ) -> Status {
-    unsafe { unsupported(c, "fmi2GetDirectionalDerivative", "providesDirectionalDerivative is false") }
+    unsafe {
+        unsupported(
+            c,
+            "fmi2GetDirectionalDerivative",
+            "providesDirectionalDerivative is false",
+        )
+    }
 }
 
 // ---- Model Exchange ----
@@ -589,7 +694,11 @@ pub unsafe extern "C" fn fmi2SetTime(c: Component, time: Real) -> Status {
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetContinuousStates(c: Component, x: *const Real, nx: usize) -> Status {
+pub unsafe extern "C" fn fmi2SetContinuousStates(
+    c: Component,
+    x: *const Real,
+    nx: usize,
+) -> Status {
     const F: &str = "fmi2SetContinuousStates";
     unsafe {
         call(c, F, |instance| {
@@ -603,37 +712,73 @@ pub unsafe extern "C" fn fmi2SetContinuousStates(c: Component, x: *const Real, n
 }
 
 /// An error unless `found` is `expected`.
-fn check_count(function: &'static str, what: &'static str, expected: usize, found: usize) -> Result<(), FmuError> {
+fn check_count(
+    function: &'static str,
+    what: &'static str,
+    expected: usize,
+    found: usize,
+) -> Result<(), FmuError> {
     if found == expected {
         Ok(())
     } else {
-        Err(FmuError::WrongCount { function, what, expected, found })
+        Err(FmuError::WrongCount {
+            function,
+            what,
+            expected,
+            found,
+        })
     }
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetDerivatives(c: Component, derivatives: *mut Real, nx: usize) -> Status {
+pub unsafe extern "C" fn fmi2GetDerivatives(
+    c: Component,
+    derivatives: *mut Real,
+    nx: usize,
+) -> Status {
     const F: &str = "fmi2GetDerivatives";
     unsafe {
         call(c, F, |instance| {
             instance.require_interface(F, ME)?;
             check_count(F, "state derivatives", instance.state_count(), nx)?;
             let dx = slice_mut(derivatives, nx, F, "derivatives")?;
-            instance.require(F, &[Mode::Initialization, Mode::Event, Mode::ContinuousTime, Mode::Terminated, Mode::Error])?;
+            instance.require(
+                F,
+                &[
+                    Mode::Initialization,
+                    Mode::Event,
+                    Mode::ContinuousTime,
+                    Mode::Terminated,
+                    Mode::Error,
+                ],
+            )?;
             instance.derivatives(dx)
         })
     }
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetEventIndicators(c: Component, indicators: *mut Real, ni: usize) -> Status {
+pub unsafe extern "C" fn fmi2GetEventIndicators(
+    c: Component,
+    indicators: *mut Real,
+    ni: usize,
+) -> Status {
     const F: &str = "fmi2GetEventIndicators";
     unsafe {
         call(c, F, |instance| {
             instance.require_interface(F, ME)?;
             check_count(F, "event indicators", 0, ni)?;
             slice_mut(indicators, ni, F, "eventIndicators")?;
-            instance.require(F, &[Mode::Initialization, Mode::Event, Mode::ContinuousTime, Mode::Terminated, Mode::Error])
+            instance.require(
+                F,
+                &[
+                    Mode::Initialization,
+                    Mode::Event,
+                    Mode::ContinuousTime,
+                    Mode::Terminated,
+                    Mode::Error,
+                ],
+            )
         })
     }
 }
@@ -646,7 +791,16 @@ pub unsafe extern "C" fn fmi2GetContinuousStates(c: Component, x: *mut Real, nx:
             instance.require_interface(F, ME)?;
             check_count(F, "continuous states", instance.state_count(), nx)?;
             let states = slice_mut(x, nx, F, "x")?;
-            instance.require(F, &[Mode::Initialization, Mode::Event, Mode::ContinuousTime, Mode::Terminated, Mode::Error])?;
+            instance.require(
+                F,
+                &[
+                    Mode::Initialization,
+                    Mode::Event,
+                    Mode::ContinuousTime,
+                    Mode::Terminated,
+                    Mode::Error,
+                ],
+            )?;
             instance.continuous_states(states);
             Ok(())
         })
@@ -654,14 +808,28 @@ pub unsafe extern "C" fn fmi2GetContinuousStates(c: Component, x: *mut Real, nx:
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(c: Component, x_nominal: *mut Real, nx: usize) -> Status {
+pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
+    c: Component,
+    x_nominal: *mut Real,
+    nx: usize,
+) -> Status {
     const F: &str = "fmi2GetNominalsOfContinuousStates";
     unsafe {
         call(c, F, |instance| {
             instance.require_interface(F, ME)?;
             check_count(F, "continuous states", instance.state_count(), nx)?;
             let nominals = slice_mut(x_nominal, nx, F, "x_nominal")?;
-            instance.require(F, &[Mode::Instantiated, Mode::Initialization, Mode::Event, Mode::ContinuousTime, Mode::Terminated, Mode::Error])?;
+            instance.require(
+                F,
+                &[
+                    Mode::Instantiated,
+                    Mode::Initialization,
+                    Mode::Event,
+                    Mode::ContinuousTime,
+                    Mode::Terminated,
+                    Mode::Error,
+                ],
+            )?;
             nominals.fill(1.0);
             Ok(())
         })
@@ -672,15 +840,28 @@ pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(c: Component, x_nomin
 
 const CS: Interface = Interface::CoSimulation;
 
-const NO_INPUT_DERIVATIVES: &str = "canInterpolateInputs is false and maxOutputDerivativeOrder is 0";
+const NO_INPUT_DERIVATIVES: &str =
+    "canInterpolateInputs is false and maxOutputDerivativeOrder is 0";
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetRealInputDerivatives(c: Component, _vr: *const ValueReference, _nvr: usize, _order: *const Integer, _value: *const Real) -> Status {
+pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+    c: Component,
+    _vr: *const ValueReference,
+    _nvr: usize,
+    _order: *const Integer,
+    _value: *const Real,
+) -> Status {
     unsafe { unsupported(c, "fmi2SetRealInputDerivatives", NO_INPUT_DERIVATIVES) }
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(c: Component, _vr: *const ValueReference, _nvr: usize, _order: *const Integer, _value: *mut Real) -> Status {
+pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+    c: Component,
+    _vr: *const ValueReference,
+    _nvr: usize,
+    _order: *const Integer,
+    _value: *mut Real,
+) -> Status {
     unsafe { unsupported(c, "fmi2GetRealOutputDerivatives", NO_INPUT_DERIVATIVES) }
 }
 
@@ -709,12 +890,20 @@ pub unsafe extern "C" fn fmi2CancelStep(c: Component) -> Status {
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetStatus(c: Component, _kind: StatusKind, _value: *mut Status) -> Status {
+pub unsafe extern "C" fn fmi2GetStatus(
+    c: Component,
+    _kind: StatusKind,
+    _value: *mut Status,
+) -> Status {
     unsafe { unsupported(c, "fmi2GetStatus", SYNCHRONOUS) }
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetRealStatus(c: Component, kind: StatusKind, value: *mut Real) -> Status {
+pub unsafe extern "C" fn fmi2GetRealStatus(
+    c: Component,
+    kind: StatusKind,
+    value: *mut Real,
+) -> Status {
     const F: &str = "fmi2GetRealStatus";
     unsafe {
         call(c, F, |instance| {
@@ -730,27 +919,54 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: Component, kind: StatusKind, value
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetIntegerStatus(c: Component, _kind: StatusKind, _value: *mut Integer) -> Status {
-    unsafe { unsupported(c, "fmi2GetIntegerStatus", "no status kind has an Integer value") }
+pub unsafe extern "C" fn fmi2GetIntegerStatus(
+    c: Component,
+    _kind: StatusKind,
+    _value: *mut Integer,
+) -> Status {
+    unsafe {
+        unsupported(
+            c,
+            "fmi2GetIntegerStatus",
+            "no status kind has an Integer value",
+        )
+    }
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetBooleanStatus(c: Component, kind: StatusKind, value: *mut Boolean) -> Status {
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
+    c: Component,
+    kind: StatusKind,
+    value: *mut Boolean,
+) -> Status {
     const F: &str = "fmi2GetBooleanStatus";
     unsafe {
         call(c, F, |instance| {
             instance.require_interface(F, CS)?;
             let value = out(value, F, "value")?;
             if kind != TERMINATED {
-                return Err(FmuError::Argument { function: F, message: format!("status kind {kind} has no Boolean value (fmi2Terminated is {TERMINATED})") });
+                return Err(FmuError::Argument {
+                    function: F,
+                    message: format!(
+                        "status kind {kind} has no Boolean value (fmi2Terminated is {TERMINATED})"
+                    ),
+                });
             }
-            *value = if instance.mode == Mode::Terminated { TRUE } else { FALSE };
+            *value = if instance.mode == Mode::Terminated {
+                TRUE
+            } else {
+                FALSE
+            };
             Ok(())
         })
     }
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetStringStatus(c: Component, _kind: StatusKind, _value: *mut FmiString) -> Status {
+pub unsafe extern "C" fn fmi2GetStringStatus(
+    c: Component,
+    _kind: StatusKind,
+    _value: *mut FmiString,
+) -> Status {
     unsafe { unsupported(c, "fmi2GetStringStatus", SYNCHRONOUS) }
 }

@@ -88,8 +88,13 @@ impl<B: Dynamics<DOF> + Send, const DOF: usize> Plant for ArmPlant<B, DOF> {
         let (q, qd): ([f64; DOF], [f64; DOF]) = (array(q), array(qd));
         let force = self.arm.matrices.generalised_force(tau);
         let mut mass = [[0.0; DOF]; DOF];
-        let solved =
-            validate::dynamics::forward_dynamics_into(&self.arm, (&q, &qd), &force, 0.0, &mut mass)?;
+        let solved = validate::dynamics::forward_dynamics_into(
+            &self.arm,
+            (&q, &qd),
+            &force,
+            0.0,
+            &mut mass,
+        )?;
         qdd.copy_from_slice(&solved);
         let sample = self.arm.dynamics.sample_outputs(&q, &qd, &solved, &mass);
         let normals = sample.link_normals;

@@ -1,6 +1,7 @@
 """Shared fixtures: the `flexarm` command of this checkout, which the tests compare with.
 
-The command is built once per session with `cargo build --release -p validate --bin flexarm`
+The command is built once per session with `cargo build --release -p validate --bin flexarm
+-p fmu --lib` (the FMU's shared library beside it)
 (from the repository root, honouring CARGO_TARGET_DIR), unless FLEXARM_CLI names a binary.
 """
 
@@ -27,6 +28,10 @@ def _build_cli() -> str:
             "validate",
             "--bin",
             "flexarm",
+            # The FMU's shared library, which `flexarm fmu` finds beside the command.
+            "-p",
+            "fmu",
+            "--lib",
             "--message-format=json",
         ],
         cwd=REPO_ROOT,

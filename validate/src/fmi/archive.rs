@@ -23,7 +23,11 @@ pub fn library_file_name() -> String {
 
 /// The FMI 2.0 platform folder of this build (`linux64`, `darwin64`, `win64`, …).
 pub fn platform_folder() -> Result<&'static str, ArchiveError> {
-    let bits = if cfg!(target_pointer_width = "64") { "64" } else { "32" };
+    let bits = if cfg!(target_pointer_width = "64") {
+        "64"
+    } else {
+        "32"
+    };
     match (std::env::consts::OS, bits) {
         ("linux", "64") => Ok("linux64"),
         ("linux", _) => Ok("linux32"),

@@ -53,7 +53,11 @@ pub fn fixed_values(spec: &Spec) -> String {
         spec.gravity.direction,
         n = spec.modes_per_link,
         tips = spec.tip_loads.as_str(),
-        kinematics = if spec.foreshortening { "foreshortened" } else { "the paper's" },
+        kinematics = if spec.foreshortening {
+            "foreshortened"
+        } else {
+            "the paper's"
+        },
         name = spec.name,
     )
 }
@@ -110,11 +114,7 @@ fn write_document(
             write_units(writer)?;
             writer
                 .create_element("DefaultExperiment")
-                .with_attributes([
-                    ("startTime", "0"),
-                    ("stopTime", "5"),
-                    ("stepSize", "0.001"),
-                ])
+                .with_attributes([("startTime", "0"), ("stopTime", "5"), ("stepSize", "0.001")])
                 .write_empty()?;
             writer
                 .create_element("ModelVariables")
@@ -155,7 +155,11 @@ fn write_units(writer: &mut Writer<Vec<u8>>) -> io::Result<()> {
 }
 
 /// One `ScalarVariable` (index from 0; the file numbers them from 1).
-fn write_variable(writer: &mut Writer<Vec<u8>>, index: usize, variable: &Variable) -> io::Result<()> {
+fn write_variable(
+    writer: &mut Writer<Vec<u8>>,
+    index: usize,
+    variable: &Variable,
+) -> io::Result<()> {
     let reference = index.to_string();
     let variability = match variable.causality {
         Causality::Parameter => "fixed",
@@ -228,15 +232,17 @@ fn write_structure(
                 ("Derivatives", &derivatives),
                 ("InitialUnknowns", &initial),
             ] {
-                writer.create_element(element).write_inner_content(|writer| {
-                    for index in indices {
-                        writer
-                            .create_element("Unknown")
-                            .with_attribute(("index", index.to_string().as_str()))
-                            .write_empty()?;
-                    }
-                    Ok(())
-                })?;
+                writer
+                    .create_element(element)
+                    .write_inner_content(|writer| {
+                        for index in indices {
+                            writer
+                                .create_element("Unknown")
+                                .with_attribute(("index", index.to_string().as_str()))
+                                .write_empty()?;
+                        }
+                        Ok(())
+                    })?;
             }
             Ok(())
         })?;

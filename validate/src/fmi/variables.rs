@@ -107,7 +107,9 @@ pub struct Variable {
 }
 
 /// The spec's damping law as the parameter's name and description.
-pub fn damping_parameter(damping: DampingSpec) -> (&'static str, &'static str, Option<&'static str>) {
+pub fn damping_parameter(
+    damping: DampingSpec,
+) -> (&'static str, &'static str, Option<&'static str>) {
     match damping {
         DampingSpec::SqrtStiffnessFactor(_) => (
             "damping_sqrt_stiffness_factor",
@@ -132,11 +134,11 @@ pub fn variables(spec: &Spec) -> Vec<Variable> {
     let dof = names.len();
     let mut list = Vec::new();
     let push = |list: &mut Vec<Variable>,
-                    (name, quantity, causality): (String, Quantity, Causality),
-                    description: String,
-                    unit: Option<&'static str>,
-                    start: Option<f64>,
-                    derivative_of: Option<u32>| {
+                (name, quantity, causality): (String, Quantity, Causality),
+                description: String,
+                unit: Option<&'static str>,
+                start: Option<f64>,
+                derivative_of: Option<u32>| {
         list.push(Variable {
             name,
             quantity,
@@ -148,12 +150,35 @@ pub fn variables(spec: &Spec) -> Vec<Variable> {
         });
     };
     for motor in 0..2 {
-        push(&mut list, (format!("tau{}", motor + 1), Quantity::Torque(motor), Causality::Input), format!("torque of motor {}", motor + 1), Some("N.m"), Some(0.0), None);
+        push(
+            &mut list,
+            (
+                format!("tau{}", motor + 1),
+                Quantity::Torque(motor),
+                Causality::Input,
+            ),
+            format!("torque of motor {}", motor + 1),
+            Some("N.m"),
+            Some(0.0),
+            None,
+        );
     }
     let (damping_name, damping_description, damping_unit) = damping_parameter(spec.damping);
     let parameters = [
-        ("payload_mass", Parameter::PayloadMass, "payload mass M_p at link 2's tip".to_string(), Some("kg"), spec.payload.mass),
-        ("payload_inertia", Parameter::PayloadInertia, "payload rotary inertia J_p about its centre".to_string(), Some("kg.m2"), spec.payload.inertia),
+        (
+            "payload_mass",
+            Parameter::PayloadMass,
+            "payload mass M_p at link 2's tip".to_string(),
+            Some("kg"),
+            spec.payload.mass,
+        ),
+        (
+            "payload_inertia",
+            Parameter::PayloadInertia,
+            "payload rotary inertia J_p about its centre".to_string(),
+            Some("kg.m2"),
+            spec.payload.inertia,
+        ),
         (
             "gravity",
             Parameter::Gravity,
@@ -164,38 +189,130 @@ pub fn variables(spec: &Spec) -> Vec<Variable> {
             Some("m/s2"),
             spec.gravity.acceleration,
         ),
-        (damping_name, Parameter::Damping, damping_description.to_string(), damping_unit, spec.damping.value()),
-        ("max_step", Parameter::MaxStep, "largest internal RK4 step of Co-Simulation".to_string(), Some("s"), DEFAULT_MAX_STEP),
+        (
+            damping_name,
+            Parameter::Damping,
+            damping_description.to_string(),
+            damping_unit,
+            spec.damping.value(),
+        ),
+        (
+            "max_step",
+            Parameter::MaxStep,
+            "largest internal RK4 step of Co-Simulation".to_string(),
+            Some("s"),
+            DEFAULT_MAX_STEP,
+        ),
     ];
     for (name, parameter, description, unit, start) in parameters {
-        push(&mut list, (name.to_string(), Quantity::Parameter(parameter), Causality::Parameter), description, unit, Some(start), None);
+        push(
+            &mut list,
+            (
+                name.to_string(),
+                Quantity::Parameter(parameter),
+                Causality::Parameter,
+            ),
+            description,
+            unit,
+            Some(start),
+            None,
+        );
     }
     let first_coordinate = list.len() as u32;
     let coordinate_unit = |i: usize| if i < 2 { Some("rad") } else { Some("m") };
     let rate_unit = |i: usize| if i < 2 { Some("rad/s") } else { Some("m/s") };
     let acceleration_unit = |i: usize| if i < 2 { Some("rad/s2") } else { Some("m/s2") };
     for (i, name) in names.iter().enumerate() {
-        let causality = if i < 2 { Causality::Output } else { Causality::Local };
-        push(&mut list, (name.clone(), Quantity::Coordinate(i), causality), format!("generalised coordinate {name}"), coordinate_unit(i), Some(0.0), None);
+        let causality = if i < 2 {
+            Causality::Output
+        } else {
+            Causality::Local
+        };
+        push(
+            &mut list,
+            (name.clone(), Quantity::Coordinate(i), causality),
+            format!("generalised coordinate {name}"),
+            coordinate_unit(i),
+            Some(0.0),
+            None,
+        );
     }
     for (i, name) in names.iter().enumerate() {
-        push(&mut list, (format!("d{name}"), Quantity::Rate(i), Causality::Local), format!("rate of {name}"), rate_unit(i), Some(0.0), Some(first_coordinate + i as u32));
+        push(
+            &mut list,
+            (format!("d{name}"), Quantity::Rate(i), Causality::Local),
+            format!("rate of {name}"),
+            rate_unit(i),
+            Some(0.0),
+            Some(first_coordinate + i as u32),
+        );
     }
     let first_rate = first_coordinate + dof as u32;
     for (i, name) in names.iter().enumerate() {
-        push(&mut list, (format!("dd{name}"), Quantity::Acceleration(i), Causality::Local), format!("acceleration of {name}"), acceleration_unit(i), None, Some(first_rate + i as u32));
+        push(
+            &mut list,
+            (
+                format!("dd{name}"),
+                Quantity::Acceleration(i),
+                Causality::Local,
+            ),
+            format!("acceleration of {name}"),
+            acceleration_unit(i),
+            None,
+            Some(first_rate + i as u32),
+        );
     }
     for link in 0..2 {
-        push(&mut list, (format!("v{}", link + 1), Quantity::TipDeflection(link), Causality::Output), format!("transverse tip deflection of link {}", link + 1), Some("m"), None, None);
+        push(
+            &mut list,
+            (
+                format!("v{}", link + 1),
+                Quantity::TipDeflection(link),
+                Causality::Output,
+            ),
+            format!("transverse tip deflection of link {}", link + 1),
+            Some("m"),
+            None,
+            None,
+        );
     }
     for (point, label) in [(0, "joint 2"), (1, "the tip")] {
         for (axis, axis_name) in ["x", "y"].iter().enumerate() {
-            push(&mut list, (format!("p{}{axis_name}", point + 2), Quantity::Position { point, axis }, Causality::Output), format!("{axis_name} of {label} in the base frame"), Some("m"), None, None);
+            push(
+                &mut list,
+                (
+                    format!("p{}{axis_name}", point + 2),
+                    Quantity::Position { point, axis },
+                    Causality::Output,
+                ),
+                format!("{axis_name} of {label} in the base frame"),
+                Some("m"),
+                None,
+                None,
+            );
         }
     }
     for link in 0..2 {
-        push(&mut list, (format!("a{}", link + 1), Quantity::TransverseAcceleration(link), Causality::Output), format!("transverse acceleration of link {}'s end point", link + 1), Some("m/s2"), None, None);
+        push(
+            &mut list,
+            (
+                format!("a{}", link + 1),
+                Quantity::TransverseAcceleration(link),
+                Causality::Output,
+            ),
+            format!("transverse acceleration of link {}'s end point", link + 1),
+            Some("m/s2"),
+            None,
+            None,
+        );
     }
-    push(&mut list, ("energy".to_string(), Quantity::Energy, Causality::Local), "total energy T + U".to_string(), Some("J"), None, None);
+    push(
+        &mut list,
+        ("energy".to_string(), Quantity::Energy, Causality::Local),
+        "total energy T + U".to_string(),
+        Some("J"),
+        None,
+        None,
+    );
     list
 }
