@@ -270,3 +270,32 @@ def test_model_exchange_refuses_a_wrong_state_count_and_a_wrong_guid(unzipped):
     fmu.freeInstance()
     with pytest.raises(Exception, match="Failed to instantiate model"):
         instance(unzipped, guid="{00000000-0000-0000-0000-000000000000}")
+
+
+def test_the_readme_fmu_example_gives_flexarm_simulate_theta(cli, arm_fmu, tmp_path, monkeypatch, capsys):
+    from test_readme import run_example, section_blocks
+
+    (commands,) = section_blocks("README.md", "Use in Simulink, Modelica tools and Python (FMI)", "sh")
+    assert "--out arm.fmu" in commands
+    (example,) = section_blocks("README.md", "Use in Simulink, Modelica tools and Python (FMI)", "python")
+    monkeypatch.chdir(tmp_path)
+    cli_fmu = tmp_path / "arm.fmu"
+    # The README's command, with the checkout's spec (the command runs from the repository root).
+    cli.stdout("fmu", "--payload-kg", "0.1", "--out", str(cli_fmu))
+    names = run_example(example, "README.md")
+    run = simulate_csv(cli, "--payload-kg", "0.1")
+    assert np.max(np.abs(names["run"]["theta1"] - run[:, 1])) <= 1e-9
+    assert np.max(np.abs(names["run"]["theta2"] - run[:, 2])) <= 1e-9
+    assert f"{run[-1, 1]!r}"[:8] in capsys.readouterr().out
+
+
+def test_flexarm_fmu_names_a_missing_library_and_a_bad_payload(cli, tmp_path):
+    out = str(tmp_path / "arm.fmu")
+    missing = str(tmp_path / "libnothing.so")
+    assert cli.error("fmu", "--library", missing, "--out", out) == (
+        f"the FMU's shared library {missing} does not exist: build it with "
+        "`cargo build --release -p fmu` (it is looked for beside the flexarm executable unless "
+        "--library names it)"
+    )
+    assert "payload.mass" in cli.error("fmu", "--payload-kg", "-0.1", "--out", out)
+    assert not (tmp_path / "arm.fmu").exists()

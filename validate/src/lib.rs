@@ -12,6 +12,9 @@
 //! 7. [`studies`]: the mode-count convergence study and the paper-variant study, which combine
 //!    the layers above.
 //!
+//! [`fmi`] describes the arm as an FMI 2.0 FMU (variables, `modelDescription.xml`, the archive)
+//! for the `flexarm fmu` command and the `fmu` crate's shared library.
+//!
 //! [`figures`] is the plot style and the drawings (charts, the deflected arm, animations) that
 //! `paper`, `studies` and the `flexarm` command use.
 pub mod analysis;

@@ -16,6 +16,10 @@ use validate::fmi::archive::{library_file_name, write_fmu};
 pub struct FmuArgs {
     #[command(flatten)]
     pub model: ModelArgs,
+    /// The `fmu` crate's shared library to pack [default: `libflexarm_fmu.so` beside the
+    /// flexarm executable].
+    #[arg(long, value_name = "FILE")]
+    pub library: Option<PathBuf>,
     /// The FMU to write.
     #[arg(long, value_name = "FILE.fmu")]
     pub out: PathBuf,
@@ -36,7 +40,10 @@ pub fn run(args: &FmuArgs) -> CliResult {
     // before it is exported; the library builds it again at instantiation.
     let model = ModalModel::new(&spec)?;
     validate::with_arm!(&model, DOF, |_arm| ())?;
-    let library = library_beside_executable()?;
+    let library = match &args.library {
+        Some(path) => path.clone(),
+        None => library_beside_executable()?,
+    };
     let written = write_fmu(&spec, &library, &args.out)?;
     println!(
         "wrote {} ({} bytes; FMI 2.0 Model Exchange and Co-Simulation, {}; {} modes per link, \

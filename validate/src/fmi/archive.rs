@@ -44,7 +44,7 @@ pub enum ArchiveError {
     /// The shared library is not where it was looked for.
     #[error(
         "the FMU's shared library {} does not exist: build it with `cargo build --release -p fmu` \
-         (it is looked for beside the flexarm executable)",
+         (it is looked for beside the flexarm executable unless --library names it)",
         .path.display()
     )]
     MissingLibrary {

@@ -316,3 +316,45 @@ pub fn variables(spec: &Spec) -> Vec<Variable> {
     );
     list
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_rate_is_the_derivative_of_its_coordinate_and_each_acceleration_of_its_rate() {
+        let spec = Spec::paper().with_modes_per_link(3).expect("3 modes");
+        let list = variables(&spec);
+        let mut states = 0;
+        for variable in &list {
+            let Some(of) = variable.derivative_of else {
+                continue;
+            };
+            let target = list[of as usize].quantity;
+            match variable.quantity {
+                Quantity::Rate(i) => assert_eq!(target, Quantity::Coordinate(i)),
+                Quantity::Acceleration(i) => assert_eq!(target, Quantity::Rate(i)),
+                other => panic!("{other:?} is no derivative"),
+            }
+            states += 1;
+        }
+        assert_eq!(states, 2 * 8);
+        let names: Vec<&str> = list.iter().map(|v| v.name.as_str()).collect();
+        assert_eq!(&names[..2], ["tau1", "tau2"]);
+        assert!(names.contains(&"q13") && names.contains(&"ddq23") && names.contains(&"a2"));
+    }
+
+    #[test]
+    fn the_parameters_start_at_the_spec_values() {
+        let spec = Spec::paper().with_payload_mass(0.04).expect("payload");
+        let start = |wanted: Parameter| {
+            variables(&spec)
+                .into_iter()
+                .find(|v| v.quantity == Quantity::Parameter(wanted))
+                .and_then(|v| v.start)
+        };
+        assert_eq!(start(Parameter::PayloadMass), Some(0.04));
+        assert_eq!(start(Parameter::Damping), Some(0.1));
+        assert_eq!(start(Parameter::MaxStep), Some(DEFAULT_MAX_STEP));
+    }
+}
