@@ -10,6 +10,7 @@ use validate::dynamics::DynamicsError;
 use validate::fmi::variables::{
     variables, Causality, Parameter, Quantity, Variable, DEFAULT_MAX_STEP,
 };
+use validate::linear::state_space::{LinearisationError, Output, StateSpace};
 
 use crate::plant::{plant, Outputs, Plant, PlantError};
 
@@ -102,6 +103,17 @@ pub enum FmuError {
     },
     #[error("the equations of motion failed at t = {time} s: {source}")]
     Dynamics { time: f64, source: DynamicsError },
+    #[error("fmi2GetDirectionalDerivative: the linearisation failed at t = {time} s: {source}")]
+    Linearisation {
+        time: f64,
+        source: LinearisationError,
+    },
+    #[error("fmi2GetDirectionalDerivative: {name} (value reference {reference}) is not {role}")]
+    NotDifferentiable {
+        name: String,
+        reference: u32,
+        role: &'static str,
+    },
     #[error("the arm cannot be built: {0}")]
     Plant(#[from] PlantError),
 }
@@ -196,6 +208,15 @@ pub struct Instance {
     qd: Vec<f64>,
     tau: [f64; 2],
     evaluation: Option<Evaluation>,
+    /// The linearisation at the current state, input and parameters, once asked for.
+    linearisation: Option<StateSpace>,
+}
+
+/// A column of the linearisation: a state `x_k` or an input `τ_j`.
+#[derive(Clone, Copy)]
+enum Known {
+    State(usize),
+    Input(usize),
 }
 
 impl Instance {
@@ -222,6 +243,7 @@ impl Instance {
             qd: vec![0.0; dof],
             tau: [0.0; 2],
             evaluation: None,
+            linearisation: None,
         })
     }
 
@@ -280,6 +302,96 @@ impl Instance {
                 kind: "Real",
                 reference,
             })
+    }
+
+    /// Empties the caches: the state, the input or a parameter changed.
+    fn forget(&mut self) {
+        self.evaluation = None;
+        self.linearisation = None;
+    }
+
+    /// `fmi2GetDirectionalDerivative`: `dv_unknown = (∂ unknowns / ∂ knowns) dv_known` at the
+    /// current state and input, the unknowns among the state derivatives (`dtheta1`, …,
+    /// `ddtheta1`, …) and the outputs, the knowns among the states and the inputs.
+    pub fn directional_derivative(
+        &mut self,
+        (unknowns, knowns): (&[u32], &[u32]),
+        dv_known: &[f64],
+        dv_unknown: &mut [f64],
+    ) -> Result<(), FmuError> {
+        const FUNCTION: &str = "fmi2GetDirectionalDerivative";
+        let dof = self.q.len();
+        let modes = (dof - 2) / 2;
+        let columns: Vec<Known> = knowns
+            .iter()
+            .map(|&reference| {
+                let variable = self.variable(FUNCTION, reference)?;
+                match variable.quantity {
+                    Quantity::Coordinate(k) => Ok(Known::State(k)),
+                    Quantity::Rate(k) => Ok(Known::State(dof + k)),
+                    Quantity::Torque(j) => Ok(Known::Input(j)),
+                    _ => Err(FmuError::NotDifferentiable {
+                        name: variable.name.clone(),
+                        reference,
+                        role: "a state or an input (a known of the directional derivative)",
+                    }),
+                }
+            })
+            .collect::<Result<_, _>>()?;
+        // Each unknown as (is a row of [A B], row index) or (a row of [C D], row index).
+        let outputs = Output::all(modes);
+        let output_row = |output: Output| {
+            outputs
+                .iter()
+                .position(|o| *o == output)
+                .expect("Output::all lists every output")
+        };
+        let rows: Vec<(bool, usize)> = unknowns
+            .iter()
+            .map(|&reference| {
+                let variable = self.variable(FUNCTION, reference)?;
+                match variable.quantity {
+                    Quantity::Rate(i) => Ok((true, i)),
+                    Quantity::Acceleration(i) => Ok((true, dof + i)),
+                    Quantity::Coordinate(i) if i < 2 => Ok((false, output_row(Output::JointAngle { joint: i }))),
+                    Quantity::TipDeflection(link) => Ok((false, output_row(Output::TipDeflection { link }))),
+                    Quantity::Position { point, axis } => Ok((false, output_row(Output::EndPoint { point, axis }))),
+                    Quantity::TransverseAcceleration(link) => Ok((false, output_row(Output::TransverseAcceleration { link }))),
+                    _ => Err(FmuError::NotDifferentiable {
+                        name: variable.name.clone(),
+                        reference,
+                        role: "a state derivative or an output (an unknown of the directional derivative)",
+                    }),
+                }
+            })
+            .collect::<Result<_, _>>()?;
+        if self.linearisation.is_none() {
+            let linearisation = self
+                .plant
+                .linearisation((&self.q, &self.qd), self.tau)
+                .map_err(|source| FmuError::Linearisation {
+                    time: self.time,
+                    source,
+                })?;
+            self.linearisation = Some(linearisation);
+        }
+        let system = self.linearisation.as_ref().expect("linearised above");
+        for (out, &(state_row, row)) in dv_unknown.iter_mut().zip(&rows) {
+            let (by_state, by_input) = if state_row {
+                (&system.a, &system.b)
+            } else {
+                (&system.c, &system.d)
+            };
+            *out = columns
+                .iter()
+                .zip(dv_known)
+                .map(|(column, &seed)| match *column {
+                    Known::State(k) => by_state[(row, k)] * seed,
+                    Known::Input(j) => by_input[(row, j)] * seed,
+                })
+                .sum();
+        }
+        Ok(())
     }
 
     /// `Q̈` and the outputs, evaluated if the cache is empty.
@@ -395,7 +507,7 @@ impl Instance {
                 return Err(not_settable(" (it is calculated by the model)"));
             }
         }
-        self.evaluation = None;
+        self.forget();
         Ok(())
     }
 
@@ -441,7 +553,7 @@ impl Instance {
         let dof = self.q.len();
         self.q.copy_from_slice(&x[..dof]);
         self.qd.copy_from_slice(&x[dof..]);
-        self.evaluation = None;
+        self.forget();
         Ok(())
     }
 
@@ -499,7 +611,7 @@ impl Instance {
         }
         let steps = steps as usize;
         let sub = h / steps as f64;
-        self.evaluation = None;
+        self.forget();
         self.plant
             .advance((&mut self.q, &mut self.qd), self.tau, (current, sub, steps))
             .map_err(|source| FmuError::Dynamics {

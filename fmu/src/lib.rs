@@ -10,8 +10,8 @@
 //! returns `fmi2Error`. A panic is caught at the boundary and reported the same way, so the
 //! host never sees one. Instances share nothing.
 //!
-//! Not provided (the model description says so): directional derivatives, getting and
-//! setting the FMU state, input derivatives and output derivatives of Co-Simulation,
+//! Directional derivatives are the exact linearisation of `flexarm linearise` (the generated
+//! Jacobians). Not provided (the model description says so): getting and setting the FMU state, input derivatives and output derivatives of Co-Simulation,
 //! asynchronous steps.
 
 #![allow(
@@ -594,19 +594,32 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     c: Component,
-    _unknown: *const ValueReference,
-    _n_unknown: usize,
-    _known: *const ValueReference,
-    _n_known: usize,
-    _dv_known: *const Real,
-    _dv_unknown: *mut Real,
+    unknown: *const ValueReference,
+    n_unknown: usize,
+    known: *const ValueReference,
+    n_known: usize,
+    dv_known: *const Real,
+    dv_unknown: *mut Real,
 ) -> Status {
+    const F: &str = "fmi2GetDirectionalDerivative";
     unsafe {
-        unsupported(
-            c,
-            "fmi2GetDirectionalDerivative",
-            "providesDirectionalDerivative is false",
-        )
+        call(c, F, |instance| {
+            let unknowns = slice(unknown, n_unknown, F, "vUnknown_ref")?;
+            let knowns = slice(known, n_known, F, "vKnown_ref")?;
+            let seeds = slice(dv_known, n_known, F, "dvKnown")?;
+            let results = slice_mut(dv_unknown, n_unknown, F, "dvUnknown")?;
+            instance.require(
+                F,
+                &[
+                    Mode::Initialization,
+                    Mode::Event,
+                    Mode::ContinuousTime,
+                    Mode::StepComplete,
+                    Mode::Terminated,
+                ],
+            )?;
+            instance.directional_derivative((unknowns, knowns), seeds, results)
+        })
     }
 }
 

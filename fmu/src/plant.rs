@@ -3,11 +3,15 @@
 //! holds one boxed plant and the exported functions never see `DOF`. Every evaluation is the
 //! project's own: `Q̈` from `validate::dynamics::forward_dynamics`, a step from
 //! `validate::simulate::rk4_step` with the torque held over it, the outputs from the
-//! backend's tip kinematics and `validate::model::tip_deflections`.
+//! backend's tip kinematics and `validate::model::tip_deflections`, the directional derivatives
+//! from `validate::linear::state_space::linearise`.
 
 use model_spec::{ModalModel, Spec};
 use validate::dynamics::{forward_dynamics, DynamicsError};
-use validate::model::{tip_deflections, Arm, Dynamics};
+use validate::linear::state_space::{
+    linearise, LinearisationError, OperatingPoint, Output, StateSpace,
+};
+use validate::model::{tip_deflections, Arm, Linearisable};
 use validate::simulate::rk4_step;
 
 /// What the outputs of the FMU are at one state and input.
@@ -41,6 +45,14 @@ pub trait Plant: Send {
         tau: [f64; 2],
         qdd: &mut [f64],
     ) -> Result<Outputs, DynamicsError>;
+    /// The exact linearisation at `(Q, Q̇, τ)`: `A`, `B` and, for every output of
+    /// `Output::all` in its order, `C`, `D` (`validate::linear::state_space::linearise`,
+    /// from the generated Jacobians).
+    fn linearisation(
+        &self,
+        state: (&[f64], &[f64]),
+        tau: [f64; 2],
+    ) -> Result<StateSpace, LinearisationError>;
     /// `steps` RK4 steps of `h` from `t`, `tau` held, the state updated in place.
     fn advance(
         &self,
@@ -62,9 +74,23 @@ fn array<const DOF: usize>(slice: &[f64]) -> [f64; DOF] {
     std::array::from_fn(|i| slice[i])
 }
 
-impl<B: Dynamics<DOF> + Send, const DOF: usize> Plant for ArmPlant<B, DOF> {
+impl<B: Linearisable<DOF> + Send, const DOF: usize> Plant for ArmPlant<B, DOF> {
     fn dof(&self) -> usize {
         DOF
+    }
+
+    fn linearisation(
+        &self,
+        (q, qd): (&[f64], &[f64]),
+        tau: [f64; 2],
+    ) -> Result<StateSpace, LinearisationError> {
+        let point = OperatingPoint {
+            q: array(q),
+            qd: array(qd),
+            tau,
+        };
+        let outputs = Output::all(self.model.modes_per_link());
+        linearise(&self.arm, &self.model, &point, &outputs)
     }
 
     fn accelerations(

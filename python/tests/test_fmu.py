@@ -286,7 +286,7 @@ def test_the_readme_fmu_example_gives_flexarm_simulate_theta(cli, arm_fmu, tmp_p
     run = simulate_csv(cli, "--payload-kg", "0.1")
     assert np.max(np.abs(names["run"]["theta1"] - run[:, 1])) <= 1e-9
     assert np.max(np.abs(names["run"]["theta2"] - run[:, 2])) <= 1e-9
-    assert f"{run[-1, 1]!r}"[:8] in capsys.readouterr().out
+    assert capsys.readouterr().out == f"{float(names['run']['theta1'][-1])} {float(names['run']['theta2'][-1])}\n"
 
 
 def test_flexarm_fmu_names_a_missing_library_and_a_bad_payload(cli, tmp_path):
@@ -299,3 +299,52 @@ def test_flexarm_fmu_names_a_missing_library_and_a_bad_payload(cli, tmp_path):
     )
     assert "payload.mass" in cli.error("fmu", "--payload-kg", "-0.1", "--out", out)
     assert not (tmp_path / "arm.fmu").exists()
+
+
+def test_directional_derivatives_are_flexarm_linearise_and_the_slopes_of_the_derivatives(cli, unzipped):
+    from conftest import assert_agrees, numbers
+
+    description, _ = unzipped
+    assert description.modelExchange.providesDirectionalDerivative
+    fmu, _ = instance(unzipped, kind=FMU2Model)
+    initialised(fmu)
+    fmu.exitInitializationMode()
+    fmu.enterContinuousTimeMode()
+    q = np.array([0.4, -0.3, 0.01, -0.002, 0.008, 0.001])
+    qd = np.array([1.2, -0.7, 0.05, 0.3, -0.2, 0.1])
+    tau = [0.15, -0.05]
+    fmu.setContinuousStates((ctypes.c_double * 12)(*q, *qd), 12)
+    fmu.setReal(references(unzipped, "tau1", "tau2"), tau)
+    coordinates = ["theta1", "theta2", "q11", "q12", "q21", "q22"]
+    states = references(unzipped, *coordinates, *[f"d{name}" for name in coordinates])
+    derivatives = references(unzipped, *[f"d{name}" for name in coordinates], *[f"dd{name}" for name in coordinates])
+    outputs = ["theta1", "theta2", "v1", "p3x", "a1", "a2"]
+    knowns = states + references(unzipped, "tau1", "tau2")
+    unknowns = derivatives + references(unzipped, *outputs)
+    # Column by column: the Jacobian [[A, B], [C, D]].
+    jacobian = np.array([fmu.getDirectionalDerivative(unknowns, [k], [1.0]) for k in knowns]).T
+    linear = cli.json("linearise", "--q", numbers(q), "--qdot", numbers(qd), "--tau", numbers(tau),
+                      "--outputs", ",".join(outputs))
+    expected = np.block([[np.array(linear["A"]), np.array(linear["B"])],
+                         [np.array(linear["C"]), np.array(linear["D"])]])
+    assert_agrees(jacobian, expected, 1e-12)
+    # A seed along several knowns at once is the sum of the columns.
+    seed = np.linspace(-1.0, 1.0, len(knowns))
+    assert_agrees(fmu.getDirectionalDerivative(unknowns, knowns, list(seed)), jacobian @ seed, 1e-12)
+
+    # The other route: central differences of fmi2GetDerivatives along each state.
+    def derivative_at(x):
+        fmu.setContinuousStates((ctypes.c_double * 12)(*x), 12)
+        dx = (ctypes.c_double * 12)()
+        fmu.getDerivatives(dx, 12)
+        return np.array(dx)
+
+    x = np.concatenate([q, qd])
+    h = 1e-6
+    slopes = np.array([(derivative_at(x + h * e) - derivative_at(x - h * e)) / (2 * h) for e in np.eye(12)]).T
+    assert_agrees(jacobian[:12, :12], slopes, 1e-6)
+    # A known that is neither a state nor an input is refused.
+    with pytest.raises(FMICallException):
+        fmu.getDirectionalDerivative(unknowns[:1], references(unzipped, "payload_mass"), [1.0])
+    fmu.terminate()
+    fmu.freeInstance()

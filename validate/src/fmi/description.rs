@@ -99,7 +99,7 @@ fn write_document(
                 .with_attributes([
                     ("modelIdentifier", MODEL_IDENTIFIER),
                     ("canNotUseMemoryManagementFunctions", "true"),
-                    ("providesDirectionalDerivative", "false"),
+                    ("providesDirectionalDerivative", "true"),
                 ])
                 .write_empty()?;
             writer
@@ -108,7 +108,7 @@ fn write_document(
                     ("modelIdentifier", MODEL_IDENTIFIER),
                     ("canHandleVariableCommunicationStepSize", "true"),
                     ("canNotUseMemoryManagementFunctions", "true"),
-                    ("providesDirectionalDerivative", "false"),
+                    ("providesDirectionalDerivative", "true"),
                 ])
                 .write_empty()?;
             write_units(writer)?;
