@@ -335,7 +335,7 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     unsafe {
         call(c, "fmi2SetupExperiment", |instance| {
             instance.require("fmi2SetupExperiment", &[Mode::Instantiated])?;
-            if stop_time_defined != FALSE && !(stop_time >= start_time) {
+            if stop_time_defined != FALSE && (stop_time.is_nan() || stop_time < start_time) {
                 return Err(FmuError::Argument {
                     function: "fmi2SetupExperiment",
                     message: format!(
