@@ -348,3 +348,21 @@ def test_directional_derivatives_are_flexarm_linearise_and_the_slopes_of_the_der
         fmu.getDirectionalDerivative(unknowns[:1], references(unzipped, "payload_mass"), [1.0])
     fmu.terminate()
     fmu.freeInstance()
+
+
+def test_a_communication_step_of_several_internal_steps_is_as_many_rk4_steps(cli, arm_fmu):
+    run = simulate_csv(cli, "--duration", "2.5")
+    # 10 ms communication steps, 1 ms internal steps (the torque switches on the 10 ms grid).
+    signal = held_torque_signal(run)[::10]
+    result = simulate_fmu(str(arm_fmu), fmi_type="CoSimulation", stop_time=2.5, output_interval=1e-2,
+                          input=signal, output=["theta1", "theta2"])
+    assert len(result) == 251
+    for name, column in [("theta1", 1), ("theta2", 2)]:
+        assert np.max(np.abs(result[name] - run[::10, column])) <= 1e-9, name
+    # max_step = 0.1 ms: ten RK4 steps per 1 ms communication step, as `--step 0.0001`.
+    fine = simulate_csv(cli, "--duration", "2.5", "--step", "0.0001")
+    result = simulate_fmu(str(arm_fmu), fmi_type="CoSimulation", stop_time=2.5, output_interval=1e-3,
+                          start_values={"max_step": 1e-4}, input=held_torque_signal(run),
+                          output=["theta1", "theta2"])
+    for name, column in [("theta1", 1), ("theta2", 2)]:
+        assert np.max(np.abs(result[name] - fine[::10, column])) <= 1e-9, name
