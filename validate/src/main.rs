@@ -50,6 +50,9 @@ enum Command {
     /// Every shaper and controller designed at one payload and run at others: residual
     /// vibration against the actual payload, table and figures.
     Robustness(cli::robustness::RobustnessArgs),
+    /// The arm as an FMI 2.0 FMU (Model Exchange and Co-Simulation) for Simulink, Modelica
+    /// tools and Python: inputs τ, states Q, Q̇, outputs θ, tip deflections, end points, a1, a2.
+    Fmu(cli::fmu::FmuArgs),
 }
 
 fn main() -> ExitCode {
@@ -66,6 +69,7 @@ fn main() -> ExitCode {
         Command::Equilibrium(args) => cli::equilibrium::run(args),
         Command::Shape(args) => cli::shape::run(args),
         Command::Robustness(args) => cli::robustness::run(args),
+        Command::Fmu(args) => cli::fmu::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
