@@ -301,7 +301,7 @@ impl ControlPlan {
                 let torque = &self.torque;
                 let law = |t: f64, q: &[f64; DOF], qd: &[f64; DOF]| {
                     let k = (t / h).round() as usize;
-                    if k % per_period == 0 {
+                    if k.is_multiple_of(per_period) {
                         held = controller.torque(t, q, qd);
                     }
                     let feed_forward = held_over_step(torque, t, h);

@@ -135,7 +135,7 @@ pub fn robustness(
         };
     // 2. The set-point: where the unshaped command leaves the hubs at the design payload.
     let unshaped = with(None, None, experiment.torque.clone());
-    let plan = ControlPlan::new(spec, &unshaped, design, run_options.clone())?;
+    let plan = ControlPlan::new(spec, &unshaped, design, run_options)?;
     let from = window.from.unwrap_or(0.0);
     let (reference, setpoint, joint_inertia) = crate::with_arm!(&design_model, DOF, |arm| {
         plan.run(&arm, &design_model).map(|run| {
@@ -203,7 +203,7 @@ pub fn robustness(
         let mut runs = Vec::with_capacity(options.payloads_kg.len());
         for &payload in &options.payloads_kg {
             let model = ModalModel::new(&spec.with_payload_mass(payload)?)?;
-            let plan = ControlPlan::new(spec, case, payload, run_options.clone())?;
+            let plan = ControlPlan::new(spec, case, payload, run_options)?;
             let metrics = crate::with_arm!(&model, _DOF, |arm| plan
                 .run(&arm, &model)
                 .map(|r| r.metrics))??;
