@@ -7,12 +7,15 @@
 //!   positions, forward dynamics, RK4 runs (open-loop or under a Python controller) and the
 //!   linearised modal analysis.
 //! - `flexarm.reproduce`: the paper's experiment into a directory.
+//! - `flexarm.simulate_many`: many open-loop runs on all cores (the GIL released), whole or
+//!   reduced to the metrics of a sweep.
 //!
 //! Errors are `ValueError`s carrying the messages of the `flexarm` command.
 
 mod arm;
 mod convert;
 mod reproduction;
+mod sweep;
 mod torque_input;
 
 use std::path::PathBuf;
@@ -31,6 +34,7 @@ use convert::{
     array, common_rows, dict_to_toml, json_to_py, toml_to_py, value_error, Batch, Layout,
 };
 use reproduction::reproduce;
+use sweep::{simulate_many, RunError};
 use torque_input::open_loop_torque;
 
 /// The names of the two motor torques.
@@ -85,6 +89,75 @@ fn spec_of(spec: Option<&Bound<'_, PyAny>>) -> PyResult<Spec> {
     Spec::from_path(&path).map_err(value_error)
 }
 
+/// A state argument that must be a single vector (an initial state; rest if `None`) of a
+/// model with `modes_per_link`: `qd0` and `qd` are read as `rates`, every other name as
+/// `coordinates`.
+fn single_state(
+    name: &str,
+    value: Option<&Bound<'_, PyAny>>,
+    (coordinates, rates): (&[String], &[String]),
+    modes_per_link: usize,
+) -> PyResult<Vec<f64>> {
+    let dof = coordinates.len();
+    let Some(value) = value else {
+        return Ok(vec![0.0; dof]);
+    };
+    let entries = if name == "qd0" || name == "qd" {
+        rates
+    } else {
+        coordinates
+    };
+    let layout = Layout {
+        name,
+        entries,
+        modes_per_link: Some(modes_per_link),
+    };
+    let batch = Batch::read(value, &layout)?;
+    if common_rows(&[(name, &batch)])?.is_some() {
+        return Err(value_error(format!(
+            "{name}: expected one state of shape ({dof},), got a batch"
+        )));
+    }
+    Ok(batch.row(0).to_vec())
+}
+
+/// `spec` with `Model`'s overrides applied (see `Model`).
+fn spec_with_overrides(
+    mut spec: Spec,
+    payload_kg: Option<f64>,
+    modes_per_link: Option<usize>,
+    tip_loads: Option<&str>,
+    foreshortening: Option<bool>,
+) -> PyResult<Spec> {
+    if let Some(kg) = payload_kg {
+        spec = spec.with_payload_mass(kg).map_err(value_error)?;
+    }
+    if let Some(n) = modes_per_link {
+        spec = spec.with_modes_per_link(n).map_err(value_error)?;
+    }
+    if let Some(name) = tip_loads {
+        let preset = TipLoadPreset::from_name(name).map_err(value_error)?;
+        spec = spec.with_tip_loads(preset);
+    }
+    if let Some(foreshortening) = foreshortening {
+        spec = spec.with_foreshortening(foreshortening);
+    }
+    Ok(spec)
+}
+
+/// The columns of a run of `dof` coordinates as a dict of arrays.
+fn run_dict(py: Python<'_>, run: Run, dof: usize) -> PyResult<Bound<'_, PyDict>> {
+    let samples = run.time.len();
+    let dict = PyDict::new(py);
+    dict.set_item("t", PyArray1::from_vec(py, run.time))?;
+    dict.set_item("q", array(py, run.q, Some(samples), &[dof])?)?;
+    dict.set_item("qd", array(py, run.qd, Some(samples), &[dof])?)?;
+    dict.set_item("tau", array(py, run.torque, Some(samples), &[2])?)?;
+    dict.set_item("a", array(py, run.tip_acceleration, Some(samples), &[2])?)?;
+    dict.set_item("energy", PyArray1::from_vec(py, run.energy))?;
+    Ok(dict)
+}
+
 impl Model {
     fn layout<'a>(&'a self, name: &'a str, entries: &'a [String]) -> Layout<'a> {
         Layout {
@@ -104,22 +177,12 @@ impl Model {
 
     /// A state argument that must be a single vector (an initial state).
     fn read_single(&self, name: &str, value: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<f64>> {
-        let dof = self.arm.dof();
-        let Some(value) = value else {
-            return Ok(vec![0.0; dof]);
-        };
-        let entries = if name == "qd0" || name == "qd" {
-            &self.rates
-        } else {
-            &self.coordinates
-        };
-        let batch = Batch::read(value, &self.layout(name, entries))?;
-        if common_rows(&[(name, &batch)])?.is_some() {
-            return Err(value_error(format!(
-                "{name}: expected one state of shape ({dof},), got a batch"
-            )));
-        }
-        Ok(batch.row(0).to_vec())
+        single_state(
+            name,
+            value,
+            (&self.coordinates, &self.rates),
+            self.spec.modes_per_link,
+        )
     }
 
     /// Evaluates `each` on every vector of the batch, writing `width` outputs per vector
@@ -167,16 +230,7 @@ impl Model {
 
     /// The columns of a run as a dict of arrays.
     fn run_dict<'py>(&self, py: Python<'py>, run: Run) -> PyResult<Bound<'py, PyDict>> {
-        let dof = self.arm.dof();
-        let samples = run.time.len();
-        let dict = PyDict::new(py);
-        dict.set_item("t", PyArray1::from_vec(py, run.time))?;
-        dict.set_item("q", array(py, run.q, Some(samples), &[dof])?)?;
-        dict.set_item("qd", array(py, run.qd, Some(samples), &[dof])?)?;
-        dict.set_item("tau", array(py, run.torque, Some(samples), &[2])?)?;
-        dict.set_item("a", array(py, run.tip_acceleration, Some(samples), &[2])?)?;
-        dict.set_item("energy", PyArray1::from_vec(py, run.energy))?;
-        Ok(dict)
+        run_dict(py, run, self.arm.dof())
     }
 }
 
@@ -191,20 +245,13 @@ impl Model {
         tip_loads: Option<&str>,
         foreshortening: Option<bool>,
     ) -> PyResult<Model> {
-        let mut spec = spec_of(spec)?;
-        if let Some(kg) = payload_kg {
-            spec = spec.with_payload_mass(kg).map_err(value_error)?;
-        }
-        if let Some(n) = modes_per_link {
-            spec = spec.with_modes_per_link(n).map_err(value_error)?;
-        }
-        if let Some(name) = tip_loads {
-            let preset = TipLoadPreset::from_name(name).map_err(value_error)?;
-            spec = spec.with_tip_loads(preset);
-        }
-        if let Some(foreshortening) = foreshortening {
-            spec = spec.with_foreshortening(foreshortening);
-        }
+        let spec = spec_with_overrides(
+            spec_of(spec)?,
+            payload_kg,
+            modes_per_link,
+            tip_loads,
+            foreshortening,
+        )?;
         let modal_model = ModalModel::new(&spec).map_err(value_error)?;
         let arm = arm_of(&modal_model).map_err(value_error)?;
         let coordinates = coordinate_names(spec.modes_per_link);
@@ -558,5 +605,7 @@ fn flexarm(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add("__version__", env!("CARGO_PKG_VERSION"))?;
     module.add_class::<Model>()?;
     module.add_function(wrap_pyfunction!(reproduce, module)?)?;
+    module.add_function(wrap_pyfunction!(simulate_many, module)?)?;
+    module.add("RunError", module.py().get_type::<RunError>())?;
     Ok(())
 }

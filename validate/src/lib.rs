@@ -10,7 +10,9 @@
 //! 5. [`analysis`]: signal analysis of the runs (step metrics, spectra, peaks);
 //! 6. [`paper`]: the paper's experiment, its tables, report and figures;
 //! 7. [`studies`]: the mode-count convergence study and the paper-variant study, which combine
-//!    the layers above.
+//!    the layers above;
+//! 8. [`sweep`]: what a sweep keeps of each run (final state, step metrics, residual
+//!    vibration).
 //!
 //! [`figures`] is the plot style and the drawings (charts, the deflected arm, animations) that
 //! `paper`, `studies` and the `flexarm` command use.
@@ -22,3 +24,4 @@ pub mod model;
 pub mod paper;
 pub mod simulate;
 pub mod studies;
+pub mod sweep;

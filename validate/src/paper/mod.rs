@@ -477,7 +477,7 @@ impl RunContext<'_> {
 }
 
 /// Table II metrics of one angle record; a zero final angle leaves them undefined.
-fn step_summary(time: &[f64], angle: &[f64]) -> StepSummary {
+pub fn step_summary(time: &[f64], angle: &[f64]) -> StepSummary {
     let final_angle_rad = angle.last().copied().unwrap_or(0.0);
     match step_metrics(time, angle) {
         Ok(metrics) => StepSummary {

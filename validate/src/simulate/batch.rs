@@ -2,7 +2,9 @@
 //! [`simulate`] on rayon's threads and returns the results in the order of the input.
 //! Each run is computed alone, on one thread, by the same code as a lone call of
 //! [`simulate`], so a batch gives the bits of the sequential runs whatever the thread count
-//! or the scheduling.
+//! or the scheduling. [`simulate_batch_with`] reduces each result on the thread that ran it
+//! (to the few numbers a sweep keeps, say), so that a batch never holds more than one
+//! trajectory per thread.
 
 use rayon::prelude::*;
 
@@ -49,7 +51,16 @@ impl<const DOF: usize, B: Dynamics<DOF>> BatchRun<'_, DOF, B> {
 pub fn simulate_batch<const DOF: usize, B: Dynamics<DOF>>(
     runs: &[BatchRun<'_, DOF, B>],
 ) -> Vec<Result<Trajectory<DOF>, SimulationError>> {
-    runs.par_iter().map(BatchRun::run).collect()
+    simulate_batch_with(runs, |result| result)
+}
+
+/// [`simulate_batch`] with each result passed through `reduce` on the thread that ran it, as
+/// soon as its run ends: the entries are `reduce` of the lone runs, in the order of `runs`.
+pub fn simulate_batch_with<const DOF: usize, B: Dynamics<DOF>, T: Send>(
+    runs: &[BatchRun<'_, DOF, B>],
+    reduce: impl Fn(Result<Trajectory<DOF>, SimulationError>) -> T + Sync + Send,
+) -> Vec<T> {
+    runs.par_iter().map(|run| reduce(run.run())).collect()
 }
 
 #[cfg(test)]
@@ -132,6 +143,47 @@ mod tests {
             sequential[4],
             Err(SimulationError::UnstableStep { .. })
         ));
+    }
+
+    #[test]
+    fn a_reduced_batch_gives_the_reduced_sequential_runs_in_input_order() {
+        let model = ModalModel::new(&Spec::paper().with_modes_per_link(1).expect("1 mode"))
+            .expect("mode shapes");
+        let arm = GeneratedModes1::arm(&model).expect("1 mode per link");
+        let torque = Torque::BangBang {
+            amplitude: [0.1, -0.1],
+            width: 0.25,
+        };
+        // Runs of different lengths, so that the threads finish them out of order.
+        let runs: Vec<BatchRun<'_, 4, GeneratedModes1>> = [1.0, 0.2, 0.6, 0.1, 0.8, 0.3]
+            .iter()
+            .map(|&duration| BatchRun {
+                arm: &arm,
+                torque: &torque,
+                q0: [0.0; 4],
+                qd0: [0.0; 4],
+                options: SimulationOptions::new(1e-3, duration),
+            })
+            .collect();
+        // The reduction: the sample count and the bits of the final θ2.
+        let reduce = |result: Result<Trajectory<4>, SimulationError>| {
+            let run = result.expect("a stable run");
+            (run.len(), run.q[run.len() - 1][1].to_bits())
+        };
+        let sequential: Vec<_> = runs.iter().map(|run| reduce(run.run())).collect();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .expect("a thread pool");
+        let batch = pool.install(|| simulate_batch_with(&runs, reduce));
+        assert_eq!(batch, sequential);
+        assert_eq!(
+            batch
+                .iter()
+                .map(|(samples, _)| *samples)
+                .collect::<Vec<_>>(),
+            [1001, 201, 601, 101, 801, 301]
+        );
     }
 
     fn same_bits<const DOF: usize>(a: &Trajectory<DOF>, b: &Trajectory<DOF>) -> bool {

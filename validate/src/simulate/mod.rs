@@ -25,7 +25,7 @@ pub mod torque;
 pub mod trajectory;
 
 pub use crate::linear::rk4_region::{rk4_step_limit, stability_limit_of, StabilityLimit};
-pub use batch::{simulate_batch, BatchRun};
+pub use batch::{simulate_batch, simulate_batch_with, BatchRun};
 pub use error::SimulationError;
 pub use options::{Outputs, SimulationOptions, DEFAULT_DIVERGENCE_BOUND, MAX_SAMPLES};
 pub use rk4::{rk4_step, rk4_step_with};
