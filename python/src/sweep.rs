@@ -3,14 +3,14 @@
 //! `validate::simulate::simulate_batch_with`.
 //!
 //! The steps: read every run's dict under the GIL (a malformed call raises at once; a bad
-//! value becomes that run's error); then, without the GIL and in the pool, build every run's
-//! modal model, group the runs by generated module, run each group as one batch, each run
+//! value becomes that run's error); then, without the GIL and in the pool, build one modal
+//! model per distinct spec, group the runs by generated module, run each group as one batch, each run
 //! reduced to what the caller keeps on the thread that ran it (the whole record or
 //! `validate::sweep::RunMetrics`); last, under the GIL again, the results as Python objects
 //! in the order of the runs. Every run is computed by the code of a lone `Model.simulate`,
 //! so its result has the same bits whatever the thread count.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 
 use model_spec::{ModalModel, Spec, Torque};
 use numpy::PyArray1;
@@ -249,51 +249,67 @@ fn read_request(run: &Bound<'_, PyDict>) -> PyResult<Request> {
     })
 }
 
-/// Every run on the current rayon pool: modal models in parallel, then one batch per
-/// generated module. Entry `k` is run `k`'s outcome or error message.
+/// Every run on the current rayon pool: one modal model per distinct spec, built in
+/// parallel, then one batch per generated module. Entry `k` is run `k`'s outcome or error
+/// message.
 fn run_all(requests: Vec<Result<Request, String>>, keep: Keep) -> Vec<Result<Outcome, String>> {
-    let models: Vec<Result<ModalModel, String>> = requests
-        .par_iter()
-        .map(|request| {
-            let request = request.as_ref().map_err(Clone::clone)?;
-            ModalModel::new(&request.spec).map_err(|error| error.to_string())
-        })
-        .collect();
-    // The failures so far; every run with a model gets its outcome from its module's batch.
-    let mut outcomes: Vec<Result<Outcome, String>> = models
+    // 1. The distinct specs (by their TOML text, which holds every field exactly), and the
+    //    one each run uses: a sweep over torques or initial states builds one model.
+    let mut specs: Vec<&Spec> = Vec::new();
+    let mut spec_ids: HashMap<String, usize> = HashMap::new();
+    let spec_of_run: Vec<Option<usize>> = requests
         .iter()
-        .map(|model| match model {
-            Ok(_) => Err("not run".to_string()),
-            Err(message) => Err(message.clone()),
+        .map(|request| {
+            let spec = &request.as_ref().ok()?.spec;
+            Some(*spec_ids.entry(spec.to_toml()).or_insert_with(|| {
+                specs.push(spec);
+                specs.len() - 1
+            }))
         })
         .collect();
-    // The runs of each generated module (mode count and kinematics), in input order.
-    let mut groups: BTreeMap<(usize, bool), Vec<usize>> = BTreeMap::new();
-    for (index, model) in models.iter().enumerate() {
+    let models: Vec<Result<ModalModel, String>> = specs
+        .par_iter()
+        .map(|spec| ModalModel::new(spec).map_err(|error| error.to_string()))
+        .collect();
+    // 2. The failures so far; every run with a model gets its outcome from its module's batch.
+    let mut outcomes: Vec<Result<Outcome, String>> = requests
+        .iter()
+        .zip(&spec_of_run)
+        .map(|(request, id)| match (request, id.map(|id| &models[id])) {
+            (Err(message), _) | (_, Some(Err(message))) => Err(message.clone()),
+            _ => Err("not run".to_string()),
+        })
+        .collect();
+    // 3. The models and the runs of each generated module (mode count and kinematics).
+    let mut groups: BTreeMap<(usize, bool), (Vec<usize>, Vec<usize>)> = BTreeMap::new();
+    for (id, model) in models.iter().enumerate() {
         if let Ok(model) = model {
             let module = (model.spec.modes_per_link, model.spec.foreshortening);
-            groups.entry(module).or_default().push(index);
+            groups.entry(module).or_default().0.push(id);
         }
     }
-    for indices in groups.values() {
-        let model_of = |index: usize| models[index].as_ref().expect("grouped runs have models");
-        let request_of = |index: usize| {
-            requests[index]
-                .as_ref()
-                .expect("grouped runs have requests")
-        };
-        let batch = validate::with_generated!(model_of(indices[0]), |Backend, DOF| (|| {
-            let arms: Vec<Arm<Backend, DOF>> = indices
+    for (index, id) in spec_of_run.iter().enumerate() {
+        if let Some(Ok(model)) = id.map(|id| &models[id]) {
+            let module = (model.spec.modes_per_link, model.spec.foreshortening);
+            groups.entry(module).or_default().1.push(index);
+        }
+    }
+    // 4. One batch per module, each run reduced on the thread that ran it.
+    for (model_ids, run_indices) in groups.values() {
+        let model = |id: usize| models[id].as_ref().expect("grouped models are built");
+        let batch = validate::with_generated!(model(model_ids[0]), |Backend, DOF| (|| {
+            let arms: Vec<Arm<Backend, DOF>> = model_ids
                 .iter()
-                .map(|&index| Backend::arm(model_of(index)))
+                .map(|&id| Backend::arm(model(id)))
                 .collect::<Result<_, _>>()?;
-            let runs: Vec<BatchRun<'_, DOF, Backend>> = indices
+            let arm_of_spec: HashMap<usize, &Arm<Backend, DOF>> =
+                model_ids.iter().copied().zip(&arms).collect();
+            let runs: Vec<BatchRun<'_, DOF, Backend>> = run_indices
                 .iter()
-                .zip(&arms)
-                .map(|(&index, arm)| {
-                    let request = request_of(index);
+                .map(|&index| {
+                    let request = requests[index].as_ref().expect("grouped runs are read");
                     BatchRun {
-                        arm,
+                        arm: arm_of_spec[&spec_of_run[index].expect("grouped runs have specs")],
                         torque: &request.torque,
                         q0: std::array::from_fn(|i| request.q0[i]),
                         qd0: std::array::from_fn(|i| request.qd0[i]),
@@ -314,12 +330,12 @@ fn run_all(requests: Vec<Result<Request, String>>, keep: Keep) -> Vec<Result<Out
         })());
         match batch {
             Ok(results) => {
-                for (&index, result) in indices.iter().zip(results) {
+                for (&index, result) in run_indices.iter().zip(results) {
                     outcomes[index] = result;
                 }
             }
             Err(error) => {
-                for &index in indices {
+                for &index in run_indices {
                     outcomes[index] = Err(error.to_string());
                 }
             }
