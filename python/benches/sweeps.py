@@ -11,9 +11,9 @@ paper's torque, 2 modes per link, payloads spread over 0–0.1 kg). The second p
 of 1, 5, 20 and 100 runs (the example python/examples/monte_carlo.py's tasks), and times
 empty tasks for the scheduler's own cost per task.
 
-With `W` workers, `N` runs of `t_run` each (one core, from the first part) in chunks of `C`,
-the wall time is `T = (N t_run + (N / C) o) / W`: the overhead per chunk is
-`o = (W T − N t_run) / (N / C)`, per run `o / C`.
+With `W` workers and `N / C` chunks, the wall time `T` of the sweep and the time `Σ compute`
+its tasks spent in `simulate_many` (timed inside the workers, under the same load) give the
+overhead per chunk `o = (W T − Σ compute) / (N / C)`, per run `o / C`.
 """
 
 import argparse
@@ -40,16 +40,25 @@ def seconds(call):
     return time.perf_counter() - start, result
 
 
-def local(count):
+def local(count, blocks=5):
+    """simulate_many on one core and on every core over `count` paper runs, in `blocks`
+    blocks timed alternately (one core, then every core), so that a change of the machine's
+    load during the measurement falls on both alike."""
     runs = paper_runs(count)
     flexarm.simulate_many(runs[:4], outputs="metrics")  # warm-up
-    one, by_one = seconds(lambda: flexarm.simulate_many(runs, outputs="metrics", threads=1))
     cores = os.cpu_count()
-    every, by_all = seconds(lambda: flexarm.simulate_many(runs, outputs="metrics"))
-    sequential, by_loop = seconds(
-        lambda: [flexarm.Model(**run).simulate() for run in runs[: min(count, 200)]]
-    )
-    sequential *= count / min(count, 200)
+    one = every = 0.0
+    by_one, by_all, ratios = [], [], []
+    size = -(-count // blocks)
+    for block in (runs[k : k + size] for k in range(0, count, size)):
+        t1, r1 = seconds(lambda: flexarm.simulate_many(block, outputs="metrics", threads=1))
+        t2, r2 = seconds(lambda: flexarm.simulate_many(block, outputs="metrics"))
+        one, every = one + t1, every + t2
+        by_one += r1
+        by_all += r2
+        ratios.append(t1 / t2)
+    checked = min(count, 100)
+    sequential, by_loop = seconds(lambda: [flexarm.Model(**run).simulate() for run in runs[:checked]])
     identical = all(
         sorted(a) == sorted(b) and all(np.asarray(a[k]).tobytes() == np.asarray(b[k]).tobytes() for k in a)
         for a, b in zip(by_one, by_all)
@@ -58,35 +67,63 @@ def local(count):
         np.asarray(m["q_final"]).tobytes() == run["q"][-1].tobytes()
         for m, run in zip(by_all, by_loop)
     )
-    print(f"{count} paper runs, metrics outputs")
+    print(f"{count} paper runs, metrics outputs, {len(ratios)} blocks timed alternately")
     print(f"  simulate_many, threads=1:          {one:7.2f} s  {count / one:6.1f} runs/s  {1e3 * one / count:6.2f} ms/run")
     print(f"  simulate_many, threads=None ({cores}): {every:7.2f} s  {count / every:6.1f} runs/s  speed-up {one / every:.2f}x")
-    print(f"  Model(...).simulate() loop (full): {sequential:7.2f} s  {count / sequential:6.1f} runs/s  (first 200, scaled)")
+    print(f"    speed-up per block: {', '.join(f'{r:.2f}' for r in ratios)}")
+    print(f"  Model(...).simulate() loop (full): {1e3 * sequential / checked:6.2f} ms/run (first {checked})")
     print(f"  metrics identical for threads=1 and threads=None: {identical}")
     print(f"  final states identical to the Model.simulate loop: {last_rows}")
+    print(f"  load average after: {os.getloadavg()[0]:.1f}")
     return one / count
 
 
-def dask_overheads(count, run_seconds):
+def timed_chunk(runs):
+    """A task of the example, with the time its runs took inside the worker."""
+    start = time.perf_counter()
+    results = monte_carlo.simulate_chunk(runs)
+    return time.perf_counter() - start, results
+
+
+def dask_overheads(count):
+    """Dask's cost around the runs: the wall time of the sweep on `W` workers against the
+    time its tasks spent in `simulate_many` (measured inside the workers, under the same
+    load): `o = (W T − Σ compute) / chunks` per chunk, which also counts the workers' idle
+    time at the end of the sweep."""
     from dask.distributed import Client, LocalCluster
 
     workers = 2
     with LocalCluster(n_workers=workers, threads_per_worker=1, dashboard_address=None) as cluster:
         with Client(cluster) as client:
             runs = monte_carlo.runs_of(monte_carlo.draw_parameters(count))
-            client.gather(client.map(monte_carlo.simulate_chunk, [runs[:2]] * 4, pure=False))
-            tasks = 2000
+            client.gather(client.map(timed_chunk, [runs[:2]] * 4, pure=False))  # warm-up
+            tasks = 1000
             empty, _ = seconds(lambda: client.gather(client.map(lambda k: k, range(tasks), pure=False)))
-            print(f"Dask LocalCluster, {workers} workers x 1 thread")
-            print(f"  empty tasks: {1e3 * empty / tasks:.3f} ms per task (wall, {tasks} tasks)")
+            local, expected = seconds(
+                lambda: flexarm.simulate_many(runs, outputs="metrics", threads=workers)
+            )
+            print(f"Dask LocalCluster, {workers} workers x 1 thread, {count} Monte Carlo runs")
+            print(f"  empty tasks: {1e3 * empty / tasks:.3f} ms of wall time per task ({tasks} tasks)")
+            print(f"  simulate_many(threads={workers}) in this process: {local:6.2f} s, {count / local:6.1f} runs/s")
             for chunk in (1, 5, 20, 100):
-                wall, results = seconds(lambda: monte_carlo.sweep(client, runs, chunk))
-                chunks = -(-count // chunk)
-                overhead = (workers * wall - count * run_seconds) / chunks
+                chunks = [runs[k : k + chunk] for k in range(0, count, chunk)]
+                wall, timed = seconds(
+                    lambda: client.gather(client.map(timed_chunk, chunks, pure=False))
+                )
+                compute = sum(elapsed for elapsed, _ in timed)
+                results = [result for _, chunk_results in timed for result in chunk_results]
+                same = all(
+                    np.asarray(a[k]).tobytes() == np.asarray(b[k]).tobytes()
+                    for a, b in zip(results, expected)
+                    for k in b
+                )
+                overhead = (workers * wall - compute) / len(chunks)
+                per_run = compute / count
                 print(
-                    f"  chunks of {chunk:3d}: {wall:6.2f} s for {count} runs, {count / wall:6.1f} runs/s; "
-                    f"overhead {1e3 * overhead:7.2f} ms per chunk, {1e3 * overhead / chunk:6.3f} ms per run "
-                    f"({100 * overhead / chunk / run_seconds:5.1f} % of a run)"
+                    f"  chunks of {chunk:3d}: {wall:6.2f} s, {count / wall:6.1f} runs/s, "
+                    f"{1e3 * per_run:6.2f} ms per run in the workers; overhead "
+                    f"{1e3 * overhead:7.2f} ms per chunk, {1e3 * overhead / chunk:6.3f} ms per run "
+                    f"({100 * overhead / chunk / per_run:5.1f} % of a run); bits as simulate_many: {same}"
                 )
 
 
@@ -99,11 +136,9 @@ def main():
     args = parser.parse_args()
     both = not (args.local or args.dask)
     if args.local or both:
-        run_seconds = local(args.runs)
-    else:
-        run_seconds = local(100)
+        local(args.runs)
     if args.dask or both:
-        dask_overheads(args.dask_runs, run_seconds)
+        dask_overheads(args.dask_runs)
 
 
 if __name__ == "__main__":
