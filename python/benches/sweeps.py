@@ -58,6 +58,7 @@ def local(count, blocks=5):
         by_all += r2
         ratios.append(t1 / t2)
     checked = min(count, 100)
+    build, _ = seconds(lambda: [flexarm.Model(**run) for run in runs[:checked]])
     sequential, by_loop = seconds(lambda: [flexarm.Model(**run).simulate() for run in runs[:checked]])
     identical = all(
         sorted(a) == sorted(b) and all(np.asarray(a[k]).tobytes() == np.asarray(b[k]).tobytes() for k in a)
@@ -72,6 +73,7 @@ def local(count, blocks=5):
     print(f"  simulate_many, threads=None ({cores}): {every:7.2f} s  {count / every:6.1f} runs/s  speed-up {one / every:.2f}x")
     print(f"    speed-up per block: {', '.join(f'{r:.2f}' for r in ratios)}")
     print(f"  Model(...).simulate() loop (full): {1e3 * sequential / checked:6.2f} ms/run (first {checked})")
+    print(f"  of which Model(...) alone:         {1e3 * build / checked:6.2f} ms/model")
     print(f"  metrics identical for threads=1 and threads=None: {identical}")
     print(f"  final states identical to the Model.simulate loop: {last_rows}")
     print(f"  load average after: {os.getloadavg()[0]:.1f}")

@@ -110,7 +110,7 @@ pub fn simulate_many<'py>(
     py: Python<'py>,
     runs: &Bound<'py, PyAny>,
     outputs: &str,
-    threads: Option<usize>,
+    threads: Option<i64>,
 ) -> PyResult<Bound<'py, PyList>> {
     let keep = match outputs {
         "full" => Keep::Full,
@@ -123,10 +123,14 @@ pub fn simulate_many<'py>(
     };
     let pool = match threads {
         None => None,
-        Some(0) => return Err(value_error("threads: must be at least 1, got 0")),
+        Some(count) if count < 1 => {
+            return Err(value_error(format!(
+                "threads: must be at least 1, got {count}"
+            )))
+        }
         Some(count) => Some(
             rayon::ThreadPoolBuilder::new()
-                .num_threads(count)
+                .num_threads(usize::try_from(count).unwrap_or(usize::MAX))
                 .build()
                 .map_err(|error| value_error(format!("threads: {error}")))?,
         ),

@@ -78,7 +78,7 @@ def test_the_readme_sweep_runs():
     (example,) = section_blocks("README.md", "Sweeps", "python")
     names = run_example(example, "README.md")
     settling = names["settling"]
-    assert settling.shape == (200, 2) and np.all(np.isfinite(settling))
+    assert settling.shape == (100, 2) and np.all(np.isfinite(settling))
     # The first run is the paper's 0 g run: its θ2 settling time is Model.simulate's stepinfo
     # through simulate_many's lone run.
     (alone,) = names["flexarm"].simulate_many([{"payload_kg": 0.0}], outputs="metrics")
@@ -89,11 +89,11 @@ def test_the_python_sweeps_example_runs(capsys):
     (example,) = section_blocks("docs/PYTHON.md", "Sweeps", "python")
     names = run_example(example, "docs/PYTHON.md")
     results = names["results"]
-    assert len(results) == 102
-    assert results[50]["settling_time_s"].shape == (2,)
-    assert results[100]["residual_start_s"] == 0.01
-    error = results[101]
-    assert isinstance(error, names["flexarm"].RunError) and error.index == 101
-    assert str(error) == "run 102: payload.mass: must be >= 0, got -1"
+    assert len(results) == 52
+    assert results[25]["settling_time_s"].shape == (2,)
+    assert results[50]["residual_start_s"] == 0.01
+    error = results[51]
+    assert isinstance(error, names["flexarm"].RunError) and error.index == 51
+    assert str(error) == "run 52: payload.mass: must be >= 0, got -1"
     printed = capsys.readouterr().out.splitlines()
-    assert printed[1:] == ["0.01", "run 102: payload.mass: must be >= 0, got -1"]
+    assert printed[1:] == ["0.01", "run 52: payload.mass: must be >= 0, got -1"]

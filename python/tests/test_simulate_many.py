@@ -149,6 +149,7 @@ def test_a_malformed_call_raises_before_any_run():
         flexarm.simulate_many([{"torque": lambda t, q, qd: [0.0, 0.0]}])
     with pytest.raises(ValueError, match='outputs: expected "full" or "metrics"'):
         flexarm.simulate_many([{}], outputs="all")
-    with pytest.raises(ValueError, match="threads: must be at least 1, got 0"):
-        flexarm.simulate_many([{}], threads=0)
+    for threads in (0, -2):
+        with pytest.raises(ValueError, match=f"threads: must be at least 1, got {threads}"):
+            flexarm.simulate_many([{}], threads=threads)
     assert flexarm.simulate_many([]) == []
