@@ -40,6 +40,19 @@ def seconds(call):
     return time.perf_counter() - start, result
 
 
+def cpu_seconds(call):
+    """Wall time, CPU time of the process (all threads) and of the calling thread alone (the
+    part under the GIL: reading the dicts, building the results), and the result."""
+    wall, process, thread = time.perf_counter(), time.process_time(), time.thread_time()
+    result = call()
+    return (
+        time.perf_counter() - wall,
+        time.process_time() - process,
+        time.thread_time() - thread,
+        result,
+    )
+
+
 def local(count, blocks=5):
     """simulate_many on one core and on every core over `count` paper runs, in `blocks`
     blocks timed alternately (one core, then every core), so that a change of the machine's
@@ -47,13 +60,14 @@ def local(count, blocks=5):
     runs = paper_runs(count)
     flexarm.simulate_many(runs[:4], outputs="metrics")  # warm-up
     cores = os.cpu_count()
-    one = every = 0.0
+    one = every = cpu_one = cpu_every = serial = 0.0
     by_one, by_all, ratios = [], [], []
     size = -(-count // blocks)
     for block in (runs[k : k + size] for k in range(0, count, size)):
-        t1, r1 = seconds(lambda: flexarm.simulate_many(block, outputs="metrics", threads=1))
-        t2, r2 = seconds(lambda: flexarm.simulate_many(block, outputs="metrics"))
+        t1, c1, _, r1 = cpu_seconds(lambda: flexarm.simulate_many(block, outputs="metrics", threads=1))
+        t2, c2, s2, r2 = cpu_seconds(lambda: flexarm.simulate_many(block, outputs="metrics"))
         one, every = one + t1, every + t2
+        cpu_one, cpu_every, serial = cpu_one + c1, cpu_every + c2, serial + s2
         by_one += r1
         by_all += r2
         ratios.append(t1 / t2)
@@ -72,6 +86,12 @@ def local(count, blocks=5):
     print(f"  simulate_many, threads=1:          {one:7.2f} s  {count / one:6.1f} runs/s  {1e3 * one / count:6.2f} ms/run")
     print(f"  simulate_many, threads=None ({cores}): {every:7.2f} s  {count / every:6.1f} runs/s  speed-up {one / every:.2f}x")
     print(f"    speed-up per block: {', '.join(f'{r:.2f}' for r in ratios)}")
+    # On an idle machine: the serial part once, the rest shared by the cores.
+    idle = cpu_one / (serial + (cpu_every - serial) / cores)
+    print(
+        f"  CPU time: {1e3 * cpu_one / count:.2f} ms/run on one thread, {1e3 * cpu_every / count:.2f} ms/run "
+        f"on {cores} ({1e3 * serial / count:.3f} ms/run under the GIL): speed-up on an idle machine {idle:.2f}x"
+    )
     print(f"  Model(...).simulate() loop (full): {1e3 * sequential / checked:6.2f} ms/run (first {checked})")
     print(f"  of which Model(...) alone:         {1e3 * build / checked:6.2f} ms/model")
     print(f"  metrics identical for threads=1 and threads=None: {identical}")

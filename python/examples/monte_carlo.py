@@ -34,8 +34,8 @@ import numpy as np
 
 import flexarm
 
-#: Runs per Dask task: at about 6 ms per run, 100 runs make a task of about 0.6 s, against
-#: a Dask overhead of a few ms per task (benches/README.md, "Sweeps").
+#: Runs per Dask task: 100 runs make a task of about 1 s of CPU, and Dask's cost per task a
+#: few per cent of it (benches/README.md, "Sweeps": 3.5 % of a run on a loaded LocalCluster).
 CHUNK_SIZE = 100
 
 #: The sampled parameters, in the order of the table's first columns.
