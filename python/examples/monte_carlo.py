@@ -109,7 +109,7 @@ def write_table(path, header, rows):
         writer = csv.writer(file)
         writer.writerow(header)
         for row in rows:
-            writer.writerow([repr(v) if isinstance(v, float) else v for v in row])
+            writer.writerow([repr(float(v)) if isinstance(v, float) else v for v in row])
 
 
 def write_figure(path, header, rows):

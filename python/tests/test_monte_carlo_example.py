@@ -58,6 +58,9 @@ def test_the_sweep_on_two_workers_equals_the_sequential_runs_bit_for_bit(cluster
     assert all(row[-1] == "" for row in rows)
     written = (tmp_path / "monte_carlo.csv").read_text().splitlines()
     assert written[0] == ",".join(header) and len(written) == SAMPLES + 1
+    # Every number in round-trip form: the file gives back the table's bits.
+    for line, row in zip(written[1:], rows):
+        assert [float(v) for v in line.split(",")[:-1]] == row[:-1] and line.endswith(",")
 
 
 def test_the_draws_follow_the_stated_distributions():
