@@ -301,37 +301,37 @@ fn run_all(requests: Vec<Result<Request, String>>, keep: Keep) -> Vec<Result<Out
     // 4. One batch per module, each run reduced on the thread that ran it.
     for (model_ids, run_indices) in groups.values() {
         let model = |id: usize| models[id].as_ref().expect("grouped models are built");
-        let batch = validate::with_generated!(model(model_ids[0]), |Backend, DOF| (|| {
-            let arms: Vec<Arm<Backend, DOF>> = model_ids
+        let batch = validate::with_generated!(model(model_ids[0]), |Backend, DOF| {
+            let arms: Result<Vec<Arm<Backend, DOF>>, _> = model_ids
                 .iter()
                 .map(|&id| Backend::arm(model(id)))
-                .collect::<Result<_, _>>()?;
-            let arm_of_spec: HashMap<usize, &Arm<Backend, DOF>> =
-                model_ids.iter().copied().zip(&arms).collect();
-            let runs: Vec<BatchRun<'_, DOF, Backend>> = run_indices
-                .iter()
-                .map(|&index| {
-                    let request = requests[index].as_ref().expect("grouped runs are read");
-                    BatchRun {
-                        arm: arm_of_spec[&spec_of_run[index].expect("grouped runs have specs")],
-                        torque: &request.torque,
-                        q0: std::array::from_fn(|i| request.q0[i]),
-                        qd0: std::array::from_fn(|i| request.qd0[i]),
-                        options: request.options,
-                    }
-                })
                 .collect();
-            Ok::<_, validate::model::generated::BackendError>(simulate_batch_with(
-                &runs,
-                |result| {
+            arms.map(|arms| {
+                let arm_of_spec: HashMap<usize, &Arm<Backend, DOF>> =
+                    model_ids.iter().copied().zip(&arms).collect();
+                let runs: Vec<BatchRun<'_, DOF, Backend>> = run_indices
+                    .iter()
+                    .map(|&index| {
+                        let request = requests[index].as_ref().expect("grouped runs are read");
+                        let spec = spec_of_run[index].expect("grouped runs have specs");
+                        BatchRun {
+                            arm: arm_of_spec[&spec],
+                            torque: &request.torque,
+                            q0: std::array::from_fn(|i| request.q0[i]),
+                            qd0: std::array::from_fn(|i| request.qd0[i]),
+                            options: request.options,
+                        }
+                    })
+                    .collect();
+                simulate_batch_with(&runs, |result| {
                     let trajectory = result.map_err(|error| error.to_string())?;
                     Ok(match keep {
                         Keep::Full => Outcome::Full(Run::from(trajectory)),
                         Keep::Metrics => Outcome::Metrics(RunMetrics::of(&trajectory)),
                     })
-                },
-            ))
-        })());
+                })
+            })
+        });
         match batch {
             Ok(results) => {
                 for (&index, result) in run_indices.iter().zip(results) {
