@@ -13,7 +13,9 @@
 //!    the payload;
 //! 7. [`paper`]: the paper's experiment, its tables, report and figures;
 //! 8. [`studies`]: the mode-count convergence study and the paper-variant study, which combine
-//!    the layers above.
+//!    the layers above;
+//! 9. [`sweep`]: what a sweep keeps of each run (final state, step metrics, residual
+//!    vibration).
 //!
 //! [`fmi`] describes the arm as an FMI 2.0 FMU (variables, `modelDescription.xml`, the archive)
 //! for the `flexarm fmu` command and the `fmu` crate's shared library.
@@ -30,3 +32,4 @@ pub mod model;
 pub mod paper;
 pub mod simulate;
 pub mod studies;
+pub mod sweep;
