@@ -197,3 +197,71 @@ fn the_hinged_preset_is_accepted_on_the_command_line() {
         "{free:?} vs {exact:?}"
     );
 }
+
+#[test]
+fn convergence_time_compares_every_mode_count_with_the_finest_and_the_reference() {
+    let document = json(&[
+        "convergence",
+        "--time",
+        "--spec",
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../model_spec/specs/fe_reference.toml"
+        ),
+        "--max-modes",
+        "3",
+        "--duration",
+        "0.02",
+        "--windows",
+        "0.01,0.02",
+        "--reference",
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/reference/data/fe_bang_bang_0g.csv"
+        ),
+        "--json",
+    ]);
+    assert_eq!(document["foreshortening"].as_bool(), Some(true));
+    assert_eq!(document["tip_loads"].as_str(), Some("physical"));
+    let runs = document["runs"].as_array().expect("runs");
+    let backends: Vec<&str> = runs
+        .iter()
+        .map(|run| run["backend"].as_str().expect("a backend"))
+        .collect();
+    // The foreshortened modules cover 1 and 2 modes per link; 3 runs on the numeric model.
+    assert_eq!(backends, ["generated", "generated", "numeric"]);
+    for run in runs {
+        let from_finest = run["from_finest"].as_array().expect("windows");
+        let from_reference = run["from_reference"].as_array().expect("windows");
+        assert_eq!(from_finest.len(), 2);
+        assert_eq!(from_reference.len(), 2);
+        let theta = numbers(&from_reference[1]["theta_rad"]);
+        assert!(theta.iter().all(|d| d.is_finite() && *d > 0.0), "{theta:?}");
+    }
+    let finest = numbers(&runs[2]["from_finest"][1]["theta_rad"]);
+    assert_eq!(finest, [0.0, 0.0], "the finest run is its own reference");
+    let coarsest = numbers(&runs[0]["from_finest"][1]["theta_rad"]);
+    assert!(
+        coarsest[1] > 1e-3,
+        "one mode per link is far from three: {coarsest:?}"
+    );
+}
+
+#[test]
+fn convergence_time_refuses_bad_windows_and_options_without_time() {
+    let output = flexarm(&[
+        "convergence",
+        "--time",
+        "--windows",
+        "0,1",
+        "--max-modes",
+        "1",
+    ]);
+    assert_eq!(output.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(stderr.contains("windows"), "{stderr}");
+    let output = flexarm(&["convergence", "--max-modes", "2"]);
+    assert_eq!(output.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(stderr.contains("--time"), "{stderr}");
+}

@@ -12,6 +12,7 @@ use serde::Serialize;
 
 use model_spec::Reference;
 
+use crate::analysis::residual_vibration::{residual_vibration, torque_end, ResidualVibration};
 use crate::simulate::Trajectory;
 
 /// The settling band of a controlled move: 2 % of each hub's travel.
@@ -69,14 +70,11 @@ pub enum MetricsError {
     NoMoveEnd,
 }
 
-/// When an open-loop command ends: the end of the step after its last non-zero sample (0 if
-/// it is zero throughout), `None` if its last sample is not zero.
+/// When an open-loop command ends, in s: the sample [`torque_end`] finds (the end of the step
+/// after its last non-zero sample; 0 if it is zero throughout), `None` if its last sample is
+/// not zero.
 pub fn command_end(trajectory_torque: &[[f64; 2]], step: f64) -> Option<f64> {
-    match trajectory_torque.iter().rposition(|tau| tau != &[0.0, 0.0]) {
-        None => Some(0.0),
-        Some(last) if last + 1 == trajectory_torque.len() => None,
-        Some(last) => Some((last + 1) as f64 * step),
-    }
+    torque_end(trajectory_torque).map(|k| k as f64 * step)
 }
 
 /// When both hub angles have settled on the reference, no earlier than `not_before`: the
@@ -134,19 +132,18 @@ pub fn run_metrics<const DOF: usize>(
             .map(|(j, phi)| phi * trajectory.q[k][2 + link * modes + j])
             .sum()
     };
+    // `inside` is not empty, so each link's window has a residual vibration.
     let residual = |value: &dyn Fn(usize, usize) -> f64| -> Residual {
-        let mut squares = [0.0; 2];
-        let mut peak = [0.0_f64; 2];
-        for &k in &inside {
-            for link in 0..2 {
-                let x = value(k, link);
-                squares[link] += x * x;
-                peak[link] = peak[link].max(x.abs());
-            }
-        }
+        let per_link = [0, 1].map(|link| {
+            let window: Vec<f64> = inside.iter().map(|&k| value(k, link)).collect();
+            residual_vibration(&window).unwrap_or(ResidualVibration {
+                rms: f64::NAN,
+                peak: f64::NAN,
+            })
+        });
         Residual {
-            rms: squares.map(|s| (s / inside.len() as f64).sqrt()),
-            peak,
+            rms: per_link.map(|r| r.rms),
+            peak: per_link.map(|r| r.peak),
         }
     };
     let peak_torque_nm = trajectory.torque.iter().fold([0.0_f64; 2], |peak, tau| {

@@ -9,6 +9,7 @@ use model_spec::ModalModel;
 
 use super::accuracy_figures::{accuracy_figures, ACCURACY_FIGURES};
 use super::convergence::{convergence_study, ConvergenceError};
+use super::time_domain_figure::{time_domain_figure, TimeDomainFigureError, TIME_DOMAIN_FIGURE};
 use crate::figures::chart::Figure;
 use crate::figures::modes::mode_shape_figures;
 use crate::figures::write_svg_and_png;
@@ -24,11 +25,14 @@ pub enum DocsFiguresError {
     /// The accuracy study behind the error figures failed.
     #[error("accuracy study: {0}")]
     Convergence(#[from] ConvergenceError),
+    /// The time-domain figure against the FE reference failed.
+    #[error("time-domain figure: {0}")]
+    TimeDomain(#[from] TimeDomainFigureError),
 }
 
 /// The figures the documentation embeds (README.md, REPRODUCTION.md, docs/ACCURACY.md), as
 /// file stems; each is written as `<stem>.svg` and `<stem>.png` by [`write_docs_figures`].
-pub const DOCS_FIGURES: [&str; 18] = [
+pub const DOCS_FIGURES: [&str; 19] = [
     "fig2",
     "fig3",
     "fig4",
@@ -47,13 +51,15 @@ pub const DOCS_FIGURES: [&str; 18] = [
     "modes_link1",
     ACCURACY_FIGURES[0],
     ACCURACY_FIGURES[1],
+    TIME_DOMAIN_FIGURE,
 ];
 
 /// Writes exactly the figures of [`DOCS_FIGURES`] into `directory`: Figures 2–5 of every
 /// preset, the arm snapshots of the first preset, the mode shapes of link 1 of the
 /// reproduction's base spec (its own payload and tip loads), and the accuracy study's error
 /// figures for the base spec's arm at `θ2 = 0` (docs/ACCURACY.md; the same figures as
-/// `flexarm convergence --plot`). Returns the files written.
+/// `flexarm convergence --plot`), and the time response against the FE reference
+/// (docs/ACCURACY.md, "Time domain"). Returns the files written.
 pub fn write_docs_figures(
     reproduction: &Reproduction,
     directory: &Path,
@@ -81,5 +87,7 @@ pub fn write_docs_figures(
     written.extend(
         write_svg_and_png(&accuracy_figures(&study), directory).map_err(ReproduceError::from)?,
     );
+    let time_domain = vec![(TIME_DOMAIN_FIGURE.to_string(), time_domain_figure()?)];
+    written.extend(write_svg_and_png(&time_domain, directory).map_err(ReproduceError::from)?);
     Ok(written)
 }

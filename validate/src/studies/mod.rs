@@ -8,4 +8,5 @@ pub mod convergence;
 pub mod docs_figures;
 pub mod reference;
 pub mod time_convergence;
+pub mod time_domain_figure;
 pub mod variants;
