@@ -104,10 +104,12 @@ pub fn time_domain_figure() -> Result<Panels, TimeDomainFigureError> {
         charts.push(chart(format!("θ{}", joint + 1), "mrad", curves));
     }
     for joint in 0..2 {
-        let curves = runs
-            .iter()
-            .map(|(label, run)| difference_curve(label, run, joint))
-            .collect();
+        // The reference's own difference, zero, keeps each line's colour of the charts above.
+        let mut curves = vec![difference_curve("FE reference", &reference, joint)];
+        curves.extend(
+            runs.iter()
+                .map(|(label, run)| difference_curve(label, run, joint)),
+        );
         charts.push(chart(
             format!("θ{} − θ{} of the reference", joint + 1, joint + 1),
             "mrad",
@@ -115,8 +117,8 @@ pub fn time_domain_figure() -> Result<Panels, TimeDomainFigureError> {
         ));
     }
     Ok(Panels {
-        title: "The paper's bang-bang at 0 g against the geometrically exact FE reference \
-                (2 modes per link, physical, β = 1e-4 s)"
+        title: "The paper's bang-bang at 0 g against the FE reference (2 modes per link, \
+                physical, β = 1e-4 s)"
             .to_string(),
         columns: 2,
         charts,
