@@ -21,8 +21,8 @@ use validate::model::generated::GeneratedModes2;
 use validate::model::Arm;
 use validate::simulate::torque::held_over_step;
 use validate::simulate::{
-    max_stable_step, rk4_step_with, simulate, Outputs, SimulationError, SimulationOptions,
-    Trajectory,
+    max_stable_step, rk4_step_with, simulate, IntegratorStats, Outputs, SimulationError,
+    SimulationOptions, Trajectory,
 };
 use wide::{f64x4, CmpGt, CmpLe};
 
@@ -92,6 +92,7 @@ fn lanes(
         torque: Vec::with_capacity(samples),
         tip_acceleration: Vec::new(),
         energy: Vec::new(),
+        stats: IntegratorStats::rk4(steps),
     });
     let mut q: [f64x4; DOF] = std::array::from_fn(|k| pack(|l| runs[l].q0[k]));
     let mut qd: [f64x4; DOF] = std::array::from_fn(|k| pack(|l| runs[l].qd0[k]));

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use crate::integrator::Integrator;
 use crate::spec::{check_non_negative, check_positive, SpecError};
 use crate::torque::{samples_path, Torque};
 
@@ -26,6 +27,20 @@ pub struct Experiment {
     pub duration: f64,
     /// Payload masses `M_p`, kg (each ≥ 0, at least one).
     pub payloads_kg: Vec<f64>,
+    /// The time integrator (`integrator = "dop853"`); default RK4 at `step`. `step` stays
+    /// the sampling step of the record for every integrator.
+    #[serde(skip_serializing_if = "is_rk4")]
+    pub integrator: Integrator,
+    /// The adaptive integrators' relative tolerance (`0 < rtol < 1`); `None`: the default.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rtol: Option<f64>,
+    /// The adaptive integrators' absolute tolerance (`> 0`); `None`: the default.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub atol: Option<f64>,
+}
+
+fn is_rk4(integrator: &Integrator) -> bool {
+    *integrator == Integrator::Rk4
 }
 
 /// The experiment file as written.
@@ -37,6 +52,9 @@ struct ExperimentFile {
     step: f64,
     payloads_kg: Vec<f64>,
     torque: TorqueFile,
+    integrator: Option<String>,
+    rtol: Option<f64>,
+    atol: Option<f64>,
 }
 
 /// The `[torque]` table as written; which keys are required depends on `kind`.
@@ -152,6 +170,18 @@ impl Experiment {
             step: file.step,
             duration: file.duration,
             payloads_kg: file.payloads_kg,
+            integrator: match file.integrator.as_deref() {
+                None => Integrator::Rk4,
+                Some(name) => Integrator::parse(name).ok_or_else(|| {
+                    SpecError::invalid(
+                        "integrator",
+                        "unknown integrator; must be \"rk4\", \"dopri5\", \"dop853\" or \"sdirk4\"",
+                        format!("{name:?}"),
+                    )
+                })?,
+            },
+            rtol: file.rtol,
+            atol: file.atol,
         };
         experiment.validate()?;
         Ok(experiment)
@@ -169,6 +199,18 @@ impl Experiment {
     pub fn validate(&self) -> Result<(), SpecError> {
         check_positive("duration", self.duration)?;
         check_positive("step", self.step)?;
+        if let Some(rtol) = self.rtol {
+            if !(rtol > 0.0 && rtol < 1.0) {
+                return Err(SpecError::invalid(
+                    "rtol",
+                    "must be > 0 and < 1",
+                    format!("{rtol}"),
+                ));
+            }
+        }
+        if let Some(atol) = self.atol {
+            check_positive("atol", atol)?;
+        }
         if self.step > self.duration {
             return Err(SpecError::invalid(
                 "step",

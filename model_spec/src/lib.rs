@@ -16,6 +16,7 @@
 pub mod experiment;
 pub mod foreshortening;
 pub mod frequency;
+pub mod integrator;
 pub mod model;
 pub mod modes;
 pub mod quadrature;
@@ -24,6 +25,7 @@ pub mod torque;
 
 pub use experiment::Experiment;
 pub use foreshortening::ForeshorteningConstants;
+pub use integrator::Integrator;
 pub use model::{LinkConstants, ModalModel, ModelError};
 pub use modes::{clamped_mass_modes, LinkModes, ModeError, ModeShape};
 pub use quadrature::{gauss_legendre, GaussLegendre};

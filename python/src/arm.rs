@@ -16,7 +16,8 @@ use validate::linear::state_space::{
 use validate::model::generated::BackendError;
 use validate::model::{Arm, Linearisable};
 use validate::simulate::{
-    simulate, simulate_with_feedback, SimulationError, SimulationOptions, Trajectory,
+    simulate, simulate_with_feedback, IntegratorStats, SimulationError, SimulationOptions,
+    Trajectory,
 };
 
 /// A state-feedback torque over slices: `(t, Q, Q̇) → [τ_1, τ_2]`, as
@@ -37,6 +38,8 @@ pub struct Run {
     pub tip_acceleration: Vec<f64>,
     /// `T + U`, J; `N` samples.
     pub energy: Vec<f64>,
+    /// The run's steps and evaluations of `Q̈`.
+    pub stats: IntegratorStats,
 }
 
 impl<const DOF: usize> From<Trajectory<DOF>> for Run {
@@ -48,6 +51,7 @@ impl<const DOF: usize> From<Trajectory<DOF>> for Run {
             tip_acceleration: trajectory.tip_acceleration.concat(),
             time: trajectory.time,
             energy: trajectory.energy,
+            stats: trajectory.stats,
         }
     }
 }

@@ -19,12 +19,12 @@ use std::path::PathBuf;
 
 use model_spec::{ModalModel, Spec, TipLoadPreset};
 use numpy::{AllowTypeChange, PyArray1, PyArrayLikeDyn, PyUntypedArrayMethods};
-use pyo3::exceptions::PyTypeError;
+use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use validate::linear::state_space::Output;
 use validate::model::coordinate_names;
-use validate::simulate::SimulationOptions;
+use validate::simulate::{Integrator, SimulationOptions, Tolerances};
 
 use arm::{arm_of, AnyArm, Run};
 use convert::{
@@ -404,7 +404,17 @@ impl Model {
     /// sample ``t_k = k step`` including ``t = 0``: ``t`` ``(N,)``, ``q`` and ``qd``
     /// ``(N, dof)``, ``tau`` ``(N, 2)`` (the held torques), ``a`` ``(N, 2)`` (the end-point
     /// transverse accelerations ``a1``, ``a2``, m/s²), ``energy`` ``(N,)`` (``T + U``, J).
-    #[pyo3(signature = (duration=5.0, step=1e-3, torque=None, q0=None, qd0=None))]
+    ///
+    /// ``integrator`` (``"rk4"``, ``"dopri5"``, ``"dop853"`` or ``"sdirk4"``) with ``rtol``,
+    /// ``atol`` integrates to a tolerance instead, as ``flexarm simulate --integrator``: the
+    /// samples stay at ``k step``, and the dict also holds ``stats``, a dict of
+    /// ``accepted_steps``, ``rejected_steps``, ``acceleration_evaluations`` and
+    /// ``jacobian_evaluations``.
+    #[pyo3(signature = (duration=5.0, step=1e-3, torque=None, q0=None, qd0=None, integrator=None, rtol=None, atol=None))]
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "the keyword arguments of the Python method"
+    )]
     fn simulate<'py>(
         &self,
         py: Python<'py>,
@@ -413,8 +423,15 @@ impl Model {
         torque: Option<&Bound<'py, PyAny>>,
         q0: Option<&Bound<'py, PyAny>>,
         qd0: Option<&Bound<'py, PyAny>>,
+        integrator: Option<&str>,
+        rtol: Option<f64>,
+        atol: Option<f64>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let options = SimulationOptions::new(step, duration);
+        let options = integrator_options(
+            SimulationOptions::new(step, duration),
+            integrator,
+            (rtol, atol),
+        )?;
         let q0 = self.read_single("q0", q0)?;
         let qd0 = self.read_single("qd0", qd0)?;
         let run = match torque {
@@ -427,7 +444,18 @@ impl Model {
                     .map_err(value_error)?
             }
         };
-        self.run_dict(py, run)
+        let adaptive = options.integrator.is_adaptive();
+        let stats = run.stats;
+        let dict = self.run_dict(py, run)?;
+        if adaptive {
+            let counts = PyDict::new(py);
+            counts.set_item("accepted_steps", stats.accepted_steps)?;
+            counts.set_item("rejected_steps", stats.rejected_steps)?;
+            counts.set_item("acceleration_evaluations", stats.acceleration_evaluations)?;
+            counts.set_item("jacobian_evaluations", stats.jacobian_evaluations)?;
+            dict.set_item("stats", counts)?;
+        }
+        Ok(dict)
     }
 
     /// The linearised modal analysis at rest at ``θ1 = 0``, ``θ2 = theta2`` (rad),
@@ -559,4 +587,29 @@ fn flexarm(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_class::<Model>()?;
     module.add_function(wrap_pyfunction!(reproduce, module)?)?;
     Ok(())
+}
+
+/// `options` with the integrator named `integrator` (default RK4) and the tolerances given
+/// (each default [`Tolerances::DEFAULT`]'s); an unknown name is a `ValueError` naming the
+/// known ones.
+fn integrator_options(
+    options: SimulationOptions,
+    integrator: Option<&str>,
+    (rtol, atol): (Option<f64>, Option<f64>),
+) -> PyResult<SimulationOptions> {
+    let integrator = match integrator {
+        None => Integrator::Rk4,
+        Some(name) => Integrator::parse(name).ok_or_else(|| {
+            let names: Vec<&str> = Integrator::ALL.iter().map(|i| i.name()).collect();
+            PyValueError::new_err(format!(
+                "integrator: unknown integrator {name:?}; one of {}",
+                names.join(", ")
+            ))
+        })?,
+    };
+    let tolerances = Tolerances {
+        rtol: rtol.unwrap_or(Tolerances::DEFAULT.rtol),
+        atol: atol.unwrap_or(Tolerances::DEFAULT.atol),
+    };
+    Ok(options.with_integrator(integrator, tolerances))
 }

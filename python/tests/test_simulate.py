@@ -119,3 +119,27 @@ def test_a_run_equals_the_numeric_reference_models_run(cli, modes):
         scale = np.maximum(np.max(np.abs(values), axis=0), 1e-300)
         error = np.max(np.abs(run[column] - values), axis=0) / scale
         assert np.all(error <= 1e-8), (column, error)
+
+
+def test_an_adaptive_run_equals_the_csv_of_flexarm_simulate_and_reports_its_cost(cli):
+    options = ["--modes", "3", "--duration", "1", "--integrator", "dop853", "--rtol", "1e-8"]
+    model = flexarm.Model(modes_per_link=3)
+    run = model.simulate(duration=1.0, integrator="dop853", rtol=1e-8)
+    stats = run.pop("stats")
+    assert_same_run(run, csv_columns(cli.stdout("simulate", *options), model.dof))
+    assert stats["accepted_steps"] > 0 and stats["jacobian_evaluations"] == 0
+    assert stats["acceleration_evaluations"] >= 12 * stats["accepted_steps"]
+
+
+@pytest.mark.parametrize(
+    "keywords, field",
+    [
+        ({"integrator": "euler"}, "integrator"),
+        ({"integrator": "dopri5", "rtol": 0.0}, "rtol"),
+        ({"integrator": "dopri5", "rtol": float("nan")}, "rtol"),
+        ({"integrator": "dopri5", "atol": -1.0}, "atol"),
+    ],
+)
+def test_bad_integrators_and_tolerances_are_refused_naming_them(keywords, field):
+    with pytest.raises(ValueError, match=field):
+        flexarm.Model().simulate(duration=0.1, **keywords)

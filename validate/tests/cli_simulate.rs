@@ -248,3 +248,63 @@ fn foreshortening_is_an_option_of_the_run() {
         &["no generated closed-form module of the foreshortened kinematics for 3 modes per link"],
     );
 }
+
+#[test]
+fn an_adaptive_integrator_keeps_the_samples_and_reports_its_cost() {
+    let args = [
+        "simulate",
+        "--duration",
+        "0.5",
+        "--integrator",
+        "dop853",
+        "--rtol",
+        "1e-9",
+        "--atol",
+        "1e-11",
+    ];
+    let output = flexarm(&args);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let adaptive = rows(&String::from_utf8(output.stdout).expect("UTF-8"));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("dop853 (rtol 1e-9, atol 1e-11): ") && stderr.contains("evaluations of Q̈"),
+        "{stderr}"
+    );
+    let rk4 = rows(&stdout_of(&["simulate", "--duration", "0.5"]));
+    assert_eq!(adaptive.len(), 501);
+    for (a, r) in adaptive.iter().zip(&rk4) {
+        assert_eq!(a[0], r[0], "the same sample times");
+        // θ1, θ2 agree to RK4's error at 1 ms.
+        assert!(
+            (a[1] - r[1]).abs() < 1e-7 && (a[2] - r[2]).abs() < 1e-7,
+            "t = {}",
+            a[0]
+        );
+    }
+}
+
+#[test]
+fn bad_integrators_and_tolerances_are_refused_naming_the_option() {
+    assert_refused(
+        &flexarm(&["simulate", "--integrator", "euler"]),
+        &[
+            "unknown integrator \"euler\"",
+            "rk4, dopri5, dop853, sdirk4",
+        ],
+    );
+    for (option, value) in [
+        ("--rtol", "0"),
+        ("--rtol", "1"),
+        ("--rtol", "NaN"),
+        ("--atol", "-1e-9"),
+    ] {
+        assert_refused(
+            &flexarm(&["simulate", "--integrator", "dopri5", option, value]),
+            &[option],
+        );
+    }
+}

@@ -8,7 +8,7 @@ use std::cell::Cell;
 use model_spec::Torque;
 use validate::model::linear_system::LinearSystem;
 use validate::model::{Arm, ModelMatrices};
-use validate::simulate::{simulate, SimulationOptions};
+use validate::simulate::{simulate, Integrator, SimulationOptions, Tolerances};
 
 struct CountingAllocator;
 
@@ -110,5 +110,41 @@ fn rk4_loop_allocates_nothing_per_step() {
                 assert_eq!(short, 6);
             }
         }
+    }
+}
+
+#[test]
+fn adaptive_loops_allocate_nothing_per_step() {
+    let arm = Arm::new(hub_with_modes(), matrices());
+    let torque = Torque::BangBang {
+        amplitude: [0.2, 0.2],
+        width: 1.0,
+    };
+    for integrator in [Integrator::Dopri5, Integrator::Dop853, Integrator::Sdirk4] {
+        let count = |duration: f64| {
+            let options = SimulationOptions::new(1e-3, duration).with_integrator(
+                integrator,
+                Tolerances {
+                    rtol: 1e-8,
+                    atol: 1e-10,
+                },
+            );
+            let mut steps_run = 0;
+            let allocations = allocations_during(|| {
+                let run = simulate(&arm, &torque, [0.0; 4], [0.0; 4], &options).expect("run");
+                steps_run = run.stats.accepted_steps;
+                drop(run);
+            });
+            (allocations, steps_run)
+        };
+        count(0.01);
+        let (short, short_steps) = count(0.05);
+        let (long, long_steps) = count(3.0);
+        assert!(
+            long_steps > 10 * short_steps,
+            "{integrator}: {short_steps}, {long_steps}"
+        );
+        // The six preallocated output vectors, whatever the number of steps.
+        assert_eq!((short, long), (6, 6), "{integrator}");
     }
 }

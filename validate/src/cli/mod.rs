@@ -346,3 +346,64 @@ fn parse_fields(option: &'static str, fields: &[&str]) -> Result<Vec<f64>, State
         })
         .collect()
 }
+
+/// `--integrator`, `--rtol`, `--atol`: the time integrator of the runs, replacing the
+/// experiment's (`integrator`, `rtol`, `atol`).
+#[derive(Debug, Args)]
+pub struct IntegratorArgs {
+    /// Time integrator [default: the experiment's, else rk4]: rk4 (fixed step, --step),
+    /// dopri5, dop853 (explicit, adaptive) or sdirk4 (implicit, adaptive, for stiff bases).
+    /// The adaptive ones keep --step as the sampling step of the record.
+    #[arg(long, value_name = "NAME", value_parser = parse_integrator)]
+    pub integrator: Option<model_spec::Integrator>,
+    /// Relative tolerance of the adaptive integrators, 0 < RTOL < 1 [default: the
+    /// experiment's, else 1e-3].
+    #[arg(long, value_name = "RTOL", allow_negative_numbers = true)]
+    pub rtol: Option<f64>,
+    /// Absolute tolerance of the adaptive integrators, > 0 [default: the experiment's, else
+    /// 1e-6].
+    #[arg(long, value_name = "ATOL", allow_negative_numbers = true)]
+    pub atol: Option<f64>,
+}
+
+impl IntegratorArgs {
+    /// `experiment` with the integrator and tolerances given on the command line, checked as
+    /// the experiment file's are (the error names `--rtol` or `--atol`).
+    pub fn apply(&self, experiment: &mut Experiment) -> Result<(), String> {
+        if let Some(integrator) = self.integrator {
+            experiment.integrator = integrator;
+        }
+        for (option, given, field) in [
+            ("--rtol", self.rtol, &mut experiment.rtol),
+            ("--atol", self.atol, &mut experiment.atol),
+        ] {
+            if let Some(value) = given {
+                let valid = match option {
+                    "--rtol" => value > 0.0 && value < 1.0,
+                    _ => value > 0.0 && value.is_finite(),
+                };
+                if !valid {
+                    let rule = if option == "--rtol" {
+                        "0 < rtol < 1"
+                    } else {
+                        "a positive finite number"
+                    };
+                    return Err(format!("{option} {value}: must be {rule}"));
+                }
+                *field = Some(value);
+            }
+        }
+        Ok(())
+    }
+}
+
+/// An integrator's name (`rk4`, `dopri5`, `dop853`, `sdirk4`).
+fn parse_integrator(name: &str) -> Result<model_spec::Integrator, String> {
+    model_spec::Integrator::parse(name).ok_or_else(|| {
+        let names: Vec<&str> = model_spec::Integrator::ALL
+            .iter()
+            .map(|i| i.name())
+            .collect();
+        format!("unknown integrator {name:?}; one of {}", names.join(", "))
+    })
+}

@@ -13,7 +13,9 @@ use std::time::Instant;
 use clap::Args;
 use model_spec::TipLoadPreset;
 
-use super::{generated_modes_help, load_experiment, load_spec, written_summary, CliResult};
+use super::{
+    generated_modes_help, load_experiment, load_spec, written_summary, CliResult, IntegratorArgs,
+};
 use validate::model::lti::ModelKind;
 use validate::paper::files::{write_reproduction_files, write_text_files};
 use validate::paper::report::terminal_summary;
@@ -49,6 +51,8 @@ pub struct ReproduceArgs {
     /// rest (`M(0)`, no bias, the same `K`, `D`, `B`).
     #[arg(long, value_enum, default_value_t = ModelKind::Full)]
     pub model: ModelKind,
+    #[command(flatten)]
+    pub integrator: IntegratorArgs,
     /// Compare the variants {full, linearised} × {d = 0.1 √K, ζ = 0.05} × the tip-load
     /// presets against the paper's Table II; writes variants.md and variants.json into --out.
     #[arg(long, conflicts_with_all = ["docs", "no_figures", "model"])]
@@ -64,7 +68,8 @@ const DOCS_OUT: &str = "docs/figures";
 pub fn run(args: &ReproduceArgs) -> CliResult {
     let start = Instant::now();
     let spec = load_spec(args.spec.as_deref())?;
-    let experiment = load_experiment(args.experiment.as_deref())?;
+    let mut experiment = load_experiment(args.experiment.as_deref())?;
+    args.integrator.apply(&mut experiment)?;
     if args.variants {
         return run_variants(args, &spec, &experiment, start);
     }

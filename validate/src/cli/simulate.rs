@@ -3,7 +3,8 @@
 //! as CSV, one row per sample including `t = 0`, every number in Rust's shortest round-trip
 //! form (`{:?}`), so the file reads back to the same `f64`s. With `--animate FILE.gif`, also
 //! an animated GIF of the run (`validate::figures::animation`); the CSV then goes only to
-//! `--out`, if given.
+//! `--out`, if given. With an adaptive `--integrator` the samples stay at `k · step` and what
+//! the run cost (steps accepted and rejected, evaluations of `Q̈`) goes to standard error.
 
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -11,13 +12,13 @@ use std::path::{Path, PathBuf};
 use clap::{Args, ValueEnum};
 use model_spec::{ModalModel, Torque};
 
-use super::{coordinate_names, load_experiment, CliResult, ModelArgs};
+use super::{coordinate_names, load_experiment, CliResult, IntegratorArgs, ModelArgs};
 use validate::figures::animation::{write_animation, AnimationOptions, AnimationSummary};
 use validate::figures::arm::{ArmGeometry, POINTS_PER_LINK};
 use validate::model::lti::{LtiAtRest, ModelKind};
 use validate::model::numeric::NumericModel;
 use validate::model::{check_small_deflections, Arm, Dynamics};
-use validate::simulate::{simulate, SimulationOptions, Trajectory};
+use validate::simulate::{simulate, IntegratorStats, SimulationOptions, Trajectory};
 
 /// Which implementation of the equations of motion runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -41,9 +42,12 @@ pub struct SimulateArgs {
     /// Length of the run, s, replacing the experiment's.
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub duration: Option<f64>,
-    /// RK4 step, s, replacing the experiment's.
+    /// RK4 step, s, replacing the experiment's; with an adaptive --integrator the sampling
+    /// step of the record.
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub step: Option<f64>,
+    #[command(flatten)]
+    pub integrator: IntegratorArgs,
     /// Backend of the equations of motion.
     #[arg(long, value_enum, default_value_t = BackendChoice::Generated)]
     pub backend: BackendChoice,
@@ -177,7 +181,8 @@ pub fn write_csv<const DOF: usize>(
 /// Runs `flexarm simulate`.
 pub fn run(args: &SimulateArgs) -> CliResult {
     let animation = args.animation.checked()?;
-    let experiment = load_experiment(args.experiment.as_deref())?;
+    let mut experiment = load_experiment(args.experiment.as_deref())?;
+    args.integrator.apply(&mut experiment)?;
     let mut spec = args.model.spec()?;
     let payload_kg = match args.model.arm.payload_kg {
         Some(kg) => kg,
@@ -186,10 +191,11 @@ pub fn run(args: &SimulateArgs) -> CliResult {
     spec = spec.with_payload_mass(payload_kg)?;
     let model = ModalModel::new(&spec)?;
     let modes = model.modes_per_link();
-    let options = SimulationOptions::new(
-        args.step.unwrap_or(experiment.step),
-        args.duration.unwrap_or(experiment.duration),
-    );
+    let options = SimulationOptions {
+        step: args.step.unwrap_or(experiment.step),
+        duration: args.duration.unwrap_or(experiment.duration),
+        ..SimulationOptions::of_experiment(&experiment)
+    };
     let torque = &experiment.torque;
     let backend = args.backend;
     let output = Output {
@@ -316,7 +322,25 @@ fn run_and_write<const DOF: usize, B: Dynamics<DOF>>(
         None => None,
     };
     warn_of_large_deflections(output.model, &trajectory);
+    if options.integrator.is_adaptive() {
+        eprintln!("{}", integrator_summary(options, &trajectory.stats));
+    }
     Ok((trajectory.len(), animated))
+}
+
+/// What an adaptive run cost, as `simulate` prints it on standard error.
+pub fn integrator_summary(options: &SimulationOptions, stats: &IntegratorStats) -> String {
+    format!(
+        "{} (rtol {:e}, atol {:e}): {} steps accepted, {} rejected, {} evaluations of Q̈, {} \
+         of its Jacobian",
+        options.integrator,
+        options.tolerances.rtol,
+        options.tolerances.atol,
+        stats.accepted_steps,
+        stats.rejected_steps,
+        stats.acceleration_evaluations,
+        stats.jacobian_evaluations
+    )
 }
 
 /// Warns on standard error at the first sample whose tip deflection passes the model's small

@@ -154,6 +154,21 @@ pub trait Dynamics<const DOF: usize>: Sync {
     fn gravity_terms(&self, _q: &[f64; DOF]) -> [f64; DOF] {
         [0.0; DOF]
     }
+    /// [`Linearisable::acceleration_jacobian_terms`] where the backend has them in closed form
+    /// (the generated backends), for the Newton iteration of the implicit integrators; `None`,
+    /// the default, makes those difference `Q̈` instead.
+    #[allow(
+        clippy::type_complexity,
+        reason = "the pair of Jacobians, as Linearisable's"
+    )]
+    fn closed_form_jacobian_terms(
+        &self,
+        _q: &[f64; DOF],
+        _qd: &[f64; DOF],
+        _w: &[f64; DOF],
+    ) -> Option<([[f64; DOF]; DOF], [[f64; DOF]; DOF])> {
+        None
+    }
     /// `M(Q)` and the bias `h + G = f + g + G` together, the velocity terms and gravity
     /// (backends may share work between them).
     fn mass_matrix_and_bias(

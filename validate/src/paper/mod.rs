@@ -340,7 +340,7 @@ impl RunContext<'_> {
         arms: &[Arm<B, DOF>],
         modes_per_link: usize,
     ) -> Result<Vec<PayloadRun>, ReproduceError> {
-        let options = SimulationOptions::new(self.experiment.step, self.experiment.duration);
+        let options = SimulationOptions::of_experiment(self.experiment);
         let batch: Vec<BatchRun<'_, DOF, B>> = arms
             .iter()
             .map(|arm| BatchRun {

@@ -128,6 +128,17 @@ pub enum SimulationError {
         /// The value.
         value: f64,
     },
+    /// An adaptive integrator needed a step below the resolution of the time.
+    #[error(
+        "the adaptive step fell to {step:e} s at t = {time} s: the tolerances cannot be met \
+         there; loosen rtol or atol, or use another integrator"
+    )]
+    StepSizeTooSmall {
+        /// Time of the step, s.
+        time: f64,
+        /// The step, s.
+        step: f64,
+    },
     /// The state passed the divergence bound.
     #[error(
         "the run diverged at t = {time} s: |{quantity}[{}]| = {value:e} exceeds {bound:e}",

@@ -16,17 +16,21 @@
 //! checks the step against RK4's stability region for the eigenvalues of the linearised
 //! state matrix at `Q = 0`.
 
+mod adaptive;
 pub mod batch;
 pub mod error;
+pub mod integrator;
 pub mod options;
 pub mod rk4;
 pub mod stability;
+pub mod tableaux;
 pub mod torque;
 pub mod trajectory;
 
 pub use crate::linear::rk4_region::{rk4_step_limit, stability_limit_of, StabilityLimit};
 pub use batch::{simulate_batch, BatchRun};
 pub use error::SimulationError;
+pub use integrator::{Integrator, IntegratorStats, Tolerances};
 pub use options::{Outputs, SimulationOptions, DEFAULT_DIVERGENCE_BOUND, MAX_SAMPLES};
 pub use rk4::{rk4_step, rk4_step_with};
 pub use stability::max_stable_step;
@@ -46,10 +50,14 @@ pub fn simulate<const DOF: usize, B: Dynamics<DOF>>(
     qd0: [f64; DOF],
     options: &SimulationOptions,
 ) -> Result<Trajectory<DOF>, SimulationError> {
-    options.step_count()?;
+    let steps = options.step_count()?;
     torque.validate()?;
     let open_loop =
         |t: f64, _: &[f64; DOF], _: &[f64; DOF]| Ok(held_over_step(torque, t, options.step));
+    if options.integrator.is_adaptive() {
+        check_initial_state(&q0, &qd0)?;
+        return adaptive::simulate_adaptive(arm, open_loop, true, (q0, qd0), options, steps);
+    }
     simulate_with_feedback(arm, open_loop, q0, qd0, options)
 }
 
@@ -72,17 +80,12 @@ where
     F: FnMut(f64, &[f64; DOF], &[f64; DOF]) -> Result<[f64; 2], String>,
 {
     let steps = options.step_count()?;
-    for (which, state) in [("q0", &q0), ("qd0", &qd0)] {
-        if let Some((index, &value)) = state.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-            return Err(SimulationError::InitialStateNotFinite {
-                which,
-                index,
-                value,
-            });
-        }
+    check_initial_state(&q0, &qd0)?;
+    if options.integrator.is_adaptive() {
+        return adaptive::simulate_adaptive(arm, feedback, false, (q0, qd0), options, steps);
     }
     let h = options.step;
-    if options.check_stability {
+    if options.check_stability && options.integrator == Integrator::Rk4 {
         let limit = max_stable_step(arm)?;
         if h > limit.max_step {
             let lambda = limit
@@ -113,6 +116,7 @@ where
         torque: Vec::with_capacity(samples),
         tip_acceleration: Vec::with_capacity(output_samples),
         energy: Vec::with_capacity(output_samples),
+        stats: IntegratorStats::rk4(steps),
     };
     let mut q = q0;
     let mut qd = qd0;
@@ -154,6 +158,24 @@ where
         check_state(&q, &qd, (k + 1) as f64 * h, options.divergence_bound)?;
     }
     Ok(trajectory)
+}
+
+/// `Ok` when every entry of `q0` and `qd0` is finite, else the error naming the first that
+/// is not.
+fn check_initial_state<const DOF: usize>(
+    q0: &[f64; DOF],
+    qd0: &[f64; DOF],
+) -> Result<(), SimulationError> {
+    for (which, state) in [("q0", q0), ("qd0", qd0)] {
+        if let Some((index, &value)) = state.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(SimulationError::InitialStateNotFinite {
+                which,
+                index,
+                value,
+            });
+        }
+    }
+    Ok(())
 }
 
 /// The error for eq. 27 failing at a stage of step `k` from the state `q` at its start: at the

@@ -1,7 +1,9 @@
-//! The settings of a run: the fixed RK4 step, the duration, the divergence bound, the
-//! stability pre-check and what each sample records.
+//! The settings of a run: the fixed RK4 step (the sampling step of the record for every
+//! integrator), the duration, the divergence bound, the stability pre-check, what each
+//! sample records, and the integrator with its tolerances.
 
-use super::SimulationError;
+use super::{Integrator, SimulationError, Tolerances};
+use model_spec::Experiment;
 
 /// Default bound on every `|Q_i|` and `|Q̇_i|` (rad, rad/s, modal units) beyond which a run
 /// is declared divergent. Physical motions of the arm stay many orders of magnitude below it;
@@ -28,10 +30,16 @@ pub struct SimulationOptions {
     /// as divergent; default [`DEFAULT_DIVERGENCE_BOUND`].
     pub divergence_bound: f64,
     /// Refuse a step outside RK4's stability region for the linearisation at `Q = 0`
-    /// (see [`max_stable_step`]); default `true`.
+    /// (see [`max_stable_step`]); default `true`. Only RK4 runs are checked: the adaptive
+    /// integrators keep their steps stable by their error control.
     pub check_stability: bool,
     /// What a run records at each sample; default [`Outputs::Full`].
     pub outputs: Outputs,
+    /// The time integrator; default [`Integrator::Rk4`] at `step`. The adaptive ones choose
+    /// their own steps and give the samples `k · step` by dense output.
+    pub integrator: Integrator,
+    /// The adaptive integrators' local error bounds; default [`Tolerances::DEFAULT`].
+    pub tolerances: Tolerances,
 }
 
 /// What a run records at each sample `t_k`.
@@ -55,12 +63,39 @@ impl SimulationOptions {
             divergence_bound: DEFAULT_DIVERGENCE_BOUND,
             check_stability: true,
             outputs: Outputs::Full,
+            integrator: Integrator::Rk4,
+            tolerances: Tolerances::DEFAULT,
+        }
+    }
+
+    /// These options with the integrator `integrator` at the tolerances `tolerances`.
+    pub fn with_integrator(
+        self,
+        integrator: Integrator,
+        tolerances: Tolerances,
+    ) -> SimulationOptions {
+        SimulationOptions {
+            integrator,
+            tolerances,
+            ..self
         }
     }
 
     /// These options with the per-sample outputs `outputs`.
     pub fn with_outputs(self, outputs: Outputs) -> SimulationOptions {
         SimulationOptions { outputs, ..self }
+    }
+
+    /// The options of an experiment's runs: its step, duration, integrator and tolerances
+    /// (each tolerance the experiment leaves out is [`Tolerances::DEFAULT`]'s).
+    pub fn of_experiment(experiment: &Experiment) -> SimulationOptions {
+        SimulationOptions::new(experiment.step, experiment.duration).with_integrator(
+            experiment.integrator,
+            Tolerances {
+                rtol: experiment.rtol.unwrap_or(Tolerances::DEFAULT.rtol),
+                atol: experiment.atol.unwrap_or(Tolerances::DEFAULT.atol),
+            },
+        )
     }
 
     /// The paper's run: `h = 1 ms` for 5 s.
@@ -86,6 +121,7 @@ impl SimulationOptions {
                 reason: "must be positive",
             });
         }
+        self.tolerances.validate()?;
         let ratio = self.duration / self.step;
         let steps = ratio.round();
         if (ratio - steps).abs() > WHOLE_STEPS_TOLERANCE * ratio.max(1.0) || steps < 1.0 {

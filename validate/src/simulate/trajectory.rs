@@ -1,5 +1,7 @@
 //! A run's record: one entry per sample `t_k = k h`, from `t = 0` to the duration.
 
+use super::IntegratorStats;
+
 /// A simulated run, one entry per sample `t_k = k h`, `k = 0 … N` (including `t = 0`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Trajectory<const DOF: usize> {
@@ -18,6 +20,8 @@ pub struct Trajectory<const DOF: usize> {
     pub tip_acceleration: Vec<[f64; 2]>,
     /// Total energy `T + U`, J; empty for [`Outputs::State`].
     pub energy: Vec<f64>,
+    /// The run's steps and evaluations of `Q̈`.
+    pub stats: IntegratorStats,
 }
 
 impl<const DOF: usize> Trajectory<DOF> {

@@ -158,6 +158,18 @@ macro_rules! generated_backend {
         }
 
         impl Dynamics<{ generated::$module::DOF }> for $name {
+            fn closed_form_jacobian_terms(
+                &self,
+                q: &[f64; generated::$module::DOF],
+                qd: &[f64; generated::$module::DOF],
+                w: &[f64; generated::$module::DOF],
+            ) -> Option<(
+                [[f64; generated::$module::DOF]; generated::$module::DOF],
+                [[f64; generated::$module::DOF]; generated::$module::DOF],
+            )> {
+                Some(Linearisable::acceleration_jacobian_terms(self, q, qd, w))
+            }
+
             fn mass_matrix(
                 &self,
                 q: &[f64; generated::$module::DOF],
