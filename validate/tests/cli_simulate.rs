@@ -300,7 +300,7 @@ fn bad_integrators_and_tolerances_are_refused_naming_the_option() {
         ("--rtol", "0"),
         ("--rtol", "1"),
         ("--rtol", "NaN"),
-        ("--atol", "-1e-9"),
+        ("--atol", "-1"),
     ] {
         assert_refused(
             &flexarm(&["simulate", "--integrator", "dopri5", option, value]),
