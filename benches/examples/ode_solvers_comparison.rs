@@ -1,4 +1,4 @@
-//! The measurement behind docs/decisions/0014: the crate `ode_solvers` (its `Dop853` and
+//! The measurement behind docs/decisions/0015: the crate `ode_solvers` (its `Dop853` and
 //! `Dopri5`, nalgebra `SVector` states) against `validate::simulate`'s own DOP853 and
 //! Dormand–Prince on the same run: the paper's manoeuvre, 2 modes per link, `physical`,
 //! 1 ms samples by dense output, the bang-bang switches at 1 s and 2 s as the ends of the

@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::integrator::Integrator;
+use crate::control::{ControllerFile, ControllerSpec, ResidualWindow, ShaperFile, ShaperSpec};
 use crate::spec::{check_non_negative, check_positive, SpecError};
 use crate::torque::{samples_path, Torque};
 
@@ -27,6 +28,15 @@ pub struct Experiment {
     pub duration: f64,
     /// Payload masses `M_p`, kg (each ≥ 0, at least one).
     pub payloads_kg: Vec<f64>,
+    /// The input shaper applied to `torque`, if any (`[shaper]`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shaper: Option<ShaperSpec>,
+    /// The joint feedback added to `torque`, if any (`[controller]`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub controller: Option<ControllerSpec>,
+    /// The window of the residual-vibration metrics, if named (`[residual]`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub residual: Option<ResidualWindow>,
     /// The time integrator (`integrator = "dop853"`); default RK4 at `step`. `step` stays
     /// the sampling step of the record for every integrator.
     #[serde(skip_serializing_if = "is_rk4")]
@@ -55,6 +65,9 @@ struct ExperimentFile {
     integrator: Option<String>,
     rtol: Option<f64>,
     atol: Option<f64>,
+    shaper: Option<ShaperFile>,
+    controller: Option<ControllerFile>,
+    residual: Option<ResidualWindow>,
 }
 
 /// The `[torque]` table as written; which keys are required depends on `kind`.
@@ -182,6 +195,12 @@ impl Experiment {
             },
             rtol: file.rtol,
             atol: file.atol,
+            shaper: file.shaper.map(ShaperFile::into_spec).transpose()?,
+            controller: file
+                .controller
+                .map(|controller| controller.into_spec(directory))
+                .transpose()?,
+            residual: file.residual,
         };
         experiment.validate()?;
         Ok(experiment)
@@ -227,6 +246,15 @@ impl Experiment {
         }
         for (index, payload) in self.payloads_kg.iter().enumerate() {
             check_non_negative(&format!("payloads_kg[{}]", index + 1), *payload)?;
+        }
+        if let Some(shaper) = &self.shaper {
+            shaper.validate()?;
+        }
+        if let Some(controller) = &self.controller {
+            controller.validate()?;
+        }
+        if let Some(window) = &self.residual {
+            window.validate(self.duration)?;
         }
         self.torque.validate()
     }

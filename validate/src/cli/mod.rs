@@ -15,10 +15,13 @@ pub mod convergence;
 pub mod equilibrium;
 pub mod eval;
 pub mod exact;
+pub mod fmu;
 pub mod linearise;
 pub mod modal;
 pub mod modes;
 pub mod reproduce;
+pub mod robustness;
+pub mod shape;
 pub mod simulate;
 
 /// Exit code of a command that fails (bad input, unreadable file, failed computation).

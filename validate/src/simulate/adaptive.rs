@@ -365,9 +365,9 @@ impl<const DOF: usize> Stepper<DOF> for Dop853<DOF> {
                 }
             }
         }
-        for p in 0..2 {
-            for i in 0..DOF {
-                out[p][i] += self.x[p][i];
+        for (out_half, x_half) in out.iter_mut().zip(&self.x) {
+            for (value, x) in out_half.iter_mut().zip(x_half) {
+                *value += x;
             }
         }
         Ok(out)
@@ -631,10 +631,12 @@ impl<const DOF: usize> Lu<DOF> {
             a.swap(k, pivot);
             pivots[k] = pivot;
             for i in k + 1..DOF {
-                let factor = a[i][k] / a[k][k];
-                a[i][k] = factor;
-                for j in k + 1..DOF {
-                    a[i][j] -= factor * a[k][j];
+                let (upper, lower) = a.split_at_mut(i);
+                let (pivot_row, row) = (&upper[k], &mut lower[0]);
+                let factor = row[k] / pivot_row[k];
+                row[k] = factor;
+                for (entry, &above) in row[k + 1..].iter_mut().zip(&pivot_row[k + 1..]) {
+                    *entry -= factor * above;
                 }
             }
         }
