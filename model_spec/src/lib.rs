@@ -18,6 +18,7 @@ pub mod control;
 pub mod experiment;
 pub mod foreshortening;
 pub mod frequency;
+pub mod integrator;
 pub mod model;
 pub mod modes;
 pub mod quadrature;
@@ -30,6 +31,7 @@ pub use control::{
 };
 pub use experiment::Experiment;
 pub use foreshortening::ForeshorteningConstants;
+pub use integrator::Integrator;
 pub use model::{LinkConstants, ModalModel, ModelError};
 pub use modes::{clamped_mass_modes, LinkModes, ModeError, ModeShape};
 pub use quadrature::{gauss_legendre, GaussLegendre};

@@ -139,7 +139,7 @@ pub(crate) fn run_experiment<'py>(
     let spec = overridden_spec(spec, Some(payload), modes_per_link, tip_loads)?;
     let outcome = py.detach(|| -> Result<(Run, usize, serde_json::Value), String> {
         let model = ModalModel::new(&spec).map_err(|e| e.to_string())?;
-        let options = SimulationOptions::new(experiment.step, experiment.duration);
+        let options = SimulationOptions::of_experiment(&experiment);
         let plan =
             ControlPlan::new(&spec, &experiment, payload, options).map_err(|e| e.to_string())?;
         let (run, dof, metrics) = validate::with_arm!(&model, DOF, |arm| {

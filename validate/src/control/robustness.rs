@@ -91,7 +91,7 @@ pub fn robustness(
     experiment: &Experiment,
     options: &RobustnessOptions,
 ) -> Result<Robustness, ControlError> {
-    let run_options = SimulationOptions::new(experiment.step, experiment.duration);
+    let run_options = SimulationOptions::of_experiment(experiment);
     let steps = run_options.step_count()?;
     let design = options.design_payload_kg;
     let shaper_spec = |kind: ShaperKind| ShaperSpec {
@@ -132,6 +132,9 @@ pub fn robustness(
             shaper,
             controller,
             residual: Some(window),
+            integrator: experiment.integrator,
+            rtol: experiment.rtol,
+            atol: experiment.atol,
         };
     // 2. The set-point: where the unshaped command leaves the hubs at the design payload.
     let unshaped = with(None, None, experiment.torque.clone());
