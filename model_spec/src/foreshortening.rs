@@ -2,7 +2,8 @@
 //! inextensible link shortens as it bends, the point at `x` moving along the link by
 //! `u(x) = −½ Σ_jk q_j q_k Ψ_jk(x)` with `Ψ_jk(x) = ∫₀ˣ φ_j' φ_k' dξ`. The kinetic energy of
 //! these kinematics needs, per link, `Ψ_jk(l)`, `∫ρ Ψ_jk`, `∫ρ x Ψ_jk`, `∫ρ φ_l Ψ_jk` and
-//! `∫ρ Ψ_jk Ψ_lm`.
+//! `∫ρ Ψ_jk Ψ_lm`. Their strain energy, with the curvature of the deformed centre line to
+//! fourth order (`κ² = v''² (1 + v'²)`), needs `∫ φ_j'' φ_k'' φ_l' φ_m' dx`.
 //!
 //! **How they are integrated.** `Ψ_jk` is needed at every node of the outer rule (the crate's
 //! composite Gauss–Legendre rule, [`GaussLegendre::modal`]), and it is built there by the same
@@ -38,6 +39,9 @@ pub struct ForeshorteningConstants {
     pub modal_moment: Vec<Vec<Vec<f64>>>,
     /// `∫ρ Ψ_jk Ψ_lm dx`, `[j][k][l][m]`, kg/m².
     pub product: Vec<Vec<Vec<Vec<f64>>>>,
+    /// `∫ φ_j'' φ_k'' φ_l' φ_m' dx`, `[j][k][l][m]` (curvatures first, slopes last), 1/m⁵:
+    /// the quartic strain energy is `½ EI Σ q_j q_k q_l q_m` times this.
+    pub curvature_slope: Vec<Vec<Vec<Vec<f64>>>>,
 }
 
 impl ForeshorteningConstants {
@@ -49,20 +53,20 @@ impl ForeshorteningConstants {
             modes.modes.len(),
             |j, x| {
                 let d = modes.modes[j].derivatives(x);
-                [d[0], d[1]]
+                [d[0], d[1], d[2]]
             },
             rule,
         )
     }
 
     /// The constants of `n` shapes on a link of density `rho` and length `length`, given as
-    /// `shape(j, x) = [φ_j(x), φ_j'(x)]`, by the outer rule `rule` on `[0, l]` and the rule on
-    /// `[0, x]` described in the module documentation.
+    /// `shape(j, x) = [φ_j(x), φ_j'(x), φ_j''(x)]`, by the outer rule `rule` on `[0, l]` and
+    /// the rule on `[0, x]` described in the module documentation.
     pub fn from_shapes(
         rho: f64,
         length: f64,
         n: usize,
-        shape: impl Fn(usize, f64) -> [f64; 2],
+        shape: impl Fn(usize, f64) -> [f64; 3],
         rule: &GaussLegendre,
     ) -> ForeshorteningConstants {
         let mut outer = rule.points_on(0.0, length);
@@ -90,6 +94,7 @@ impl ForeshorteningConstants {
             first_moment: square(0.0),
             modal_moment: vec![square(0.0); n],
             product: vec![vec![square(0.0); n]; n],
+            curvature_slope: vec![vec![square(0.0); n]; n],
         };
         for &(x, w) in &outer {
             let step = gram(previous, x);
@@ -100,8 +105,19 @@ impl ForeshorteningConstants {
                     psi[k][j] = psi[j][k];
                 }
             }
-            let phi: Vec<f64> = (0..n).map(|l| shape(l, x)[0]).collect();
+            let at: Vec<[f64; 3]> = (0..n).map(|l| shape(l, x)).collect();
+            let phi: Vec<f64> = at.iter().map(|d| d[0]).collect();
             let rho_w = rho * w;
+            for (j, dj) in at.iter().enumerate() {
+                for (k, dk) in at.iter().enumerate() {
+                    let bending = w * dj[2] * dk[2];
+                    for (l, dl) in at.iter().enumerate() {
+                        for (m, dm) in at.iter().enumerate() {
+                            constants.curvature_slope[j][k][l][m] += bending * dl[1] * dm[1];
+                        }
+                    }
+                }
+            }
             for j in 0..n {
                 for k in 0..n {
                     let value = psi[j][k];

@@ -324,9 +324,10 @@ pub struct Spec {
     pub damping: DampingSpec,
     /// Gravity in the plane of motion (none by default).
     pub gravity: GravitySpec,
-    /// Whether the kinematics are foreshortened (MODEL.md "Foreshortening": an inextensible
-    /// link shortens as it bends, and `E_1` turns by the tip slope to second order); `false`,
-    /// the paper's kinematics, by default.
+    /// Whether the model is foreshortened (MODEL.md "Foreshortening": an inextensible link
+    /// shortens as it bends, `E_1` turns by the tip slope to second order, and the strain
+    /// energy has the curvature of the bent link to fourth order); `false`, the paper's
+    /// model, by default.
     pub foreshortening: bool,
 }
 

@@ -39,7 +39,11 @@ fn monomial_shapes_give_the_closed_forms() {
         powers.len(),
         |j, x| {
             let a: f64 = powers[j];
-            [x.powf(a), a * x.powf(a - 1.0)]
+            [
+                x.powf(a),
+                a * x.powf(a - 1.0),
+                a * (a - 1.0) * x.powf(a - 2.0),
+            ]
         },
         &GaussLegendre::modal(),
     );
@@ -76,6 +80,18 @@ fn monomial_shapes_give_the_closed_forms() {
                         constants.product[j][k][m][n],
                         rho * c * d * l.powf(p + q + 1.0) / (p + q + 1.0)
                     ));
+                    // φ_j'' φ_k'' φ_m' φ_n' is the monomial of power
+                    // a_j + a_k + a_m + a_n − 6, times its coefficients.
+                    let [aj, ak, am, an] = [powers[j], powers[k], powers[m], powers[n]];
+                    let power = aj + ak + am + an - 6.0;
+                    let coefficient = aj * (aj - 1.0) * ak * (ak - 1.0) * am * an;
+                    assert!(
+                        close(
+                            constants.curvature_slope[j][k][m][n],
+                            coefficient * l.powf(power + 1.0) / (power + 1.0)
+                        ),
+                        "∫ φ_{j}'' φ_{k}'' φ_{m}' φ_{n}'"
+                    );
                 }
             }
         }
@@ -156,6 +172,19 @@ fn constants_do_not_change_with_twice_the_quadrature_panels() {
                             errors.push(
                                 (coarse.product[j][k][i][m] - fine.product[j][k][i][m]).abs()
                                     / (rho * l * t),
+                            );
+                            // Scaled by the largest entry of its (j, k) curvature block.
+                            let block = coarse.curvature_slope[j][k]
+                                .iter()
+                                .flatten()
+                                .chain(coarse.curvature_slope[j][j].iter().flatten())
+                                .chain(coarse.curvature_slope[k][k].iter().flatten())
+                                .fold(0.0_f64, |a, b| a.max(b.abs()));
+                            errors.push(
+                                (coarse.curvature_slope[j][k][i][m]
+                                    - fine.curvature_slope[j][k][i][m])
+                                    .abs()
+                                    / block,
                             );
                         }
                     }

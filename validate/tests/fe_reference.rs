@@ -87,20 +87,20 @@ fn the_paper_kinematics_stay_within_their_measured_distance_of_the_reference() {
     }
 }
 
-/// The largest `|Δθ1|`, `|Δθ2|` over `[0, 1]` s measured for the foreshortened kinematics,
-/// rad, rounded up: with 2 modes per link `physical` 4.1 and 32.2 mrad at 0 g, 6.2 and 32.3 at
-/// 100 g; `hinged` 4.0 and 14.6 at 0 g, 5.8 and 14.6 at 100 g (docs/ACCURACY.md). The θ2
-/// difference lies in the first 0.3 s.
+/// The largest `|Δθ1|`, `|Δθ2|` over `[0, 1]` s measured for the foreshortened model, rad,
+/// rounded up: with 2 modes per link `physical` 2.56 and 32.4 mrad at 0 g, 0.88 and 32.5 at
+/// 100 g; `hinged` 1.91 and 15.1 at 0 g, 0.39 and 14.6 at 100 g (docs/ACCURACY.md). The θ2
+/// difference lies in the first 0.3 s and shrinks with more modes.
 const FORESHORTENED_BOUND: [(TipLoadPreset, u32, [f64; 2]); 4] = [
-    (TipLoadPreset::Physical, 0, [0.0045, 0.033]),
-    (TipLoadPreset::Physical, 100, [0.0066, 0.033]),
-    (TipLoadPreset::Hinged, 0, [0.0043, 0.0150]),
-    (TipLoadPreset::Hinged, 100, [0.0062, 0.0150]),
+    (TipLoadPreset::Physical, 0, [0.0027, 0.033]),
+    (TipLoadPreset::Physical, 100, [0.0010, 0.033]),
+    (TipLoadPreset::Hinged, 0, [0.0020, 0.0155]),
+    (TipLoadPreset::Hinged, 100, [0.0005, 0.0150]),
 ];
 
-/// Foreshortening (untruncated, with the second-order joint rotation) brings θ1 to a few
-/// mrad of the reference over the first second, where the paper's kinematics are 40 to 75
-/// mrad away.
+/// The foreshortened model (untruncated kinematics, the second-order joint rotation and the
+/// curvature strain) brings θ1 within 3 mrad of the reference over the first second, where
+/// the paper's kinematics are 40 to 75 mrad away.
 #[test]
 fn foreshortening_brings_theta1_within_a_few_milliradians_of_the_reference() {
     for (preset, payload, bound) in FORESHORTENED_BOUND {

@@ -1,8 +1,9 @@
 //! Static equilibria under gravity (MODEL.md "Gravity"): at fixed joint angles `θ`, the modal
 //! coordinates `q` at which the links' elastic forces balance gravity,
-//! `r(q) = K_ff q + G_f(θ, q) = 0` (the modal rows of eq. 27 at rest), solved by Newton's
-//! method with the exact Jacobian `K_ff + ∂G_f/∂q` (the generated gravity stiffness, read from
-//! [`Linearisable::acceleration_jacobian_terms`] at `Q̇ = 0`, `w = 0`). The joint rows then
+//! `r(q) = K_ff q + G_f(θ, q) = 0` (the modal rows of eq. 27 at rest; with foreshortening
+//! `G_f` also holds the curvature force `∂U_κ/∂q`: the bias of eq. 27 at `Q̇ = 0`), solved by
+//! Newton's method with the exact Jacobian `K_ff + ∂G_f/∂q` (the generated gravity stiffness,
+//! read from [`Linearisable::acceleration_jacobian_terms`] at `Q̇ = 0`, `w = 0`). The joint rows then
 //! give the motor torques that hold the arm there, `G_i τ_i = G_θi(Q*)` (the joint rows of
 //! `K` are zero).
 //!
@@ -77,13 +78,22 @@ pub fn gravity_stiffness<const DOF: usize, B: Linearisable<DOF>>(
     std::array::from_fn(|i| std::array::from_fn(|j| 0.5 * (by_q[i][j] + by_q[j][i])))
 }
 
+/// The forces of eq. 27 at rest besides `K Q`: the bias at `Q̇ = 0`, that is `G(Q)`, plus
+/// the curvature force `∂U_κ/∂Q` with foreshortening (`h` vanishes with the rates).
+fn static_forces<const DOF: usize, B: Linearisable<DOF>>(
+    arm: &Arm<B, DOF>,
+    q: &[f64; DOF],
+) -> [f64; DOF] {
+    arm.dynamics.mass_matrix_and_bias(q, &[0.0; DOF]).1
+}
+
 /// The modal forces `K_ff q + G_f(Q)` and the Newton matrix `K_ff + K_g,ff` at `Q`.
 fn residual_and_jacobian<const DOF: usize, B: Linearisable<DOF>>(
     arm: &Arm<B, DOF>,
     q: &[f64; DOF],
 ) -> (DVector<f64>, DMatrix<f64>) {
     let n = DOF - HUB_COORDINATES;
-    let gravity = arm.dynamics.gravity_terms(q);
+    let gravity = static_forces(arm, q);
     let stiffness = gravity_stiffness(&arm.dynamics, q);
     let residual = DVector::from_fn(n, |i, _| {
         let row = HUB_COORDINATES + i;
@@ -130,7 +140,7 @@ pub fn static_equilibrium<const DOF: usize, B: Linearisable<DOF>>(
                 .fold(0.0_f64, |a, b| a.max(b.abs()));
         if step_size <= STEP_TOLERANCE * scale {
             let (residual, _) = residual_and_jacobian(arm, &q);
-            let gravity = arm.dynamics.gravity_terms(&q);
+            let gravity = static_forces(arm, &q);
             return Ok(StaticEquilibrium {
                 q,
                 holding_torque: std::array::from_fn(|i| gravity[i] / arm.matrices.gear_ratio[i]),

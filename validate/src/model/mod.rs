@@ -1,8 +1,10 @@
 //! The interface every backend of the equations of motion implements (MODEL.md eq. 27, with
 //! gravity): `M(Q) Q̈ + f(θ, θ̇) + g(Q, Q̇) + G(Q) + D Q̇ + K Q = B τ`, plus energies and tip
 //! kinematics. The bias that forward dynamics reads ([`Dynamics::mass_matrix_and_bias`]) is
-//! `h + G`, the velocity terms plus gravity (Featherstone's "bias force"), so every user of
-//! eq. 27 (simulation, forward dynamics, linearisation) sees gravity without a term of its own.
+//! `h + G`, the velocity terms plus gravity (Featherstone's "bias force"), and with
+//! foreshortening also the force of the quartic curvature strain `∂U_κ/∂Q` ([`curvature`]), so
+//! every user of eq. 27 (simulation, forward dynamics, linearisation) sees gravity and the
+//! nonlinear strain without a term of its own.
 //!
 //! `DOF` is the number of generalised coordinates, `2 + 2 n` for `n` modes per link, ordered
 //! `Q = [θ1, θ2, q11, …, q1n, q21, …, q2n]`.
@@ -18,6 +20,7 @@
 
 use std::ops::{Add, Mul, Sub};
 
+pub mod curvature;
 pub mod generated;
 pub mod linear_system;
 pub mod lti;
@@ -184,8 +187,9 @@ pub trait Dynamics<const DOF: usize>: Sync {
     }
     /// Kinetic energy `T(Q, Q̇)`, J.
     fn kinetic_energy(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> f64;
-    /// Potential energy `U = U_e + U_g`: the strain energy `½ qᵀ K q` plus the gravity
-    /// potential `U_g(Q)` (zero for a horizontal arm), J.
+    /// Potential energy `U = U_e + U_g`: the strain energy `½ qᵀ K q` (plus the quartic
+    /// curvature strain `U_κ` with foreshortening) plus the gravity potential `U_g(Q)` (zero
+    /// for a horizontal arm), J.
     fn potential_energy(&self, q: &[f64; DOF]) -> f64;
     /// Inertial positions of the joint-2 origin `p_2` and of the tip `p_3`, m.
     fn tip_positions(&self, q: &[f64; DOF]) -> [[f64; 2]; 2];
@@ -378,9 +382,10 @@ impl<const DOF: usize> ModelMatrices<DOF> {
 /// form: codegen differentiates `M w + h` symbolically; the small tip kinematics are
 /// differentiated by forward-mode AD through the modules' scalar-generic functions.
 pub trait Linearisable<const DOF: usize>: Dynamics<DOF> {
-    /// `(∂(M(Q) w + h + G)/∂Q, ∂h/∂Q̇)` at `(Q, Q̇)`, indexed `[row][k]`: with `w = Q̈` the
-    /// Jacobians of eq. 27 less the constant `K Q` and `D Q̇`; at `Q̇ = 0`, `w = 0` the first
-    /// is the gravity stiffness `∂G/∂Q`.
+    /// `(∂(M(Q) w + h + G + ∂U_κ/∂Q)/∂Q, ∂h/∂Q̇)` at `(Q, Q̇)`, indexed `[row][k]`: with
+    /// `w = Q̈` the Jacobians of eq. 27 less the constant `K Q` and `D Q̇`; at `Q̇ = 0`, `w = 0`
+    /// the first is the gravity stiffness `∂G/∂Q` plus the curvature stiffness (zero at
+    /// `q = 0`).
     fn acceleration_jacobian_terms(
         &self,
         q: &[f64; DOF],

@@ -15,8 +15,11 @@
 //! With the model's `spec.foreshortening` it uses the foreshortened kinematics (MODEL.md
 //! "Foreshortening"): a point of link i lies at `x + u_i(x)` along the link with
 //! `u_i(x) = −½ ∫₀ˣ v_i'(ξ)² dξ`, integrated here at every node by the Gauss–Legendre rule
-//! on `[0, x]` (none of `model_spec`'s foreshortening constants is used), and `E_1` is the
-//! rotation by the tip slope to second order.
+//! on `[0, x]` (none of `model_spec`'s foreshortening constants is used), `E_1` is the
+//! rotation by the tip slope to second order, and the strain energy has the quartic
+//! curvature term `U_κ = ½ Σ_i EI_i ∫ v_i''² v_i'² dx`, integrated at the nodes and
+//! differentiated by AD (where the generated backends contract `model_spec`'s
+//! `curvature_slope` constants, `crate::model::curvature`).
 
 use model_spec::{gauss_legendre, ModalModel};
 use nalgebra::SVector;
@@ -49,6 +52,8 @@ struct LinkSamples {
     phi: Vec<Vec<f64>>,
     /// `φ_j''(x_k)`, indexed `[k][j]`, 1/m².
     curvature: Vec<Vec<f64>>,
+    /// `φ_j'(x_k)`, indexed `[k][j]`, 1/m.
+    slope: Vec<Vec<f64>>,
     /// `φ_j(l_i)`, dimensionless.
     tip_deflection: Vec<f64>,
     /// `φ_j'(l_i)`, 1/m.
@@ -101,6 +106,30 @@ pub struct NumericModel<const DOF: usize> {
     /// Whether `E_1` is the rotation by the tip slope to second order rather than the
     /// paper's first-order `I + v_1'(l_1) J` (`spec.foreshortening`).
     second_order_joint_rotation: bool,
+    /// Whether the strain energy has the quartic curvature term `½ ∫ EI v''² v'²`
+    /// (`spec.foreshortening`).
+    curvature_strain: bool,
+}
+
+/// The parts of the foreshortened model, each of which [`NumericModel::with_parts`] can leave
+/// out: for the study of what each contributes (docs/ACCURACY.md, "Time domain").
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ForeshorteningParts {
+    /// The axial shortening of the links' points, `u_i(x) = −½ ∫₀ˣ v_i'²`.
+    pub shortening: bool,
+    /// The joint-2 frame `E_1` as a rotation to second order in link 1's tip slope.
+    pub second_order_joint_rotation: bool,
+    /// The strain energy of the curvature to fourth order, `½ ∫ EI v''² (1 + v'²)`.
+    pub curvature_strain: bool,
+}
+
+impl ForeshorteningParts {
+    /// Every part: the foreshortened model.
+    pub const ALL: ForeshorteningParts = ForeshorteningParts {
+        shortening: true,
+        second_order_joint_rotation: true,
+        curvature_strain: true,
+    };
 }
 
 impl<const DOF: usize> NumericModel<DOF> {
@@ -199,6 +228,10 @@ impl<const DOF: usize> NumericModel<DOF> {
                     .iter()
                     .map(|at| at.iter().map(|d| d[2]).collect())
                     .collect(),
+                slope: derivatives
+                    .iter()
+                    .map(|at| at.iter().map(|d| d[1]).collect())
+                    .collect(),
                 nodes,
                 weights,
                 tip_deflection: tip.iter().map(|d| d[0]).collect(),
@@ -217,22 +250,21 @@ impl<const DOF: usize> NumericModel<DOF> {
             modes_per_link,
             foreshortening: model.spec.foreshortening,
             second_order_joint_rotation: model.spec.foreshortening,
+            curvature_strain: model.spec.foreshortening,
         })
     }
 
-    /// The reference model of a foreshortened `model` with only the parts of its kinematics
-    /// asked for: the axial shortening of the links' points (`shortening`) and the joint-2
-    /// frame `E_1` as a rotation to second order (`second_order_joint_rotation`). Both give
-    /// [`NumericModel::new`]; neither gives the paper's kinematics. For the study of what
-    /// each part contributes (docs/ACCURACY.md, "Time domain").
+    /// The reference model of a foreshortened `model` with only the parts of the
+    /// foreshortened model asked for ([`ForeshorteningParts`]). All of them give
+    /// [`NumericModel::new`]; none gives the paper's model. For the study of what each part
+    /// contributes (docs/ACCURACY.md, "Time domain").
     ///
     /// # Errors
     /// As [`NumericModel::new`], and [`BackendError::KinematicsMismatch`] if `model` is not
     /// foreshortened (its links' slope products are then not sampled).
-    pub fn with_kinematics_parts(
+    pub fn with_parts(
         model: &ModalModel,
-        shortening: bool,
-        second_order_joint_rotation: bool,
+        parts: ForeshorteningParts,
     ) -> Result<Self, BackendError> {
         if !model.spec.foreshortening {
             return Err(BackendError::KinematicsMismatch {
@@ -240,8 +272,9 @@ impl<const DOF: usize> NumericModel<DOF> {
             });
         }
         Ok(Self {
-            foreshortening: shortening,
-            second_order_joint_rotation,
+            foreshortening: parts.shortening,
+            second_order_joint_rotation: parts.second_order_joint_rotation,
+            curvature_strain: parts.curvature_strain,
             ..Self::new(model)?
         })
     }
@@ -256,10 +289,10 @@ impl<const DOF: usize> NumericModel<DOF> {
         self.links[0].nodes.len()
     }
 
-    /// Whether the kinematics are foreshortened (both parts: the axial shortening and the
-    /// second-order `E_1`).
+    /// Whether the model is foreshortened (every part: the axial shortening, the
+    /// second-order `E_1` and the curvature strain).
     pub fn foreshortening(&self) -> bool {
-        self.foreshortening && self.second_order_joint_rotation
+        self.foreshortening && self.second_order_joint_rotation && self.curvature_strain
     }
 
     /// The axial shortening `u = −½ ∫ v'² = −½ Σ_jl q_j q_l P_jl` of a link with modal
@@ -416,6 +449,45 @@ impl<const DOF: usize> NumericModel<DOF> {
         -moment
     }
 
+    /// The quartic curvature strain `U_κ = ½ Σ_i EI_i ∫ v_i''² v_i'² dx` (MODEL.md,
+    /// "Foreshortening"), by the Gauss–Legendre rule at the nodes, in any scalar type `S`: the
+    /// independent route to `crate::model::curvature`, which contracts modal constants.
+    pub fn curvature_strain_in<S: DualNum<f64> + Copy>(&self, q: &[S; DOF]) -> S {
+        let mut energy = S::from(0.0);
+        for (link, samples) in self.links.iter().enumerate() {
+            let modal = self.modal(q, link);
+            let mut integral = S::from(0.0);
+            for ((&weight, curvature), slope) in samples
+                .weights
+                .iter()
+                .zip(&samples.curvature)
+                .zip(&samples.slope)
+            {
+                let mut bending = S::from(0.0);
+                let mut tangent = S::from(0.0);
+                for ((&qj, &c), &d) in modal.iter().zip(curvature).zip(slope) {
+                    bending += qj * c;
+                    tangent += qj * d;
+                }
+                integral += bending * bending * tangent * tangent * weight;
+            }
+            energy += integral * (0.5 * samples.bending_stiffness);
+        }
+        energy
+    }
+
+    /// `∂/∂Q` of [`NumericModel::curvature_strain_in`].
+    pub fn curvature_terms_in<S: DualNum<f64> + Copy>(&self, q: &[S; DOF]) -> [S; DOF] {
+        let (_, grad) = gradient(
+            |coordinates: SVector<DualVec<S, f64, nalgebra::Const<DOF>>, DOF>| {
+                let coordinates: [_; DOF] = std::array::from_fn(|k| coordinates[k]);
+                self.curvature_strain_in(&coordinates)
+            },
+            SVector::from(*q),
+        );
+        std::array::from_fn(|k| grad[k])
+    }
+
     /// `G(Q) = ∂U_g/∂Q` (gradient by a dual vector), in any scalar type `S`.
     pub fn gravity_terms_in<S: DualNum<f64> + Copy>(&self, q: &[S; DOF]) -> [S; DOF] {
         let (_, grad) = gradient(
@@ -497,7 +569,12 @@ impl<const DOF: usize> NumericModel<DOF> {
         let mass = self.mass_matrix_in(q);
         let velocity_terms = self.bias_in(q, qd);
         let gravity = self.gravity_terms_in(q);
-        let bias: [S; DOF] = std::array::from_fn(|k| velocity_terms[k] + gravity[k]);
+        let mut bias: [S; DOF] = std::array::from_fn(|k| velocity_terms[k] + gravity[k]);
+        if self.curvature_strain {
+            for (h, e) in bias.iter_mut().zip(self.curvature_terms_in(q)) {
+                *h += e;
+            }
+        }
         let force = matrices.generalised_force(*tau);
         let rhs = SVector::<S, DOF>::from(matrices.net_force(q, qd, &force, &bias));
         let solution = nalgebra::SMatrix::<S, DOF, DOF>::from_fn(|i, j| mass[i][j])
@@ -550,7 +627,8 @@ impl<const DOF: usize> Dynamics<DOF> for NumericModel<DOF> {
         self.mass_matrix_in(q)
     }
 
-    /// `f = h(θ, 0, θ̇, 0)`, `g = h − f`.
+    /// `f = h(θ, 0, θ̇, 0)`, `g = h − f` (plus the curvature force `∂U_κ/∂Q` with
+    /// foreshortening, as the generated backends count it).
     fn rigid_and_coupling_terms(
         &self,
         q: &[f64; DOF],
@@ -561,13 +639,18 @@ impl<const DOF: usize> Dynamics<DOF> for NumericModel<DOF> {
         };
         let full = self.bias_in(q, qd);
         let rigid_part = self.bias_in(&rigid(q), &rigid(qd));
-        let coupling = std::array::from_fn(|k| full[k] - rigid_part[k]);
+        let mut coupling: [f64; DOF] = std::array::from_fn(|k| full[k] - rigid_part[k]);
+        if self.curvature_strain {
+            for (g, e) in coupling.iter_mut().zip(self.curvature_terms_in(q)) {
+                *g += e;
+            }
+        }
         (rigid_part, coupling)
     }
 
     /// `M` and `h + G` with `h` evaluated once ([`NumericModel::bias_in`]), not as the sum
     /// of its rigid and coupling parts, each of which costs a full evaluation here; `G` only
-    /// when there is gravity.
+    /// when there is gravity; the curvature force `∂U_κ/∂Q` only with foreshortening.
     fn mass_matrix_and_bias(
         &self,
         q: &[f64; DOF],
@@ -578,6 +661,12 @@ impl<const DOF: usize> Dynamics<DOF> for NumericModel<DOF> {
             let gravity = self.gravity_terms_in(q);
             for (h, g) in bias.iter_mut().zip(gravity) {
                 *h += g;
+            }
+        }
+        if self.curvature_strain {
+            let elastic = self.curvature_terms_in(q);
+            for (h, e) in bias.iter_mut().zip(elastic) {
+                *h += e;
             }
         }
         (self.mass_matrix_in(q), bias)
@@ -592,8 +681,8 @@ impl<const DOF: usize> Dynamics<DOF> for NumericModel<DOF> {
         self.kinetic_energy_in(q, qd)
     }
 
-    /// `U = ½ Σ_i ∫ EI_i (v_i'')² dx + U_g`, the strain energy by quadrature of `φ''` at the
-    /// nodes.
+    /// `U = ½ Σ_i ∫ EI_i (v_i'')² dx (+ U_κ with foreshortening) + U_g`, the strain energy by
+    /// quadrature of `φ''` (and `φ'`) at the nodes.
     fn potential_energy(&self, q: &[f64; DOF]) -> f64 {
         let strain: f64 = self
             .links
@@ -613,7 +702,12 @@ impl<const DOF: usize> Dynamics<DOF> for NumericModel<DOF> {
                 0.5 * samples.bending_stiffness * integral
             })
             .sum();
-        strain + self.gravity_potential_in(q)
+        let curvature = if self.curvature_strain {
+            self.curvature_strain_in(q)
+        } else {
+            0.0
+        };
+        strain + curvature + self.gravity_potential_in(q)
     }
 
     fn tip_positions(&self, q: &[f64; DOF]) -> [[f64; 2]; 2] {

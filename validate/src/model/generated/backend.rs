@@ -9,6 +9,7 @@ use nalgebra::SVector;
 use num_dual::{Derivative, DualNum, DualSVec64};
 
 use super::{check_dof, BackendError};
+use crate::model::curvature::CurvatureStrain;
 use crate::model::{
     half_quadratic_form, Arm, Dynamics, Linearisable, ModelMatrices, SampleOutputs,
     TransverseAccelerationJacobian,
@@ -110,6 +111,9 @@ macro_rules! generated_backend {
             /// Whether `g⃗ ≠ 0`: without gravity `G` is exactly zero and is not evaluated,
             /// so a horizontal arm computes exactly what it did before gravity existed.
             has_gravity: bool,
+            /// The quartic strain energy of the curvature with foreshortening
+            /// ([`CurvatureStrain`]); `None` for the paper's kinematics.
+            curvature: Option<CurvatureStrain>,
         }
 
         impl $name {
@@ -133,6 +137,7 @@ macro_rules! generated_backend {
                 Ok(Self {
                     has_gravity: params.gx != 0.0 || params.gy != 0.0,
                     params,
+                    curvature: CurvatureStrain::of_model(model),
                 })
             }
 
@@ -180,6 +185,9 @@ macro_rules! generated_backend {
                 let mut coupling = [0.0; generated::$module::DOF];
                 generated::$module::rigid_terms(&self.params, q, qd, &trig, &mut rigid);
                 generated::$module::coupling_terms(&self.params, q, qd, &trig, &mut coupling);
+                if let Some(curvature) = &self.curvature {
+                    curvature.add_force(q, &mut coupling);
+                }
                 (rigid, coupling)
             }
 
@@ -217,7 +225,7 @@ macro_rules! generated_backend {
 
             /// The generated `mass_matrix_and_bias` writes straight into `mass` and `bias`;
             /// `gravity_terms` is added only when the spec has gravity (it is exactly zero
-            /// without).
+            /// without), the curvature force `∂U_κ/∂Q` only with foreshortening.
             #[inline]
             fn mass_matrix_and_bias_into(
                 &self,
@@ -235,6 +243,9 @@ macro_rules! generated_backend {
                         *h += g;
                     }
                 }
+                if let Some(curvature) = &self.curvature {
+                    curvature.add_force(q, bias);
+                }
             }
 
             fn kinetic_energy(
@@ -247,6 +258,7 @@ macro_rules! generated_backend {
 
             fn potential_energy(&self, q: &[f64; generated::$module::DOF]) -> f64 {
                 generated::$module::potential_energy(&self.params, q, &joint_trig(q))
+                    + self.curvature_energy(q)
             }
 
             fn tip_positions(&self, q: &[f64; generated::$module::DOF]) -> [[f64; 2]; 2] {
@@ -278,7 +290,8 @@ macro_rules! generated_backend {
                 mass: &[[f64; generated::$module::DOF]; generated::$module::DOF],
             ) -> SampleOutputs {
                 let trig = joint_trig(q);
-                let potential = generated::$module::potential_energy(&self.params, q, &trig);
+                let potential = generated::$module::potential_energy(&self.params, q, &trig)
+                    + self.curvature_energy(q);
                 SampleOutputs {
                     tip_accelerations: self.tip_accelerations_with(q, qd, qdd, &trig),
                     link_normals: self.link_normals_with(q, &trig),
@@ -288,6 +301,13 @@ macro_rules! generated_backend {
         }
 
         impl $name {
+            /// `U_κ(q)`, zero for the paper's kinematics.
+            fn curvature_energy(&self, q: &[f64; generated::$module::DOF]) -> f64 {
+                self.curvature
+                    .as_ref()
+                    .map_or(0.0, |curvature| curvature.energy(q))
+            }
+
             /// [`Dynamics::tip_accelerations`] with the angles' trigonometry given.
             fn tip_accelerations_with(
                 &self,
@@ -333,7 +353,7 @@ macro_rules! generated_backend {
         impl Linearisable<{ generated::$module::DOF }> for $name {
             /// The closed-form `acceleration_jacobian_terms` (symbolic derivatives), plus the
             /// closed-form `gravity_stiffness` when the spec has gravity (it is exactly zero
-            /// without).
+            /// without), and the curvature stiffness `∂²U_κ/∂Q²` with foreshortening.
             fn acceleration_jacobian_terms(
                 &self,
                 q: &[f64; generated::$module::DOF],
@@ -363,6 +383,9 @@ macro_rules! generated_backend {
                             *entry += gravity;
                         }
                     }
+                }
+                if let Some(curvature) = &self.curvature {
+                    curvature.add_stiffness(q, &mut by_q);
                 }
                 (by_q, by_qd)
             }
