@@ -104,6 +104,16 @@ const FORESHORTENED_BOUND: [(TipLoadPreset, u32, [f64; 2]); 4] = [
 #[test]
 fn foreshortening_brings_theta1_within_a_few_milliradians_of_the_reference() {
     for (preset, payload, bound) in FORESHORTENED_BOUND {
+        // One mode per link, for the table of docs/ACCURACY.md (no bound: `physical` with one
+        // mode per link is far from converged).
+        for window in &distances(preset, 1, payload, true) {
+            println!(
+                "foreshortened, {payload} g {preset:?}, 1 mode, [0, {}] s: θ1 {:.2} mrad, θ2 {:.2} mrad",
+                window.window_s,
+                1e3 * window.theta_rad[0],
+                1e3 * window.theta_rad[1]
+            );
+        }
         let windows = distances(preset, 2, payload, true);
         let paper = distances(preset, 2, payload, false);
         for window in &windows {
