@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::integrator::Integrator;
 use crate::control::{ControllerFile, ControllerSpec, ResidualWindow, ShaperFile, ShaperSpec};
+use crate::integrator::Integrator;
 use crate::spec::{check_non_negative, check_positive, SpecError};
 use crate::torque::{samples_path, Torque};
 
