@@ -274,11 +274,22 @@ fn an_adaptive_integrator_keeps_the_samples_and_reports_its_cost() {
         stderr.contains("dop853 (rtol 1e-9, atol 1e-11): ") && stderr.contains("evaluations of Q̈"),
         "{stderr}"
     );
-    let rk4 = rows(&stdout_of(&["simulate", "--duration", "0.5"]));
+    // RK4 at 0.1 ms, every tenth sample: its error (about 1e-10 rad) is far below the bound.
+    let rk4: Vec<Vec<f64>> = rows(&stdout_of(&[
+        "simulate",
+        "--duration",
+        "0.5",
+        "--step",
+        "0.0001",
+    ]))
+    .into_iter()
+    .step_by(10)
+    .collect();
     assert_eq!(adaptive.len(), 501);
+    assert_eq!(rk4.len(), 501);
     for (a, r) in adaptive.iter().zip(&rk4) {
-        assert_eq!(a[0], r[0], "the same sample times");
-        // θ1, θ2 agree to RK4's error at 1 ms.
+        assert!((a[0] - r[0]).abs() < 1e-12, "the same sample times");
+        // θ1, θ2 agree to the adaptive run's tolerance.
         assert!(
             (a[1] - r[1]).abs() < 1e-7 && (a[2] - r[2]).abs() < 1e-7,
             "t = {}",

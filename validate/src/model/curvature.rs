@@ -212,17 +212,17 @@ mod tests {
                 a + 1,
                 force[a]
             );
-            for b in 0..6 {
+            for (b, row) in stiffness.iter().enumerate() {
                 let force_difference = |h: f64| {
                     (force_at(&shifted(a, h))[b] - force_at(&shifted(a, -h))[b]) / (2.0 * h)
                 };
                 let by_difference = richardson(&force_difference, h);
                 assert!(
-                    (stiffness[b][a] - by_difference).abs() <= 1e-9 * largest_stiffness,
+                    (row[a] - by_difference).abs() <= 1e-9 * largest_stiffness,
                     "∂²U/∂Q_{}∂Q_{}: {} against {by_difference}",
                     b + 1,
                     a + 1,
-                    stiffness[b][a]
+                    row[a]
                 );
             }
         }

@@ -566,8 +566,17 @@ mod tests {
         let sdirk_c: Vec<f64> = (0..5)
             .map(|i| SDIRK4_A[i].iter().sum::<f64>() + SDIRK4_GAMMA)
             .collect();
-        assert_eq!(sdirk_c, [0.25, 0.75, 0.55, 0.5, 1.0]);
-        assert!(quadrature_order(&SDIRK4_B, &sdirk_c, 1e-15) >= 4);
+        // The nodes are sums of rationals in binary: equal to round-off.
+        for (c, exact) in sdirk_c.iter().zip([0.25, 0.75, 0.55, 0.5, 1.0]) {
+            assert!(
+                (c - exact).abs() <= 4.0 * f64::EPSILON,
+                "c = {c}, not {exact}"
+            );
+        }
+        // SDIRK4's weights reach 7.8 in magnitude with alternating signs, so its sums carry
+        // round-off of a few 1e-15 (Σ|b_i| ε ≈ 4e-15); the first condition it fails is off by
+        // 5/1536 ≈ 3e-3.
+        assert!(quadrature_order(&SDIRK4_B, &sdirk_c, 1e-14) >= 4);
         // The embedded solutions: order 4 for Dormand–Prince, order 3 for SDIRK4.
         let embedded =
             |b: &[f64], e: &[f64]| -> Vec<f64> { b.iter().zip(e).map(|(b, e)| b - e).collect() };
@@ -578,7 +587,7 @@ mod tests {
             4
         );
         assert_eq!(
-            quadrature_order(&embedded(&SDIRK4_B, &SDIRK4_E), &sdirk_c, 1e-15),
+            quadrature_order(&embedded(&SDIRK4_B, &SDIRK4_E), &sdirk_c, 1e-14),
             3
         );
     }
