@@ -1,4 +1,4 @@
-//! Model specification of the planar two-link flexible arm (`docs/MODEL.md`): spec and
+//! Model specification of the planar flexible arm of one to four links (`docs/MODEL.md`): spec and
 //! experiment files, clamped–mass mode shapes, and the constant modal integrals of the
 //! closed-form model, supplied to the generated code through [`generated::ConstantSource`].
 //!
@@ -34,7 +34,7 @@ pub use model::{LinkConstants, ModalModel, ModelError};
 pub use modes::{clamped_mass_modes, LinkModes, ModeError, ModeShape};
 pub use quadrature::{gauss_legendre, GaussLegendre};
 pub use spec::{
-    DampingSpec, GravitySpec, HubSpec, LinkSpec, PayloadSpec, Spec, SpecError, TipLoad,
-    TipLoadPreset, MAX_MODES_PER_LINK,
+    DampingSpec, GravitySpec, HubSpec, LinkSpec, ModesPerLink, PayloadSpec, Spec, SpecError,
+    TipLoad, TipLoadPreset, MAX_LINKS, MAX_MODES_PER_LINK,
 };
 pub use torque::{Torque, TorqueError};

@@ -8,7 +8,7 @@ use serde::Serialize;
 use crate::foreshortening::ForeshorteningConstants;
 use crate::modes::{clamped_mass_modes, LinkModes, ModeError};
 use crate::quadrature::GaussLegendre;
-use crate::spec::{DampingSpec, Spec, SpecError};
+use crate::spec::{DampingSpec, ModesPerLink, Spec, SpecError};
 
 /// Why a modal model could not be built.
 #[derive(Debug, thiserror::Error)]
@@ -19,19 +19,20 @@ pub enum ModelError {
     /// The modes of a link could not be computed.
     #[error("link {link}: {source}")]
     Mode {
-        /// Link number, 1 (base) or 2 (tip).
+        /// Link number, 1 (base) to n (tip).
         link: usize,
         /// The reason.
         #[source]
         source: ModeError,
     },
-    /// A [`Constant`] index outside the model (link or joint > 1, mode ≥ `modes_per_link`).
+    /// A [`Constant`] index outside the model (a link or joint past the last, a mode past
+    /// the link's count).
     #[error("constant {constant:?} is outside a model with {modes_per_link} modes per link")]
     ConstantOutOfRange {
         /// The constant asked for.
         constant: Constant,
         /// The model's number of modes per link.
-        modes_per_link: usize,
+        modes_per_link: ModesPerLink,
     },
 }
 
@@ -124,52 +125,73 @@ impl LinkConstants {
     }
 }
 
-/// The modal model of a spec: modes and constant integrals of both links.
+/// The modal model of a spec: modes and constant integrals of every link.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ModalModel {
     /// The (validated) spec.
     pub spec: Spec,
-    /// Modes of link 1 (index 0) and link 2 (index 1) with `spec.tip_loads()`.
-    pub links: [LinkModes; 2],
+    /// Modes of link 1 (index 0) to link n (index `n − 1`) with `spec.tip_loads()`.
+    pub links: Vec<LinkModes>,
     /// Their constant integrals.
-    pub constants: [LinkConstants; 2],
+    pub constants: Vec<LinkConstants>,
     /// Their constant integrals of the foreshortened kinematics (MODEL.md "Foreshortening"),
     /// computed whatever `spec.foreshortening` says, so that any generated module can be
     /// filled from any model.
-    pub foreshortening: [ForeshorteningConstants; 2],
+    pub foreshortening: Vec<ForeshorteningConstants>,
 }
 
 impl ModalModel {
-    /// Validates `spec`, builds both links' `spec.modes_per_link` modes with
+    /// Validates `spec`, builds every link's modes (`spec.modes_per_link` of them) with
     /// `spec.tip_loads()`, and integrates the constants with [`GaussLegendre::modal`].
     pub fn new(spec: &Spec) -> Result<ModalModel, ModelError> {
         spec.validate()?;
-        let tips = spec.tip_loads();
+        let tips = spec.tip_loads()?;
         let rule = GaussLegendre::modal();
-        type Link = (LinkModes, LinkConstants, ForeshorteningConstants);
-        let build = |index: usize| -> Result<Link, ModelError> {
-            let modes = clamped_mass_modes(&spec.links[index], tips[index], spec.modes_per_link)
-                .map_err(|source| ModelError::Mode {
-                    link: index + 1,
-                    source,
-                })?;
-            let constants = LinkConstants::from_modes(&modes, spec.damping, &rule);
-            let foreshortening = ForeshorteningConstants::from_modes(&modes, &rule);
-            Ok((modes, constants, foreshortening))
-        };
-        let (modes1, constants1, foreshortening1) = build(0)?;
-        let (modes2, constants2, foreshortening2) = build(1)?;
-        Ok(ModalModel {
+        let mut model = ModalModel {
             spec: spec.clone(),
-            links: [modes1, modes2],
-            constants: [constants1, constants2],
-            foreshortening: [foreshortening1, foreshortening2],
-        })
+            links: Vec::with_capacity(tips.len()),
+            constants: Vec::with_capacity(tips.len()),
+            foreshortening: Vec::with_capacity(tips.len()),
+        };
+        for (index, (link, &tip)) in spec.links.iter().zip(&tips).enumerate() {
+            let mode_error = |source| ModelError::Mode {
+                link: index + 1,
+                source,
+            };
+            // A valid spec has a count for every link.
+            let count = spec
+                .modes_per_link
+                .of_link(index)
+                .ok_or(ModeError::ModeCount(0))
+                .map_err(mode_error)?;
+            let modes = clamped_mass_modes(link, tip, count).map_err(mode_error)?;
+            model
+                .constants
+                .push(LinkConstants::from_modes(&modes, spec.damping, &rule));
+            model
+                .foreshortening
+                .push(ForeshorteningConstants::from_modes(&modes, &rule));
+            model.links.push(modes);
+        }
+        Ok(model)
     }
 
-    /// Number of modes per link.
+    /// Number of modes of link 1, which is every link's when the spec gives one count
+    /// (`modes_per_link = n`). The two-link closed form and the numeric model need one count
+    /// and refuse a model whose links have different counts; [`ModalModel::link_modes`] gives
+    /// each link's.
     pub fn modes_per_link(&self) -> usize {
-        self.spec.modes_per_link
+        self.links[0].modes.len()
+    }
+
+    /// Number of modes of link `link` (0-based), `None` past the last link.
+    pub fn link_modes(&self, link: usize) -> Option<usize> {
+        self.links.get(link).map(|modes| modes.modes.len())
+    }
+
+    /// Number of links.
+    pub fn link_count(&self) -> usize {
+        self.links.len()
     }
 
     /// The value of `constant`, or an error if its link, joint or mode index is outside this
@@ -177,7 +199,7 @@ impl ModalModel {
     pub fn try_constant(&self, constant: Constant) -> Result<f64, ModelError> {
         let out_of_range = || ModelError::ConstantOutOfRange {
             constant,
-            modes_per_link: self.spec.modes_per_link,
+            modes_per_link: self.spec.modes_per_link.clone(),
         };
         let link = |i: usize| self.constants.get(i).ok_or_else(out_of_range);
         let entry = |values: &[f64], j: usize| values.get(j).copied().ok_or_else(out_of_range);
@@ -188,7 +210,7 @@ impl ModalModel {
                 .copied()
                 .ok_or_else(out_of_range)
         };
-        let joint = |values: &[f64; 2], i: usize| values.get(i).copied().ok_or_else(out_of_range);
+        let joint = |values: &[f64], i: usize| values.get(i).copied().ok_or_else(out_of_range);
         let foreshortening = |i: usize| self.foreshortening.get(i).ok_or_else(out_of_range);
         let tensor = |values: &[Vec<Vec<Vec<f64>>>], index: [usize; 4]| {
             values
@@ -218,7 +240,7 @@ impl ModalModel {
             Constant::TipSlope { link: i, mode } => entry(&link(i)?.dphi_tip, mode),
             Constant::HubInertia { joint: i } => joint(&self.spec.hub.inertia, i),
             Constant::GearRatio { joint: i } => joint(&self.spec.hub.gear_ratio, i),
-            Constant::Motor2Mass => Ok(self.spec.hub.motor2_mass),
+            Constant::Motor2Mass => self.spec.hub.motor2_mass().ok_or_else(out_of_range),
             Constant::PayloadMass => Ok(self.spec.payload.mass),
             Constant::PayloadInertia => Ok(self.spec.payload.inertia),
             Constant::Gravity { axis } => self

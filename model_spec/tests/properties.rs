@@ -5,8 +5,8 @@ mod common;
 
 use common::residuals;
 use model_spec::{
-    clamped_mass_modes, DampingSpec, Experiment, GaussLegendre, LinkSpec, ModalModel, Spec,
-    TipLoad, TipLoadPreset,
+    clamped_mass_modes, DampingSpec, Experiment, GaussLegendre, LinkSpec, ModalModel, ModesPerLink,
+    Spec, TipLoad, TipLoadPreset,
 };
 use proptest::prelude::*;
 
@@ -46,12 +46,12 @@ fn valid_spec() -> impl Strategy<Value = Spec> {
             |((l1, l2), (j1, j2, motor), (payload, payload_inertia), n, preset, factor)| {
                 let mut spec = Spec::paper();
                 spec.name = "random".to_string();
-                spec.links = [l1, l2];
-                spec.hub.inertia = [j1, j2];
-                spec.hub.motor2_mass = motor;
+                spec.links = vec![l1, l2];
+                spec.hub.inertia = vec![j1, j2];
+                spec.hub.motor_mass = vec![motor];
                 spec.payload.mass = payload;
                 spec.payload.inertia = payload_inertia;
-                spec.modes_per_link = n;
+                spec.modes_per_link = ModesPerLink::Every(n);
                 spec.tip_loads = preset;
                 spec.damping = DampingSpec::SqrtStiffnessFactor(factor);
                 spec
@@ -67,7 +67,7 @@ proptest! {
         let model = ModalModel::new(&spec).unwrap();
         let rule = GaussLegendre::modal();
         for (index, link) in model.links.iter().enumerate() {
-            prop_assert_eq!(link.modes.len(), spec.modes_per_link);
+            prop_assert_eq!(Some(link.modes.len()), spec.modes_per_link.uniform());
             residuals(link, &rule).assert_within_tolerances(&format!("link {}", index + 1));
             prop_assert!(link.modes.windows(2).all(|w| w[0].beta_l < w[1].beta_l));
             prop_assert!(link.modes.iter().all(|m| m.ddphi(0.0) > 0.0));
@@ -174,7 +174,7 @@ fn corrupt(spec: &mut Spec, corruption: &Corruption) -> String {
             let (slot, name) = match field {
                 0 => (&mut spec.hub.inertia[0], "hub.inertia[1]"),
                 1 => (&mut spec.hub.inertia[1], "hub.inertia[2]"),
-                2 => (&mut spec.hub.motor2_mass, "hub.motor2_mass"),
+                2 => (&mut spec.hub.motor_mass[0], "hub.motor2_mass"),
                 3 => (&mut spec.payload.mass, "payload.mass"),
                 _ => (&mut spec.payload.inertia, "payload.inertia"),
             };
@@ -186,7 +186,7 @@ fn corrupt(spec: &mut Spec, corruption: &Corruption) -> String {
             format!("hub.gear_ratio[{}]", index + 1)
         }
         Corruption::Modes(n) => {
-            spec.modes_per_link = n;
+            spec.modes_per_link = ModesPerLink::Every(n);
             "modes_per_link".to_string()
         }
     }

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use model_spec::{DampingSpec, Experiment, Spec, SpecError, TipLoadPreset, Torque};
+use model_spec::{DampingSpec, Experiment, ModesPerLink, Spec, SpecError, TipLoadPreset, Torque};
 
 const PAPER: &str = include_str!("../specs/paper.toml");
 const SWEEP: &str = include_str!("../experiments/paper_payload_sweep.toml");
@@ -82,7 +82,7 @@ fn the_fe_reference_spec_is_table_one_foreshortened_with_kelvin_voigt_damping() 
     )
     .unwrap();
     assert!(reference.foreshortening);
-    assert_eq!(reference.modes_per_link, 4);
+    assert_eq!(reference.modes_per_link, ModesPerLink::Every(4));
     assert_eq!(reference.damping, DampingSpec::KelvinVoigt(1e-4));
     let mut as_paper = reference
         .with_foreshortening(false)
@@ -216,19 +216,22 @@ fn presets_parse() {
 }
 
 #[test]
-fn wrong_number_of_links_is_rejected() {
+fn removing_or_adding_a_link_without_its_hub_entries_is_rejected_naming_the_hub_list() {
     let one_link = PAPER.replacen("[[link]]\nrho = 0.2\nei = 1.0\nlength = 0.5\n\n", "", 1);
     assert_ne!(one_link, PAPER);
     assert_eq!(
         spec_error(&one_link),
-        "link: must be exactly 2 [[link]] tables (base to tip), got 1 tables"
+        "hub.inertia: 2 entries for 1 link; expected 1"
     );
     let three_links = PAPER.replacen(
         "[hub]",
         "[[link]]\nrho = 0.2\nei = 1.0\nlength = 0.5\n\n[hub]",
         1,
     );
-    assert!(spec_error(&three_links).starts_with("link: must be exactly 2"));
+    assert_eq!(
+        spec_error(&three_links),
+        "hub.inertia: 2 entries for 3 links; expected 3"
+    );
 }
 
 #[test]
@@ -317,7 +320,7 @@ fn optional_tables_take_their_documented_defaults() {
         [hub]\ninertia = [0.02, 0.02]\nmotor2_mass = 1.0\n";
     let spec = Spec::from_toml_str(minimal).unwrap();
     let paper = Spec::paper();
-    assert_eq!(spec.modes_per_link, 2);
+    assert_eq!(spec.modes_per_link, ModesPerLink::Every(2));
     assert_eq!(spec.tip_loads, TipLoadPreset::Physical);
     assert_eq!(spec.hub, paper.hub);
     assert_eq!(spec.payload, paper.payload);
