@@ -145,7 +145,15 @@ fn spec_with_overrides(
     if let Some(foreshortening) = foreshortening {
         spec = spec.with_foreshortening(foreshortening);
     }
+    // The closed form covers two links with one mode count.
+    validate::model::generated::two_link_modes(&spec).map_err(value_error)?;
     Ok(spec)
+}
+
+/// The number of modes per link of a spec [`spec_with_overrides`] accepted (two links, one
+/// count for both).
+fn modes_of(spec: &Spec) -> usize {
+    spec.modes_per_link.uniform().unwrap_or(0)
 }
 
 /// The columns of a run of `dof` coordinates as a dict of arrays.
@@ -166,7 +174,7 @@ impl Model {
         Layout {
             name,
             entries,
-            modes_per_link: Some(self.spec.modes_per_link),
+            modes_per_link: Some(modes_of(&self.spec)),
         }
     }
 
@@ -184,7 +192,7 @@ impl Model {
             name,
             value,
             (&self.coordinates, &self.rates),
-            self.spec.modes_per_link,
+            modes_of(&self.spec),
         )
     }
 
@@ -257,7 +265,7 @@ impl Model {
         )?;
         let modal_model = ModalModel::new(&spec).map_err(value_error)?;
         let arm = arm_of(&modal_model).map_err(value_error)?;
-        let coordinates = coordinate_names(spec.modes_per_link);
+        let coordinates = coordinate_names(modes_of(&spec));
         let rates = coordinates.iter().map(|name| format!("d{name}")).collect();
         Ok(Model {
             arm,
@@ -276,7 +284,7 @@ impl Model {
     /// Assumed modes per link ``n``.
     #[getter]
     fn modes_per_link(&self) -> usize {
-        self.spec.modes_per_link
+        modes_of(&self.spec)
     }
 
     /// The coordinate names ``["θ1", "θ2", "q11", …, "q2n"]``, in the order of ``Q``.
@@ -501,7 +509,7 @@ impl Model {
         }
         let modal = self
             .arm
-            .modal(theta2, self.spec.modes_per_link)
+            .modal(theta2, modes_of(&self.spec))
             .map_err(value_error)?;
         let report = serde_json::to_value(&modal.report).map_err(value_error)?;
         let result = json_to_py(py, &report)?;
@@ -558,7 +566,7 @@ impl Model {
             outputs.unwrap_or_else(|| ["theta1", "theta2", "a1", "a2"].map(String::from).to_vec());
         let outputs = names
             .iter()
-            .map(|name| Output::parse(name, self.spec.modes_per_link))
+            .map(|name| Output::parse(name, modes_of(&self.spec)))
             .collect::<Result<Vec<_>, _>>()
             .map_err(|error| value_error(format!("outputs: {error}")))?;
         let system = self
@@ -585,7 +593,7 @@ impl Model {
             "Model(spec={:?}, payload_kg={:?}, modes_per_link={}, tip_loads={:?})",
             self.spec.name,
             self.spec.payload.mass,
-            self.spec.modes_per_link,
+            modes_of(&self.spec),
             self.spec.tip_loads.as_str()
         )
     }

@@ -27,7 +27,7 @@ use validate::sweep::RunMetrics;
 use crate::arm::Run;
 use crate::convert::value_error;
 use crate::torque_input::open_loop_torque;
-use crate::{run_dict, single_state, spec_of, spec_with_overrides};
+use crate::{modes_of, run_dict, single_state, spec_of, spec_with_overrides};
 
 create_exception!(
     flexarm,
@@ -239,11 +239,11 @@ fn read_request(run: &Bound<'_, PyDict>) -> PyResult<Request> {
     let duration = optional(run, "duration")?.unwrap_or(5.0);
     let step = optional(run, "step")?.unwrap_or(1e-3);
     let torque = open_loop_torque(given("torque")?.as_ref(), step)?;
-    let coordinates = coordinate_names(spec.modes_per_link);
+    let coordinates = coordinate_names(modes_of(&spec));
     let rates: Vec<String> = coordinates.iter().map(|name| format!("d{name}")).collect();
     let names = (coordinates.as_slice(), rates.as_slice());
-    let q0 = single_state("q0", given("q0")?.as_ref(), names, spec.modes_per_link)?;
-    let qd0 = single_state("qd0", given("qd0")?.as_ref(), names, spec.modes_per_link)?;
+    let q0 = single_state("q0", given("q0")?.as_ref(), names, modes_of(&spec))?;
+    let qd0 = single_state("qd0", given("qd0")?.as_ref(), names, modes_of(&spec))?;
     Ok(Request {
         spec,
         torque,
@@ -288,13 +288,13 @@ fn run_all(requests: Vec<Result<Request, String>>, keep: Keep) -> Vec<Result<Out
     let mut groups: BTreeMap<(usize, bool), (Vec<usize>, Vec<usize>)> = BTreeMap::new();
     for (id, model) in models.iter().enumerate() {
         if let Ok(model) = model {
-            let module = (model.spec.modes_per_link, model.spec.foreshortening);
+            let module = (model.modes_per_link(), model.spec.foreshortening);
             groups.entry(module).or_default().0.push(id);
         }
     }
     for (index, id) in spec_of_run.iter().enumerate() {
         if let Some(Ok(model)) = id.map(|id| &models[id]) {
-            let module = (model.spec.modes_per_link, model.spec.foreshortening);
+            let module = (model.modes_per_link(), model.spec.foreshortening);
             groups.entry(module).or_default().1.push(index);
         }
     }

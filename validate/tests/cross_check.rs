@@ -206,7 +206,7 @@ fn with_arm_refuses_mode_counts_without_generated_code() {
     let mut model = ModalModel::new(&spec).expect("the paper's spec has mode shapes");
     // A count no module exists for; the dispatcher must refuse it before building anything.
     let unsupported = SUPPORTED_MODES_PER_LINK.iter().max().expect("some module") + 1;
-    model.spec.modes_per_link = unsupported;
+    model.spec.modes_per_link = unsupported.into();
     let result = with_arm!(&model, DOF, |_arm| DOF);
     assert_eq!(
         result,

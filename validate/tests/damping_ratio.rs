@@ -30,7 +30,7 @@ fn every_mode_of_the_uncoupled_link_has_the_damping_ratio_of_the_spec() {
                 // the uncoupled link (clamped at its hub, carrying its tip loads), with `k`
                 // and `d` from the matrices of eq. 27 the simulation uses and `m` the mode's
                 // mass by quadrature, `∫ρφ² + M_E φ(l)² + I_E φ'(l)²`.
-                let tips = model.spec.tip_loads();
+                let tips = model.spec.tip_loads().expect("tip loads");
                 for (index, constants) in model.constants.iter().enumerate() {
                     for j in 0..modes {
                         let k = 2 + index * modes + j;

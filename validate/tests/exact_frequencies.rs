@@ -115,12 +115,12 @@ fn clamped_mass_beam(link: LinkSpec, tip_mass: f64, tip_inertia: f64) -> BeamStr
 /// An arm of two identical links with no hub, motor or payload loads.
 fn bare_arm(link: LinkSpec, payload_kg: f64, theta2: f64) -> ContinuousArm {
     ContinuousArm {
-        links: [link, link],
-        hub_inertia: [0.0, 0.0],
-        motor2_mass: 0.0,
+        links: vec![link, link],
+        hub_inertia: vec![0.0, 0.0],
+        motor_mass: vec![0.0],
         payload_mass: payload_kg,
         payload_inertia: 0.0,
-        theta2,
+        joint_angles: vec![theta2],
     }
 }
 
@@ -156,7 +156,7 @@ fn a_single_cantilever_has_the_textbook_roots() {
 fn a_clamped_mass_beam_has_the_project_s_own_clamped_mass_roots() {
     // model_spec's frequency equation (eq. 23) for one link, the paper's tip loads among them.
     let spec = Spec::paper().with_payload_mass(0.1).expect("valid");
-    let paper_tips = spec.tip_loads();
+    let paper_tips = spec.tip_loads().expect("tip loads");
     let link = spec.links[0];
     let mass = link.rho * link.length;
     for (tip_mass, tip_inertia) in [

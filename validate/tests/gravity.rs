@@ -57,7 +57,7 @@ fn generated_acceleration<const DOF: usize>(
 /// through zero, so its differences are measured against this scale.
 fn gravity_potential_scale(spec: &Spec) -> f64 {
     let mass =
-        spec.links[0].mass() + spec.links[1].mass() + spec.hub.motor2_mass + spec.payload.mass;
+        spec.links[0].mass() + spec.links[1].mass() + spec.hub.motor_mass[0] + spec.payload.mass;
     spec.gravity.acceleration * mass * (spec.links[0].length + spec.links[1].length)
 }
 
@@ -206,7 +206,7 @@ fn static_deflection_converges_to_the_cantilever_closed_form() {
         .unwrap()
         .with_payload_mass(0.1)
         .unwrap();
-    let [link1, link2] = spec.links;
+    let [link1, link2] = [spec.links[0], spec.links[1]];
     // Link 2, clamped at joint 2 (held) in the frame of link 1's tip: its transverse load is
     // exactly its own weight and the payload's, P = M_p g, at any deflection of link 1.
     let cantilever2 = link2.rho * G * link2.length.powi(4) / (8.0 * link2.ei)
@@ -215,7 +215,7 @@ fn static_deflection_converges_to_the_cantilever_closed_form() {
     // motor 2, link 2 and the payload, P = (M_h2 + m_2 + M_p) g, and, link 2 being held
     // straight out, their moment about joint 2, C = (m_2 l_2 / 2 + M_p l_2) g: the closed form
     // gains the tip-moment term C l² / (2 EI).
-    let force1 = (spec.hub.motor2_mass + link2.mass() + spec.payload.mass) * G;
+    let force1 = (spec.hub.motor_mass[0] + link2.mass() + spec.payload.mass) * G;
     let moment1 = (link2.mass() * link2.length / 2.0 + spec.payload.mass * link2.length) * G;
     let cantilever1 = link1.rho * G * link1.length.powi(4) / (8.0 * link1.ei)
         + force1 * link1.length.powi(3) / (3.0 * link1.ei)
@@ -286,9 +286,9 @@ fn rigid_limit_hanging_frequencies_are_the_rigid_double_pendulums() {
     // The rigid double pendulum in the absolute angles φ1 = θ1, φ2 = θ1 + θ2 about hanging:
     // hub 1, link 1 (a rod about its end) and the point masses at joint 2 turn with φ1; hub 2,
     // link 2 and the payload with φ2.
-    let [link1, link2] = spec.links;
+    let [link1, link2] = [spec.links[0], spec.links[1]];
     let (l1, l2, m1, m2) = (link1.length, link2.length, link1.mass(), link2.mass());
-    let (mh2, mp) = (spec.hub.motor2_mass, spec.payload.mass);
+    let (mh2, mp) = (spec.hub.motor_mass[0], spec.payload.mass);
     let (jh1, jh2, jp) = (
         spec.hub.inertia[0],
         spec.hub.inertia[1],

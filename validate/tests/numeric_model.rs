@@ -54,7 +54,7 @@ fn for_each_model(claim: &str, check: impl Fn(&ModalModel) -> f64) {
 /// count: `generated::with_module!` picks the module whose `DOF` it is).
 macro_rules! with_dof {
     ($model:expr, $dof:ident => $body:expr) => {
-        generated::with_module!($model.spec.modes_per_link, module => {
+        generated::with_module!($model.modes_per_link(), module => {
             const $dof: usize = module::DOF;
             $body
         })
@@ -157,9 +157,9 @@ fn textbook_rigid_mass_matrix(model: &ModalModel, theta2: f64) -> ([[f64; 2]; 2]
     let spec = &model.spec;
     let [l1, l2] = [spec.links[0].length, spec.links[1].length];
     let [m1, m2] = [spec.links[0].rho * l1, spec.links[1].rho * l2];
-    let [j_h1, j_h2] = spec.hub.inertia;
+    let [j_h1, j_h2] = [spec.hub.inertia[0], spec.hub.inertia[1]];
     let (m_h2, m_p, j_p) = (
-        spec.hub.motor2_mass,
+        spec.hub.motor_mass[0],
         spec.payload.mass,
         spec.payload.inertia,
     );
@@ -245,13 +245,13 @@ fn rigid_limit_mass_matrix_and_rigid_terms_equal_the_textbook_two_link_arm() {
 fn check_modal_blocks_at_zero_deflection<const DOF: usize>(model: &ModalModel) -> f64 {
     let arm = numeric::<DOF>(model);
     let spec = &model.spec;
-    let n = spec.modes_per_link;
+    let n = model.modes_per_link();
     let l2 = spec.links[1].length;
     let m2 = spec.links[1].rho * l2;
     let (m_p, j_p) = (spec.payload.mass, spec.payload.inertia);
     // The body beyond joint 2 (motor 2, link 2, payload) carried rigidly by link 1's tip:
     // its mass, first moment and inertia about joint 2.
-    let distal_mass = spec.hub.motor2_mass + m2 + m_p;
+    let distal_mass = spec.hub.motor_mass[0] + m2 + m_p;
     let distal_first_moment = m2 * l2 / 2.0 + m_p * l2;
     let distal_inertia = spec.hub.inertia[1] + m2 * l2 * l2 / 3.0 + m_p * l2 * l2 + j_p;
     let tip =
@@ -642,5 +642,8 @@ fn model_matrices_place_stiffness_and_damping_in_the_modal_block() {
     // Links do not couple through K or D.
     assert_eq!(matrices.stiffness()[2][4], 0.0);
     assert_eq!(matrices.damping()[3][5], 0.0);
-    assert_eq!(matrices.gear_ratio, model.spec.hub.gear_ratio);
+    assert_eq!(
+        matrices.gear_ratio.as_slice(),
+        model.spec.hub.gear_ratio.as_slice()
+    );
 }

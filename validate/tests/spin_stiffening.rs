@@ -32,7 +32,7 @@ fn cantilever_spec(modes: usize, foreshortening: bool) -> Spec {
         .with_tip_loads(TipLoadPreset::Physical)
         .with_foreshortening(foreshortening);
     spec.links[1].rho = 1e-12;
-    spec.hub.motor2_mass = 0.0;
+    spec.hub.motor_mass[0] = 0.0;
     spec.hub.inertia[1] = 0.0;
     spec.payload.mass = 0.0;
     spec.payload.inertia = 0.0;

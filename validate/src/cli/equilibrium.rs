@@ -131,7 +131,7 @@ fn write_text(out: &mut impl Write, spec: &Spec, report: &Report) -> std::io::Re
         report.iterations, report.residual
     )?;
     writeln!(out)?;
-    for (name, value) in coordinate_names(spec.modes_per_link)
+    for (name, value) in coordinate_names(document.q.len() / 2)
         .iter()
         .skip(HUB_COORDINATES)
         .zip(&document.q)

@@ -1,21 +1,25 @@
-//! `flexarm exact`: the lowest natural frequencies of the continuous arm linearised at rest
-//! at `θ2 = --theta2` (`validate::linear::exact`: exact dynamic stiffness of the two beams,
-//! no assumed modes), hubs free (flexible modes only, the two rigid zeros dropped) and hubs
-//! clamped; as a table or as JSON.
+//! `flexarm exact`: the lowest natural frequencies of the continuous arm of any number of
+//! links linearised at rest at `θ2 = --theta2` (later joints straight) or at
+//! `--joint-angles θ2,…,θn` (`validate::linear::exact`: exact dynamic stiffness of the beams,
+//! no assumed modes), hubs free (flexible modes only, the rigid zeros, one per joint,
+//! dropped) and hubs clamped; as a table or as JSON.
 
 use std::io::Write;
 
 use clap::Args;
 
 use super::{parse_angle, ArmArgs, CliResult};
-use validate::linear::exact::{exact_frequencies, DEFAULT_FREQUENCY_COUNT, MAX_FREQUENCY_COUNT};
+use validate::linear::exact::{
+    exact_frequencies, exact_frequencies_at, DEFAULT_FREQUENCY_COUNT, MAX_FREQUENCY_COUNT,
+};
 
 /// Options of `flexarm exact`.
 #[derive(Debug, Args)]
 pub struct ExactArgs {
     #[command(flatten)]
     pub arm: ArmArgs,
-    /// Joint-2 angle θ2 of the configuration, rad (θ1 does not change the linearisation).
+    /// Joint-2 angle θ2 of the configuration, rad, later joints straight (θ1 does not change
+    /// the linearisation; a one-link arm has no joint 2).
     #[arg(
         long,
         value_name = "RAD",
@@ -24,6 +28,17 @@ pub struct ExactArgs {
         value_parser = parse_angle
     )]
     pub theta2: f64,
+    /// Every joint angle after the first, θ2,…,θn, rad (one per link but the first), in
+    /// place of --theta2.
+    #[arg(
+        long,
+        value_name = "LIST",
+        value_delimiter = ',',
+        allow_negative_numbers = true,
+        value_parser = parse_angle,
+        conflicts_with = "theta2"
+    )]
+    pub joint_angles: Option<Vec<f64>>,
     /// Number of frequencies per hub condition (1 to 200).
     #[arg(
         long,
@@ -33,7 +48,8 @@ pub struct ExactArgs {
         value_parser = parse_count
     )]
     pub count: usize,
-    /// Print JSON: {"theta2", "payload_kg", "hubs_free_hz", "hubs_clamped_hz"}.
+    /// Print JSON: {"theta2", "payload_kg", "hubs_free_hz", "hubs_clamped_hz"} for two links;
+    /// for any other number "joint_angles": [θ2, …] in place of "theta2".
     #[arg(long)]
     pub json: bool,
 }
@@ -51,18 +67,38 @@ fn parse_count(text: &str) -> Result<usize, String> {
 /// Runs `flexarm exact`.
 pub fn run(args: &ExactArgs) -> CliResult {
     let spec = args.arm.spec()?;
-    let frequencies = exact_frequencies(&spec, args.theta2, args.count)?;
+    let frequencies = match &args.joint_angles {
+        Some(angles) => exact_frequencies_at(&spec, angles, args.count)?,
+        None => exact_frequencies(&spec, args.theta2, args.count)?,
+    };
+    let links = spec.links.len();
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     if args.json {
         writeln!(out, "{}", serde_json::to_string(&frequencies)?)?;
     } else {
         writeln!(out, "{}", spec.name)?;
+        let configuration = match frequencies.joint_angles.as_slice() {
+            [] => "at rest".to_string(),
+            [theta2] => format!("at rest at θ2 = {} rad", super::readable_number(*theta2)),
+            angles => {
+                let named: Vec<String> = angles
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &angle)| format!("θ{} = {}", k + 2, super::readable_number(angle)))
+                    .collect();
+                format!("at rest at {} rad", named.join(", "))
+            }
+        };
+        let arm = match links {
+            2 => "the continuous arm".to_string(),
+            1 => "the continuous one-link arm".to_string(),
+            n => format!("the continuous {n}-link arm"),
+        };
         writeln!(
             out,
-            "exact natural frequencies of the continuous arm linearised at rest at θ2 = {} rad, \
+            "exact natural frequencies of {arm} linearised {configuration}, \
              payload M_p = {} kg (Euler–Bernoulli links, no assumed modes)",
-            super::readable_number(args.theta2),
             spec.payload.mass
         )?;
         writeln!(out)?;
@@ -80,10 +116,12 @@ pub fn run(args: &ExactArgs) -> CliResult {
             writeln!(out, "{:>4} {free:>18.9} {clamped:>18.9}", index + 1)?;
         }
         writeln!(out)?;
-        writeln!(
-            out,
-            "hubs free: flexible modes only (θ1 and θ2 also move rigidly at 0 Hz)"
-        )?;
+        let rigid = match links {
+            1 => "θ1 also turns rigidly".to_string(),
+            2 => "θ1 and θ2 also move rigidly".to_string(),
+            n => format!("θ1 to θ{n} also move rigidly"),
+        };
+        writeln!(out, "hubs free: flexible modes only ({rigid} at 0 Hz)")?;
     }
     out.flush()?;
     Ok(())

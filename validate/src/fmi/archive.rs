@@ -57,6 +57,9 @@ pub enum ArchiveError {
         /// `std::env::consts::OS`.
         os: &'static str,
     },
+    /// The FMU holds the two-link closed form; the spec's arm is not one it covers.
+    #[error("the FMU: {0}")]
+    Arm(#[from] crate::model::generated::BackendError),
     /// Reading the library or writing the archive failed.
     #[error("cannot {action} {}: {source}", .path.display())]
     Io {
@@ -91,9 +94,11 @@ pub struct WrittenFmu {
 /// Writes the FMU of `spec` to `out` with the shared library at `library`.
 ///
 /// # Errors
+/// [`ArchiveError::Arm`] for a spec the two-link closed form does not cover,
 /// [`ArchiveError::MissingLibrary`] if `library` is not a file, the I/O and zip errors naming
 /// the file.
 pub fn write_fmu(spec: &Spec, library: &Path, out: &Path) -> Result<WrittenFmu, ArchiveError> {
+    crate::model::generated::two_link_modes(spec)?;
     if !library.is_file() {
         return Err(ArchiveError::MissingLibrary {
             path: library.to_path_buf(),

@@ -10,7 +10,7 @@ use model_spec::Spec;
 use quick_xml::events::{BytesDecl, Event};
 use quick_xml::Writer;
 
-use super::variables::{variables, Causality, Quantity, Variable};
+use super::variables::{self, variables, Causality, Quantity, Variable};
 
 /// The name of the shared library inside the FMU (`binaries/<platform>/flexarm_arm.so`) and
 /// the `modelIdentifier` of both interfaces.
@@ -32,9 +32,16 @@ const UNITS: [(&str, [i32; 4]); 11] = [
     ("J", [1, 2, -2, 0]),
 ];
 
-/// The one-line statement of the values fixed at export.
+/// The one-line statement of the values fixed at export (of a two-link spec, the one arm an
+/// FMU holds).
 pub fn fixed_values(spec: &Spec) -> String {
-    let [link1, link2] = &spec.links;
+    let [link1, link2] = spec.links.as_slice() else {
+        return format!(
+            "Spec \"{}\" of {} links: an FMU holds the two-link closed form",
+            spec.name,
+            spec.links.len()
+        );
+    };
     format!(
         "Planar two-link flexible arm, closed form of {n} assumed modes per link (tip loads \
          {tips}, {kinematics} kinematics), spec \"{name}\". Fixed at export: link 1 rho = {} \
@@ -49,7 +56,7 @@ pub fn fixed_values(spec: &Spec) -> String {
         link2.length,
         spec.hub.inertia,
         spec.hub.gear_ratio,
-        spec.hub.motor2_mass,
+        spec.hub.motor_mass[0],
         spec.gravity.direction,
         n = spec.modes_per_link,
         tips = spec.tip_loads.as_str(),
@@ -80,7 +87,7 @@ fn write_document(
     writer.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
     let description = fixed_values(spec);
     let version = env!("CARGO_PKG_VERSION");
-    let state_count = 2 * (2 + 2 * spec.modes_per_link);
+    let state_count = 2 * variables::coordinate_count(spec);
     writer
         .create_element("fmiModelDescription")
         .with_attributes([

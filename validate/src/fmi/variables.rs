@@ -125,9 +125,16 @@ pub fn damping_parameter(
     }
 }
 
+/// The number of generalised coordinates of the FMU of `spec`, `2 + 2 n` for its `n` modes
+/// per link (an FMU holds the two-link closed form, which [`write_fmu`](super::write_fmu)
+/// checks first).
+pub(crate) fn coordinate_count(spec: &Spec) -> usize {
+    2 + 2 * spec.modes_per_link.of_link(0).unwrap_or(0)
+}
+
 /// The variables of the FMU of `spec`, in value-reference order (see the module doc).
 pub fn variables(spec: &Spec) -> Vec<Variable> {
-    let names: Vec<String> = coordinate_names(spec.modes_per_link)
+    let names: Vec<String> = coordinate_names(spec.modes_per_link.of_link(0).unwrap_or(0))
         .into_iter()
         .map(|name| name.replace('θ', "theta"))
         .collect();

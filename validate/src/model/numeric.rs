@@ -22,7 +22,7 @@ use model_spec::{gauss_legendre, ModalModel};
 use nalgebra::SVector;
 use num_dual::{gradient, hessian, Dual, Dual2, Dual64, DualNum, DualVec};
 
-use crate::model::generated::BackendError;
+use crate::model::generated::{two_link_modes, BackendError};
 use crate::model::{Arm, Dynamics, ModelMatrices};
 
 /// Gauss–Legendre points per link used by [`NumericModel::new`]. The link integrands are
@@ -131,7 +131,7 @@ impl<const DOF: usize> NumericModel<DOF> {
     /// # Errors
     /// As [`NumericModel::new`], and [`BackendError::TooFewQuadraturePoints`] if `points` is 0.
     pub fn with_quadrature_points(model: &ModalModel, points: usize) -> Result<Self, BackendError> {
-        let modes_per_link = model.spec.modes_per_link;
+        let modes_per_link = two_link_modes(&model.spec)?;
         let expected = 2 + 2 * modes_per_link;
         if DOF != expected {
             return Err(BackendError::DofMismatch {
@@ -209,8 +209,8 @@ impl<const DOF: usize> NumericModel<DOF> {
         };
         Ok(Self {
             links: [sample(0)?, sample(1)?],
-            hub_inertia: model.spec.hub.inertia,
-            motor2_mass: model.spec.hub.motor2_mass,
+            hub_inertia: [model.spec.hub.inertia[0], model.spec.hub.inertia[1]],
+            motor2_mass: model.spec.hub.motor_mass[0],
             payload_mass: model.spec.payload.mass,
             payload_inertia: model.spec.payload.inertia,
             gravity: model.spec.gravity.vector(),
@@ -698,14 +698,15 @@ macro_rules! with_numeric_arm {
     }};
     ($model:expr, $dof:ident, |$arm:ident| $body:expr) => {{
         let numeric_model: &::model_spec::ModalModel = $model;
-        match numeric_model.spec.modes_per_link {
-            1 => $crate::with_numeric_arm!(@dof 4, numeric_model, $dof, $arm, $body),
-            2 => $crate::with_numeric_arm!(@dof 6, numeric_model, $dof, $arm, $body),
-            3 => $crate::with_numeric_arm!(@dof 8, numeric_model, $dof, $arm, $body),
-            4 => $crate::with_numeric_arm!(@dof 10, numeric_model, $dof, $arm, $body),
-            5 => $crate::with_numeric_arm!(@dof 12, numeric_model, $dof, $arm, $body),
-            6 => $crate::with_numeric_arm!(@dof 14, numeric_model, $dof, $arm, $body),
-            modes_per_link => ::core::result::Result::Err(
+        match $crate::model::generated::two_link_modes(&numeric_model.spec) {
+            ::core::result::Result::Err(error) => ::core::result::Result::Err(error),
+            ::core::result::Result::Ok(1) => $crate::with_numeric_arm!(@dof 4, numeric_model, $dof, $arm, $body),
+            ::core::result::Result::Ok(2) => $crate::with_numeric_arm!(@dof 6, numeric_model, $dof, $arm, $body),
+            ::core::result::Result::Ok(3) => $crate::with_numeric_arm!(@dof 8, numeric_model, $dof, $arm, $body),
+            ::core::result::Result::Ok(4) => $crate::with_numeric_arm!(@dof 10, numeric_model, $dof, $arm, $body),
+            ::core::result::Result::Ok(5) => $crate::with_numeric_arm!(@dof 12, numeric_model, $dof, $arm, $body),
+            ::core::result::Result::Ok(6) => $crate::with_numeric_arm!(@dof 14, numeric_model, $dof, $arm, $body),
+            ::core::result::Result::Ok(modes_per_link) => ::core::result::Result::Err(
                 $crate::model::generated::BackendError::UnsupportedNumericModesPerLink {
                     modes_per_link,
                 },

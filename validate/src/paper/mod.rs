@@ -276,10 +276,11 @@ pub fn reproduce(
         )
         .collect::<Result<_, _>>()?;
     // 2. One batch of runs on the generated module for the mode count, then the analyses.
+    let modes_per_link = crate::model::generated::two_link_modes(&base_spec)?;
     let runs: Vec<PayloadRun> = crate::with_generated!(&models[0], |Backend, DOF| {
         let arms: Vec<Arm<Backend, DOF>> =
             models.iter().map(Backend::arm).collect::<Result<_, _>>()?;
-        context.run_all::<DOF, _>(&jobs, &arms, base_spec.modes_per_link)
+        context.run_all::<DOF, _>(&jobs, &arms, modes_per_link)
     })?;
     let mut runs = runs.into_iter();
     let presets = options
@@ -292,7 +293,7 @@ pub fn reproduce(
         .collect();
     Ok(Reproduction {
         experiment: experiment.clone(),
-        modes_per_link: base_spec.modes_per_link,
+        modes_per_link,
         model: options.model,
         base_spec,
         spectrum: options.spectrum,

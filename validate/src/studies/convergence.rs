@@ -178,7 +178,7 @@ pub fn linearised_frequencies(
     }
     let model = ModalModel::new(spec)?;
     // NumericModel's coordinate count is a const generic: one instance per mode count.
-    match spec.modes_per_link {
+    match crate::model::generated::two_link_modes(spec)? {
         1 => linearised_frequencies_of::<4>(&model, theta2),
         2 => linearised_frequencies_of::<6>(&model, theta2),
         3 => linearised_frequencies_of::<8>(&model, theta2),

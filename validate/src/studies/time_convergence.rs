@@ -126,7 +126,7 @@ pub fn has_generated_module(spec: &Spec) -> bool {
     } else {
         &SUPPORTED_MODES_PER_LINK
     };
-    modules.contains(&spec.modes_per_link)
+    crate::model::generated::two_link_modes(spec).is_ok_and(|n| modules.contains(&n))
 }
 
 /// The study for `spec` (its preset, kinematics, damping and payload) under `torque`, runs
@@ -221,7 +221,7 @@ fn record_run<const DOF: usize, B: Dynamics<DOF>>(
     sample_step: f64,
     duration: f64,
 ) -> Result<(f64, ReferenceRun), TimeConvergenceError> {
-    let modes_per_link = model.spec.modes_per_link;
+    let modes_per_link = model.modes_per_link();
     let limit = max_stable_step(arm)
         .map_err(|source| TimeConvergenceError::StableStep {
             modes_per_link,

@@ -205,7 +205,7 @@ pub fn compare_variants(
     modes_per_link: Option<usize>,
 ) -> Result<VariantStudy, ReproduceError> {
     let mut variants = Vec::new();
-    let mut modes_used = base_spec.modes_per_link;
+    let mut modes_used = crate::model::generated::two_link_modes(base_spec)?;
     for model in ModelKind::ALL {
         for damping in DAMPING_VARIANTS {
             let spec = base_spec.with_damping(damping)?;

@@ -101,6 +101,18 @@ pub enum ExactError {
         /// The offending value.
         value: f64,
     },
+    /// The joint angles are not one per joint after the first.
+    #[error(
+        "joint_angles: {found} given for {links} link{}; expected {} (θ2 to θ{links})",
+        if *.links == 1 { "" } else { "s" },
+        .links - 1
+    )]
+    JointAngleCount {
+        /// The number of angles given.
+        found: usize,
+        /// The spec's number of links.
+        links: usize,
+    },
     /// The eigenvalue count of the dynamic stiffness could not be formed.
     #[error("eigenvalues of the dynamic stiffness at ω = {omega} rad/s did not converge")]
     Eigen {
@@ -125,145 +137,224 @@ fn invalid(field: impl Into<String>, rule: &'static str, value: f64) -> ExactErr
 }
 
 /// The parameters of the continuous arm (everything of a spec that the exact solution
-/// uses: no modes per link, no tip-load preset, no damping) at one joint angle.
+/// uses: no modes per link, no tip-load preset, no damping) at one configuration of its
+/// joints.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ContinuousArm {
-    /// The two links, base to tip.
-    pub links: [LinkSpec; 2],
-    /// `J_h1`, `J_h2`, kg m².
-    pub hub_inertia: [f64; 2],
-    /// `M_h2`, kg.
-    pub motor2_mass: f64,
+    /// The links, base to tip (1 to [`MAX_LINKS`](model_spec::MAX_LINKS)).
+    pub links: Vec<LinkSpec>,
+    /// `J_h1, …, J_hn`, one per link, kg m².
+    pub hub_inertia: Vec<f64>,
+    /// `M_h2, …, M_hn`, the motors at joints 2 to n, kg.
+    pub motor_mass: Vec<f64>,
     /// `M_p`, kg.
     pub payload_mass: f64,
     /// `J_p`, kg m².
     pub payload_inertia: f64,
-    /// The fixed joint angle `θ2`, rad.
-    pub theta2: f64,
+    /// The fixed joint angles `θ2, …, θn`, rad (none for one link).
+    pub joint_angles: Vec<f64>,
 }
 
 impl ContinuousArm {
-    /// The arm of `spec` at joint angle `theta2`.
+    /// The arm of `spec` with joint 2 at `theta2` and every later joint straight (a one-link
+    /// arm has no joint 2: `theta2` must be 0).
     ///
     /// # Errors
-    /// [`ExactError::Spec`] if the spec breaks a rule, [`ExactError::Invalid`] if `theta2`
-    /// is not finite.
+    /// As [`ContinuousArm::at_joint_angles`]; [`ExactError::Invalid`] naming `theta2` if it
+    /// is not finite, or not 0 for one link.
     pub fn new(spec: &Spec, theta2: f64) -> Result<ContinuousArm, ExactError> {
         spec.validate()?;
         if !theta2.is_finite() {
             return Err(invalid("theta2", "must be a finite angle in rad", theta2));
         }
+        let joints = spec.links.len() - 1;
+        if joints == 0 && theta2 != 0.0 {
+            return Err(invalid(
+                "theta2",
+                "a one-link arm has no joint 2; must be 0",
+                theta2,
+            ));
+        }
+        let mut angles = vec![0.0; joints];
+        if let Some(first) = angles.first_mut() {
+            *first = theta2;
+        }
+        ContinuousArm::at_joint_angles(spec, &angles)
+    }
+
+    /// The arm of `spec` at joint angles `[θ2, …, θn]` (one per link but the first).
+    ///
+    /// # Errors
+    /// [`ExactError::Spec`] if the spec breaks a rule, [`ExactError::Invalid`] naming
+    /// `joint_angles` if there is not one angle per joint after the first, or
+    /// `joint_angles[k]` (θ_{k+1}) if it is not finite.
+    pub fn at_joint_angles(spec: &Spec, joint_angles: &[f64]) -> Result<ContinuousArm, ExactError> {
+        spec.validate()?;
+        let joints = spec.links.len() - 1;
+        if joint_angles.len() != joints {
+            return Err(ExactError::JointAngleCount {
+                found: joint_angles.len(),
+                links: spec.links.len(),
+            });
+        }
+        for (index, &angle) in joint_angles.iter().enumerate() {
+            if !angle.is_finite() {
+                return Err(invalid(
+                    format!("joint_angles[{}] (theta{})", index + 1, index + 2),
+                    "must be a finite angle in rad",
+                    angle,
+                ));
+            }
+        }
         Ok(ContinuousArm {
-            links: spec.links,
-            hub_inertia: spec.hub.inertia,
-            motor2_mass: spec.hub.motor2_mass,
+            links: spec.links.clone(),
+            hub_inertia: spec.hub.inertia.clone(),
+            motor_mass: spec.hub.motor_mass.clone(),
             payload_mass: spec.payload.mass,
             payload_inertia: spec.payload.inertia,
-            theta2,
+            joint_angles: joint_angles.to_vec(),
         })
     }
 
     /// The arm as a [`BeamStructure`] for one hub condition (module doc, step 2).
     ///
-    /// Coordinates, hubs free: `u = [w1'(0), w1(l1), w1'(l1), w2'(0), w2(l2), w2'(l2)]`;
-    /// hubs clamped: `u = [w1(l1), w1'(l1), w2(l2), w2'(l2)]` with `w1'(0) = 0` and
-    /// `w2'(0) = w1'(l1)`.
+    /// Coordinates, hubs free: for each link `i` in turn its base slope `w_i'(0)`, tip
+    /// deflection `w_i(l_i)` and tip slope `w_i'(l_i)` (for two links
+    /// `u = [w1'(0), w1(l1), w1'(l1), w2'(0), w2(l2), w2'(l2)]`); hubs clamped: each link's
+    /// tip deflection and tip slope, with `w1'(0) = 0` and `w_i+1'(0) = w_i'(l_i)`.
+    ///
+    /// Link `i + 1`'s base moves with link `i`'s tip: with `a_i` the axial displacement of
+    /// link `i` (every point of an inextensible link moves along its axis alike; `a_1 = 0`)
+    /// and `(c, s)` the cosine and sine of `θ_i+1`, `a_i+1 = c a_i + s w_i(l_i)` and
+    /// `w_i+1(0) = −s a_i + c w_i(l_i)`. Link `i`, the motor at its tip (or the payload)
+    /// translate along its axis by `a_i`.
     ///
     /// # Errors
-    /// [`ExactError::Invalid`] naming a parameter that is not finite or out of range.
+    /// [`ExactError::Invalid`] naming a parameter that is not finite or out of range, or
+    /// lists whose lengths do not fit the links.
     pub fn structure(&self, hubs: HubCondition) -> Result<BeamStructure, ExactError> {
-        let (sin, cos) = self.theta2.sin_cos();
-        // Where each physical quantity sits in u (None: held at zero).
-        struct Layout {
-            n: usize,
-            hub_slope: Option<usize>,
-            joint_deflection: usize,
-            link1_tip_slope: usize,
-            link2_base_slope: usize,
+        let n = self.links.len();
+        if n == 0 {
+            return Err(invalid("links", "must be at least one link", 0.0));
+        }
+        let lists = [
+            ("hub_inertia", self.hub_inertia.len(), n),
+            ("motor_mass", self.motor_mass.len(), n - 1),
+            ("joint_angles", self.joint_angles.len(), n - 1),
+        ];
+        for (field, found, expected) in lists {
+            if found != expected {
+                return Err(invalid(
+                    format!("{field} ({expected} expected for {n} links)"),
+                    "must have one entry per joint it describes",
+                    found as f64,
+                ));
+            }
+        }
+        // Where each link's end quantities sit in u (None: held at zero).
+        struct LinkCoordinates {
+            base_slope: Option<usize>,
             tip_deflection: usize,
             tip_slope: usize,
         }
-        let layout = match hubs {
-            HubCondition::Free => Layout {
-                n: 6,
-                hub_slope: Some(0),
-                joint_deflection: 1,
-                link1_tip_slope: 2,
-                link2_base_slope: 3,
-                tip_deflection: 4,
-                tip_slope: 5,
-            },
-            // θ1 held: w1'(0) = 0; θ2 held: w2'(0) = w1'(l1).
-            HubCondition::Clamped => Layout {
-                n: 4,
-                hub_slope: None,
-                joint_deflection: 0,
-                link1_tip_slope: 1,
-                link2_base_slope: 1,
-                tip_deflection: 2,
-                tip_slope: 3,
-            },
+        let (size, layout): (usize, Vec<LinkCoordinates>) = match hubs {
+            HubCondition::Free => (
+                3 * n,
+                (0..n)
+                    .map(|i| LinkCoordinates {
+                        base_slope: Some(3 * i),
+                        tip_deflection: 3 * i + 1,
+                        tip_slope: 3 * i + 2,
+                    })
+                    .collect(),
+            ),
+            // θ1 held: w1'(0) = 0; θ_i+1 held: w_i+1'(0) = w_i'(l_i).
+            HubCondition::Clamped => (
+                2 * n,
+                (0..n)
+                    .map(|i| LinkCoordinates {
+                        base_slope: i.checked_sub(1).map(|previous| 2 * previous + 1),
+                        tip_deflection: 2 * i,
+                        tip_slope: 2 * i + 1,
+                    })
+                    .collect(),
+            ),
         };
         let unit = |index: Option<usize>, factor: f64| -> Vec<f64> {
-            let mut row = vec![0.0; layout.n];
+            let mut row = vec![0.0; size];
             if let Some(i) = index {
                 row[i] = factor;
             }
             row
         };
-        let link1 = Member {
-            link: self.links[0],
-            ends: [
-                unit(None, 1.0),
-                unit(layout.hub_slope, 1.0),
-                unit(Some(layout.joint_deflection), 1.0),
-                unit(Some(layout.link1_tip_slope), 1.0),
-            ],
-        };
-        // Link 2's base moves transversely to link 2 by cos θ2 · w1(l1).
-        let link2 = Member {
-            link: self.links[1],
-            ends: [
-                unit(Some(layout.joint_deflection), cos),
-                unit(Some(layout.link2_base_slope), 1.0),
-                unit(Some(layout.tip_deflection), 1.0),
-                unit(Some(layout.tip_slope), 1.0),
-            ],
-        };
-        let link2_mass = self.links[1].rho * self.links[1].length;
-        let mut bodies = vec![
-            // Motor 2 translates with link 1's tip.
-            RigidBody {
-                inertia: self.motor2_mass,
-                motion: unit(Some(layout.joint_deflection), 1.0),
-            },
-            // Link 2 and the payload translate rigidly along link 2's axis by sin θ2 · w1(l1).
-            RigidBody {
-                inertia: link2_mass + self.payload_mass,
-                motion: unit(Some(layout.joint_deflection), sin),
-            },
-            // Hub 2 turns with link 2's base (ω2).
-            RigidBody {
-                inertia: self.hub_inertia[1],
-                motion: unit(Some(layout.link2_base_slope), 1.0),
-            },
-            RigidBody {
-                inertia: self.payload_mass,
-                motion: unit(Some(layout.tip_deflection), 1.0),
-            },
-            // The payload turns with link 2's tip (ω3).
-            RigidBody {
-                inertia: self.payload_inertia,
-                motion: unit(Some(layout.tip_slope), 1.0),
-            },
-        ];
-        if layout.hub_slope.is_some() {
+        // Each link's axial displacement a_i and base deflection w_i(0) as rows over u.
+        let mut axial = vec![unit(None, 1.0)];
+        let mut base_deflection = vec![unit(None, 1.0)];
+        for (i, &angle) in self.joint_angles.iter().enumerate() {
+            let (sin, cos) = angle.sin_cos();
+            let tip = unit(Some(layout[i].tip_deflection), 1.0);
+            let a = &axial[i];
+            let next_axial = (0..size).map(|k| cos * a[k] + sin * tip[k]).collect();
+            let next_base = (0..size).map(|k| -sin * a[k] + cos * tip[k]).collect();
+            axial.push(next_axial);
+            base_deflection.push(next_base);
+        }
+        let members = self
+            .links
+            .iter()
+            .zip(&layout)
+            .zip(&base_deflection)
+            .map(|((&link, coordinates), base)| Member {
+                link,
+                ends: [
+                    base.clone(),
+                    unit(coordinates.base_slope, 1.0),
+                    unit(Some(coordinates.tip_deflection), 1.0),
+                    unit(Some(coordinates.tip_slope), 1.0),
+                ],
+            })
+            .collect();
+        let mut bodies = Vec::with_capacity(3 * n);
+        for joint in 0..n - 1 {
+            let next = joint + 1;
+            // The motor at link `joint`'s tip translates with that tip.
             bodies.push(RigidBody {
-                inertia: self.hub_inertia[0],
-                motion: unit(layout.hub_slope, 1.0),
+                inertia: self.motor_mass[joint],
+                motion: unit(Some(layout[joint].tip_deflection), 1.0),
+            });
+            // The next link and what sits at its tip (the next motor or the payload)
+            // translate along its axis.
+            let at_its_tip = match self.motor_mass.get(next) {
+                Some(&motor) => motor,
+                None => self.payload_mass,
+            };
+            bodies.push(RigidBody {
+                inertia: self.links[next].rho * self.links[next].length + at_its_tip,
+                motion: axial[next].clone(),
+            });
+            // The hub at the next link's base turns with that base.
+            bodies.push(RigidBody {
+                inertia: self.hub_inertia[next],
+                motion: unit(layout[next].base_slope, 1.0),
             });
         }
-        BeamStructure::new(layout.n, vec![link1, link2], bodies)
+        let last = &layout[n - 1];
+        bodies.push(RigidBody {
+            inertia: self.payload_mass,
+            motion: unit(Some(last.tip_deflection), 1.0),
+        });
+        // The payload turns with the last link's tip.
+        bodies.push(RigidBody {
+            inertia: self.payload_inertia,
+            motion: unit(Some(last.tip_slope), 1.0),
+        });
+        if layout[0].base_slope.is_some() {
+            bodies.push(RigidBody {
+                inertia: self.hub_inertia[0],
+                motion: unit(layout[0].base_slope, 1.0),
+            });
+        }
+        BeamStructure::new(size, members, bodies)
     }
 
     /// The `count` lowest flexible natural frequencies, Hz, ascending, for one hub condition.
@@ -281,21 +372,47 @@ impl ContinuousArm {
 }
 
 /// The exact flexible frequencies of one configuration, both hub conditions (the JSON of
-/// `flexarm exact`).
-#[derive(Clone, Debug, PartialEq, Serialize)]
+/// `flexarm exact`). It serialises as `{"theta2", "payload_kg", "hubs_free_hz",
+/// "hubs_clamped_hz"}` for two links and with `"joint_angles": [θ2, …, θn]` in place of
+/// `"theta2"` for any other number (an empty list for one link).
+#[derive(Clone, Debug, PartialEq)]
 pub struct ExactFrequencies {
-    /// Joint angle `θ2`, rad.
-    pub theta2: f64,
+    /// Joint angles `θ2, …, θn`, rad (none for one link).
+    pub joint_angles: Vec<f64>,
     /// Payload mass `M_p`, kg.
     pub payload_kg: f64,
-    /// Hubs free, flexible modes only (the two rigid zeros dropped), Hz, ascending.
+    /// Hubs free, flexible modes only (the rigid zeros, one per joint, dropped), Hz,
+    /// ascending.
     pub hubs_free_hz: Vec<f64>,
     /// Hubs clamped, Hz, ascending.
     pub hubs_clamped_hz: Vec<f64>,
 }
 
-/// The `count` lowest exact natural frequencies of `spec`'s arm at rest at joint angle
-/// `theta2`, hubs free and hubs clamped.
+impl ExactFrequencies {
+    /// Joint angle `θ2`, rad; `None` for one link.
+    pub fn theta2(&self) -> Option<f64> {
+        self.joint_angles.first().copied()
+    }
+}
+
+impl Serialize for ExactFrequencies {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut map = serializer.serialize_struct("ExactFrequencies", 4)?;
+        match self.joint_angles.as_slice() {
+            [theta2] => map.serialize_field("theta2", theta2)?,
+            angles => map.serialize_field("joint_angles", angles)?,
+        }
+        map.serialize_field("payload_kg", &self.payload_kg)?;
+        map.serialize_field("hubs_free_hz", &self.hubs_free_hz)?;
+        map.serialize_field("hubs_clamped_hz", &self.hubs_clamped_hz)?;
+        map.end()
+    }
+}
+
+/// The `count` lowest exact natural frequencies of `spec`'s arm at rest with joint 2 at
+/// `theta2` and every later joint straight, hubs free and hubs clamped (a one-link arm has no
+/// joint 2: `theta2` must be 0).
 ///
 /// # Errors
 /// [`ExactError`] for an invalid spec, angle or count, or a failed search.
@@ -304,12 +421,28 @@ pub fn exact_frequencies(
     theta2: f64,
     count: usize,
 ) -> Result<ExactFrequencies, ExactError> {
-    let arm = ContinuousArm::new(spec, theta2)?;
+    frequencies_of(ContinuousArm::new(spec, theta2)?, count)
+}
+
+/// The `count` lowest exact natural frequencies of `spec`'s arm at rest at joint angles
+/// `[θ2, …, θn]`, hubs free and hubs clamped.
+///
+/// # Errors
+/// [`ExactError`] for an invalid spec, angles or count, or a failed search.
+pub fn exact_frequencies_at(
+    spec: &Spec,
+    joint_angles: &[f64],
+    count: usize,
+) -> Result<ExactFrequencies, ExactError> {
+    frequencies_of(ContinuousArm::at_joint_angles(spec, joint_angles)?, count)
+}
+
+fn frequencies_of(arm: ContinuousArm, count: usize) -> Result<ExactFrequencies, ExactError> {
     Ok(ExactFrequencies {
-        theta2,
-        payload_kg: spec.payload.mass,
         hubs_free_hz: arm.frequencies_hz(HubCondition::Free, count)?,
         hubs_clamped_hz: arm.frequencies_hz(HubCondition::Clamped, count)?,
+        payload_kg: arm.payload_mass,
+        joint_angles: arm.joint_angles,
     })
 }
 

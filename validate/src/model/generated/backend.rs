@@ -8,7 +8,7 @@ use model_spec::ModalModel;
 use nalgebra::SVector;
 use num_dual::{Derivative, DualNum, DualSVec64};
 
-use super::{check_dof, BackendError};
+use super::{check_dof, two_link_modes, BackendError};
 use crate::model::{
     half_quadratic_form, Arm, Dynamics, Linearisable, ModelMatrices, SampleOutputs,
     TransverseAccelerationJacobian,
@@ -123,7 +123,7 @@ macro_rules! generated_backend {
             /// module's, [`BackendError::KinematicsMismatch`] if `model.spec.foreshortening`
             /// is not.
             pub fn new(model: &ModalModel) -> Result<Self, BackendError> {
-                check_dof(model.spec.modes_per_link, Self::DOF)?;
+                check_dof(two_link_modes(&model.spec)?, Self::DOF)?;
                 if model.spec.foreshortening != $foreshortened {
                     return Err(BackendError::KinematicsMismatch {
                         foreshortening: model.spec.foreshortening,

@@ -11,7 +11,7 @@ pub use backend::{
     GeneratedModes2Foreshortened, GeneratedModes3,
 };
 
-use model_spec::ModalModel;
+use model_spec::{ModalModel, ModesPerLink, Spec};
 
 use crate::model::ModelMatrices;
 
@@ -43,9 +43,46 @@ fn or_list(counts: &[usize]) -> String {
     }
 }
 
+/// The number of links the generated closed form and the numeric reference model cover.
+pub const MODEL_LINKS: usize = 2;
+
 /// Why a backend cannot be built for a modal model.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum BackendError {
+    /// The spec's arm has another number of links than the model covers.
+    #[error(
+        "{links} link{}: the closed form and the numeric model cover {MODEL_LINKS} links so far \
+         (the exact frequencies of `flexarm exact` and the mode shapes of `flexarm modes` \
+         cover 1 to {} links)",
+        if *.links == 1 { "" } else { "s" },
+        ::model_spec::MAX_LINKS
+    )]
+    LinkCount {
+        /// The spec's number of links.
+        links: usize,
+    },
+    /// A two-link spec whose `[hub]` lists do not have one entry per link (or motor).
+    #[error(
+        "a two-link spec has 2 hub inertias, 2 gear ratios and 1 motor mass, got \
+         {inertia}, {gear_ratio} and {motor_mass}"
+    )]
+    HubLists {
+        /// `hub.inertia`'s length.
+        inertia: usize,
+        /// `hub.gear_ratio`'s length.
+        gear_ratio: usize,
+        /// `hub.motor_mass`'s length.
+        motor_mass: usize,
+    },
+    /// The spec gives the links different numbers of modes.
+    #[error(
+        "modes_per_link = {modes_per_link}: the closed form and the numeric model need the \
+         same number of modes on every link"
+    )]
+    UnequalModesPerLink {
+        /// The spec's counts.
+        modes_per_link: ModesPerLink,
+    },
     /// The backend's number of coordinates does not match the model's modes per link.
     #[error(
         "the model has {modes_per_link} modes per link, i.e. {expected} generalised coordinates, \
@@ -124,6 +161,34 @@ pub enum BackendError {
     },
 }
 
+/// The one number of modes per link of a spec the two-link closed form and the numeric model
+/// cover: [`MODEL_LINKS`] links, every link with the same count.
+///
+/// # Errors
+/// [`BackendError::LinkCount`] for another number of links,
+/// [`BackendError::UnequalModesPerLink`] for links with different counts,
+/// [`BackendError::HubLists`] for hub lists of other lengths.
+pub fn two_link_modes(spec: &Spec) -> Result<usize, BackendError> {
+    if spec.links.len() != MODEL_LINKS {
+        return Err(BackendError::LinkCount {
+            links: spec.links.len(),
+        });
+    }
+    let hub = &spec.hub;
+    if hub.inertia.len() != 2 || hub.gear_ratio.len() != 2 || hub.motor_mass.len() != 1 {
+        return Err(BackendError::HubLists {
+            inertia: hub.inertia.len(),
+            gear_ratio: hub.gear_ratio.len(),
+            motor_mass: hub.motor_mass.len(),
+        });
+    }
+    spec.modes_per_link
+        .uniform()
+        .ok_or_else(|| BackendError::UnequalModesPerLink {
+            modes_per_link: spec.modes_per_link.clone(),
+        })
+}
+
 /// `2 + 2 · modes_per_link` if it equals `dof`.
 pub(crate) fn check_dof(modes_per_link: usize, dof: usize) -> Result<(), BackendError> {
     let expected = 2 + 2 * modes_per_link;
@@ -146,7 +211,7 @@ impl<const DOF: usize> ModelMatrices<DOF> {
     /// [`BackendError::DofMismatch`] if `DOF ≠ 2 + 2 · modes_per_link`,
     /// [`BackendError::ModeCountMismatch`] if a link's constants have another size.
     pub fn from_modal(model: &ModalModel) -> Result<Self, BackendError> {
-        let modes = model.spec.modes_per_link;
+        let modes = two_link_modes(&model.spec)?;
         check_dof(modes, DOF)?;
         let mut stiffness = [[0.0; DOF]; DOF];
         let mut damping = [[0.0; DOF]; DOF];
@@ -173,7 +238,8 @@ impl<const DOF: usize> ModelMatrices<DOF> {
                 damping[offset + j][offset + j] = constants.damping[j];
             }
         }
-        Ok(Self::new(stiffness, damping, model.spec.hub.gear_ratio))
+        let gear = &model.spec.hub.gear_ratio;
+        Ok(Self::new(stiffness, damping, [gear[0], gear[1]]))
     }
 }
 
@@ -199,7 +265,9 @@ pub fn generated_dof(modes_per_link: usize) -> Result<usize, BackendError> {
 /// `with_generated!(model, |Backend, DOF| body)` binds the type `Backend` (for example
 /// [`GeneratedModes2`], which implements `Dynamics<DOF>`) and the constant `DOF` (the number
 /// of generalised coordinates). `body` is a `Result<_, E>` with `E: From<BackendError>`, and
-/// so is the whole expression: `body`, or [`BackendError::UnsupportedModesPerLink`]
+/// so is the whole expression: `body`, [`BackendError::LinkCount`] or
+/// [`BackendError::UnequalModesPerLink`] for a spec the two-link modules do not cover
+/// ([`two_link_modes`]), or [`BackendError::UnsupportedModesPerLink`]
 /// ([`BackendError::UnsupportedForeshortenedModesPerLink`]) when no module fits.
 ///
 /// ```
@@ -232,8 +300,9 @@ macro_rules! with_generated {
     }};
     ($model:expr, |$backend:ident, $dof:ident| $body:expr) => {{
         let modal_model: &::model_spec::ModalModel = $model;
-        let modes_per_link = modal_model.spec.modes_per_link;
-        if modal_model.spec.foreshortening {
+        match $crate::model::generated::two_link_modes(&modal_model.spec) {
+        ::core::result::Result::Err(error) => ::core::result::Result::Err(error.into()),
+        ::core::result::Result::Ok(modes_per_link) => if modal_model.spec.foreshortening {
             $crate::model::generated::generated::with_foreshortened_module!(modes_per_link, module => {
                 $crate::with_generated!(@bind module, $backend, $dof, $body)
             })
@@ -255,6 +324,7 @@ macro_rules! with_generated {
                         .into(),
                 )
             })
+        }
         }
     }};
 }
