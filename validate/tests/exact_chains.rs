@@ -61,10 +61,11 @@ fn det4(mut a: [[f64; 4]; 4]) -> f64 {
             det = -det;
         }
         det *= a[col][col];
-        for row in col + 1..4 {
-            let factor = a[row][col] / a[col][col];
-            for k in col..4 {
-                a[row][k] -= factor * a[col][k];
+        let pivot_row = a[col];
+        for row in &mut a[col + 1..] {
+            let factor = row[col] / pivot_row[col];
+            for (entry, &pivot) in row.iter_mut().zip(&pivot_row).skip(col) {
+                *entry -= factor * pivot;
             }
         }
     }

@@ -34,7 +34,7 @@ fn the_drawn_joint_2_and_tip_are_the_generated_tip_positions() {
                     .with_payload_mass(payload_kg)
                     .expect("payload");
                 let model = ModalModel::new(&spec).expect("model");
-                let geometry = ArmGeometry::new(&model, POINTS_PER_LINK);
+                let geometry = ArmGeometry::new(&model, POINTS_PER_LINK).expect("two links");
                 let worst = with_arm!(&model, DOF, |arm| {
                     let mut worst: f64 = 0.0;
                     for _ in 0..STATES {
@@ -66,7 +66,7 @@ fn the_drawn_arm_bends_with_its_modal_coordinates() {
     // Only q11 ≠ 0 at θ = 0: link 1 bends by φ11(x) q11 across the x axis, and link 2 is
     // carried along, turned by link 1's tip slope.
     let model = ModalModel::new(&Spec::paper()).expect("model");
-    let geometry = ArmGeometry::new(&model, POINTS_PER_LINK);
+    let geometry = ArmGeometry::new(&model, POINTS_PER_LINK).expect("two links");
     let q11 = 0.01;
     let shape = geometry
         .shape(&[0.0, 0.0, q11, 0.0, 0.0, 0.0], 1.0)

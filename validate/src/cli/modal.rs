@@ -51,8 +51,8 @@ pub fn run(args: &ModalArgs) -> CliResult {
     }
     let spec = args.model.spec()?;
     let model = ModalModel::new(&spec)?;
+    let geometry = ArmGeometry::new(&model, POINTS_PER_LINK)?;
     let modes_per_link = model.modes_per_link();
-    let geometry = ArmGeometry::new(&model, POINTS_PER_LINK);
     let reach = spec.links[0].length + spec.links[1].length;
     let configuration = configuration_line(&spec, args.theta2);
     let (summary, figures) = validate::with_arm!(&model, DOF, |arm| {

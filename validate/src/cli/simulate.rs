@@ -212,17 +212,20 @@ pub fn run(args: &SimulateArgs) -> CliResult {
         csv: args.out.as_deref(),
         csv_to_stdout: args.out.is_none() && animation.is_none() && !measured,
         measured,
-        animation: animation.map(|(path, options)| Animation {
-            path,
-            options,
-            geometry: ArmGeometry::new(&model, POINTS_PER_LINK),
-            title: format!(
-                "M_p = {:.0} g, tip loads {}, {modes} modes per link",
-                payload_kg * 1e3,
-                spec.tip_loads
-            ),
-            payload: payload_kg > 0.0,
-        }),
+        animation: match animation {
+            Some((path, options)) => Some(Animation {
+                path,
+                options,
+                geometry: ArmGeometry::new(&model, POINTS_PER_LINK)?,
+                title: format!(
+                    "M_p = {:.0} g, tip loads {}, {modes} modes per link",
+                    payload_kg * 1e3,
+                    spec.tip_loads
+                ),
+                payload: payload_kg > 0.0,
+            }),
+            None => None,
+        },
         modes,
         model: &model,
     };

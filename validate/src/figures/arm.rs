@@ -19,6 +19,8 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use model_spec::ModalModel;
 
+use crate::model::generated::{two_link_modes, BackendError};
+
 use super::modes::stations;
 use super::{DrawError, Picture, FONT, GREY};
 
@@ -106,7 +108,12 @@ fn superpose(shape: &[f64], modal: &[f64]) -> f64 {
 
 impl ArmGeometry {
     /// The geometry of `model` with `points` stations per link (at least 2).
-    pub fn new(model: &ModalModel, points: usize) -> ArmGeometry {
+    ///
+    /// # Errors
+    /// [`BackendError`] for a model the two-link arm's drawing does not cover
+    /// ([`two_link_modes`]).
+    pub fn new(model: &ModalModel, points: usize) -> Result<ArmGeometry, BackendError> {
+        two_link_modes(&model.spec)?;
         let sample = |link: usize| {
             let modes = &model.links[link].modes;
             let length = model.spec.links[link].length;
@@ -120,10 +127,10 @@ impl ArmGeometry {
                 x,
             }
         };
-        ArmGeometry {
+        Ok(ArmGeometry {
             links: [sample(0), sample(1)],
             modes_per_link: model.modes_per_link(),
-        }
+        })
     }
 
     /// Modes per link `n`; `Q` has `2 + 2 n` entries.
@@ -543,7 +550,7 @@ mod tests {
     use model_spec::Spec;
 
     fn geometry() -> ArmGeometry {
-        ArmGeometry::new(&ModalModel::new(&Spec::paper()).expect("model"), 11)
+        ArmGeometry::new(&ModalModel::new(&Spec::paper()).expect("model"), 11).expect("two links")
     }
 
     #[test]

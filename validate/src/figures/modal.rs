@@ -209,7 +209,7 @@ mod tests {
     fn each_mode_is_drawn_at_the_stated_displacement() {
         let model = ModalModel::new(&Spec::paper()).expect("model");
         assert_eq!(model.modes_per_link(), 2);
-        let geometry = ArmGeometry::new(&model, 21);
+        let geometry = ArmGeometry::new(&model, 21).expect("two links");
         let mut q0 = vec![0.0; 6];
         q0[1] = 0.4;
         let reach = model.spec.links[0].length + model.spec.links[1].length;

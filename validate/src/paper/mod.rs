@@ -250,6 +250,9 @@ pub fn reproduce(
         Some(n) => base_spec.with_modes_per_link(n)?,
         None => base_spec.clone(),
     };
+    // The closed form covers two links with one mode count: refused before any preset's
+    // model is built.
+    let modes_per_link = crate::model::generated::two_link_modes(&base_spec)?;
     let jobs: Vec<(TipLoadPreset, f64)> = options
         .presets
         .iter()
@@ -276,7 +279,6 @@ pub fn reproduce(
         )
         .collect::<Result<_, _>>()?;
     // 2. One batch of runs on the generated module for the mode count, then the analyses.
-    let modes_per_link = crate::model::generated::two_link_modes(&base_spec)?;
     let runs: Vec<PayloadRun> = crate::with_generated!(&models[0], |Backend, DOF| {
         let arms: Vec<Arm<Backend, DOF>> =
             models.iter().map(Backend::arm).collect::<Result<_, _>>()?;

@@ -204,7 +204,7 @@ pub fn arm_snapshot_figure(
             .base_spec
             .with_tip_loads(preset.preset)
             .with_payload_mass(run.payload_kg)?;
-        let geometry = ArmGeometry::new(&ModalModel::new(&spec)?, POINTS_PER_LINK);
+        let geometry = ArmGeometry::new(&ModalModel::new(&spec)?, POINTS_PER_LINK)?;
         for (k, &time) in times.iter().enumerate() {
             let sample = nearest_sample(&run.time_s, time);
             let shape = geometry.shape(&run.coordinates[sample], SNAPSHOT_DEFLECTION_SCALE)?;

@@ -1,0 +1,80 @@
+//! `flexarm` with arms of one and three links: `exact` and `modes` run for any number of
+//! links and say which joints they describe; the commands that run the two-link closed form
+//! exit with 2 and a message naming the cause, never a panic.
+
+mod common;
+use common::{flexarm, json, numbers, sorted_keys};
+
+const ONE_LINK: &str = "model_spec/specs/one_link.toml";
+const THREE_LINKS: &str = "model_spec/specs/three_links.toml";
+
+#[test]
+fn exact_runs_for_one_and_three_links_and_names_their_joint_angles() {
+    let one = json(&["exact", "--spec", ONE_LINK, "--json"]);
+    assert_eq!(
+        sorted_keys(&one),
+        [
+            "hubs_clamped_hz",
+            "hubs_free_hz",
+            "joint_angles",
+            "payload_kg"
+        ]
+    );
+    assert_eq!(numbers(&one["joint_angles"]), Vec::<f64>::new());
+    // The one-link cantilever (hubs clamped) of Table I: (1.8751)² √(EI / ρ l⁴) / 2π.
+    let cantilever = 1.875_104_068_711_961_f64.powi(2) * (1.0 / (0.2 * 0.5_f64.powi(4))).sqrt()
+        / std::f64::consts::TAU;
+    let clamped = numbers(&one["hubs_clamped_hz"]);
+    assert!(
+        (clamped[0] - cantilever).abs() < 1e-9 * cantilever,
+        "{clamped:?}"
+    );
+    let three = json(&[
+        "exact",
+        "--spec",
+        THREE_LINKS,
+        "--json",
+        "--joint-angles",
+        "0.4,-1.1",
+        "--count",
+        "3",
+    ]);
+    assert_eq!(numbers(&three["joint_angles"]), [0.4, -1.1]);
+    assert_eq!(numbers(&three["hubs_free_hz"]).len(), 3);
+    let output = flexarm(&["exact", "--spec", THREE_LINKS, "--count", "2"]);
+    let text = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        text.contains("3-link arm") && text.contains("θ1 to θ3"),
+        "{text}"
+    );
+}
+
+#[test]
+fn modes_prints_every_link_of_a_chain() {
+    let document = json(&["modes", "--spec", THREE_LINKS, "--json"]);
+    let links = document["links"].as_array().expect("links");
+    assert_eq!(links.len(), 3);
+    assert_eq!(links[1]["tip_mass"].as_f64(), Some(1.1));
+}
+
+#[test]
+fn commands_of_the_two_link_closed_form_refuse_other_link_counts_naming_the_cause() {
+    for spec in [ONE_LINK, THREE_LINKS] {
+        for command in [
+            vec!["simulate", "--duration", "0.01"],
+            vec!["modal"],
+            vec!["linearise"],
+            vec!["eval", "--q", "0,0,0,0,0,0", "--qdot", "0,0,0,0,0,0"],
+        ] {
+            let mut args = command.clone();
+            args.extend(["--spec", spec]);
+            let output = flexarm(&args);
+            let message = String::from_utf8_lossy(&output.stderr);
+            assert_eq!(output.status.code(), Some(2), "{args:?}: {message}");
+            assert!(
+                message.contains("the closed form and the numeric model cover 2 links so far"),
+                "{args:?}: {message}"
+            );
+        }
+    }
+}
