@@ -30,8 +30,17 @@
 //!   `EI1 w1'''(l1) − c EI2 w2'''(0) = −ω² [M_h2 + (m2 + M_p) s²] w1(l1)`;
 //! - at the payload, `EI2 w2''(l2) = ω² J_p w2'(l2)` and `EI2 w2'''(l2) = −ω² M_p w2(l2)`.
 //!
-//! Undamped. In the hubs-free case `θ1` and `θ2` move rigidly at `ω = 0` (two rigid modes);
-//! only the flexible frequencies are reported.
+//! A chain of `n` links (1 to 4) is the same link by link: link `i+1`'s base moves with link
+//! `i`'s tip, whose displacement in link `i`'s frame is `(a_i, w_i(l_i))` with `a_i` link
+//! `i`'s axial displacement (`a_1 = 0`; `a_i+1 = c a_i + s w_i(l_i)`,
+//! `w_i+1(0) = −s a_i + c w_i(l_i)` with `c, s` of `θ_i+1`); link `i`, the motor at its tip
+//! (mass `M_h,i+1`) or the payload translate along its axis by `a_i`; hub `i+1` (`J_h,i+1`)
+//! turns with link `i+1`'s base; each joint is free of moment (hubs free) or carries the
+//! slope across (hubs clamped). For two links this is the list above, term by term, so the
+//! two-link results are the same to the bit (`validate/tests/exact_chains.rs`).
+//!
+//! Undamped. In the hubs-free case every joint angle moves rigidly at `ω = 0` (one rigid mode
+//! per joint, two for the two-link arm); only the flexible frequencies are reported.
 //!
 //! # Method
 //! 1. **Member dynamic stiffness.** For a uniform beam the exact relation between the end
