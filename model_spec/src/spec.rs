@@ -666,7 +666,11 @@ pub enum SpecError {
     },
     /// A list with one entry per link (or per motor) has another length, e.g.
     /// `hub.inertia: 2 entries for 3 links; expected 3`.
-    #[error("{field}: {} for {}; expected {expected}", plural(*.found, "entry", "entries"), plural(*.links, "link", "links"))]
+    #[error(
+        "{field}: {} for {}; expected {expected}",
+        plural(*.found, "entry", "entries"),
+        plural(*.links, "link", "links")
+    )]
     Count {
         /// Dotted path of the list.
         field: String,

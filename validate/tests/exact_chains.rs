@@ -398,5 +398,9 @@ fn the_two_link_closed_form_and_numeric_model_refuse_other_link_counts() {
     spec.modes_per_link = model_spec::ModesPerLink::PerLink(vec![2, 3]);
     let model = ModalModel::new(&spec).expect("modal model");
     let error = validate::with_arm!(&model, DOF, |arm| arm.matrices.gear_ratio).unwrap_err();
-    assert_eq!(error.to_string(), "modes_per_link = [2, 3]: the closed form and the numeric model need the same number of modes on every link");
+    assert_eq!(
+        error.to_string(),
+        "modes_per_link = [2, 3]: the closed form and the numeric model need the same number \
+         of modes on every link"
+    );
 }

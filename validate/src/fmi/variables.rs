@@ -126,8 +126,8 @@ pub fn damping_parameter(
 }
 
 /// The number of generalised coordinates of the FMU of `spec`, `2 + 2 n` for its `n` modes
-/// per link (an FMU holds the two-link closed form, which [`write_fmu`](super::write_fmu)
-/// checks first).
+/// per link (an FMU holds the two-link closed form, which
+/// [`write_fmu`](super::archive::write_fmu) checks first).
 pub(crate) fn coordinate_count(spec: &Spec) -> usize {
     2 + 2 * spec.modes_per_link.of_link(0).unwrap_or(0)
 }
