@@ -36,9 +36,10 @@ impl CurvatureStrain {
         model.spec.foreshortening.then(|| Self::of_constants(model))
     }
 
-    /// The term of `model`'s foreshortening constants, whatever its kinematics.
+    /// The term of `model`'s foreshortening constants, whatever its kinematics, for the
+    /// two-link model with the same count `n` on both links (`n` is link 1's).
     pub fn of_constants(model: &ModalModel) -> CurvatureStrain {
-        let n = model.spec.modes_per_link;
+        let n = model.modes_per_link();
         let mut coefficients = Vec::with_capacity(2 * n.pow(4));
         for (constants, link) in model.foreshortening.iter().zip(&model.spec.links) {
             let c = &constants.curvature_slope;

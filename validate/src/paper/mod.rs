@@ -250,6 +250,9 @@ pub fn reproduce(
         Some(n) => base_spec.with_modes_per_link(n)?,
         None => base_spec.clone(),
     };
+    // The closed form covers two links with one mode count: refused before any preset's
+    // model is built.
+    let modes_per_link = crate::model::generated::two_link_modes(&base_spec)?;
     let jobs: Vec<(TipLoadPreset, f64)> = options
         .presets
         .iter()
@@ -279,7 +282,7 @@ pub fn reproduce(
     let runs: Vec<PayloadRun> = crate::with_generated!(&models[0], |Backend, DOF| {
         let arms: Vec<Arm<Backend, DOF>> =
             models.iter().map(Backend::arm).collect::<Result<_, _>>()?;
-        context.run_all::<DOF, _>(&jobs, &arms, base_spec.modes_per_link)
+        context.run_all::<DOF, _>(&jobs, &arms, modes_per_link)
     })?;
     let mut runs = runs.into_iter();
     let presets = options
@@ -292,7 +295,7 @@ pub fn reproduce(
         .collect();
     Ok(Reproduction {
         experiment: experiment.clone(),
-        modes_per_link: base_spec.modes_per_link,
+        modes_per_link,
         model: options.model,
         base_spec,
         spectrum: options.spectrum,
