@@ -7,8 +7,11 @@
 //! repeated runs, state-only outputs).
 //!
 //! ```sh
-//! cargo run --release -p benches --example work_precision -- [OUT_DIR]
+//! cargo run --release -p benches --example work_precision -- [OUT_DIR] [FILTER ...]
 //! ```
+//!
+//! A filter restricts the study: a method (`rk4`, `dopri5`, `dop853`, `sdirk4`) or a model
+//! (`physical:3`, `hinged:2`); without a filter of a kind, all of that kind run.
 //!
 //! Writes the table to standard output and each reference's `θ` samples to
 //! `OUT_DIR/reference_{basis}_{modes}.csv` (default `target/work_precision`), which
@@ -37,16 +40,27 @@ struct Row {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let out_dir = std::env::args()
-        .nth(1)
+    let mut args = std::env::args().skip(1);
+    let out_dir = args
+        .next()
         .map(PathBuf::from)
         .unwrap_or_else(|| PathBuf::from("target/work_precision"));
+    let (models, methods): (Vec<String>, Vec<String>) = args.partition(|arg| arg.contains(':'));
+    for method in &methods {
+        if !["rk4", "dopri5", "dop853", "sdirk4"].contains(&method.as_str()) {
+            return Err(format!("unknown method `{method}`: rk4, dopri5, dop853 or sdirk4").into());
+        }
+    }
     std::fs::create_dir_all(&out_dir)?;
     let experiment = Experiment::paper();
-    println!("| basis | modes | method | step or tolerance | error θ(5 s), rad | max error, rad | wall time, ms | steps (rejected) | Q̈ evaluations |");
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!("| basis | modes | method | step or tolerance | error θ(5 s), rad | max error, rad | wall time, ms | steps (rejected) | Q̈ evaluations | Jacobians |");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
     for basis in [TipLoadPreset::Physical, TipLoadPreset::Hinged] {
         for modes in [2, 3] {
+            let name = format!("{}:{modes}", basis.as_str());
+            if !models.is_empty() && !models.contains(&name) {
+                continue;
+            }
             let spec = Spec::paper()
                 .with_modes_per_link(modes)?
                 .with_tip_loads(basis);
@@ -54,11 +68,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let rows = validate::with_arm!(&model, DOF, |arm| study(
                 &arm,
                 &experiment,
-                &out_dir.join(format!("reference_{}_{modes}.csv", basis.as_str()))
+                &out_dir.join(format!("reference_{}_{modes}.csv", basis.as_str())),
+                &methods
             ))??;
             for row in rows {
                 println!(
-                    "| {} | {modes} | {} | {} | {:.2e} | {:.2e} | {:.3} | {} ({}) | {} |",
+                    "| {} | {modes} | {} | {} | {:.2e} | {:.2e} | {:.3} | {} ({}) | {} | {} |",
                     basis.as_str(),
                     row.method,
                     row.setting,
@@ -67,7 +82,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     row.seconds * 1e3,
                     row.stats.accepted_steps,
                     row.stats.rejected_steps,
-                    row.stats.acceleration_evaluations
+                    row.stats.acceleration_evaluations,
+                    row.stats.jacobian_evaluations
                 );
             }
         }
@@ -80,7 +96,9 @@ fn study<const DOF: usize, B: Dynamics<DOF>>(
     arm: &Arm<B, DOF>,
     experiment: &Experiment,
     reference_path: &std::path::Path,
+    methods: &[String],
 ) -> Result<Vec<Row>, Box<dyn std::error::Error>> {
+    let wanted = |method: &str| methods.is_empty() || methods.iter().any(|m| m == method);
     let sample_step = 1e-3;
     let duration = experiment.duration;
     let adaptive = |integrator, tol: f64| {
@@ -110,6 +128,9 @@ fn study<const DOF: usize, B: Dynamics<DOF>>(
 
     let mut rows = Vec::new();
     let mut run = |method: &str, setting: String, options: SimulationOptions| {
+        if !wanted(method) {
+            return;
+        }
         let mut best = f64::INFINITY;
         let mut result: Option<Trajectory<DOF>> = None;
         let started = Instant::now();
