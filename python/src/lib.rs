@@ -30,7 +30,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use validate::linear::state_space::Output;
 use validate::model::coordinate_names;
-use validate::simulate::{Integrator, SimulationOptions, Tolerances};
+use validate::simulate::{Integrator, IntegratorStats, SimulationOptions, Tolerances};
 
 use arm::{arm_of, AnyArm, Run};
 use convert::{
@@ -502,17 +502,9 @@ impl Model {
                     .map_err(value_error)?
             }
         };
-        let adaptive = options.integrator.is_adaptive();
-        let stats = run.stats;
+        let stats = options.integrator.is_adaptive().then_some(run.stats);
         let dict = self.run_dict(py, run)?;
-        if adaptive {
-            let counts = PyDict::new(py);
-            counts.set_item("accepted_steps", stats.accepted_steps)?;
-            counts.set_item("rejected_steps", stats.rejected_steps)?;
-            counts.set_item("acceleration_evaluations", stats.acceleration_evaluations)?;
-            counts.set_item("jacobian_evaluations", stats.jacobian_evaluations)?;
-            dict.set_item("stats", counts)?;
-        }
+        add_stats(&dict, stats)?;
         Ok(dict)
     }
 
@@ -649,6 +641,19 @@ fn flexarm(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_function(wrap_pyfunction!(simulate_many, module)?)?;
     module.add("RunError", module.py().get_type::<RunError>())?;
     Ok(())
+}
+
+/// Adds an adaptive run's counts to its dict as `stats` (`None`: a fixed-step run, none).
+fn add_stats(dict: &Bound<'_, PyDict>, stats: Option<IntegratorStats>) -> PyResult<()> {
+    let Some(stats) = stats else {
+        return Ok(());
+    };
+    let counts = PyDict::new(dict.py());
+    counts.set_item("accepted_steps", stats.accepted_steps)?;
+    counts.set_item("rejected_steps", stats.rejected_steps)?;
+    counts.set_item("acceleration_evaluations", stats.acceleration_evaluations)?;
+    counts.set_item("jacobian_evaluations", stats.jacobian_evaluations)?;
+    dict.set_item("stats", counts)
 }
 
 /// `options` with the integrator named `integrator` (default RK4) and the tolerances given

@@ -27,7 +27,9 @@ use validate::sweep::RunMetrics;
 use crate::arm::Run;
 use crate::convert::value_error;
 use crate::torque_input::open_loop_torque;
-use crate::{modes_of, run_dict, single_state, spec_of, spec_with_overrides};
+use crate::{
+    add_stats, integrator_options, modes_of, run_dict, single_state, spec_of, spec_with_overrides,
+};
 
 create_exception!(
     flexarm,
@@ -38,7 +40,7 @@ create_exception!(
 );
 
 /// The keys of a run: `Model`'s arguments, then `Model.simulate`'s.
-const RUN_KEYS: [&str; 10] = [
+const RUN_KEYS: [&str; 13] = [
     "spec",
     "payload_kg",
     "modes_per_link",
@@ -49,6 +51,9 @@ const RUN_KEYS: [&str; 10] = [
     "torque",
     "q0",
     "qd0",
+    "integrator",
+    "rtol",
+    "atol",
 ];
 
 /// What `simulate_many` returns of each run.
@@ -84,9 +89,11 @@ enum Outcome {
 /// - ``runs``: an iterable of dicts, each holding any of ``Model``'s arguments (``spec``,
 ///   ``payload_kg``, ``modes_per_link``, ``tip_loads``, ``foreshortening``) and of
 ///   ``Model.simulate``'s (``duration``, ``step``, ``torque`` as ``"paper"`` or an array of
-///   shape ``(n, 2)``, ``q0``, ``qd0``); a missing key or ``None`` takes the default. A
-///   torque callable needs the GIL at every step: run it with ``Model.simulate``.
-/// - ``outputs``: ``"full"`` for the dict ``Model.simulate`` returns, ``"metrics"`` for the
+///   shape ``(n, 2)``, ``q0``, ``qd0``, ``integrator``, ``rtol``, ``atol``); a missing key or
+///   ``None`` takes the default. A torque callable needs the GIL at every step: run it with
+///   ``Model.simulate``.
+/// - ``outputs``: ``"full"`` for the dict ``Model.simulate`` returns (with ``stats`` for an
+///   adaptive integrator), ``"metrics"`` for the
 ///   numbers a sweep keeps (the run's record is dropped as soon as they are computed):
 ///   ``t_final`` (s), ``q_final`` and ``qd_final`` (shape ``(dof,)``); Table II's metrics of
 ///   ``θ1`` and ``θ2`` as arrays of shape ``(2,)``, ``final_angle_rad``, ``rise_time_s``,
@@ -156,6 +163,14 @@ pub fn simulate_many<'py>(
         check_keys(index, dict)?;
         requests.push(read_request(dict).map_err(|error| error.value(py).to_string()));
     }
+    let adaptive: Vec<bool> = requests
+        .iter()
+        .map(|request| {
+            request
+                .as_ref()
+                .is_ok_and(|request| request.options.integrator.is_adaptive())
+        })
+        .collect();
     // 2. The runs, without the GIL, in the pool.
     let outcomes = py.detach(|| match &pool {
         Some(pool) => pool.install(|| run_all(requests, keep)),
@@ -167,7 +182,10 @@ pub fn simulate_many<'py>(
         match outcome {
             Ok(Outcome::Full(run)) => {
                 let dof = run.q.len() / run.time.len().max(1);
-                results.append(run_dict(py, run, dof)?)?;
+                let stats = adaptive[index].then_some(run.stats);
+                let dict = run_dict(py, run, dof)?;
+                add_stats(&dict, stats)?;
+                results.append(dict)?;
             }
             Ok(Outcome::Metrics(metrics)) => results.append(metrics_dict(py, &metrics)?)?,
             Err(message) => {
@@ -249,7 +267,11 @@ fn read_request(run: &Bound<'_, PyDict>) -> PyResult<Request> {
         torque,
         q0,
         qd0,
-        options: SimulationOptions::new(step, duration),
+        options: integrator_options(
+            SimulationOptions::new(step, duration),
+            optional::<String>(run, "integrator")?.as_deref(),
+            (optional(run, "rtol")?, optional(run, "atol")?),
+        )?,
     })
 }
 

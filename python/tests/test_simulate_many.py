@@ -29,12 +29,15 @@ def same_bits(a, b):
 def assert_same_dict(result, expected):
     assert sorted(result) == sorted(expected)
     for key in expected:
-        assert same_bits(result[key], expected[key]), key
+        if isinstance(expected[key], dict):  # an adaptive run's integer counts
+            assert result[key] == expected[key], key
+        else:
+            assert same_bits(result[key], expected[key]), key
 
 
 def mixed_runs():
     """Runs over every argument: payloads, mode counts, tip loads, a spec dict, sampled
-    torques, initial states, steps and durations."""
+    torques, initial states, steps, durations and integrators."""
     spec = flexarm.Model().params
     spec["link"][1]["ei"] = 1.3
     rng = np.random.default_rng(7)
@@ -46,6 +49,8 @@ def mixed_runs():
         {"spec": spec, "torque": rng.uniform(-0.1, 0.1, (300, 2)), "duration": 0.6},
         {"q0": [0.1, -0.2, 0.01, 0.0, -0.01, 0.0], "qd0": [0.5, 0, 0, 0, 0, 0], "duration": 0.3},
         {"modes_per_link": 1, "torque": "paper", "payload_kg": 0.02, "duration": 2.5},
+        {"integrator": "dopri5", "rtol": 1e-8, "atol": 1e-10, "duration": 1.5},
+        {"integrator": "sdirk4", "modes_per_link": 3, "payload_kg": 0.1, "duration": 0.4},
     ]
 
 
@@ -116,6 +121,8 @@ def test_a_failing_run_is_an_error_at_its_index_and_the_others_are_whole():
         {"q0": [0.0, 0.0, 0.0]},
         {"modes_per_link": 1, "duration": 0.5},
         {"payload_kg": "heavy"},
+        {"integrator": "dopri5", "rtol": 0.0},
+        {"integrator": "rk45"},
     ]
     for outputs in ("full", "metrics"):
         results = flexarm.simulate_many(runs, outputs=outputs, threads=2)
@@ -126,8 +133,11 @@ def test_a_failing_run_is_an_error_at_its_index_and_the_others_are_whole():
             True,
             False,
             True,
+            True,
+            True,
         ]
-        for index in (1, 2, 3):
+        assert "rtol" in str(results[6]) and "integrator" in str(results[7])
+        for index in (1, 2, 3, 6, 7):
             error = results[index]
             assert isinstance(error, ValueError) and error.index == index
             # The message of the lone call, after the run's number (from 1).
