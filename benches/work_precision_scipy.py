@@ -57,14 +57,19 @@ for basis in ["physical", "hinged"]:
             f"{REFERENCE_DIR}/reference_{basis}_{modes}.csv", delimiter=",", skiprows=1
         )[:, 1:]
         for method in ["RK45", "DOP853", "Radau", "LSODA"]:
-            for tol in [1e-4, 1e-6, 1e-8, 1e-10]:
-                start = time.perf_counter()
+            for tol in [10.0 ** (-3.0 - 0.5 * j) for j in range(15)]:  # 1e-3 to 1e-10
+                # The fastest of repeated runs, at least two and until 300 ms are spent, as
+                # the Rust study times its runs.
+                seconds, spent, repeats = float("inf"), 0.0, 0
                 try:
-                    theta = run(model, method, tol)
+                    while repeats < 2 or spent < 0.3:
+                        start = time.perf_counter()
+                        theta = run(model, method, tol)
+                        elapsed = time.perf_counter() - start
+                        seconds, spent, repeats = min(seconds, elapsed), spent + elapsed, repeats + 1
                 except Exception as error:  # noqa: BLE001 (a failed run is a result)
                     print(f"<!-- {basis} {modes} {method} {tol:.0e}: {error} -->")
                     continue
-                seconds = time.perf_counter() - start
                 errors = np.abs(theta - reference).max(axis=1)
                 print(
                     f"| {basis} | {modes} | scipy {method} | tol = {tol:.1e} | "

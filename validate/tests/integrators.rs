@@ -263,3 +263,56 @@ fn runs_report_their_steps_and_evaluations() {
         );
     }
 }
+
+#[test]
+fn sdirk4_keeps_the_global_error_near_its_tolerance_on_the_stiff_arm() {
+    // `physical` with 3 modes per link, whose linearisation has a real eigenvalue near
+    // −3 900 1/s: the paper's bang-bang torque over 2 s (both switches), against DOP853 at
+    // 1e-12. Newton's stopping threshold shrinks with the tolerance, so the iteration error
+    // stays below the truncation error and θ's error follows the tolerance.
+    use model_spec::{Experiment, ModalModel, Spec, TipLoadPreset};
+    let spec = Spec::paper()
+        .with_modes_per_link(3)
+        .expect("3 modes")
+        .with_tip_loads(TipLoadPreset::Physical);
+    let model = ModalModel::new(&spec).expect("model");
+    let torque = Experiment::paper().torque;
+    let errors = validate::with_arm!(&model, DOF, |arm| {
+        let run = |integrator, tol| {
+            simulate(
+                &arm,
+                &torque,
+                [0.0; DOF],
+                [0.0; DOF],
+                &SimulationOptions::new(1e-3, 2.0).with_integrator(
+                    integrator,
+                    Tolerances {
+                        rtol: tol,
+                        atol: tol,
+                    },
+                ),
+            )
+            .expect("run")
+        };
+        let reference = run(Integrator::Dop853, 1e-12);
+        [1e-5, 1e-7].map(|tol| {
+            let sdirk = run(Integrator::Sdirk4, tol);
+            let largest = (0..reference.len())
+                .map(|k| {
+                    (0..2)
+                        .map(|i| (sdirk.q[k][i] - reference.q[k][i]).abs())
+                        .fold(0.0, f64::max)
+                })
+                .fold(0.0, f64::max);
+            (tol, largest)
+        })
+    })
+    .expect("generated module for 3 modes");
+    for (tol, error) in errors {
+        eprintln!("sdirk4 at {tol:e}: largest |Δθ| {error:e} rad");
+        assert!(
+            error < 3.0 * tol,
+            "sdirk4 at {tol:e}: largest |Δθ| {error:e} rad"
+        );
+    }
+}

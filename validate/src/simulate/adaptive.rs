@@ -374,9 +374,14 @@ impl<const DOF: usize> Stepper<DOF> for Dop853<DOF> {
     }
 }
 
-/// Newton's iteration: stop when the estimated distance to the solution, in units of the
-/// tolerance, is below this.
-const NEWTON_KAPPA: f64 = 0.05;
+/// Newton's iteration stops when the estimated distance to the solution, in units of the
+/// tolerance, is below `κ = max(10 ε / rtol, min(0.03, √rtol))` (Hairer & Wanner II, IV.8,
+/// their codes' `FNEWT`): a fixed `κ` leaves an iteration error that does not shrink with
+/// the tolerance and, summed over the steps, dominates the global error (with `κ = 0.05`,
+/// θ(5 s) erred by 40× `rtol = 1e-6`, `physical`, 3 modes; with this `κ`, by 0.8×).
+fn newton_kappa(tol: &Tolerances) -> f64 {
+    (10.0 * f64::EPSILON / tol.rtol).max(0.03f64.min(tol.rtol.sqrt()))
+}
 /// Most Newton iterations for one stage.
 const NEWTON_MAX_ITERATIONS: usize = 7;
 
@@ -517,6 +522,7 @@ impl<const DOF: usize> Stepper<DOF> for Sdirk4<DOF> {
             }
         }
         let newton_scale = scale(x, x, tol);
+        let kappa = newton_kappa(tol);
         for i in 0..5 {
             // Y_i = r_i + hγ f(Y_i), r_i = x + h Σ_{j<i} a_ij f(Y_j).
             let known = combine(x, h, &self.rates[..i], &SDIRK4_A[i][..i]);
@@ -548,7 +554,7 @@ impl<const DOF: usize> Stepper<DOF> for Sdirk4<DOF> {
                 } else {
                     self.eta = self.eta.max(f64::EPSILON).powf(0.8);
                 }
-                if self.eta * norm <= NEWTON_KAPPA || norm == 0.0 {
+                if self.eta * norm <= kappa || norm == 0.0 {
                     converged = true;
                     break;
                 }
