@@ -10,7 +10,7 @@
 //! cargo run --release -p benches --example work_precision -- [OUT_DIR] [FILTER ...]
 //! ```
 //!
-//! A filter restricts the study: a method (`rk4`, `dopri5`, `dop853`, `sdirk4`) or a model
+//! A filter restricts the study: a method (`rk4`, `dopri5`, `dop853`, `sdirk4`, `rodas4`) or a model
 //! (`physical:3`, `hinged:2`); without a filter of a kind, all of that kind run.
 //!
 //! Writes the table to standard output and each reference's `θ` samples to
@@ -47,8 +47,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .unwrap_or_else(|| PathBuf::from("target/work_precision"));
     let (models, methods): (Vec<String>, Vec<String>) = args.partition(|arg| arg.contains(':'));
     for method in &methods {
-        if !["rk4", "dopri5", "dop853", "sdirk4"].contains(&method.as_str()) {
-            return Err(format!("unknown method `{method}`: rk4, dopri5, dop853 or sdirk4").into());
+        if !["rk4", "dopri5", "dop853", "sdirk4", "rodas4"].contains(&method.as_str()) {
+            return Err(format!(
+                "unknown method `{method}`: rk4, dopri5, dop853, sdirk4 or rodas4"
+            )
+            .into());
         }
     }
     std::fs::create_dir_all(&out_dir)?;
@@ -168,7 +171,12 @@ fn study<const DOF: usize, B: Dynamics<DOF>>(
             SimulationOptions::new(step, duration).with_outputs(Outputs::State),
         );
     }
-    for integrator in [Integrator::Dopri5, Integrator::Dop853, Integrator::Sdirk4] {
+    for integrator in [
+        Integrator::Dopri5,
+        Integrator::Dop853,
+        Integrator::Sdirk4,
+        Integrator::Rodas4,
+    ] {
         for j in 0..=12 {
             let tol = 10f64.powf(-3.0 - 0.5 * f64::from(j));
             if integrator == Integrator::Sdirk4 && tol < 1e-9 {

@@ -22,15 +22,20 @@ pub enum Integrator {
     /// embedded order 3, simplified Newton on the arm's Jacobian, and a quintic Hermite
     /// dense output in `Q` (its derivative in `Q̇`).
     Sdirk4,
+    /// Hairer's RODAS4: the L-stable, stiffly accurate Rosenbrock method of order 4 (6 stages,
+    /// `γ = 1/4`) with an embedded order 3, linearly implicit in the arm's Jacobian (no
+    /// Newton iteration), and a quintic Hermite dense output.
+    Rodas4,
 }
 
 impl Integrator {
     /// Every integrator, in the order the command lists them.
-    pub const ALL: [Integrator; 4] = [
+    pub const ALL: [Integrator; 5] = [
         Integrator::Rk4,
         Integrator::Dopri5,
         Integrator::Dop853,
         Integrator::Sdirk4,
+        Integrator::Rodas4,
     ];
 
     /// The name the command, the experiment file and Python use.
@@ -40,6 +45,7 @@ impl Integrator {
             Integrator::Dopri5 => "dopri5",
             Integrator::Dop853 => "dop853",
             Integrator::Sdirk4 => "sdirk4",
+            Integrator::Rodas4 => "rodas4",
         }
     }
 

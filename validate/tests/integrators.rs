@@ -10,7 +10,12 @@ use validate::simulate::{
     simulate, simulate_with_feedback, Integrator, SimulationError, SimulationOptions, Tolerances,
 };
 
-const ADAPTIVE: [Integrator; 3] = [Integrator::Dopri5, Integrator::Dop853, Integrator::Sdirk4];
+const ADAPTIVE: [Integrator; 4] = [
+    Integrator::Dopri5,
+    Integrator::Dop853,
+    Integrator::Sdirk4,
+    Integrator::Rodas4,
+];
 
 /// A free hub (`J = 1`, gear ratio 2) and a damped spring-mass mode (`m = 1`, `k = 400`,
 /// `c = 0.8`: ω = 20 rad/s, ζ = 0.02).
@@ -112,7 +117,7 @@ fn torque_switches_end_steps_so_a_run_equals_rk4_with_steps_that_end_there() {
     )
     .expect("RK4 run");
     for integrator in ADAPTIVE {
-        let tol = if integrator == Integrator::Sdirk4 {
+        let tol = if matches!(integrator, Integrator::Sdirk4 | Integrator::Rodas4) {
             1e-11
         } else {
             1e-12
@@ -259,17 +264,18 @@ fn runs_report_their_steps_and_evaluations() {
         );
         assert_eq!(
             stats.jacobian_evaluations > 0,
-            integrator == Integrator::Sdirk4
+            matches!(integrator, Integrator::Sdirk4 | Integrator::Rodas4)
         );
     }
 }
 
 #[test]
-fn sdirk4_keeps_the_global_error_near_its_tolerance_on_the_stiff_arm() {
+fn the_implicit_methods_keep_the_global_error_near_the_tolerance_on_the_stiff_arm() {
     // `physical` with 3 modes per link, whose linearisation has a real eigenvalue near
     // −3 900 1/s: the paper's bang-bang torque over 2 s (both switches), against DOP853 at
-    // 1e-12. Newton's stopping threshold shrinks with the tolerance, so the iteration error
-    // stays below the truncation error and θ's error follows the tolerance.
+    // 1e-12. SDIRK4's Newton threshold shrinks with the tolerance, so its iteration error
+    // stays below the truncation error; RODAS4 has no iteration, but its order needs the
+    // exact Jacobian (the closed form). Either way θ's error follows the tolerance.
     use model_spec::{Experiment, ModalModel, Spec, TipLoadPreset};
     let spec = Spec::paper()
         .with_modes_per_link(3)
@@ -295,24 +301,26 @@ fn sdirk4_keeps_the_global_error_near_its_tolerance_on_the_stiff_arm() {
             .expect("run")
         };
         let reference = run(Integrator::Dop853, 1e-12);
-        [1e-5, 1e-7].map(|tol| {
-            let sdirk = run(Integrator::Sdirk4, tol);
-            let largest = (0..reference.len())
-                .map(|k| {
-                    (0..2)
-                        .map(|i| (sdirk.q[k][i] - reference.q[k][i]).abs())
-                        .fold(0.0, f64::max)
-                })
-                .fold(0.0, f64::max);
-            (tol, largest)
+        [Integrator::Sdirk4, Integrator::Rodas4].map(|integrator| {
+            [1e-5, 1e-7].map(|tol| {
+                let implicit = run(integrator, tol);
+                let largest = (0..reference.len())
+                    .map(|k| {
+                        (0..2)
+                            .map(|i| (implicit.q[k][i] - reference.q[k][i]).abs())
+                            .fold(0.0, f64::max)
+                    })
+                    .fold(0.0, f64::max);
+                (integrator, tol, largest)
+            })
         })
     })
     .expect("generated module for 3 modes");
-    for (tol, error) in errors {
-        eprintln!("sdirk4 at {tol:e}: largest |Δθ| {error:e} rad");
+    for (integrator, tol, error) in errors.into_iter().flatten() {
+        eprintln!("{integrator} at {tol:e}: largest |Δθ| {error:e} rad");
         assert!(
             error < 3.0 * tol,
-            "sdirk4 at {tol:e}: largest |Δθ| {error:e} rad"
+            "{integrator} at {tol:e}: largest |Δθ| {error:e} rad"
         );
     }
 }

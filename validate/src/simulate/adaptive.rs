@@ -22,8 +22,8 @@
 
 use super::integrator::{Integrator, IntegratorStats, Tolerances};
 use super::tableaux::{
-    DOP853_A, DOP853_BHH, DOP853_D, DOP853_E5, DOPRI5_A, DOPRI5_E, DOPRI5_P, SDIRK4_A, SDIRK4_E,
-    SDIRK4_GAMMA,
+    DOP853_A, DOP853_BHH, DOP853_D, DOP853_E5, DOPRI5_A, DOPRI5_E, DOPRI5_P, RODAS4_A, RODAS4_C,
+    RODAS4_GAMMA, SDIRK4_A, SDIRK4_E, SDIRK4_GAMMA,
 };
 use super::{
     check_state, dynamics_failure, transverse_components, Outputs, SimulationError,
@@ -385,38 +385,52 @@ fn newton_kappa(tol: &Tolerances) -> f64 {
 /// Most Newton iterations for one stage.
 const NEWTON_MAX_ITERATIONS: usize = 7;
 
-/// SDIRK4 with simplified Newton on `W = I − hγ J`, `J = [[0, I], [∂Q̈/∂Q, ∂Q̈/∂Q̇]]`, solved
-/// by its Schur complement `I − hγ ∂Q̈/∂Q̇ − (hγ)² ∂Q̈/∂Q` (size `DOF`); the estimate is
-/// filtered by `W⁻¹` (Hairer & Wanner II, IV.8), so that stiff components do not inflate it.
-struct Sdirk4<const DOF: usize> {
+/// `W = I − hγ J` of the implicit methods, `J = [[0, I], [∂Q̈/∂Q, ∂Q̈/∂Q̇]]` at a step's
+/// start, solved by its Schur complement `I − hγ ∂Q̈/∂Q̇ − (hγ)² ∂Q̈/∂Q` (size `DOF`).
+struct StepMatrix<const DOF: usize> {
     /// `(∂Q̈/∂Q, ∂Q̈/∂Q̇, Q̈)` at the step start, while valid.
     jacobian: Option<Jacobian<DOF>>,
     jacobian_evaluations: u64,
     /// The LU factor of the Schur complement, and the `hγ` it was formed with.
     factor: Option<(f64, Lu<DOF>)>,
-    rates: [Phase<DOF>; 5],
-    x: Phase<DOF>,
-    /// `Q̈` at the step start.
-    qdd: [f64; DOF],
-    x_new: Phase<DOF>,
-    h: f64,
-    /// The Newton contraction estimate `θ / (1 − θ)` carried between stages.
-    eta: f64,
 }
 
-impl<const DOF: usize> Sdirk4<DOF> {
+impl<const DOF: usize> StepMatrix<DOF> {
     fn new() -> Self {
-        Sdirk4 {
+        StepMatrix {
             jacobian: None,
             jacobian_evaluations: 0,
             factor: None,
-            rates: [[[0.0; DOF]; 2]; 5],
-            x: [[0.0; DOF]; 2],
-            qdd: [0.0; DOF],
-            x_new: [[0.0; DOF]; 2],
-            h: 0.0,
-            eta: 1.0,
         }
+    }
+
+    /// The Jacobian at `x` if there is none, and the factor for `hγ` if it was formed for
+    /// another; `Err` with the retry of the step when either cannot be formed.
+    fn prepare<B: Dynamics<DOF>>(
+        &mut self,
+        rhs: &mut Rhs<'_, DOF, B>,
+        x: &Phase<DOF>,
+        t: f64,
+        hg: f64,
+    ) -> Result<(), Attempt> {
+        if self.jacobian.is_none() {
+            if let Err(error) = self.evaluate_jacobian(rhs, x, t) {
+                return Err(Attempt::Failed(FAILED_STAGE_FACTOR, Some(error)));
+            }
+        }
+        if self.factor.as_ref().map(|(factor_hg, _)| *factor_hg) != Some(hg) {
+            let (by_q, by_qd, _) = self.jacobian.as_ref().expect("evaluated above");
+            let schur: [[f64; DOF]; DOF] = std::array::from_fn(|i| {
+                std::array::from_fn(|j| {
+                    f64::from(u8::from(i == j)) - hg * by_qd[i][j] - hg * hg * by_q[i][j]
+                })
+            });
+            match Lu::new(schur) {
+                Some(lu) => self.factor = Some((hg, lu)),
+                None => return Err(Attempt::Failed(0.5, None)),
+            }
+        }
+        Ok(())
     }
 
     /// `(∂Q̈/∂Q, ∂Q̈/∂Q̇)` at `x`: the backend's closed form (`−M⁻¹(∂(M w + h + G)/∂Q + K)`,
@@ -490,6 +504,34 @@ impl<const DOF: usize> Sdirk4<DOF> {
     }
 }
 
+/// SDIRK4 with simplified Newton on [`StepMatrix`]; the estimate is filtered by `W⁻¹`
+/// (Hairer & Wanner II, IV.8), so that stiff components do not inflate it.
+struct Sdirk4<const DOF: usize> {
+    matrix: StepMatrix<DOF>,
+    rates: [Phase<DOF>; 5],
+    x: Phase<DOF>,
+    /// `Q̈` at the step start.
+    qdd: [f64; DOF],
+    x_new: Phase<DOF>,
+    h: f64,
+    /// The Newton contraction estimate `θ / (1 − θ)` carried between stages.
+    eta: f64,
+}
+
+impl<const DOF: usize> Sdirk4<DOF> {
+    fn new() -> Self {
+        Sdirk4 {
+            matrix: StepMatrix::new(),
+            rates: [[[0.0; DOF]; 2]; 5],
+            x: [[0.0; DOF]; 2],
+            qdd: [0.0; DOF],
+            x_new: [[0.0; DOF]; 2],
+            h: 0.0,
+            eta: 1.0,
+        }
+    }
+}
+
 impl<const DOF: usize> Stepper<DOF> for Sdirk4<DOF> {
     const EXPONENT: f64 = 1.0 / 4.0;
     const ESTIMATE_ORDER: i32 = 3;
@@ -503,23 +545,9 @@ impl<const DOF: usize> Stepper<DOF> for Sdirk4<DOF> {
         h: f64,
         tol: &Tolerances,
     ) -> Attempt {
-        if self.jacobian.is_none() {
-            if let Err(error) = self.evaluate_jacobian(rhs, x, t) {
-                return Attempt::Failed(FAILED_STAGE_FACTOR, Some(error));
-            }
-        }
         let hg = h * SDIRK4_GAMMA;
-        if self.factor.as_ref().map(|(factor_hg, _)| *factor_hg) != Some(hg) {
-            let (by_q, by_qd, _) = self.jacobian.as_ref().expect("evaluated above");
-            let schur: [[f64; DOF]; DOF] = std::array::from_fn(|i| {
-                std::array::from_fn(|j| {
-                    f64::from(u8::from(i == j)) - hg * by_qd[i][j] - hg * hg * by_q[i][j]
-                })
-            });
-            match Lu::new(schur) {
-                Some(lu) => self.factor = Some((hg, lu)),
-                None => return Attempt::Failed(0.5, None),
-            }
+        if let Err(retry) = self.matrix.prepare(rhs, x, t, hg) {
+            return retry;
         }
         let newton_scale = scale(x, x, tol);
         let kappa = newton_kappa(tol);
@@ -538,7 +566,7 @@ impl<const DOF: usize> Stepper<DOF> for Sdirk4<DOF> {
                 let residual: Phase<DOF> = std::array::from_fn(|p| {
                     std::array::from_fn(|k| stage[p][k] - known[p][k] - hg * rate[p][k])
                 });
-                let delta = self.solve(&residual, hg);
+                let delta = self.matrix.solve(&residual, hg);
                 for p in 0..2 {
                     for k in 0..DOF {
                         stage[p][k] += delta[p][k];
@@ -570,10 +598,9 @@ impl<const DOF: usize> Stepper<DOF> for Sdirk4<DOF> {
                 self.x_new = stage;
             }
         }
-        (self.x, self.h) = (*x, h);
-        self.qdd = self.jacobian.as_ref().expect("evaluated above").2;
+        (self.x, self.h, self.qdd) = (*x, h, f0[1]);
         let error = weighted_sum(h, &self.rates, &SDIRK4_E);
-        let filtered = self.solve(&error.map(|part| part.map(|e| -e)), hg);
+        let filtered = self.matrix.solve(&error.map(|part| part.map(|e| -e)), hg);
         Attempt::Error(rms(&filtered, &scale(x, &self.x_new, tol)))
     }
 
@@ -586,7 +613,7 @@ impl<const DOF: usize> Stepper<DOF> for Sdirk4<DOF> {
         _: &mut Rhs<'_, DOF, B>,
         _: f64,
     ) -> Result<Phase<DOF>, DynamicsError> {
-        self.jacobian = None;
+        self.matrix.jacobian = None;
         Ok(self.rates[4])
     }
 
@@ -604,11 +631,121 @@ impl<const DOF: usize> Stepper<DOF> for Sdirk4<DOF> {
     }
 
     fn new_segment(&mut self) {
-        self.jacobian = None;
+        self.matrix.jacobian = None;
     }
 
     fn jacobian_evaluations(&self) -> u64 {
-        self.jacobian_evaluations
+        self.matrix.jacobian_evaluations
+    }
+}
+
+/// RODAS4 on [`StepMatrix`]: each stage one solve with `W`, no iteration; the error estimate
+/// `k_6` (the method is stiffly accurate) is already filtered by `W⁻¹`. The Jacobian must be
+/// the exact one for the order (a Rosenbrock method, not a W-method): the closed form, or
+/// differences for a backend without one. Dense output: the quintic Hermite interpolant, as
+/// SDIRK4's.
+struct Rodas4<const DOF: usize> {
+    matrix: StepMatrix<DOF>,
+    /// The stages `k_i`, each the solution of `(I/(hγ) − J) k_i = f(…) + Σ (c_ij/h) k_j`.
+    stages: [Phase<DOF>; 6],
+    x: Phase<DOF>,
+    /// `Q̈` at the step start.
+    qdd: [f64; DOF],
+    x_new: Phase<DOF>,
+    /// `f(x_new)`, once the step is kept.
+    rate_new: Phase<DOF>,
+    h: f64,
+}
+
+impl<const DOF: usize> Rodas4<DOF> {
+    fn new() -> Self {
+        Rodas4 {
+            matrix: StepMatrix::new(),
+            stages: [[[0.0; DOF]; 2]; 6],
+            x: [[0.0; DOF]; 2],
+            qdd: [0.0; DOF],
+            x_new: [[0.0; DOF]; 2],
+            rate_new: [[0.0; DOF]; 2],
+            h: 0.0,
+        }
+    }
+}
+
+impl<const DOF: usize> Stepper<DOF> for Rodas4<DOF> {
+    const EXPONENT: f64 = 1.0 / 4.0;
+    const ESTIMATE_ORDER: i32 = 3;
+
+    fn attempt<B: Dynamics<DOF>>(
+        &mut self,
+        rhs: &mut Rhs<'_, DOF, B>,
+        t: f64,
+        x: &Phase<DOF>,
+        f0: &Phase<DOF>,
+        h: f64,
+        tol: &Tolerances,
+    ) -> Attempt {
+        let hg = h * RODAS4_GAMMA;
+        if let Err(retry) = self.matrix.prepare(rhs, x, t, hg) {
+            return retry;
+        }
+        for i in 0..6 {
+            // W k_i = hγ (f(x + Σ_{j<i} a_ij k_j) + Σ_{j<i} (c_ij/h) k_j), W = I − hγ J.
+            let rate = if i == 0 {
+                *f0
+            } else {
+                let stage = combine(x, 1.0, &self.stages[..i], &RODAS4_A[i][..i]);
+                match rhs.rate(&stage, t + h) {
+                    Ok(rate) => rate,
+                    Err(error) => return Attempt::Failed(FAILED_STAGE_FACTOR, Some(error)),
+                }
+            };
+            let right = combine(&rate, 1.0 / h, &self.stages[..i], &RODAS4_C[i][..i]);
+            // `solve` gives `−W⁻¹ r`: with `r = −hγ · right`, `W⁻¹ (hγ · right)`.
+            self.stages[i] = self
+                .matrix
+                .solve(&right.map(|part| part.map(|v| -hg * v)), hg);
+        }
+        // Stiffly accurate: `x_new = x + Σ_{j<6} a_6j k_j + k_6`, the embedded one without `k_6`.
+        let mut weights = [1.0; 6];
+        weights[..5].copy_from_slice(&RODAS4_A[5]);
+        self.x_new = combine(x, 1.0, &self.stages, &weights);
+        (self.x, self.h, self.qdd) = (*x, h, f0[1]);
+        Attempt::Error(rms(&self.stages[5], &scale(x, &self.x_new, tol)))
+    }
+
+    fn new_state(&self) -> &Phase<DOF> {
+        &self.x_new
+    }
+
+    fn accept<B: Dynamics<DOF>>(
+        &mut self,
+        rhs: &mut Rhs<'_, DOF, B>,
+        t_new: f64,
+    ) -> Result<Phase<DOF>, DynamicsError> {
+        self.matrix.jacobian = None;
+        self.rate_new = rhs.rate(&self.x_new, t_new)?;
+        Ok(self.rate_new)
+    }
+
+    fn interpolate<B: Dynamics<DOF>>(
+        &mut self,
+        _: &mut Rhs<'_, DOF, B>,
+        theta: f64,
+    ) -> Result<Phase<DOF>, DynamicsError> {
+        Ok(quintic_hermite(
+            (&self.x, &self.qdd),
+            (&self.x_new, &self.rate_new[1]),
+            self.h,
+            theta,
+        ))
+    }
+
+    fn new_segment(&mut self) {
+        self.matrix.jacobian = None;
+    }
+
+    fn jacobian_evaluations(&self) -> u64 {
+        self.matrix.jacobian_evaluations
     }
 }
 
@@ -767,6 +904,7 @@ where
         Integrator::Dopri5 => run.integrate(Dopri5::new(), feedback, [q0, qd0]),
         Integrator::Dop853 => run.integrate(Dop853::new(), feedback, [q0, qd0]),
         Integrator::Sdirk4 => run.integrate(Sdirk4::new(), feedback, [q0, qd0]),
+        Integrator::Rodas4 => run.integrate(Rodas4::new(), feedback, [q0, qd0]),
         Integrator::Rk4 => unreachable!("RK4 runs in `simulate_with_feedback`"),
     }
 }
@@ -1054,9 +1192,11 @@ mod tests {
         let dopri5 = observed_order(Dopri5::new, 40);
         let dop853 = observed_order(Dop853::new, 20);
         let sdirk4 = observed_order(Sdirk4::new, 40);
+        let rodas4 = observed_order(Rodas4::new, 40);
         assert!((dopri5 - 5.0).abs() < 0.3, "Dormand–Prince 5(4): {dopri5}");
         assert!((dop853 - 8.0).abs() < 0.5, "DOP853: {dop853}");
         assert!((sdirk4 - 4.0).abs() < 0.3, "SDIRK4: {sdirk4}");
+        assert!((rodas4 - 4.0).abs() < 0.3, "RODAS4: {rodas4}");
     }
 
     /// The dense output over one step against the exact motion: its error falls with the
@@ -1093,12 +1233,16 @@ mod tests {
         let sdirk4 = order(&|| midpoint_error(Sdirk4::new(), 0.1), &|| {
             midpoint_error(Sdirk4::new(), 0.05)
         });
+        let rodas4 = order(&|| midpoint_error(Rodas4::new(), 0.1), &|| {
+            midpoint_error(Rodas4::new(), 0.05)
+        });
         assert!(
             dopri5 > 4.5,
             "Dormand–Prince dense output: local order {dopri5}"
         );
         assert!(dop853 > 7.5, "DOP853 dense output: local order {dop853}");
         assert!(sdirk4 > 4.5, "SDIRK4 dense output: local order {sdirk4}");
+        assert!(rodas4 > 4.5, "RODAS4 dense output: local order {rodas4}");
     }
 
     #[test]

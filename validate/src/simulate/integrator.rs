@@ -5,9 +5,11 @@
 //! component `x_i` below `atol + rtol |x_i|` (the RMS norm over `(Q, Q̇)`, as MATLAB's
 //! `ode45` and SciPy's `solve_ivp` define it), and give the record's samples by their dense
 //! output: [`Integrator::Dopri5`] (Dormand–Prince 5(4)), [`Integrator::Dop853`] (Dormand–Prince
-//! 8(5,3), Hairer's DOP853) and [`Integrator::Sdirk4`] (the L-stable singly diagonally implicit
+//! 8(5,3), Hairer's DOP853), [`Integrator::Sdirk4`] (the L-stable singly diagonally implicit
 //! Runge–Kutta method of order 4 with an embedded order 3 of Hairer & Wanner, Solving ODEs II,
-//! IV.6, eq. 6.16), whose Newton iteration uses the closed-form Jacobian of `Q̈`.
+//! IV.6, eq. 6.16), whose Newton iteration uses the closed-form Jacobian of `Q̈`, and
+//! [`Integrator::Rodas4`] (Hairer's L-stable Rosenbrock method of order 4, Solving ODEs II,
+//! IV.7), linearly implicit in the same Jacobian.
 
 use super::SimulationError;
 

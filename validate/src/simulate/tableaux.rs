@@ -9,9 +9,13 @@
 //!   and 3, and three extra stages for the seventh-order dense output.
 //! - SDIRK4 (E. Hairer, G. Wanner, Solving ODEs II, IV.6, eq. 6.16): 5 stages, `γ = 1/4`,
 //!   L-stable and stiffly accurate (the last row of `A` is `b`), embedded order 3.
+//! - RODAS4 (E. Hairer, G. Wanner, Solving ODEs II, IV.7, and Hairer's `rodas.f`): the
+//!   Rosenbrock method of 6 stages, `γ = 1/4`, L-stable and stiffly accurate, embedded
+//!   order 3, in Hairer's transformed form.
 //!
-//! The tests check the order conditions of each tableau exactly where they are rational and
-//! to round-off where the authors give decimals.
+//! The tests check the order conditions of each Runge–Kutta tableau exactly where they are
+//! rational and to round-off where the authors give decimals; RODAS4's order is checked by
+//! its observed convergence (`simulate::adaptive`'s tests).
 #![allow(
     clippy::excessive_precision,
     reason = "the authors' published digits, kept as published"
@@ -524,6 +528,77 @@ pub const SDIRK4_E: [f64; 5] = [
     125.0 / 16.0 - 225.0 / 32.0,
     0.0,
     0.25,
+];
+
+/// `γ` of RODAS4 (Hairer & Wanner, Solving ODEs II, IV.7, Table 7.2; Hairer's `rodas.f`): the
+/// stage equations `(I/(hγ) − J) k_i = f(x + Σ_{j<i} a_ij k_j) + Σ_{j<i} (c_ij / h) k_j`.
+pub const RODAS4_GAMMA: f64 = 0.25;
+/// `a_ij` of RODAS4 (`j < i`). Stiffly accurate: row 6 (with `m_6 = 1`) is the solution's
+/// weights `m`, row 5 the embedded solution's, so the error estimate is `k_6`.
+pub const RODAS4_A: [[f64; 5]; 6] = [
+    [0.0; 5],
+    [1.544, 0.0, 0.0, 0.0, 0.0],
+    [
+        0.946_678_528_081_582_6,
+        0.255_701_169_898_328_4,
+        0.0,
+        0.0,
+        0.0,
+    ],
+    [
+        3.314_825_187_068_521,
+        2.896_124_015_972_201,
+        0.998_641_913_997_781_7,
+        0.0,
+        0.0,
+    ],
+    [
+        1.221_224_509_226_641,
+        6.019_134_481_288_629,
+        12.537_083_329_320_87,
+        -0.687_886_036_105_895,
+        0.0,
+    ],
+    [
+        1.221_224_509_226_641,
+        6.019_134_481_288_629,
+        12.537_083_329_320_87,
+        -0.687_886_036_105_895,
+        1.0,
+    ],
+];
+/// `c_ij` of RODAS4 (`j < i`), the coefficients of the earlier stages on the right.
+pub const RODAS4_C: [[f64; 5]; 6] = [
+    [0.0; 5],
+    [-5.6688, 0.0, 0.0, 0.0, 0.0],
+    [
+        -2.430_093_356_833_875,
+        -0.206_359_915_709_191_5,
+        0.0,
+        0.0,
+        0.0,
+    ],
+    [
+        -0.107_352_905_815_137_5,
+        -9.594_562_251_023_355,
+        -20.470_286_148_096_16,
+        0.0,
+        0.0,
+    ],
+    [
+        7.496_443_313_967_647,
+        -10.246_804_314_643_52,
+        -33.999_903_528_199_05,
+        11.708_908_932_061_6,
+        0.0,
+    ],
+    [
+        8.083_246_795_921_522,
+        -7.981_132_988_064_893,
+        -31.521_594_328_743_71,
+        16.319_305_431_231_36,
+        -6.058_818_238_834_054,
+    ],
 ];
 
 #[cfg(test)]
