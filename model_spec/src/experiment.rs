@@ -188,7 +188,7 @@ impl Experiment {
                 Some(name) => Integrator::parse(name).ok_or_else(|| {
                     SpecError::invalid(
                         "integrator",
-                        "unknown integrator; must be \"rk4\", \"dopri5\", \"dop853\" or \"sdirk4\"",
+                        "unknown integrator; must be \"rk4\", \"dopri5\", \"dop853\", \"sdirk4\" or \"rodas4\"",
                         format!("{name:?}"),
                     )
                 })?,
