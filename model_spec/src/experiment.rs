@@ -186,9 +186,17 @@ impl Experiment {
             integrator: match file.integrator.as_deref() {
                 None => Integrator::Rk4,
                 Some(name) => Integrator::parse(name).ok_or_else(|| {
+                    let names: Vec<String> = Integrator::ALL
+                        .iter()
+                        .map(|i| format!("{:?}", i.name()))
+                        .collect();
+                    let (last, others) = names.split_last().expect("at least one integrator");
                     SpecError::invalid(
                         "integrator",
-                        "unknown integrator; must be \"rk4\", \"dopri5\", \"dop853\", \"sdirk4\" or \"rodas4\"",
+                        format!(
+                            "unknown integrator; must be {} or {last}",
+                            others.join(", ")
+                        ),
                         format!("{name:?}"),
                     )
                 })?,
@@ -285,6 +293,18 @@ mod tests {
         assert_eq!(
             experiment.payloads_kg,
             vec![0.0, 0.02, 0.04, 0.06, 0.08, 0.1]
+        );
+    }
+
+    #[test]
+    fn an_unknown_integrator_is_refused_naming_the_known_ones() {
+        let text = format!("integrator = \"euler\"\n{PAPER_EXPERIMENT_TOML}");
+        let message = Experiment::from_toml_str(&text).unwrap_err().to_string();
+        assert!(
+            message.contains(
+                "unknown integrator; must be \"rk4\", \"dopri5\", \"dop853\", \"sdirk4\" or \"rodas4\""
+            ),
+            "{message}"
         );
     }
 
