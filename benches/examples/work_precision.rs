@@ -47,11 +47,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .unwrap_or_else(|| PathBuf::from("target/work_precision"));
     let (models, methods): (Vec<String>, Vec<String>) = args.partition(|arg| arg.contains(':'));
     for method in &methods {
-        if !["rk4", "dopri5", "dop853", "sdirk4", "rodas4"].contains(&method.as_str()) {
-            return Err(format!(
-                "unknown method `{method}`: rk4, dopri5, dop853, sdirk4 or rodas4"
-            )
-            .into());
+        if Integrator::parse(method).is_none() {
+            let known: Vec<&str> = Integrator::ALL.iter().map(|i| i.name()).collect();
+            return Err(format!("unknown method `{method}`: {}", known.join(", ")).into());
         }
     }
     std::fs::create_dir_all(&out_dir)?;
@@ -176,6 +174,7 @@ fn study<const DOF: usize, B: Dynamics<DOF>>(
         Integrator::Dop853,
         Integrator::Sdirk4,
         Integrator::Rodas4,
+        Integrator::Rodas5p,
     ] {
         for j in 0..=12 {
             let tol = 10f64.powf(-3.0 - 0.5 * f64::from(j));

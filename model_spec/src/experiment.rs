@@ -302,7 +302,7 @@ mod tests {
         let message = Experiment::from_toml_str(&text).unwrap_err().to_string();
         assert!(
             message.contains(
-                "unknown integrator; must be \"rk4\", \"dopri5\", \"dop853\", \"sdirk4\" or \"rodas4\""
+                "unknown integrator; must be \"rk4\", \"dopri5\", \"dop853\", \"sdirk4\", \"rodas4\" or \"rodas5p\""
             ),
             "{message}"
         );

@@ -26,16 +26,21 @@ pub enum Integrator {
     /// `γ = 1/4`) with an embedded order 3, linearly implicit in the arm's Jacobian (no
     /// Newton iteration), and a quintic Hermite dense output.
     Rodas4,
+    /// Steinebach's Rodas5P: the L-stable, stiffly accurate Rosenbrock method of order 5
+    /// (8 stages) with an embedded order 4, linearly implicit in the arm's Jacobian, and a
+    /// quintic Hermite dense output.
+    Rodas5p,
 }
 
 impl Integrator {
     /// Every integrator, in the order the command lists them.
-    pub const ALL: [Integrator; 5] = [
+    pub const ALL: [Integrator; 6] = [
         Integrator::Rk4,
         Integrator::Dopri5,
         Integrator::Dop853,
         Integrator::Sdirk4,
         Integrator::Rodas4,
+        Integrator::Rodas5p,
     ];
 
     /// The name the command, the experiment file and Python use.
@@ -46,6 +51,7 @@ impl Integrator {
             Integrator::Dop853 => "dop853",
             Integrator::Sdirk4 => "sdirk4",
             Integrator::Rodas4 => "rodas4",
+            Integrator::Rodas5p => "rodas5p",
         }
     }
 

@@ -463,8 +463,9 @@ impl Model {
     /// ``(N, dof)``, ``tau`` ``(N, 2)`` (the held torques), ``a`` ``(N, 2)`` (the end-point
     /// transverse accelerations ``a1``, ``a2``, m/s²), ``energy`` ``(N,)`` (``T + U``, J).
     ///
-    /// ``integrator`` (``"rk4"``, ``"dopri5"``, ``"dop853"``, ``"sdirk4"`` or ``"rodas4"``) with ``rtol``,
-    /// ``atol`` integrates to a tolerance instead, as ``flexarm simulate --integrator``: the
+    /// ``integrator`` (``"rk4"``, ``"dopri5"``, ``"dop853"``, ``"sdirk4"``, ``"rodas4"`` or
+    /// ``"rodas5p"``) with ``rtol``, ``atol`` integrates to a tolerance instead, as
+    /// ``flexarm simulate --integrator``: the
     /// samples stay at ``k step``, and the dict also holds ``stats``, a dict of
     /// ``accepted_steps``, ``rejected_steps``, ``acceleration_evaluations`` and
     /// ``jacobian_evaluations``.

@@ -304,7 +304,7 @@ fn bad_integrators_and_tolerances_are_refused_naming_the_option() {
         &flexarm(&["simulate", "--integrator", "euler"]),
         &[
             "unknown integrator \"euler\"",
-            "rk4, dopri5, dop853, sdirk4, rodas4",
+            "rk4, dopri5, dop853, sdirk4, rodas4, rodas5p",
         ],
     );
     for (option, value) in [

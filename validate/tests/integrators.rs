@@ -10,12 +10,21 @@ use validate::simulate::{
     simulate, simulate_with_feedback, Integrator, SimulationError, SimulationOptions, Tolerances,
 };
 
-const ADAPTIVE: [Integrator; 4] = [
+const ADAPTIVE: [Integrator; 5] = [
     Integrator::Dopri5,
     Integrator::Dop853,
     Integrator::Sdirk4,
     Integrator::Rodas4,
+    Integrator::Rodas5p,
 ];
+
+/// The methods that solve with the Jacobian of `Q̈`.
+fn is_implicit(integrator: Integrator) -> bool {
+    matches!(
+        integrator,
+        Integrator::Sdirk4 | Integrator::Rodas4 | Integrator::Rodas5p
+    )
+}
 
 /// A free hub (`J = 1`, gear ratio 2) and a damped spring-mass mode (`m = 1`, `k = 400`,
 /// `c = 0.8`: ω = 20 rad/s, ζ = 0.02).
@@ -117,7 +126,7 @@ fn torque_switches_end_steps_so_a_run_equals_rk4_with_steps_that_end_there() {
     )
     .expect("RK4 run");
     for integrator in ADAPTIVE {
-        let tol = if matches!(integrator, Integrator::Sdirk4 | Integrator::Rodas4) {
+        let tol = if is_implicit(integrator) {
             1e-11
         } else {
             1e-12
@@ -262,10 +271,7 @@ fn runs_report_their_steps_and_evaluations() {
                 >= per_step * (stats.accepted_steps + stats.rejected_steps),
             "{integrator}: {stats:?}"
         );
-        assert_eq!(
-            stats.jacobian_evaluations > 0,
-            matches!(integrator, Integrator::Sdirk4 | Integrator::Rodas4)
-        );
+        assert_eq!(stats.jacobian_evaluations > 0, is_implicit(integrator));
     }
 }
 
@@ -274,8 +280,8 @@ fn the_implicit_methods_keep_the_global_error_near_the_tolerance_on_the_stiff_ar
     // `physical` with 3 modes per link, whose linearisation has a real eigenvalue near
     // −3 900 1/s: the paper's bang-bang torque over 2 s (both switches), against DOP853 at
     // 1e-12. SDIRK4's Newton threshold shrinks with the tolerance, so its iteration error
-    // stays below the truncation error; RODAS4 has no iteration, but its order needs the
-    // exact Jacobian (the closed form). Either way θ's error follows the tolerance.
+    // stays below the truncation error; the Rosenbrock methods have no iteration, but their
+    // order needs the exact Jacobian (the closed form). Either way θ's error follows the tolerance.
     use model_spec::{Experiment, ModalModel, Spec, TipLoadPreset};
     let spec = Spec::paper()
         .with_modes_per_link(3)
@@ -301,7 +307,7 @@ fn the_implicit_methods_keep_the_global_error_near_the_tolerance_on_the_stiff_ar
             .expect("run")
         };
         let reference = run(Integrator::Dop853, 1e-12);
-        [Integrator::Sdirk4, Integrator::Rodas4].map(|integrator| {
+        [Integrator::Sdirk4, Integrator::Rodas4, Integrator::Rodas5p].map(|integrator| {
             [1e-5, 1e-7].map(|tol| {
                 let implicit = run(integrator, tol);
                 let largest = (0..reference.len())

@@ -125,6 +125,7 @@ fn adaptive_loops_allocate_nothing_per_step() {
         Integrator::Dop853,
         Integrator::Sdirk4,
         Integrator::Rodas4,
+        Integrator::Rodas5p,
     ] {
         let count = |duration: f64| {
             let options = SimulationOptions::new(1e-3, duration).with_integrator(

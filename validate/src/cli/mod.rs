@@ -355,8 +355,8 @@ fn parse_fields(option: &'static str, fields: &[&str]) -> Result<Vec<f64>, State
 #[derive(Debug, Args)]
 pub struct IntegratorArgs {
     /// Time integrator [default: the experiment's, else rk4]: rk4 (fixed step, --step),
-    /// dopri5, dop853 (explicit, adaptive), sdirk4 or rodas4 (implicit, adaptive, for stiff
-    /// bases).
+    /// dopri5, dop853 (explicit, adaptive), sdirk4, rodas4 or rodas5p (implicit, adaptive,
+    /// for stiff bases).
     /// The adaptive ones keep --step as the sampling step of the record.
     #[arg(long, value_name = "NAME", value_parser = parse_integrator)]
     pub integrator: Option<model_spec::Integrator>,
@@ -401,7 +401,7 @@ impl IntegratorArgs {
     }
 }
 
-/// An integrator's name (`rk4`, `dopri5`, `dop853`, `sdirk4`, `rodas4`).
+/// An integrator's name (`rk4`, `dopri5`, `dop853`, `sdirk4`, `rodas4`, `rodas5p`).
 fn parse_integrator(name: &str) -> Result<model_spec::Integrator, String> {
     model_spec::Integrator::parse(name).ok_or_else(|| {
         let names: Vec<&str> = model_spec::Integrator::ALL

@@ -22,14 +22,14 @@
 
 use super::integrator::{Integrator, IntegratorStats, Tolerances};
 use super::tableaux::{
-    DOP853_A, DOP853_BHH, DOP853_D, DOP853_E5, DOPRI5_A, DOPRI5_E, DOPRI5_P, RODAS4_A, RODAS4_C,
-    RODAS4_GAMMA, SDIRK4_A, SDIRK4_E, SDIRK4_GAMMA,
+    RosenbrockTableau, DOP853_A, DOP853_BHH, DOP853_D, DOP853_E5, DOPRI5_A, DOPRI5_E, DOPRI5_P,
+    RODAS4, RODAS5P, SDIRK4_A, SDIRK4_E, SDIRK4_GAMMA,
 };
 use super::{
     check_state, dynamics_failure, transverse_components, Outputs, SimulationError,
     SimulationOptions, Trajectory,
 };
-use crate::dynamics::{forward_dynamics, forward_dynamics_into, DynamicsError};
+use crate::dynamics::{forward_dynamics_into, DynamicsError, LdlFactor};
 use crate::model::{Arm, Dynamics};
 
 /// `(Q, Q̇)`, or its rate `(Q̇, Q̈)`.
@@ -132,10 +132,12 @@ enum Attempt {
 /// One adaptive method: a step from `(x, f(x))`, then, if kept, the rate at the new state and
 /// the dense output over the step.
 trait Stepper<const DOF: usize> {
-    /// Order of the error estimate plus one: the step ratio is `err^(−1/ESTIMATE_ORDER)`.
-    const EXPONENT: f64;
-    /// The order of the estimate, for the initial step.
-    const ESTIMATE_ORDER: i32;
+    /// The order `p̂` of the error estimate (the initial step's too).
+    fn estimate_order(&self) -> i32;
+    /// The exponent of the step ratio `err^(−1/(p̂+1))`.
+    fn exponent(&self) -> f64 {
+        1.0 / f64::from(self.estimate_order() + 1)
+    }
     /// Try a step of `h` from `x` at `t` with `f0 = f(x)`.
     fn attempt<B: Dynamics<DOF>>(
         &mut self,
@@ -177,8 +179,9 @@ struct Dopri5<const DOF: usize> {
 }
 
 impl<const DOF: usize> Stepper<DOF> for Dopri5<DOF> {
-    const EXPONENT: f64 = 1.0 / 5.0;
-    const ESTIMATE_ORDER: i32 = 4;
+    fn estimate_order(&self) -> i32 {
+        4
+    }
 
     fn attempt<B: Dynamics<DOF>>(
         &mut self,
@@ -291,8 +294,9 @@ impl<const DOF: usize> Dop853<DOF> {
 }
 
 impl<const DOF: usize> Stepper<DOF> for Dop853<DOF> {
-    const EXPONENT: f64 = 1.0 / 8.0;
-    const ESTIMATE_ORDER: i32 = 7;
+    fn estimate_order(&self) -> i32 {
+        7
+    }
 
     fn attempt<B: Dynamics<DOF>>(
         &mut self,
@@ -409,12 +413,12 @@ impl<const DOF: usize> StepMatrix<DOF> {
     fn prepare<B: Dynamics<DOF>>(
         &mut self,
         rhs: &mut Rhs<'_, DOF, B>,
-        x: &Phase<DOF>,
+        (x, f0): (&Phase<DOF>, &Phase<DOF>),
         t: f64,
         hg: f64,
     ) -> Result<(), Attempt> {
         if self.jacobian.is_none() {
-            if let Err(error) = self.evaluate_jacobian(rhs, x, t) {
+            if let Err(error) = self.evaluate_jacobian(rhs, (x, &f0[1]), t) {
                 return Err(Attempt::Failed(FAILED_STAGE_FACTOR, Some(error)));
             }
         }
@@ -433,19 +437,18 @@ impl<const DOF: usize> StepMatrix<DOF> {
         Ok(())
     }
 
-    /// `(∂Q̈/∂Q, ∂Q̈/∂Q̇)` at `x`: the backend's closed form (`−M⁻¹(∂(M w + h + G)/∂Q + K)`,
-    /// `−M⁻¹(∂h/∂Q̇ + D)` at `w = Q̈`, as `linear::state_space` forms them), or forward
-    /// differences of `Q̈` for a backend without one.
+    /// `(∂Q̈/∂Q, ∂Q̈/∂Q̇)` at `x`, where `Q̈(x) = qdd` is the step's first rate: the
+    /// backend's closed form (`−M⁻¹(∂(M w + h + G)/∂Q + K)`, `−M⁻¹(∂h/∂Q̇ + D)` at `w = Q̈`, as
+    /// `linear::state_space` forms them, with `M(Q)` factored again but no new `Q̈`), or
+    /// forward differences of `Q̈` for a backend without one.
     fn evaluate_jacobian<B: Dynamics<DOF>>(
         &mut self,
         rhs: &mut Rhs<'_, DOF, B>,
-        x: &Phase<DOF>,
+        (x, qdd): (&Phase<DOF>, &[f64; DOF]),
         t: f64,
     ) -> Result<(), DynamicsError> {
         self.jacobian_evaluations += 1;
-        rhs.evaluations += 1;
-        let solved = forward_dynamics(rhs.arm, (&x[0], &x[1]), &rhs.force, t)?;
-        let qdd = solved.qdd;
+        let qdd = *qdd;
         let matrices = &rhs.arm.matrices;
         let (by_q, by_qd) = match rhs
             .arm
@@ -453,17 +456,22 @@ impl<const DOF: usize> StepMatrix<DOF> {
             .closed_form_jacobian_terms(&x[0], &x[1], &qdd)
         {
             Some((mut by_q, mut by_qd)) => {
+                let mass_factor = LdlFactor::new(&rhs.arm.dynamics.mass_matrix(&x[0]))
+                    .map_err(|_| DynamicsError::MassNotPositiveDefinite { time: t })?;
                 for i in 0..DOF {
                     for j in 0..DOF {
                         by_q[i][j] = -(by_q[i][j] + matrices.stiffness()[i][j]);
                         by_qd[i][j] = -(by_qd[i][j] + matrices.damping()[i][j]);
                     }
                 }
-                solved.mass_factor.solve_columns_in_place(&mut by_q);
-                solved.mass_factor.solve_columns_in_place(&mut by_qd);
+                mass_factor.solve_columns_in_place(&mut by_q);
+                mass_factor.solve_columns_in_place(&mut by_qd);
                 (by_q, by_qd)
             }
             None => {
+                // Differences need `Q̈(x)` to round-off: SDIRK4's first rate is its last
+                // stage's, exact only to the Newton tolerance.
+                let qdd = rhs.rate(x, t)?[1];
                 let mut by_q = [[0.0; DOF]; DOF];
                 let mut by_qd = [[0.0; DOF]; DOF];
                 for part in 0..2 {
@@ -533,8 +541,9 @@ impl<const DOF: usize> Sdirk4<DOF> {
 }
 
 impl<const DOF: usize> Stepper<DOF> for Sdirk4<DOF> {
-    const EXPONENT: f64 = 1.0 / 4.0;
-    const ESTIMATE_ORDER: i32 = 3;
+    fn estimate_order(&self) -> i32 {
+        3
+    }
 
     fn attempt<B: Dynamics<DOF>>(
         &mut self,
@@ -546,7 +555,7 @@ impl<const DOF: usize> Stepper<DOF> for Sdirk4<DOF> {
         tol: &Tolerances,
     ) -> Attempt {
         let hg = h * SDIRK4_GAMMA;
-        if let Err(retry) = self.matrix.prepare(rhs, x, t, hg) {
+        if let Err(retry) = self.matrix.prepare(rhs, (x, f0), t, hg) {
             return retry;
         }
         let newton_scale = scale(x, x, tol);
@@ -639,15 +648,18 @@ impl<const DOF: usize> Stepper<DOF> for Sdirk4<DOF> {
     }
 }
 
-/// RODAS4 on [`StepMatrix`]: each stage one solve with `W`, no iteration; the error estimate
-/// `k_6` (the method is stiffly accurate) is already filtered by `W⁻¹`. The Jacobian must be
-/// the exact one for the order (a Rosenbrock method, not a W-method): the closed form, or
-/// differences for a backend without one. Dense output: the quintic Hermite interpolant, as
-/// SDIRK4's.
-struct Rodas4<const DOF: usize> {
+/// A Rosenbrock method in Hairer's transformed form on [`StepMatrix`]: each stage one solve
+/// with `W`, no iteration. The tableaux ([`RODAS4`], [`RODAS5P`]) are stiffly accurate in the
+/// same way: the last two stage arguments are the embedded solution and the one before it,
+/// the solution is the last argument plus the last stage, so the error estimate, the last
+/// stage `k_s`, is already filtered by `W⁻¹`. The Jacobian must be the exact one for the
+/// order (a Rosenbrock method, not a W-method): the closed form, or differences for a backend
+/// without one. Dense output: the quintic Hermite interpolant, as SDIRK4's.
+struct Rosenbrock<const DOF: usize, const S: usize> {
+    tableau: &'static RosenbrockTableau<S>,
     matrix: StepMatrix<DOF>,
     /// The stages `k_i`, each the solution of `(I/(hγ) − J) k_i = f(…) + Σ (c_ij/h) k_j`.
-    stages: [Phase<DOF>; 6],
+    stages: [Phase<DOF>; S],
     x: Phase<DOF>,
     /// `Q̈` at the step start.
     qdd: [f64; DOF],
@@ -657,11 +669,12 @@ struct Rodas4<const DOF: usize> {
     h: f64,
 }
 
-impl<const DOF: usize> Rodas4<DOF> {
-    fn new() -> Self {
-        Rodas4 {
+impl<const DOF: usize, const S: usize> Rosenbrock<DOF, S> {
+    fn new(tableau: &'static RosenbrockTableau<S>) -> Self {
+        Rosenbrock {
+            tableau,
             matrix: StepMatrix::new(),
-            stages: [[[0.0; DOF]; 2]; 6],
+            stages: [[[0.0; DOF]; 2]; S],
             x: [[0.0; DOF]; 2],
             qdd: [0.0; DOF],
             x_new: [[0.0; DOF]; 2],
@@ -671,9 +684,20 @@ impl<const DOF: usize> Rodas4<DOF> {
     }
 }
 
-impl<const DOF: usize> Stepper<DOF> for Rodas4<DOF> {
-    const EXPONENT: f64 = 1.0 / 4.0;
-    const ESTIMATE_ORDER: i32 = 3;
+/// RODAS4, Hairer's Rosenbrock method of order 4(3).
+fn rodas4<const DOF: usize>() -> Rosenbrock<DOF, 6> {
+    Rosenbrock::new(&RODAS4)
+}
+
+/// Rodas5P, Steinebach's Rosenbrock method of order 5(4).
+fn rodas5p<const DOF: usize>() -> Rosenbrock<DOF, 8> {
+    Rosenbrock::new(&RODAS5P)
+}
+
+impl<const DOF: usize, const S: usize> Stepper<DOF> for Rosenbrock<DOF, S> {
+    fn estimate_order(&self) -> i32 {
+        self.tableau.estimate_order
+    }
 
     fn attempt<B: Dynamics<DOF>>(
         &mut self,
@@ -684,33 +708,34 @@ impl<const DOF: usize> Stepper<DOF> for Rodas4<DOF> {
         h: f64,
         tol: &Tolerances,
     ) -> Attempt {
-        let hg = h * RODAS4_GAMMA;
-        if let Err(retry) = self.matrix.prepare(rhs, x, t, hg) {
+        let tableau = self.tableau;
+        let hg = h * tableau.gamma;
+        if let Err(retry) = self.matrix.prepare(rhs, (x, f0), t, hg) {
             return retry;
         }
-        for i in 0..6 {
+        for i in 0..S {
             // W k_i = hγ (f(x + Σ_{j<i} a_ij k_j) + Σ_{j<i} (c_ij/h) k_j), W = I − hγ J.
             let rate = if i == 0 {
                 *f0
             } else {
-                let stage = combine(x, 1.0, &self.stages[..i], &RODAS4_A[i][..i]);
+                let stage = combine(x, 1.0, &self.stages[..i], &tableau.a[i][..i]);
                 match rhs.rate(&stage, t + h) {
                     Ok(rate) => rate,
                     Err(error) => return Attempt::Failed(FAILED_STAGE_FACTOR, Some(error)),
                 }
             };
-            let right = combine(&rate, 1.0 / h, &self.stages[..i], &RODAS4_C[i][..i]);
+            let right = combine(&rate, 1.0 / h, &self.stages[..i], &tableau.c[i][..i]);
             // `solve` gives `−W⁻¹ r`: with `r = −hγ · right`, `W⁻¹ (hγ · right)`.
             self.stages[i] = self
                 .matrix
                 .solve(&right.map(|part| part.map(|v| -hg * v)), hg);
         }
-        // Stiffly accurate: `x_new = x + Σ_{j<6} a_6j k_j + k_6`, the embedded one without `k_6`.
-        let mut weights = [1.0; 6];
-        weights[..5].copy_from_slice(&RODAS4_A[5]);
+        // Stiffly accurate: `x_new = x + Σ_{j<s} a_sj k_j + k_s`, the embedded one without `k_s`.
+        let mut weights = tableau.a[S - 1];
+        weights[S - 1] = 1.0;
         self.x_new = combine(x, 1.0, &self.stages, &weights);
         (self.x, self.h, self.qdd) = (*x, h, f0[1]);
-        Attempt::Error(rms(&self.stages[5], &scale(x, &self.x_new, tol)))
+        Attempt::Error(rms(&self.stages[S - 1], &scale(x, &self.x_new, tol)))
     }
 
     fn new_state(&self) -> &Phase<DOF> {
@@ -904,7 +929,8 @@ where
         Integrator::Dopri5 => run.integrate(Dopri5::new(), feedback, [q0, qd0]),
         Integrator::Dop853 => run.integrate(Dop853::new(), feedback, [q0, qd0]),
         Integrator::Sdirk4 => run.integrate(Sdirk4::new(), feedback, [q0, qd0]),
-        Integrator::Rodas4 => run.integrate(Rodas4::new(), feedback, [q0, qd0]),
+        Integrator::Rodas4 => run.integrate(rodas4(), feedback, [q0, qd0]),
+        Integrator::Rodas5p => run.integrate(rodas5p(), feedback, [q0, qd0]),
         Integrator::Rk4 => unreachable!("RK4 runs in `simulate_with_feedback`"),
     }
 }
@@ -1004,7 +1030,7 @@ impl<const DOF: usize, B: Dynamics<DOF>> Run<'_, DOF, B> {
             // 3. Steps to the segment's end.
             let t_b = sample_time(kb);
             if h == 0.0 {
-                h = initial_step(&mut rhs, (&x, &f0), t_a, S::ESTIMATE_ORDER, tol)
+                h = initial_step(&mut rhs, (&x, &f0), t_a, stepper.estimate_order(), tol)
                     .min(options.duration);
             }
             let mut t = t_a;
@@ -1034,7 +1060,9 @@ impl<const DOF: usize, B: Dynamics<DOF>> Run<'_, DOF, B> {
                     Ok(error) if error <= 1.0 => error,
                     refused => {
                         let factor = match refused {
-                            Ok(error) => (SAFETY * error.powf(-S::EXPONENT)).clamp(MIN_FACTOR, 1.0),
+                            Ok(error) => {
+                                (SAFETY * error.powf(-stepper.exponent())).clamp(MIN_FACTOR, 1.0)
+                            }
                             Err(factor) => factor,
                         };
                         stats.rejected_steps += 1;
@@ -1084,7 +1112,7 @@ impl<const DOF: usize, B: Dynamics<DOF>> Run<'_, DOF, B> {
                 let grow = if error == 0.0 {
                     MAX_FACTOR
                 } else {
-                    (SAFETY * error.powf(-S::EXPONENT)).clamp(MIN_FACTOR, MAX_FACTOR)
+                    (SAFETY * error.powf(-stepper.exponent())).clamp(MIN_FACTOR, MAX_FACTOR)
                 };
                 let proposed = step * if rejected_last { grow.min(1.0) } else { grow };
                 // A step cut to end at the segment leaves the proposal of the full step.
@@ -1192,11 +1220,14 @@ mod tests {
         let dopri5 = observed_order(Dopri5::new, 40);
         let dop853 = observed_order(Dop853::new, 20);
         let sdirk4 = observed_order(Sdirk4::new, 40);
-        let rodas4 = observed_order(Rodas4::new, 40);
+        let rodas4 = observed_order(rodas4, 40);
+        // Rodas5P's fifth-order term is small: below 40 steps the higher ones dominate.
+        let rodas5p = observed_order(rodas5p, 40);
         assert!((dopri5 - 5.0).abs() < 0.3, "Dormand–Prince 5(4): {dopri5}");
         assert!((dop853 - 8.0).abs() < 0.5, "DOP853: {dop853}");
         assert!((sdirk4 - 4.0).abs() < 0.3, "SDIRK4: {sdirk4}");
         assert!((rodas4 - 4.0).abs() < 0.3, "RODAS4: {rodas4}");
+        assert!((rodas5p - 5.0).abs() < 0.3, "Rodas5P: {rodas5p}");
     }
 
     /// The dense output over one step against the exact motion: its error falls with the
@@ -1233,8 +1264,8 @@ mod tests {
         let sdirk4 = order(&|| midpoint_error(Sdirk4::new(), 0.1), &|| {
             midpoint_error(Sdirk4::new(), 0.05)
         });
-        let rodas4 = order(&|| midpoint_error(Rodas4::new(), 0.1), &|| {
-            midpoint_error(Rodas4::new(), 0.05)
+        let rodas4 = order(&|| midpoint_error(rodas4(), 0.1), &|| {
+            midpoint_error(rodas4(), 0.05)
         });
         assert!(
             dopri5 > 4.5,
@@ -1242,7 +1273,11 @@ mod tests {
         );
         assert!(dop853 > 7.5, "DOP853 dense output: local order {dop853}");
         assert!(sdirk4 > 4.5, "SDIRK4 dense output: local order {sdirk4}");
+        let rodas5p = order(&|| midpoint_error(rodas5p(), 0.1), &|| {
+            midpoint_error(rodas5p(), 0.05)
+        });
         assert!(rodas4 > 4.5, "RODAS4 dense output: local order {rodas4}");
+        assert!(rodas5p > 5.5, "Rodas5P dense output: local order {rodas5p}");
     }
 
     #[test]

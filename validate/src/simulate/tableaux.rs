@@ -12,10 +12,12 @@
 //! - RODAS4 (E. Hairer, G. Wanner, Solving ODEs II, IV.7, and Hairer's `rodas.f`): the
 //!   Rosenbrock method of 6 stages, `γ = 1/4`, L-stable and stiffly accurate, embedded
 //!   order 3, in Hairer's transformed form.
+//! - Rodas5P (G. Steinebach, BIT Numer. Math. 63, 2023): the Rosenbrock method of 8 stages,
+//!   order 5 with an embedded order 4, in the same form.
 //!
 //! The tests check the order conditions of each Runge–Kutta tableau exactly where they are
-//! rational and to round-off where the authors give decimals; RODAS4's order is checked by
-//! its observed convergence (`simulate::adaptive`'s tests).
+//! rational and to round-off where the authors give decimals; the Rosenbrock methods' orders
+//! are checked by their observed convergence (`simulate::adaptive`'s tests).
 #![allow(
     clippy::excessive_precision,
     reason = "the authors' published digits, kept as published"
@@ -530,76 +532,240 @@ pub const SDIRK4_E: [f64; 5] = [
     0.25,
 ];
 
-/// `γ` of RODAS4 (Hairer & Wanner, Solving ODEs II, IV.7, Table 7.2; Hairer's `rodas.f`): the
-/// stage equations `(I/(hγ) − J) k_i = f(x + Σ_{j<i} a_ij k_j) + Σ_{j<i} (c_ij / h) k_j`.
-pub const RODAS4_GAMMA: f64 = 0.25;
-/// `a_ij` of RODAS4 (`j < i`). Stiffly accurate: row 6 (with `m_6 = 1`) is the solution's
-/// weights `m`, row 5 the embedded solution's, so the error estimate is `k_6`.
-pub const RODAS4_A: [[f64; 5]; 6] = [
-    [0.0; 5],
-    [1.544, 0.0, 0.0, 0.0, 0.0],
-    [
-        0.946_678_528_081_582_6,
-        0.255_701_169_898_328_4,
-        0.0,
-        0.0,
-        0.0,
+/// A Rosenbrock method in Hairer's transformed form: the stage equations
+/// `(I/(hγ) − J) k_i = f(x + Σ_{j<i} a_ij k_j) + Σ_{j<i} (c_ij / h) k_j` (`j < i`; the
+/// entries on and above the diagonal are zero). Both tableaux here are stiffly accurate in
+/// the same way: the last row of `a` is the row before it plus `a_{s,s−1} = 1` (the embedded
+/// solution), and the solution is `x + Σ_{j<s} a_sj k_j + k_s`, so the error estimate is the
+/// last stage `k_s`.
+#[derive(Debug)]
+pub struct RosenbrockTableau<const S: usize> {
+    /// The diagonal `γ`.
+    pub gamma: f64,
+    /// The coefficients of the stage arguments.
+    pub a: [[f64; S]; S],
+    /// The coefficients of the earlier stages on the right.
+    pub c: [[f64; S]; S],
+    /// The order of the embedded solution (of the error estimate).
+    pub estimate_order: i32,
+}
+
+/// RODAS4 (Hairer & Wanner, Solving ODEs II, IV.7, Table 7.2; Hairer's `rodas.f`): 6 stages,
+/// `γ = 1/4`, order 4 with an embedded order 3.
+pub const RODAS4: RosenbrockTableau<6> = RosenbrockTableau {
+    gamma: 0.25,
+    a: [
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [1.544, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [
+            0.946_678_528_081_582_6,
+            0.255_701_169_898_328_4,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            3.314_825_187_068_521,
+            2.896_124_015_972_201,
+            0.998_641_913_997_781_7,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            1.221_224_509_226_641,
+            6.019_134_481_288_629,
+            12.537_083_329_320_87,
+            -0.687_886_036_105_895,
+            0.0,
+            0.0,
+        ],
+        [
+            1.221_224_509_226_641,
+            6.019_134_481_288_629,
+            12.537_083_329_320_87,
+            -0.687_886_036_105_895,
+            1.0,
+            0.0,
+        ],
     ],
-    [
-        3.314_825_187_068_521,
-        2.896_124_015_972_201,
-        0.998_641_913_997_781_7,
-        0.0,
-        0.0,
+    c: [
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [-5.6688, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [
+            -2.430_093_356_833_875,
+            -0.206_359_915_709_191_5,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            -0.107_352_905_815_137_5,
+            -9.594_562_251_023_355,
+            -20.470_286_148_096_16,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            7.496_443_313_967_647,
+            -10.246_804_314_643_52,
+            -33.999_903_528_199_05,
+            11.708_908_932_061_6,
+            0.0,
+            0.0,
+        ],
+        [
+            8.083_246_795_921_522,
+            -7.981_132_988_064_893,
+            -31.521_594_328_743_71,
+            16.319_305_431_231_36,
+            -6.058_818_238_834_054,
+            0.0,
+        ],
     ],
-    [
-        1.221_224_509_226_641,
-        6.019_134_481_288_629,
-        12.537_083_329_320_87,
-        -0.687_886_036_105_895,
-        0.0,
+    estimate_order: 3,
+};
+
+/// Rodas5P (G. Steinebach, "Construction of Rosenbrock–Wanner method Rodas5P and numerical
+/// benchmarks within the Julia Differential Equations package", BIT Numer. Math. 63, 2023;
+/// the coefficients as OrdinaryDiffEq.jl publishes them): 8 stages, `γ ≈ 0.2119`, order 5
+/// with an embedded order 4, L-stable, fitted to the Prothero–Robinson problem so that stiff
+/// components keep the order.
+pub const RODAS5P: RosenbrockTableau<8> = RosenbrockTableau {
+    gamma: 0.21193756319429014,
+    a: [
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [3.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [
+            2.849394379747939,
+            0.45842242204463923,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            -6.954028509809101,
+            2.489845061869568,
+            -10.358996098473584,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            2.8029986275628964,
+            0.5072464736228206,
+            -0.3988312541770524,
+            -0.04721187230404641,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            -7.502846399306121,
+            2.561846144803919,
+            -11.627539656261098,
+            -0.18268767659942256,
+            0.030198172008377946,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            -7.502846399306121,
+            2.561846144803919,
+            -11.627539656261098,
+            -0.18268767659942256,
+            0.030198172008377946,
+            1.0,
+            0.0,
+            0.0,
+        ],
+        [
+            -7.502846399306121,
+            2.561846144803919,
+            -11.627539656261098,
+            -0.18268767659942256,
+            0.030198172008377946,
+            1.0,
+            1.0,
+            0.0,
+        ],
     ],
-    [
-        1.221_224_509_226_641,
-        6.019_134_481_288_629,
-        12.537_083_329_320_87,
-        -0.687_886_036_105_895,
-        1.0,
+    c: [
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [-14.155112264123755, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [
+            -17.97296035885952,
+            -2.859693295451294,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            147.12150275711716,
+            -1.41221402718213,
+            71.68940251302358,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            165.43517024871676,
+            -0.4592823456491126,
+            42.90938336958603,
+            -5.961986721573306,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            24.854864614690072,
+            -3.0009227002832186,
+            47.4931110020768,
+            5.5814197821558125,
+            -0.6610691825249471,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            30.91273214028599,
+            -3.1208243349937974,
+            77.79954646070892,
+            34.28646028294783,
+            -19.097331116725623,
+            -28.087943162872662,
+            0.0,
+            0.0,
+        ],
+        [
+            37.80277123390563,
+            -3.2571969029072276,
+            112.26918849496327,
+            66.9347231244047,
+            -40.06618937091002,
+            -54.66780262877968,
+            -9.48861652309627,
+            0.0,
+        ],
     ],
-];
-/// `c_ij` of RODAS4 (`j < i`), the coefficients of the earlier stages on the right.
-pub const RODAS4_C: [[f64; 5]; 6] = [
-    [0.0; 5],
-    [-5.6688, 0.0, 0.0, 0.0, 0.0],
-    [
-        -2.430_093_356_833_875,
-        -0.206_359_915_709_191_5,
-        0.0,
-        0.0,
-        0.0,
-    ],
-    [
-        -0.107_352_905_815_137_5,
-        -9.594_562_251_023_355,
-        -20.470_286_148_096_16,
-        0.0,
-        0.0,
-    ],
-    [
-        7.496_443_313_967_647,
-        -10.246_804_314_643_52,
-        -33.999_903_528_199_05,
-        11.708_908_932_061_6,
-        0.0,
-    ],
-    [
-        8.083_246_795_921_522,
-        -7.981_132_988_064_893,
-        -31.521_594_328_743_71,
-        16.319_305_431_231_36,
-        -6.058_818_238_834_054,
-    ],
-];
+    estimate_order: 4,
+};
 
 #[cfg(test)]
 mod tests {
