@@ -9,7 +9,8 @@
 //! Runge–Kutta method of order 4 with an embedded order 3 of Hairer & Wanner, Solving ODEs II,
 //! IV.6, eq. 6.16), whose Newton iteration uses the closed-form Jacobian of `Q̈`, and
 //! [`Integrator::Rodas4`] (Hairer's L-stable Rosenbrock method of order 4, Solving ODEs II,
-//! IV.7), linearly implicit in the same Jacobian.
+//! IV.7) and [`Integrator::Rodas5p`] (Steinebach's Rosenbrock method of order 5), linearly
+//! implicit in the same Jacobian.
 
 use super::SimulationError;
 
