@@ -1,6 +1,6 @@
-//! `flexarm` with arms of one and three links: `exact` and `modes` run for any number of
-//! links and say which joints they describe; the commands that run the two-link closed form
-//! exit with 2 and a message naming the cause, never a panic.
+//! `flexarm` with arms of one and three links: `exact`, `modes` and `modal` run for any
+//! number of links and say which joints they describe; the commands that run the two-link
+//! closed form exit with 2 and a message naming the cause, never a panic.
 
 mod common;
 use common::{flexarm, json, numbers, sorted_keys};
@@ -62,7 +62,6 @@ fn commands_of_the_two_link_closed_form_refuse_other_link_counts_naming_the_caus
     for spec in [ONE_LINK, THREE_LINKS] {
         for command in [
             vec!["simulate", "--duration", "0.01"],
-            vec!["modal"],
             vec!["linearise"],
             vec!["eval", "--q", "0,0,0,0,0,0", "--qdot", "0,0,0,0,0,0"],
         ] {
@@ -72,9 +71,88 @@ fn commands_of_the_two_link_closed_form_refuse_other_link_counts_naming_the_caus
             let message = String::from_utf8_lossy(&output.stderr);
             assert_eq!(output.status.code(), Some(2), "{args:?}: {message}");
             assert!(
-                message.contains("the closed form and the numeric model cover 2 links so far"),
+                message.contains("the closed form and the simulation cover 2 links so far"),
                 "{args:?}: {message}"
             );
         }
+    }
+}
+
+#[test]
+fn modal_runs_for_one_and_three_links_and_agrees_with_the_exact_chain() {
+    for (spec, args) in [
+        (ONE_LINK, vec![]),
+        (THREE_LINKS, vec!["--tip-loads", "hinged", "--modes", "2"]),
+    ] {
+        let mut modal_args = vec!["modal", "--spec", spec, "--json"];
+        modal_args.extend(&args);
+        let modal = json(&modal_args);
+        assert_eq!(
+            sorted_keys(&modal),
+            [
+                "hubs_clamped",
+                "hubs_free",
+                "joint_angles",
+                "max_stable_step_s",
+                "payload_kg"
+            ]
+        );
+        let exact = json(&["exact", "--spec", spec, "--json", "--count", "3"]);
+        let assumed = numbers(&modal["hubs_free"]["undamped_hz"]);
+        let exact_free = numbers(&exact["hubs_free_hz"]);
+        // Rayleigh–Ritz: above the exact frequency; the lowest within 0.01 %.
+        assert!(
+            assumed[0] >= exact_free[0] * (1.0 - 1e-12),
+            "{spec}: {assumed:?}"
+        );
+        assert!(
+            (assumed[0] - exact_free[0]).abs() < 1e-4 * exact_free[0],
+            "{spec}: {assumed:?} against {exact_free:?}"
+        );
+        let shares = modal["hubs_free"]["strain_energy_share"]
+            .as_array()
+            .expect("shares");
+        let links = if spec == ONE_LINK { 1 } else { 3 };
+        assert!(shares.iter().all(|share| numbers(share).len() == links));
+    }
+    let output = flexarm(&["modal", "--spec", THREE_LINKS]);
+    let text = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        text.contains("3-link arm") && text.contains("θ3 = 0 rad"),
+        "{text}"
+    );
+}
+
+#[test]
+fn modal_of_a_chain_refuses_bad_angles_unknown_structures_and_plots_naming_the_cause() {
+    for (args, expected) in [
+        (
+            vec!["modal", "--spec", THREE_LINKS, "--joint-angles", "0.1"],
+            "joint_angles: 1 given for 3 links; expected 2",
+        ),
+        (
+            vec!["modal", "--spec", ONE_LINK, "--theta2", "0.2"],
+            "a one-link arm has no joint 2",
+        ),
+        (
+            vec!["modal", "--spec", THREE_LINKS, "--modes", "5"],
+            "3 links with 5 modes per link: the analysis of a chain covers 1 link with 1 to 6 \
+             modes, 3 links with 1 to 3 modes, 4 links with 1 to 2 modes",
+        ),
+        (
+            vec![
+                "modal",
+                "--spec",
+                THREE_LINKS,
+                "--plot",
+                "/tmp/flexarm_chain_plot",
+            ],
+            "--plot: the mode-shape figures draw two links so far; this arm has 3",
+        ),
+    ] {
+        let output = flexarm(&args);
+        let message = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{args:?}: {message}");
+        assert!(message.contains(expected), "{args:?}: {message}");
     }
 }

@@ -373,7 +373,7 @@ fn joint_angles_are_one_per_joint_after_the_first() {
 }
 
 #[test]
-fn the_two_link_closed_form_and_numeric_model_refuse_other_link_counts() {
+fn the_two_link_closed_form_and_simulation_refuse_other_link_counts() {
     for (text, links) in [(ONE_LINK, 1), (THREE_LINKS, 3)] {
         let model = ModalModel::new(&Spec::from_toml_str(text).unwrap()).expect("modal model");
         let expected = BackendError::LinkCount { links };
@@ -383,11 +383,19 @@ fn the_two_link_closed_form_and_numeric_model_refuse_other_link_counts() {
         assert_eq!(generated.unwrap_err(), expected);
         let numeric = validate::with_numeric_arm!(&model, DOF, |arm| arm.matrices.gear_ratio);
         assert_eq!(numeric.unwrap_err(), expected);
-        assert_eq!(NumericModel::<6>::new(&model).unwrap_err(), expected);
+        // The numeric model itself covers the chain: `DOF = L (1 + n)`.
+        let chain =
+            validate::with_numeric_chain!(&model, DOF, |numeric| (numeric.link_count(), DOF))
+                .expect("numeric chain");
+        assert_eq!(chain, (links, links * (1 + model.modes_per_link())));
+        assert!(matches!(
+            NumericModel::<5>::new(&model).unwrap_err(),
+            BackendError::DofMismatch { dof: 5, .. }
+        ));
         let message = expected.to_string();
         assert!(
             message.starts_with(&format!(
-                "{links} link{}: the closed form and the numeric model cover 2 links so far",
+                "{links} link{}: the closed form and the simulation cover 2 links so far",
                 if links == 1 { "" } else { "s" }
             )),
             "{message}"

@@ -13,9 +13,61 @@
 
 use serde::Serialize;
 
+use crate::linear::exact::{ContinuousArm, ExactError};
 use crate::linear::modal::{HubCondition, ModalError, ModalSystem, HUB_COORDINATES};
 use crate::linear::rk4_region::{stability_limit_of, StabilityLimit};
+use crate::model::generated::{modal_stiffness_and_damping, BackendError};
 use crate::model::{Arm, Dynamics};
+use model_spec::ModalModel;
+
+/// Why a chain's modal analysis could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum ChainModalError {
+    /// The spec or the joint angles (one per joint after the first, finite).
+    #[error(transparent)]
+    Configuration(#[from] ExactError),
+    /// No numeric model of this structure ([`with_numeric_chain!`](crate::with_numeric_chain)).
+    #[error(transparent)]
+    Backend(#[from] BackendError),
+    /// The eigenproblem.
+    #[error(transparent)]
+    Modal(#[from] ModalError),
+}
+
+/// The modal analysis of `model`'s arm, a chain of any of
+/// [`CHAIN_STRUCTURES`](crate::model::numeric::CHAIN_STRUCTURES), at rest at `θ1 = 0`,
+/// `joint_angles = [θ2, …, θn]`, `q = 0`: the numeric reference model's `M` there with the
+/// model's `K` and `D`, the joint angles its rigid coordinates ([`chain_modal_report`]).
+///
+/// # Errors
+/// [`ChainModalError`] naming the angle, the structure or the eigenproblem.
+pub fn chain_modal(
+    model: &ModalModel,
+    joint_angles: &[f64],
+) -> Result<ChainModalReport, ChainModalError> {
+    // The angles checked as `flexarm exact` checks them: one per joint after the first.
+    let configuration = ContinuousArm::at_joint_angles(&model.spec, joint_angles)?;
+    let links = model.spec.links.len();
+    let modes = model.modes_per_link();
+    crate::with_numeric_chain!(model, DOF, |numeric| {
+        let mut q = [0.0; DOF];
+        q[1..links].copy_from_slice(&configuration.joint_angles);
+        let (stiffness, damping) = modal_stiffness_and_damping::<DOF>(model, modes)?;
+        let system = ModalSystem {
+            mass: numeric.mass_matrix_in(&q),
+            stiffness,
+            damping,
+            rigid_coordinates: links,
+        };
+        chain_modal_report(
+            &system,
+            modes,
+            configuration.joint_angles.clone(),
+            model.spec.payload.mass,
+        )?
+    })
+    .map_err(ChainModalError::from)
+}
 
 /// One hubs-free flexible mode of the linearised arm.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -243,27 +295,158 @@ impl LinearSummary {
                     })
                     .collect(),
             },
-            hubs_clamped: HubsClampedReport {
-                undamped_hz: self.hubs_clamped_hz.clone(),
-                damped_hz: clamped_damped,
-                damping_ratio: clamped_ratio,
-                modes: self
-                    .hubs_clamped_hz
-                    .iter()
-                    .zip(&self.hubs_clamped_partners)
-                    .map(|(&undamped_hz, partner)| HubsClampedMode {
-                        undamped_hz,
-                        damped_hz: partner.map(|(hz, _)| hz),
-                        damping_ratio: partner.map(|(_, ratio)| ratio),
-                    })
-                    .collect(),
-            },
+            hubs_clamped: HubsClampedReport::new(
+                &self.hubs_clamped_hz,
+                &self.hubs_clamped_partners,
+                (clamped_damped, clamped_ratio),
+            ),
             max_stable_step_s: self
                 .max_stable_step_s
                 .is_finite()
                 .then_some(self.max_stable_step_s),
         }
     }
+}
+
+impl HubsClampedReport {
+    /// The report of the natural frequencies `undamped_hz` with their paired damped modes
+    /// `(Hz, ratio)` and the damped frequencies and ratios, ascending.
+    fn new(
+        undamped_hz: &[f64],
+        partners: &[Option<(f64, f64)>],
+        (damped_hz, damping_ratio): (Vec<f64>, Vec<f64>),
+    ) -> HubsClampedReport {
+        HubsClampedReport {
+            undamped_hz: undamped_hz.to_vec(),
+            damped_hz,
+            damping_ratio,
+            modes: undamped_hz
+                .iter()
+                .zip(partners)
+                .map(|(&undamped_hz, partner)| HubsClampedMode {
+                    undamped_hz,
+                    damped_hz: partner.map(|(hz, _)| hz),
+                    damping_ratio: partner.map(|(_, ratio)| ratio),
+                })
+                .collect(),
+        }
+    }
+}
+
+/// The hubs-free part of a [`ChainModalReport`].
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ChainHubsFreeReport {
+    /// Undamped natural frequencies, Hz, ascending.
+    pub undamped_hz: Vec<f64>,
+    /// Damped frequencies of the oscillatory modes, Hz, ascending.
+    pub damped_hz: Vec<f64>,
+    /// Their damping ratios, same order.
+    pub damping_ratio: Vec<f64>,
+    /// Real (overdamped) eigenvalues, 1/s, ascending in magnitude.
+    pub overdamped_per_s: Vec<f64>,
+    /// Link (from 1) storing the largest share of each undamped mode's strain energy.
+    pub link: Vec<usize>,
+    /// Each undamped mode's strain energy shares, one per link (each list sums to 1).
+    pub strain_energy_share: Vec<Vec<f64>>,
+}
+
+/// `flexarm modal --json` for a chain of any number of links: the linearisation at rest at
+/// the joint angles `θ2, …, θn`, hubs free and clamped, flexible modes only.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ChainModalReport {
+    /// `θ2, …, θn`, rad.
+    pub joint_angles: Vec<f64>,
+    /// Payload mass, kg.
+    pub payload_kg: f64,
+    /// Hubs free (every joint free to turn; one rigid mode per joint eliminated).
+    pub hubs_free: ChainHubsFreeReport,
+    /// Hubs clamped.
+    pub hubs_clamped: HubsClampedReport,
+    /// Largest stable RK4 step for the full state matrix, s (`None` if unlimited).
+    pub max_stable_step_s: Option<f64>,
+}
+
+/// The modal analysis of a chain's linearisation `system` (whose `rigid_coordinates` are its
+/// `links` joint angles, each followed by `modes_per_link` modal coordinates per link), at
+/// `joint_angles` with a payload of `payload_kg`. A mode is attributed to the link that stores
+/// most of its strain energy.
+///
+/// # Errors
+/// [`ModalError`] if `M` is not positive definite, `K` not semidefinite, or an eigensolver
+/// fails.
+pub fn chain_modal_report<const DOF: usize>(
+    system: &ModalSystem<DOF>,
+    modes_per_link: usize,
+    joint_angles: Vec<f64>,
+    payload_kg: f64,
+) -> Result<ChainModalReport, ModalError> {
+    let links = system.rigid_coordinates;
+    let free = system.analyse(HubCondition::Free)?;
+    let clamped = system.analyse(HubCondition::Clamped)?;
+    let StabilityLimit { max_step, .. } = stability_limit_of(&system.state_matrix_eigenvalues()?);
+    let shares: Vec<Vec<f64>> = free
+        .natural
+        .iter()
+        .map(|mode| {
+            let energies: Vec<f64> = (0..links)
+                .map(|link| {
+                    let start = links + link * modes_per_link;
+                    let range = start..start + modes_per_link;
+                    let mut sum = 0.0;
+                    for j in range.clone() {
+                        for k in range.clone() {
+                            sum += mode.shape[j] * system.stiffness[j][k] * mode.shape[k];
+                        }
+                    }
+                    0.5 * sum
+                })
+                .collect();
+            let total: f64 = energies.iter().sum();
+            energies.iter().map(|e| e / total).collect()
+        })
+        .collect();
+    let link = shares
+        .iter()
+        .map(|share| {
+            let largest = (0..share.len())
+                .max_by(|&a, &b| share[a].total_cmp(&share[b]).then(b.cmp(&a)))
+                .unwrap_or(0);
+            largest + 1
+        })
+        .collect();
+    let free_damped: Vec<f64> = free.damped.iter().map(|d| d.damped_frequency_hz).collect();
+    let free_ratio: Vec<f64> = free.damped.iter().map(|d| d.damping_ratio).collect();
+    let clamped_damped: Vec<f64> = clamped
+        .damped
+        .iter()
+        .map(|d| d.damped_frequency_hz)
+        .collect();
+    let clamped_ratio: Vec<f64> = clamped.damped.iter().map(|d| d.damping_ratio).collect();
+    let clamped_hz: Vec<f64> = clamped.natural.iter().map(|m| m.frequency_hz).collect();
+    let clamped_partners: Vec<Option<(f64, f64)>> = clamped
+        .damped_partners()
+        .iter()
+        .map(|damped| damped.map(|d| (d.damped_frequency_hz, d.damping_ratio)))
+        .collect();
+    let (damped_hz, damping_ratio) = ascending_pairs(&free_damped, &free_ratio);
+    Ok(ChainModalReport {
+        joint_angles,
+        payload_kg,
+        hubs_free: ChainHubsFreeReport {
+            undamped_hz: free.natural.iter().map(|m| m.frequency_hz).collect(),
+            damped_hz,
+            damping_ratio,
+            overdamped_per_s: free.overdamped.clone(),
+            link,
+            strain_energy_share: shares,
+        },
+        hubs_clamped: HubsClampedReport::new(
+            &clamped_hz,
+            &clamped_partners,
+            ascending_pairs(&clamped_damped, &clamped_ratio),
+        ),
+        max_stable_step_s: max_step.is_finite().then_some(max_step),
+    })
 }
 
 /// Damped frequencies and ratios, sorted by frequency.

@@ -21,11 +21,11 @@
 //! differentiated by AD (where the generated backends contract `model_spec`'s
 //! `curvature_slope` constants, `crate::model::curvature`).
 
-use model_spec::{gauss_legendre, ModalModel};
+use model_spec::{gauss_legendre, ModalModel, MAX_LINKS};
 use nalgebra::SVector;
 use num_dual::{gradient, hessian, Dual, Dual2, Dual64, DualNum, DualVec};
 
-use crate::model::generated::{two_link_modes, BackendError};
+use crate::model::generated::{chain_modes, BackendError};
 use crate::model::{Arm, Dynamics, ModelMatrices};
 
 /// Gauss–Legendre points per link used by [`NumericModel::new`]. The link integrands are
@@ -67,38 +67,42 @@ struct LinkSamples {
     tip_slope_products: Vec<Vec<f64>>,
 }
 
-/// The pose of the arm (MODEL.md kinematics) in any scalar type.
+/// The pose of the arm (MODEL.md kinematics) in any scalar type, for a chain of `n` links
+/// (the first `n` entries of each array).
 #[derive(Clone, Copy, Debug)]
 struct ArmPose<S> {
-    /// Link frames `T_1 = A(θ1)`, `T_2 = T_1 E_1 A(θ2)`, row-major.
-    frames: [[[S; 2]; 2]; 2],
-    /// Link origins `p_1 = 0` and `p_2`, m.
-    origins: [[S; 2]; 2],
-    /// Link 2's tip `p_3`, m.
+    /// Link frames `T_1 = A(θ1)`, `T_{i+1} = T_i E_i A(θ_{i+1})`, row-major.
+    frames: [[[S; 2]; 2]; MAX_LINKS],
+    /// Link origins `p_1 = 0`, `p_{i+1} = p_i + T_i [l_i, v_i(l_i)]ᵀ` (joint `i+1`, where
+    /// motor `i+1` is), m.
+    origins: [[S; 2]; MAX_LINKS],
+    /// The last link's tip `p_{n+1}`, m.
     tip: [S; 2],
-    /// Angle whose rate is `ω_2 = θ̇1 + v̇_1'(l_1) + θ̇2` (hub 2 turns with link 2's base), rad.
-    hub2_angle: S,
-    /// Angle whose rate is `ω_3 = ω_2 + v̇_2'(l_2)` (the payload turns with link 2's tip), rad.
+    /// The angles of the links' bases, `a_1 = θ1`, `a_{i+1} = a_i + v_i'(l_i) + θ_{i+1}`: hub
+    /// `i` turns with link `i`'s base, at `ω_i = ȧ_i`, rad.
+    hub_angles: [S; MAX_LINKS],
+    /// Angle whose rate is `ω_{n+1} = ω_n + v̇_n'(l_n)` (the payload turns with the tip), rad.
     payload_angle: S,
 }
 
-/// The numeric energy-based reference implementation of the model, for `DOF = 2 + 2 n`
-/// generalised coordinates (`n` modes per link).
+/// The numeric energy-based reference implementation of the model for a chain of `L` links
+/// (1 to [`MAX_LINKS`]) with `n` modes each: `DOF = L (1 + n)` generalised coordinates
+/// `[θ1 … θL, q11 … q1n, …, qL1 … qLn]` (two links: `DOF = 2 + 2 n`, the paper's layout).
 #[derive(Clone, Debug)]
 pub struct NumericModel<const DOF: usize> {
-    /// The two links at their quadrature nodes.
-    links: [LinkSamples; 2],
-    /// Hub inertias `J_h1`, `J_h2`, kg m².
-    hub_inertia: [f64; 2],
-    /// Motor-2 mass `M_h2` at joint 2, kg.
-    motor2_mass: f64,
-    /// Payload mass `M_p` at link 2's tip, kg.
+    /// The links at their quadrature nodes, base to tip.
+    links: Vec<LinkSamples>,
+    /// Hub inertias `J_h1 … J_hL`, kg m².
+    hub_inertia: Vec<f64>,
+    /// Motor masses `M_h2 … M_hL` at joints 2 to `L`, kg.
+    motor_mass: Vec<f64>,
+    /// Payload mass `M_p` at the last link's tip, kg.
     payload_mass: f64,
     /// Payload rotary inertia `J_p`, kg m².
     payload_inertia: f64,
     /// Gravitational acceleration `g⃗` in the base frame, m/s².
     gravity: [f64; 2],
-    /// Modes per link `n`, `DOF = 2 + 2 n`.
+    /// Modes per link `n`, `DOF = L (1 + n)`.
     modes_per_link: usize,
     /// Whether the points of a link shorten axially, `u_i(x) = −½ ∫₀ˣ v_i'²`
     /// (`spec.foreshortening`).
@@ -160,8 +164,9 @@ impl<const DOF: usize> NumericModel<DOF> {
     /// # Errors
     /// As [`NumericModel::new`], and [`BackendError::TooFewQuadraturePoints`] if `points` is 0.
     pub fn with_quadrature_points(model: &ModalModel, points: usize) -> Result<Self, BackendError> {
-        let modes_per_link = two_link_modes(&model.spec)?;
-        let expected = 2 + 2 * modes_per_link;
+        let modes_per_link = chain_modes(&model.spec)?;
+        let link_count = model.spec.links.len();
+        let expected = link_count * (1 + modes_per_link);
         if DOF != expected {
             return Err(BackendError::DofMismatch {
                 modes_per_link,
@@ -241,9 +246,9 @@ impl<const DOF: usize> NumericModel<DOF> {
             })
         };
         Ok(Self {
-            links: [sample(0)?, sample(1)?],
-            hub_inertia: [model.spec.hub.inertia[0], model.spec.hub.inertia[1]],
-            motor2_mass: model.spec.hub.motor_mass[0],
+            links: (0..link_count).map(sample).collect::<Result<_, _>>()?,
+            hub_inertia: model.spec.hub.inertia.clone(),
+            motor_mass: model.spec.hub.motor_mass.clone(),
             payload_mass: model.spec.payload.mass,
             payload_inertia: model.spec.payload.inertia,
             gravity: model.spec.gravity.vector(),
@@ -279,9 +284,14 @@ impl<const DOF: usize> NumericModel<DOF> {
         })
     }
 
-    /// Modes per link `n` (`DOF = 2 + 2 n`).
+    /// Modes per link `n` (`DOF = L (1 + n)`).
     pub fn modes_per_link(&self) -> usize {
         self.modes_per_link
+    }
+
+    /// Links `L` of the chain, the leading joint angles of `Q`.
+    pub fn link_count(&self) -> usize {
+        self.links.len()
     }
 
     /// Gauss–Legendre points per link.
@@ -310,7 +320,7 @@ impl<const DOF: usize> NumericModel<DOF> {
 
     /// Modal coordinates `q_i1 … q_in` of link `link` inside `Q`.
     fn modal<'a, S>(&self, coordinates: &'a [S; DOF], link: usize) -> &'a [S] {
-        let start = 2 + link * self.modes_per_link;
+        let start = self.links.len() + link * self.modes_per_link;
         &coordinates[start..start + self.modes_per_link]
     }
 
@@ -325,44 +335,62 @@ impl<const DOF: usize> NumericModel<DOF> {
                 .zip(shape)
                 .fold(zero, |sum, (&q, &phi)| sum + q * phi)
         };
-        let deflection = [
-            tip_value(0, &self.links[0].tip_deflection),
-            tip_value(1, &self.links[1].tip_deflection),
-        ];
-        let slope = [
-            tip_value(0, &self.links[0].tip_slope),
-            tip_value(1, &self.links[1].tip_slope),
-        ];
-        let frame1 = rotation(coordinates[0]);
-        // E_1: the paper's linearised rotation by the tip slope of link 1, or the rotation to
-        // second order with foreshortening.
-        let cosine = if self.second_order_joint_rotation {
-            one - slope[0] * slope[0] * 0.5
-        } else {
-            one
+        let identity = [[one, zero], [zero, one]];
+        let mut pose = ArmPose {
+            frames: [identity; MAX_LINKS],
+            origins: [[zero, zero]; MAX_LINKS],
+            tip: [zero, zero],
+            hub_angles: [zero; MAX_LINKS],
+            payload_angle: zero,
         };
-        let tip_rotation1 = [[cosine, -slope[0]], [slope[0], cosine]];
-        let frame2 = mat_mul(&mat_mul(&frame1, &tip_rotation1), &rotation(coordinates[1]));
-        // The tips' axial positions `l_i + u_i(l_i)` (`u_i = 0` without foreshortening).
-        let tip_axial: [S; 2] = std::array::from_fn(|link| {
+        // Link by link from the base: frame, origin and base angle of link i, then its tip.
+        let mut frame = identity;
+        let mut origin = [zero, zero];
+        let mut base_angle = zero;
+        for (link, samples) in self.links.iter().enumerate() {
+            let joint_angle = coordinates[link];
+            frame = if link == 0 {
+                rotation(joint_angle)
+            } else {
+                mat_mul(&frame, &rotation(joint_angle))
+            };
+            base_angle = if link == 0 {
+                joint_angle
+            } else {
+                base_angle + joint_angle
+            };
+            pose.frames[link] = frame;
+            pose.origins[link] = origin;
+            pose.hub_angles[link] = base_angle;
+            let deflection = tip_value(link, &samples.tip_deflection);
+            let slope = tip_value(link, &samples.tip_slope);
+            // The tip's axial position `l_i + u_i(l_i)` (`u_i = 0` without foreshortening).
             let products: &[Vec<f64>] = if self.foreshortening {
-                &self.links[link].tip_slope_products
+                &samples.tip_slope_products
             } else {
                 &[]
             };
-            Self::shortening(self.modal(coordinates, link), products) + self.links[link].length
-        });
-        let p2 = mat_vec(&frame1, &[tip_axial[0], deflection[0]]);
-        let link2_tip = mat_vec(&frame2, &[tip_axial[1], deflection[1]]);
-        let p3 = [p2[0] + link2_tip[0], p2[1] + link2_tip[1]];
-        let hub2_angle = coordinates[0] + slope[0] + coordinates[1];
-        ArmPose {
-            frames: [frame1, frame2],
-            origins: [[zero, zero], p2],
-            tip: p3,
-            hub2_angle,
-            payload_angle: hub2_angle + slope[1],
+            let tip_axial =
+                Self::shortening(self.modal(coordinates, link), products) + samples.length;
+            let tip = mat_vec(&frame, &[tip_axial, deflection]);
+            origin = if link == 0 {
+                tip
+            } else {
+                [origin[0] + tip[0], origin[1] + tip[1]]
+            };
+            // E_i: the paper's linearised rotation by the tip slope of link i, or the
+            // rotation to second order with foreshortening.
+            let cosine = if self.second_order_joint_rotation {
+                one - slope * slope * 0.5
+            } else {
+                one
+            };
+            frame = mat_mul(&frame, &[[cosine, -slope], [slope, cosine]]);
+            base_angle += slope;
         }
+        pose.tip = origin;
+        pose.payload_angle = base_angle;
+        pose
     }
 
     /// `Σ_k w_k f(r_i(x_k))`, the quadrature over link `link` of a function `f` of its points
@@ -418,11 +446,13 @@ impl<const DOF: usize> NumericModel<DOF> {
         let speed_squared = |point: &[Dual<S, f64>; 2]| -> S {
             point[0].eps * point[0].eps + point[1].eps * point[1].eps
         };
-        // Hubs and payload.
+        // Hubs (hub i turns with link i's base), the motors at joints 2 to L, the payload.
         let mut energy = qd[0] * qd[0] * (0.5 * self.hub_inertia[0]);
-        let hub2_rate = pose.hub2_angle.eps;
-        energy += speed_squared(&pose.origins[1]) * (0.5 * self.motor2_mass)
-            + hub2_rate * hub2_rate * (0.5 * self.hub_inertia[1]);
+        for (joint, &mass) in self.motor_mass.iter().enumerate() {
+            let rate = pose.hub_angles[joint + 1].eps;
+            energy += speed_squared(&pose.origins[joint + 1]) * (0.5 * mass)
+                + rate * rate * (0.5 * self.hub_inertia[joint + 1]);
+        }
         let payload_rate = pose.payload_angle.eps;
         energy += speed_squared(&pose.tip) * (0.5 * self.payload_mass)
             + payload_rate * payload_rate * (0.5 * self.payload_inertia);
@@ -434,15 +464,18 @@ impl<const DOF: usize> NumericModel<DOF> {
         energy
     }
 
-    /// The gravity potential `U_g(Q) = −g⃗ · (Σ_i ρ_i ∫ r_i(x) dx + M_h2 p_2 + M_p p_3)` in any
-    /// scalar type `S` (MODEL.md "Gravity"): the link integrals by quadrature of the points
-    /// `r_i(x_k)` of the pose, as in the kinetic energy. Hub 1 sits at the origin.
+    /// The gravity potential `U_g(Q) = −g⃗ · (Σ_i ρ_i ∫ r_i(x) dx + Σ_i M_hi p_i + M_p p_{L+1})`
+    /// in any scalar type `S` (MODEL.md "Gravity"): the link integrals by quadrature of the
+    /// points `r_i(x_k)` of the pose, as in the kinetic energy. Hub 1 sits at the origin.
     pub fn gravity_potential_in<S: DualNum<f64> + Copy>(&self, q: &[S; DOF]) -> S {
         let pose = self.pose(q);
         let along_gravity =
             |point: &[S; 2]| point[0] * self.gravity[0] + point[1] * self.gravity[1];
-        let mut moment = along_gravity(&pose.origins[1]) * self.motor2_mass
-            + along_gravity(&pose.tip) * self.payload_mass;
+        let mut moment = S::from(0.0);
+        for (joint, &mass) in self.motor_mass.iter().enumerate() {
+            moment += along_gravity(&pose.origins[joint + 1]) * mass;
+        }
+        moment += along_gravity(&pose.tip) * self.payload_mass;
         for (link, samples) in self.links.iter().enumerate() {
             moment += self.link_quadrature(&pose, q, link, along_gravity) * samples.density;
         }
@@ -635,7 +668,7 @@ impl<const DOF: usize> Dynamics<DOF> for NumericModel<DOF> {
         qd: &[f64; DOF],
     ) -> ([f64; DOF], [f64; DOF]) {
         let rigid = |v: &[f64; DOF]| -> [f64; DOF] {
-            std::array::from_fn(|k| if k < 2 { v[k] } else { 0.0 })
+            std::array::from_fn(|k| if k < self.links.len() { v[k] } else { 0.0 })
         };
         let full = self.bias_in(q, qd);
         let rigid_part = self.bias_in(&rigid(q), &rigid(qd));
@@ -710,9 +743,10 @@ impl<const DOF: usize> Dynamics<DOF> for NumericModel<DOF> {
         strain + curvature + self.gravity_potential_in(q)
     }
 
+    /// The last link's origin and tip (two links: `p_2`, `p_3`).
     fn tip_positions(&self, q: &[f64; DOF]) -> [[f64; 2]; 2] {
         let pose = self.pose(q);
-        [pose.origins[1], pose.tip]
+        [pose.origins[self.links.len() - 1], pose.tip]
     }
 
     /// Second derivative in `t` of the positions along `Q + Q̇ t + ½ Q̈ t²` at `t = 0`
@@ -725,17 +759,21 @@ impl<const DOF: usize> Dynamics<DOF> for NumericModel<DOF> {
     ) -> [[f64; 2]; 2] {
         let path: [Dual2<f64, f64>; DOF] = std::array::from_fn(|k| Dual2::new(q[k], qd[k], qdd[k]));
         let pose = self.pose(&path);
+        let origin = &pose.origins[self.links.len() - 1];
         [
-            [pose.origins[1][0].v2, pose.origins[1][1].v2],
+            [origin[0].v2, origin[1].v2],
             [pose.tip[0].v2, pose.tip[1].v2],
         ]
     }
 
-    /// `n_i = T_i e_y / |T_i e_y|`: the second column of each link frame, normalised
-    /// (`E_1` is not orthogonal, so `T_2 e_y` is not a unit vector).
+    /// `n_i = T_i e_y / |T_i e_y|`: the second column of a link frame, normalised (`E_i` is
+    /// not orthogonal, so `T_{i+1} e_y` is not a unit vector), of the last two links (two
+    /// links: `n_1`, `n_2`; one link: `n_1` twice).
     fn link_normals(&self, q: &[f64; DOF]) -> [[f64; 2]; 2] {
         let pose = self.pose(q);
-        pose.frames.map(|frame| {
+        let last = self.links.len() - 1;
+        [last.saturating_sub(1), last].map(|link| {
+            let frame = &pose.frames[link];
             let column = [frame[0][1], frame[1][1]];
             let norm = column[0].hypot(column[1]);
             [column[0] / norm, column[1] / norm]
@@ -805,6 +843,82 @@ macro_rules! with_numeric_arm {
                     modes_per_link,
                 },
             ),
+        }
+    }};
+}
+
+/// The chains other than two links that [`with_numeric_chain!`](crate::with_numeric_chain)
+/// instantiates the numeric model for: `(links, modes per link)`.
+pub const CHAIN_STRUCTURES: [(usize, usize); 11] = [
+    (1, 1),
+    (1, 2),
+    (1, 3),
+    (1, 4),
+    (1, 5),
+    (1, 6),
+    (3, 1),
+    (3, 2),
+    (3, 3),
+    (4, 1),
+    (4, 2),
+];
+
+/// [`CHAIN_STRUCTURES`] as a person reads it: `1 link with 1 to 6 modes, 3 links with 1 to 3,
+/// 4 links with 1 to 2`.
+pub fn chain_structures_text() -> String {
+    let mut parts = Vec::new();
+    for links in 1..=MAX_LINKS {
+        let modes: Vec<usize> = CHAIN_STRUCTURES
+            .iter()
+            .filter(|(l, _)| *l == links)
+            .map(|(_, m)| *m)
+            .collect();
+        if let (Some(first), Some(last)) = (modes.first(), modes.last()) {
+            let noun = if links == 1 { "link" } else { "links" };
+            parts.push(format!("{links} {noun} with {first} to {last} modes"));
+        }
+    }
+    parts.join(", ")
+}
+
+/// `with_numeric_chain!(model, DOF, |numeric| body)`: the [`NumericModel`] of a chain of
+/// [`CHAIN_STRUCTURES`] (one, three or four links; `DOF = L (1 + n)`) bound to `numeric`,
+/// `body` compiled once per structure; evaluates to `Result<body, BackendError>`. What a chain
+/// runs on until the closed form and the simulation cover it (decision 0017): its mass matrix,
+/// energies and forces, not an [`Arm`] (whose matrices and torques are two-link).
+#[macro_export]
+macro_rules! with_numeric_chain {
+    (@dof $n:literal, $model:ident, $dof:ident, $numeric:ident, $body:expr) => {{
+        #[allow(non_upper_case_globals, reason = "the caller names the constant")]
+        const $dof: usize = $n;
+        match $crate::model::numeric::NumericModel::<$dof>::new($model) {
+            ::core::result::Result::Ok($numeric) => ::core::result::Result::Ok($body),
+            ::core::result::Result::Err(error) => ::core::result::Result::Err(error),
+        }
+    }};
+    ($model:expr, $dof:ident, |$numeric:ident| $body:expr) => {{
+        let chain_model: &::model_spec::ModalModel = $model;
+        match $crate::model::generated::chain_modes(&chain_model.spec) {
+            ::core::result::Result::Err(error) => ::core::result::Result::Err(error),
+            ::core::result::Result::Ok(modes) => match (chain_model.spec.links.len(), modes) {
+                (1, 1) => $crate::with_numeric_chain!(@dof 2, chain_model, $dof, $numeric, $body),
+                (1, 2) => $crate::with_numeric_chain!(@dof 3, chain_model, $dof, $numeric, $body),
+                (1, 3) => $crate::with_numeric_chain!(@dof 4, chain_model, $dof, $numeric, $body),
+                (1, 4) => $crate::with_numeric_chain!(@dof 5, chain_model, $dof, $numeric, $body),
+                (1, 5) => $crate::with_numeric_chain!(@dof 6, chain_model, $dof, $numeric, $body),
+                (1, 6) => $crate::with_numeric_chain!(@dof 7, chain_model, $dof, $numeric, $body),
+                (3, 1) => $crate::with_numeric_chain!(@dof 6, chain_model, $dof, $numeric, $body),
+                (3, 2) => $crate::with_numeric_chain!(@dof 9, chain_model, $dof, $numeric, $body),
+                (3, 3) => $crate::with_numeric_chain!(@dof 12, chain_model, $dof, $numeric, $body),
+                (4, 1) => $crate::with_numeric_chain!(@dof 8, chain_model, $dof, $numeric, $body),
+                (4, 2) => $crate::with_numeric_chain!(@dof 12, chain_model, $dof, $numeric, $body),
+                (links, modes_per_link) => ::core::result::Result::Err(
+                    $crate::model::generated::BackendError::UnsupportedChain {
+                        links,
+                        modes_per_link,
+                    },
+                ),
+            },
         }
     }};
 }

@@ -51,9 +51,9 @@ pub const MODEL_LINKS: usize = 2;
 pub enum BackendError {
     /// The spec's arm has another number of links than the model covers.
     #[error(
-        "{links} link{}: the closed form and the numeric model cover {MODEL_LINKS} links so far \
-         (the exact frequencies of `flexarm exact` and the mode shapes of `flexarm modes` \
-         cover 1 to {} links)",
+        "{links} link{}: the closed form and the simulation cover {MODEL_LINKS} links so far \
+         (the exact frequencies of `flexarm exact`, the mode shapes of `flexarm modes` and the \
+         modal analysis of `flexarm modal` cover 1 to {} links)",
         if *.links == 1 { "" } else { "s" },
         ::model_spec::MAX_LINKS
     )]
@@ -91,7 +91,7 @@ pub enum BackendError {
     DofMismatch {
         /// `spec.modes_per_link` of the model.
         modes_per_link: usize,
-        /// `2 + 2 · modes_per_link`.
+        /// `L (1 + modes_per_link)` for `L` links (two links: `2 + 2 · modes_per_link`).
         expected: usize,
         /// The backend's `DOF`.
         dof: usize,
@@ -114,6 +114,18 @@ pub enum BackendError {
     )]
     UnsupportedNumericModesPerLink {
         /// The requested `spec.modes_per_link`.
+        modes_per_link: usize,
+    },
+    /// The numeric model of a chain (the modal analysis of one, three or four links) is not
+    /// instantiated for this structure.
+    #[error(
+        "{links} links with {modes_per_link} modes per link: the analysis of a chain covers {}",
+        crate::model::numeric::chain_structures_text()
+    )]
+    UnsupportedChain {
+        /// The spec's number of links.
+        links: usize,
+        /// Its modes per link.
         modes_per_link: usize,
     },
     /// No generated module of the foreshortened kinematics exists for this number of modes
@@ -189,6 +201,19 @@ pub fn two_link_modes(spec: &Spec) -> Result<usize, BackendError> {
         })
 }
 
+/// The one number of modes per link of a chain of any number of links (the numeric model
+/// covers 1 to [`model_spec::MAX_LINKS`], which the spec checks).
+///
+/// # Errors
+/// [`BackendError::UnequalModesPerLink`] for links with different counts.
+pub fn chain_modes(spec: &Spec) -> Result<usize, BackendError> {
+    spec.modes_per_link
+        .uniform()
+        .ok_or_else(|| BackendError::UnequalModesPerLink {
+            modes_per_link: spec.modes_per_link.clone(),
+        })
+}
+
 /// `2 + 2 · modes_per_link` if it equals `dof`.
 pub(crate) fn check_dof(modes_per_link: usize, dof: usize) -> Result<(), BackendError> {
     let expected = 2 + 2 * modes_per_link;
@@ -213,34 +238,52 @@ impl<const DOF: usize> ModelMatrices<DOF> {
     pub fn from_modal(model: &ModalModel) -> Result<Self, BackendError> {
         let modes = two_link_modes(&model.spec)?;
         check_dof(modes, DOF)?;
-        let mut stiffness = [[0.0; DOF]; DOF];
-        let mut damping = [[0.0; DOF]; DOF];
-        for (link, constants) in model.constants.iter().enumerate() {
-            let mismatch = |found: usize| BackendError::ModeCountMismatch {
-                link,
-                found,
-                expected: modes,
-            };
-            if constants.stiffness.len() != modes {
-                return Err(mismatch(constants.stiffness.len()));
-            }
-            if constants.damping.len() != modes {
-                return Err(mismatch(constants.damping.len()));
-            }
-            let offset = 2 + link * modes;
-            for (j, row) in constants.stiffness.iter().enumerate() {
-                if row.len() != modes {
-                    return Err(mismatch(row.len()));
-                }
-                for (k, &value) in row.iter().enumerate() {
-                    stiffness[offset + j][offset + k] = value;
-                }
-                damping[offset + j][offset + j] = constants.damping[j];
-            }
-        }
+        let (stiffness, damping) = modal_stiffness_and_damping::<DOF>(model, modes)?;
         let gear = &model.spec.hub.gear_ratio;
         Ok(Self::new(stiffness, damping, [gear[0], gear[1]]))
     }
+}
+
+/// A `DOF × DOF` matrix, rows first.
+type Square<const DOF: usize> = [[f64; DOF]; DOF];
+
+/// `K` (`K_i,jk = ∫EI_i φ_ij'' φ_ik''`) and `D` (`diag d_ij`) of a chain of `L` links with
+/// `modes` modes each, in the coordinates `[θ1 … θL, q11 …, …, qL1 …]` (`DOF = L (1 + modes)`;
+/// the joint angles' rows and columns are zero).
+///
+/// # Errors
+/// [`BackendError::ModeCountMismatch`] if a link's constants have another size than `modes`.
+pub fn modal_stiffness_and_damping<const DOF: usize>(
+    model: &ModalModel,
+    modes: usize,
+) -> Result<(Square<DOF>, Square<DOF>), BackendError> {
+    let links = model.constants.len();
+    let mut stiffness = [[0.0; DOF]; DOF];
+    let mut damping = [[0.0; DOF]; DOF];
+    for (link, constants) in model.constants.iter().enumerate() {
+        let mismatch = |found: usize| BackendError::ModeCountMismatch {
+            link,
+            found,
+            expected: modes,
+        };
+        if constants.stiffness.len() != modes {
+            return Err(mismatch(constants.stiffness.len()));
+        }
+        if constants.damping.len() != modes {
+            return Err(mismatch(constants.damping.len()));
+        }
+        let offset = links + link * modes;
+        for (j, row) in constants.stiffness.iter().enumerate() {
+            if row.len() != modes {
+                return Err(mismatch(row.len()));
+            }
+            for (k, &value) in row.iter().enumerate() {
+                stiffness[offset + j][offset + k] = value;
+            }
+            damping[offset + j][offset + j] = constants.damping[j];
+        }
+    }
+    Ok((stiffness, damping))
 }
 
 /// The number of generalised coordinates `2 + 2 n` of the generated module for `n` modes per
