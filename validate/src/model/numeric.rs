@@ -1,5 +1,7 @@
-//! Numeric energy-based reference model (MODEL.md): `T(Q, Q̇)`, the strain energy `U_e(q)` and
-//! the gravity potential `U_g(Q) = −g⃗ · (Σ_i ∫ρ_i r_i dx + M_h2 p_2 + M_p p_3)` by
+//! Numeric energy-based reference model (MODEL.md) of a chain of one to four links:
+//! `T(Q, Q̇)`, the strain energy `U_e(q)` and the gravity potential
+//! `U_g(Q) = −g⃗ · (Σ_i ∫ρ_i r_i dx + Σ_i M_hi p_i + M_p p_{n+1})` (two links:
+//! `M_h2 p_2 + M_p p_3`) by
 //! Gauss–Legendre quadrature straight from the kinematics `r_i(x) = p_i + T_i [x, v_i(x)]ᵀ` and
 //! the mode-shape functions, then `M = ∂²T/∂Q̇²`, `h = Ṁ Q̇ − ∂T/∂Q`, `G = ∂U_g/∂Q` and the tip
 //! accelerations by forward-mode automatic differentiation (num-dual), never by finite
