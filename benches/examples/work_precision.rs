@@ -169,13 +169,7 @@ fn study<const DOF: usize, B: Dynamics<DOF>>(
             SimulationOptions::new(step, duration).with_outputs(Outputs::State),
         );
     }
-    for integrator in [
-        Integrator::Dopri5,
-        Integrator::Dop853,
-        Integrator::Sdirk4,
-        Integrator::Rodas4,
-        Integrator::Rodas5p,
-    ] {
+    for integrator in Integrator::ALL.into_iter().filter(|i| i.is_adaptive()) {
         for j in 0..=12 {
             let tol = 10f64.powf(-3.0 - 0.5 * f64::from(j));
             if integrator == Integrator::Sdirk4 && tol < 1e-9 {

@@ -7,6 +7,7 @@
 use model_spec::{ModalModel, Spec, TipLoadPreset};
 use validate::linear::exact::exact_frequencies_at;
 use validate::linear::modal_report::chain_modal;
+use validate::model::numeric::CHAIN_STRUCTURES;
 
 const ONE_LINK: &str = include_str!("../../model_spec/specs/one_link.toml");
 const THREE_LINKS: &str = include_str!("../../model_spec/specs/three_links.toml");
@@ -167,6 +168,34 @@ fn each_assumed_modes_frequency_of_a_chain_lies_above_the_exact_one_and_close_to
             let (a, e) = (report.hubs_free.undamped_hz[0], exact.hubs_free_hz[0]);
             if modes >= 2 {
                 assert!((a - e) / e < 1e-3, "{what}: {a} Hz against {e} Hz");
+            }
+        }
+    }
+}
+
+#[test]
+fn every_listed_chain_structure_has_its_numeric_model_and_no_other_does() {
+    let chain = |links: usize| match links {
+        1 => Spec::from_toml_str(ONE_LINK).unwrap(),
+        3 => Spec::from_toml_str(THREE_LINKS).unwrap(),
+        _ => four_links(),
+    };
+    for links in [1, 3, 4] {
+        for modes in 1..=model_spec::MAX_MODES_PER_LINK {
+            let spec = chain(links).with_modes_per_link(modes).unwrap();
+            let model = ModalModel::new(&spec).expect("modal model");
+            let built =
+                validate::with_numeric_chain!(&model, DOF, |numeric| (numeric.link_count(), DOF));
+            if CHAIN_STRUCTURES.contains(&(links, modes)) {
+                assert_eq!(built.expect("listed"), (links, links * (1 + modes)));
+            } else {
+                assert_eq!(
+                    built.unwrap_err(),
+                    validate::model::generated::BackendError::UnsupportedChain {
+                        links,
+                        modes_per_link: modes
+                    }
+                );
             }
         }
     }

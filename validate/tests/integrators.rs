@@ -10,13 +10,10 @@ use validate::simulate::{
     simulate, simulate_with_feedback, Integrator, SimulationError, SimulationOptions, Tolerances,
 };
 
-const ADAPTIVE: [Integrator; 5] = [
-    Integrator::Dopri5,
-    Integrator::Dop853,
-    Integrator::Sdirk4,
-    Integrator::Rodas4,
-    Integrator::Rodas5p,
-];
+/// Every integrator that chooses its steps by a tolerance.
+fn adaptive() -> impl Iterator<Item = Integrator> {
+    Integrator::ALL.into_iter().filter(|i| i.is_adaptive())
+}
 
 /// The methods that solve with the Jacobian of `Q̈`.
 fn is_implicit(integrator: Integrator) -> bool {
@@ -85,7 +82,7 @@ fn largest_error(integrator: Integrator, tol: f64) -> f64 {
 
 #[test]
 fn the_error_follows_the_tolerance() {
-    for integrator in ADAPTIVE {
+    for integrator in adaptive() {
         let (loose, tight) = (1e-5, 1e-8);
         let (at_loose, at_tight) = (
             largest_error(integrator, loose),
@@ -125,7 +122,7 @@ fn torque_switches_end_steps_so_a_run_equals_rk4_with_steps_that_end_there() {
         &SimulationOptions::new(1e-4, 1.5),
     )
     .expect("RK4 run");
-    for integrator in ADAPTIVE {
+    for integrator in adaptive() {
         let tol = if is_implicit(integrator) {
             1e-11
         } else {
@@ -177,7 +174,7 @@ fn a_state_feedback_is_called_at_each_sample_with_the_state_there() {
     // recursion θ_{k+1} = θ_k + h θ̇_k + h² u_k, θ̇_{k+1} = θ̇_k + 2 h u_k.
     let arm = hub_and_mode();
     let (h, target, kp, kd) = (0.01, 0.5, 4.0, 3.0);
-    for integrator in ADAPTIVE {
+    for integrator in adaptive() {
         let mut calls = Vec::new();
         let run = simulate_with_feedback(
             &arm,
@@ -250,7 +247,7 @@ fn runs_report_their_steps_and_evaluations() {
         ),
         (100, 0, 401)
     );
-    for integrator in ADAPTIVE {
+    for integrator in adaptive() {
         let run = simulate(
             &arm,
             &torque,

@@ -120,13 +120,7 @@ fn adaptive_loops_allocate_nothing_per_step() {
         amplitude: [0.2, 0.2],
         width: 1.0,
     };
-    for integrator in [
-        Integrator::Dopri5,
-        Integrator::Dop853,
-        Integrator::Sdirk4,
-        Integrator::Rodas4,
-        Integrator::Rodas5p,
-    ] {
+    for integrator in Integrator::ALL.into_iter().filter(|i| i.is_adaptive()) {
         let count = |duration: f64| {
             let options = SimulationOptions::new(1e-3, duration).with_integrator(
                 integrator,

@@ -18,8 +18,9 @@ use validate::figures::arm::{ArmGeometry, POINTS_PER_LINK};
 use validate::figures::modal::modal_figures;
 use validate::linear::exact::ContinuousArm;
 use validate::linear::modal::ModalSystem;
-use validate::linear::modal_report::{chain_modal, ChainModalReport};
-use validate::linear::modal_report::{linear_summary, LinearSummary};
+use validate::linear::modal_report::{
+    chain_modal, linear_summary, ChainModalReport, LinearSummary,
+};
 
 /// Options of `flexarm modal`.
 #[derive(Debug, Args)]

@@ -139,7 +139,15 @@ pub fn linear_summary<const DOF: usize, B: Dynamics<DOF>>(
     let shares: Vec<[f64; 2]> = free
         .natural
         .iter()
-        .map(|mode| strain_energy_share(&mode.shape, arm.matrices.stiffness(), modes_per_link))
+        .map(|mode| {
+            let shares = strain_energy_shares(
+                &mode.shape,
+                arm.matrices.stiffness(),
+                HUB_COORDINATES,
+                modes_per_link,
+            );
+            [shares[0], shares[1]]
+        })
         .collect();
     let links = attribute_to_links(&shares, modes_per_link);
 
@@ -387,23 +395,7 @@ pub fn chain_modal_report<const DOF: usize>(
     let shares: Vec<Vec<f64>> = free
         .natural
         .iter()
-        .map(|mode| {
-            let energies: Vec<f64> = (0..links)
-                .map(|link| {
-                    let start = links + link * modes_per_link;
-                    let range = start..start + modes_per_link;
-                    let mut sum = 0.0;
-                    for j in range.clone() {
-                        for k in range.clone() {
-                            sum += mode.shape[j] * system.stiffness[j][k] * mode.shape[k];
-                        }
-                    }
-                    0.5 * sum
-                })
-                .collect();
-            let total: f64 = energies.iter().sum();
-            energies.iter().map(|e| e / total).collect()
-        })
+        .map(|mode| strain_energy_shares(&mode.shape, &system.stiffness, links, modes_per_link))
         .collect();
     let link = shares
         .iter()
@@ -460,30 +452,33 @@ fn ascending_pairs(frequency: &[f64], ratio: &[f64]) -> (Vec<f64>, Vec<f64>) {
     pairs.into_iter().unzip()
 }
 
-/// `[U_1, U_2] / (U_1 + U_2)` with `U_i = ½ φ_iᵀ K_i φ_i` over link `i`'s modal coordinates
-/// (`Q[2 + i n .. 2 + (i + 1) n]`).
-fn strain_energy_share<const DOF: usize>(
+/// `[U_1, …, U_L] / Σ U_i` with `U_i = ½ φ_iᵀ K_i φ_i` over link `i`'s modal coordinates
+/// (`Q[L + i n .. L + (i + 1) n]` behind the `L` joint angles); equal shares if no link is
+/// strained.
+fn strain_energy_shares<const DOF: usize>(
     shape: &[f64],
     stiffness: &[[f64; DOF]; DOF],
+    links: usize,
     modes_per_link: usize,
-) -> [f64; 2] {
-    let energy = |link: usize| {
-        let range =
-            HUB_COORDINATES + link * modes_per_link..HUB_COORDINATES + (link + 1) * modes_per_link;
-        let mut sum = 0.0;
-        for j in range.clone() {
-            for k in range.clone() {
-                sum += shape[j] * stiffness[j][k] * shape[k];
+) -> Vec<f64> {
+    let energies: Vec<f64> = (0..links)
+        .map(|link| {
+            let start = links + link * modes_per_link;
+            let range = start..start + modes_per_link;
+            let mut sum = 0.0;
+            for j in range.clone() {
+                for k in range.clone() {
+                    sum += shape[j] * stiffness[j][k] * shape[k];
+                }
             }
-        }
-        0.5 * sum
-    };
-    let (first, second) = (energy(0), energy(1));
-    let total = first + second;
+            0.5 * sum
+        })
+        .collect();
+    let total: f64 = energies.iter().sum();
     if total > 0.0 {
-        [first / total, second / total]
+        energies.iter().map(|energy| energy / total).collect()
     } else {
-        [0.5, 0.5]
+        vec![1.0 / links as f64; links]
     }
 }
 
@@ -516,7 +511,7 @@ mod tests {
         for (i, row) in stiffness.iter_mut().enumerate().skip(2) {
             row[i] = 1.0;
         }
-        let share = strain_energy_share(&[5.0, 5.0, 1.0, 1.0, 0.0, 2.0], &stiffness, 2);
+        let share = strain_energy_shares(&[5.0, 5.0, 1.0, 1.0, 0.0, 2.0], &stiffness, 2, 2);
         assert!((share[0] - 2.0 / 6.0).abs() < 1e-15);
         assert!((share[1] - 4.0 / 6.0).abs() < 1e-15);
     }

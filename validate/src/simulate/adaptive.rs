@@ -392,7 +392,7 @@ const NEWTON_MAX_ITERATIONS: usize = 7;
 /// `W = I − hγ J` of the implicit methods, `J = [[0, I], [∂Q̈/∂Q, ∂Q̈/∂Q̇]]` at a step's
 /// start, solved by its Schur complement `I − hγ ∂Q̈/∂Q̇ − (hγ)² ∂Q̈/∂Q` (size `DOF`).
 struct StepMatrix<const DOF: usize> {
-    /// `(∂Q̈/∂Q, ∂Q̈/∂Q̇, Q̈)` at the step start, while valid.
+    /// `(∂Q̈/∂Q, ∂Q̈/∂Q̇)` at the step start, while valid.
     jacobian: Option<Jacobian<DOF>>,
     jacobian_evaluations: u64,
     /// The LU factor of the Schur complement, and the `hγ` it was formed with.
@@ -423,7 +423,7 @@ impl<const DOF: usize> StepMatrix<DOF> {
             }
         }
         if self.factor.as_ref().map(|(factor_hg, _)| *factor_hg) != Some(hg) {
-            let (by_q, by_qd, _) = self.jacobian.as_ref().expect("evaluated above");
+            let (by_q, by_qd) = self.jacobian.as_ref().expect("evaluated above");
             let schur: [[f64; DOF]; DOF] = std::array::from_fn(|i| {
                 std::array::from_fn(|j| {
                     f64::from(u8::from(i == j)) - hg * by_qd[i][j] - hg * hg * by_q[i][j]
@@ -448,12 +448,11 @@ impl<const DOF: usize> StepMatrix<DOF> {
         t: f64,
     ) -> Result<(), DynamicsError> {
         self.jacobian_evaluations += 1;
-        let qdd = *qdd;
         let matrices = &rhs.arm.matrices;
         let (by_q, by_qd) = match rhs
             .arm
             .dynamics
-            .closed_form_jacobian_terms(&x[0], &x[1], &qdd)
+            .closed_form_jacobian_terms(&x[0], &x[1], qdd)
         {
             Some((mut by_q, mut by_qd)) => {
                 let mass_factor = LdlFactor::new(&rhs.arm.dynamics.mass_matrix(&x[0]))
@@ -489,14 +488,14 @@ impl<const DOF: usize> StepMatrix<DOF> {
                 (by_q, by_qd)
             }
         };
-        self.jacobian = Some((by_q, by_qd, qdd));
+        self.jacobian = Some((by_q, by_qd));
         self.factor = None;
         Ok(())
     }
 
     /// `Δ = −W⁻¹ r` by the Schur complement: `Δv = S⁻¹(−r_v − hγ J_q r_q)`, `Δq = −r_q + hγ Δv`.
     fn solve(&self, residual: &Phase<DOF>, hg: f64) -> Phase<DOF> {
-        let (by_q, _, _) = self.jacobian.as_ref().expect("the Jacobian of the step");
+        let (by_q, _) = self.jacobian.as_ref().expect("the Jacobian of the step");
         let (_, lu) = self.factor.as_ref().expect("the factor of the step");
         let mut dv: [f64; DOF] = std::array::from_fn(|i| {
             let coupling: f64 = (0..DOF).map(|j| by_q[i][j] * residual[0][j]).sum();
@@ -774,8 +773,8 @@ impl<const DOF: usize, const S: usize> Stepper<DOF> for Rosenbrock<DOF, S> {
     }
 }
 
-/// `(∂Q̈/∂Q, ∂Q̈/∂Q̇, Q̈)`, rows first.
-type Jacobian<const DOF: usize> = ([[f64; DOF]; DOF], [[f64; DOF]; DOF], [f64; DOF]);
+/// `(∂Q̈/∂Q, ∂Q̈/∂Q̇)`, rows first.
+type Jacobian<const DOF: usize> = ([[f64; DOF]; DOF], [[f64; DOF]; DOF]);
 
 /// The LU factor of a `DOF × DOF` matrix with partial pivoting (`P A = L U`, `L` unit lower
 /// triangular, stored with `U` in one array).
