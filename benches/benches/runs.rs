@@ -186,7 +186,7 @@ fn lanes(c: &mut Criterion) {
     let options = options.with_outputs(Outputs::State);
     let runs = [1.0, 0.5, -0.7, 1.5].map(|scale| LaneRun {
         torque: Torque::BangBang {
-            amplitude: [0.2 * scale, 0.2 * scale],
+            amplitude: vec![0.2 * scale, 0.2 * scale],
             width: 1.0,
         },
         q0: [0.0; 6],

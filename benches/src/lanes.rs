@@ -15,7 +15,7 @@
 
 use generated::modes2::{generic, DOF};
 use generated::JointTrig;
-use model_spec::Torque;
+use model_spec::{MotorTorque, Torque};
 use validate::dynamics::solve::LdlFactor;
 use validate::model::generated::GeneratedModes2;
 use validate::model::Arm;
@@ -62,7 +62,7 @@ pub fn simulate_lanes(
     };
     // Whatever `simulate` would refuse is left to it, so that its error says why.
     let valid_runs = runs.iter().all(|run| {
-        run.torque.validate().is_ok() && run.q0.iter().chain(&run.qd0).all(|v| v.is_finite())
+        run.torque.for_motors::<2>().is_ok() && run.q0.iter().chain(&run.qd0).all(|v| v.is_finite())
     });
     let stable = !options.check_stability
         || max_stable_step(arm).is_ok_and(|limit| options.step <= limit.max_step);
@@ -97,10 +97,14 @@ fn lanes(
     let mut q: [f64x4; DOF] = std::array::from_fn(|k| pack(|l| runs[l].q0[k]));
     let mut qd: [f64x4; DOF] = std::array::from_fn(|k| pack(|l| runs[l].qd0[k]));
     let (params, matrices) = (arm.dynamics.params(), &arm.matrices);
+    let torques: Vec<MotorTorque<'_, 2>> = runs
+        .iter()
+        .map(|run| run.torque.for_motors::<2>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| LaneFailed)?;
     for k in 0..=steps {
         let t = k as f64 * h;
-        let held: [[f64; 2]; LANES] =
-            std::array::from_fn(|l| held_over_step(&runs[l].torque, t, h));
+        let held: [[f64; 2]; LANES] = std::array::from_fn(|l| held_over_step(&torques[l], t, h));
         let forces = held.map(|torque| matrices.generalised_force(torque));
         let force: [f64x4; DOF] = std::array::from_fn(|i| pack(|l| forces[l][i]));
         let acceleration = |q: &[f64x4; DOF], qd: &[f64x4; DOF], _offset: f64| {

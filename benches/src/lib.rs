@@ -195,6 +195,7 @@ mod tests {
     fn paper_run_is_five_seconds_of_bang_bang_at_the_requested_step() {
         let (torque, options) = paper_run(None);
         assert_eq!(options.step_count().expect("steps"), 5_000);
+        let torque = torque.for_motors::<2>().expect("two motors");
         assert_eq!(torque.at(0.5), [0.2, 0.2]);
         assert_eq!(torque.at(1.5), [-0.2, -0.2]);
         assert_eq!(torque.at(2.5), [0.0, 0.0]);

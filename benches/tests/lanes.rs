@@ -29,7 +29,7 @@ fn four_runs() -> [LaneRun; 4] {
         },
         LaneRun {
             torque: Torque::BangBang {
-                amplitude: [0.3, -0.1],
+                amplitude: vec![0.3, -0.1],
                 width: 0.7,
             },
             q0: [0.2, -0.3, 1e-3, 0.0, -2e-3, 0.0],
@@ -37,7 +37,7 @@ fn four_runs() -> [LaneRun; 4] {
         },
         LaneRun {
             torque: Torque::Step {
-                amplitude: [-0.05, 0.1],
+                amplitude: vec![-0.05, 0.1],
             },
             q0: [0.0; 6],
             qd0: [1.0, -0.5, 0.0, 0.01, 0.0, 0.0],
@@ -82,7 +82,7 @@ fn a_failing_lane_gives_the_errors_of_the_lone_runs() {
     // A huge hub torque in lane 3 drives the state out of bounds.
     let mut runs = four_runs();
     runs[3].torque = Torque::Step {
-        amplitude: [1e9, 0.0],
+        amplitude: vec![1e9, 0.0],
     };
     let options = SimulationOptions::new(1e-3, 1.0).with_outputs(Outputs::State);
     let lanes = simulate_lanes(&arm, &runs, &options);

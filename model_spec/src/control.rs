@@ -450,10 +450,20 @@ fn reference_from_csv_path(path: &std::path::Path) -> Result<Reference, SpecErro
     // The CSV grammar is the torque record's: reuse its reader, then rename the columns.
     match crate::Torque::from_csv_str(&text) {
         Ok(crate::Torque::Samples { times, values }) => {
-            let reference = Reference::Trajectory {
-                times,
-                theta: values,
-            };
+            // Every row has as many entries as the first (the reader checks it).
+            let columns = values.first().map_or(0, Vec::len) + 1;
+            let theta = values
+                .iter()
+                .map(|row| <[f64; 2]>::try_from(row.as_slice()))
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(|_| {
+                    SpecError::invalid(
+                        "controller.reference",
+                        "must have the 3 columns t,theta1,theta2",
+                        format!("{columns} columns in {}", path.display()),
+                    )
+                })?;
+            let reference = Reference::Trajectory { times, theta };
             check_reference(&reference)?;
             Ok(reference)
         }

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::control::{ControllerFile, ControllerSpec, ResidualWindow, ShaperFile, ShaperSpec};
 use crate::integrator::Integrator;
-use crate::spec::{check_non_negative, check_positive, SpecError};
+use crate::spec::{check_non_negative, check_positive, SpecError, MAX_LINKS};
 use crate::torque::{samples_path, Torque};
 
 /// The embedded paper experiment (`model_spec/experiments/paper_payload_sweep.toml`).
@@ -103,13 +103,15 @@ impl TorqueFile {
                 Ok(())
             }
         };
-        let amplitude = |values: Option<Vec<f64>>| -> Result<[f64; 2], SpecError> {
-            match values.as_deref() {
-                Some([first, second]) => Ok([*first, *second]),
-                Some(other) => Err(SpecError::invalid(
+        // One value per motor; its count is checked against the arm's links when a run is
+        // set up (`Torque::for_motors`), since an experiment does not know its arm.
+        let amplitude = |values: Option<Vec<f64>>| -> Result<Vec<f64>, SpecError> {
+            match values {
+                Some(values) if (1..=MAX_LINKS).contains(&values.len()) => Ok(values),
+                Some(values) => Err(SpecError::invalid(
                     "torque.amplitude",
-                    "must have 2 entries [motor 1, motor 2]",
-                    format!("{} entries", other.len()),
+                    format!("must have one entry per motor, 1 to {MAX_LINKS}"),
+                    format!("{} entries", values.len()),
                 )),
                 None => Err(required("amplitude")),
             }
@@ -283,7 +285,7 @@ mod tests {
         assert_eq!(
             experiment.torque,
             Torque::BangBang {
-                amplitude: [0.2, 0.2],
+                amplitude: vec![0.2, 0.2],
                 width: 1.0
             }
         );
@@ -311,6 +313,7 @@ mod tests {
     #[test]
     fn bang_bang_is_positive_then_negative_then_zero() {
         let torque = Experiment::paper().torque;
+        let torque = torque.for_motors::<2>().expect("two motors");
         assert_eq!(torque.at(0.0), [0.2, 0.2]);
         assert_eq!(torque.at(0.999), [0.2, 0.2]);
         assert_eq!(torque.at(1.0), [-0.2, -0.2]);

@@ -39,4 +39,4 @@ pub use spec::{
     DampingSpec, GravitySpec, HubSpec, LinkSpec, ModesPerLink, PayloadSpec, Spec, SpecError,
     TipLoad, TipLoadPreset, MAX_LINKS, MAX_MODES_PER_LINK,
 };
-pub use torque::{Torque, TorqueError};
+pub use torque::{MotorTorque, Torque, TorqueError};

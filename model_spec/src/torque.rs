@@ -1,12 +1,18 @@
-//! Motor torque inputs `τ(t) = [τ_1, τ_2]` (N m, `t` in s from the start of a run): the
-//! paper's bang-bang profile, a step, zero, and a sampled record read from CSV `t,tau1,tau2`
-//! with a zero-order hold (MODEL.md, "The paper's experiment").
+//! Motor torque inputs `τ(t) = [τ_1, …, τ_n]`, one per motor of an arm of `n` links (N m,
+//! `t` in s from the start of a run): the paper's bang-bang profile, a step, zero, and a
+//! sampled record read from CSV `t,tau1,…,taun` with a zero-order hold (MODEL.md, "The
+//! paper's experiment").
 //!
 //! An experiment file names one in its `[torque]` table ([`crate::Experiment`]); the
 //! simulation reads it at the start of each integration step (`validate::simulate::torque`).
 //! Rules on the numbers are checked by [`Torque::validate`], whose errors name the field
 //! (`torque.width`, `torque.amplitude[2]`, numbered from 1); a CSV record's errors name the
 //! line ([`TorqueError`]).
+//!
+//! A torque holds one value per motor in a list, as a file writes it; a run reads it through
+//! [`MotorTorque`], which [`Torque::for_motors`] returns once the list's length is checked
+//! against the arm's motor count, so that the values a run reads are fixed-size arrays and
+//! a torque for the wrong number of motors is an error naming the field, never a panic.
 
 use std::path::{Path, PathBuf};
 
@@ -21,15 +27,15 @@ pub enum Torque {
     /// The paper's bang-bang profile: `+amplitude` for `0 ≤ t < width`, `−amplitude` for
     /// `width ≤ t < 2 width`, zero otherwise (also zero for `t < 0`).
     BangBang {
-        /// Torque of `[motor 1, motor 2]` during the first (accelerating) half, N m.
-        amplitude: [f64; 2],
+        /// Torque of `[motor 1, …, motor n]` during the first (accelerating) half, N m.
+        amplitude: Vec<f64>,
         /// Duration of each half of the profile, s (> 0).
         width: f64,
     },
     /// A step: `amplitude` for `t ≥ 0`, zero before.
     Step {
-        /// Torque of `[motor 1, motor 2]` after the step, N m.
-        amplitude: [f64; 2],
+        /// Torque of `[motor 1, …, motor n]` after the step, N m.
+        amplitude: Vec<f64>,
     },
     /// No torque at any time (free response).
     Zero,
@@ -39,8 +45,9 @@ pub enum Torque {
     Samples {
         /// Sample times, s, finite and strictly increasing, at least one.
         times: Vec<f64>,
-        /// `[τ_1, τ_2]` at each sample time, N m, finite; as many as `times`.
-        values: Vec<[f64; 2]>,
+        /// `[τ_1, …, τ_n]` at each sample time, N m, finite; as many as `times`, each with
+        /// as many entries as the first.
+        values: Vec<Vec<f64>>,
     },
 }
 
@@ -50,11 +57,14 @@ pub enum TorqueError {
     /// The CSV file could not be read.
     #[error("cannot read the file: {0}")]
     Io(#[from] std::io::Error),
-    /// A data line does not have the three fields `t,tau1,tau2`.
-    #[error("line {line}: expected 3 fields `t,tau1,tau2`, found {found}")]
+    /// A data line does not have the fields `t,tau1,…,taun` of the first line (at least
+    /// two: a time and one motor).
+    #[error("line {line}: expected {expected} fields `{}`, found {found}", csv_header(*.expected))]
     FieldCount {
         /// Line number in the CSV text, from 1.
         line: usize,
+        /// Number of fields expected: the first line's, at least 2.
+        expected: usize,
         /// Number of comma-separated fields found.
         found: usize,
     },
@@ -63,8 +73,8 @@ pub enum TorqueError {
     NotANumber {
         /// Line number in the CSV text, from 1.
         line: usize,
-        /// Field name (`t`, `tau1` or `tau2`).
-        field: &'static str,
+        /// Field name (`t`, `tau1`, `tau2`, …).
+        field: String,
         /// The offending text.
         text: String,
     },
@@ -73,8 +83,8 @@ pub enum TorqueError {
     NotFinite {
         /// Line number in the CSV text, from 1.
         line: usize,
-        /// Field name (`t`, `tau1` or `tau2`).
-        field: &'static str,
+        /// Field name (`t`, `tau1`, `tau2`, …).
+        field: String,
         /// The offending value.
         value: f64,
     },
@@ -89,7 +99,7 @@ pub enum TorqueError {
         previous: f64,
     },
     /// The record holds no samples.
-    #[error("no data (need at least one `t,tau1,tau2` line)")]
+    #[error("no data (need at least one `t,tau1,…` line)")]
     Empty,
 }
 
@@ -98,22 +108,22 @@ impl Torque {
     ///
     /// # Errors
     /// [`SpecError::Invalid`] naming `torque.times[k]` or `torque.values[k][j]`.
-    pub fn from_samples(times: Vec<f64>, values: Vec<[f64; 2]>) -> Result<Torque, SpecError> {
+    pub fn from_samples(times: Vec<f64>, values: Vec<Vec<f64>>) -> Result<Torque, SpecError> {
         let torque = Torque::Samples { times, values };
         torque.validate()?;
         Ok(torque)
     }
 
-    /// Parses CSV text with lines `t,tau1,tau2` (s, N m, N m).
+    /// Parses CSV text with lines `t,tau1,…,taun` (s, then N m per motor).
     ///
     /// Blank lines and lines starting with `#` are skipped. The first remaining line may be
-    /// the header `t,tau1,tau2` (any field that does not parse as a number on the first line
-    /// marks it as a header). Every number must be finite and the times strictly increasing.
+    /// the header `t,tau1,…` (any field that does not parse as a number on the first line
+    /// marks it as a header); it fixes the number of fields, at least two, that every line
+    /// must have. Every number must be finite and the times strictly increasing.
     pub fn from_csv_str(text: &str) -> Result<Torque, TorqueError> {
-        const FIELDS: [&str; 3] = ["t", "tau1", "tau2"];
         let mut times = Vec::new();
         let mut values = Vec::new();
-        let mut first_content_line = true;
+        let mut expected = None;
         for (index, raw_line) in text.lines().enumerate() {
             let line_number = index + 1;
             let line = raw_line.trim();
@@ -121,31 +131,34 @@ impl Torque {
                 continue;
             }
             let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-            if fields.len() != 3 {
+            let first_content_line = expected.is_none();
+            let count = *expected.get_or_insert(fields.len().max(2));
+            if fields.len() != count {
                 return Err(TorqueError::FieldCount {
                     line: line_number,
+                    expected: count,
                     found: fields.len(),
                 });
             }
-            let is_header = first_content_line && fields.iter().any(|f| f.parse::<f64>().is_err());
-            first_content_line = false;
-            if is_header {
+            if first_content_line && fields.iter().any(|f| f.parse::<f64>().is_err()) {
                 continue;
             }
-            let mut numbers = [0.0; 3];
-            for ((number, text), name) in numbers.iter_mut().zip(&fields).zip(FIELDS) {
-                *number = text.parse::<f64>().map_err(|_| TorqueError::NotANumber {
+            let mut numbers = Vec::with_capacity(count);
+            for (position, text) in fields.iter().enumerate() {
+                let name = || csv_field_name(position);
+                let number = text.parse::<f64>().map_err(|_| TorqueError::NotANumber {
                     line: line_number,
-                    field: name,
+                    field: name(),
                     text: (*text).to_string(),
                 })?;
                 if !number.is_finite() {
                     return Err(TorqueError::NotFinite {
                         line: line_number,
-                        field: name,
-                        value: *number,
+                        field: name(),
+                        value: number,
                     });
                 }
+                numbers.push(number);
             }
             if let Some(&previous) = times.last() {
                 if numbers[0] <= previous {
@@ -157,7 +170,8 @@ impl Torque {
                 }
             }
             times.push(numbers[0]);
-            values.push([numbers[1], numbers[2]]);
+            numbers.remove(0);
+            values.push(numbers);
         }
         if times.is_empty() {
             return Err(TorqueError::Empty);
@@ -165,7 +179,7 @@ impl Torque {
         Ok(Torque::Samples { times, values })
     }
 
-    /// Reads and parses a CSV file `t,tau1,tau2`; see [`Torque::from_csv_str`].
+    /// Reads and parses a CSV file `t,tau1,…,taun`; see [`Torque::from_csv_str`].
     ///
     /// # Errors
     /// [`SpecError::TorqueSamples`] naming the file and the line.
@@ -178,17 +192,41 @@ impl Torque {
         Torque::from_csv_str(&text).map_err(in_file)
     }
 
-    /// Checks the numbers: finite amplitudes, a positive finite width, and for a sampled
-    /// record at least one sample, as many values as times, all finite, times strictly
-    /// increasing.
+    /// The number of motors the torque drives (the length of its amplitude, or of its first
+    /// sample), `None` for [`Torque::Zero`], which drives any number.
+    pub fn motors(&self) -> Option<usize> {
+        match self {
+            Torque::BangBang { amplitude, .. } | Torque::Step { amplitude } => {
+                Some(amplitude.len())
+            }
+            Torque::Zero => None,
+            Torque::Samples { values, .. } => values.first().map(Vec::len),
+        }
+    }
+
+    /// Checks the numbers: at least one motor, finite amplitudes, a positive finite width,
+    /// and for a sampled record at least one sample, as many values as times, each with as
+    /// many entries as the first, all finite, times strictly increasing.
     ///
     /// # Errors
     /// [`SpecError::Invalid`] naming the first offending field, numbered from 1
     /// (`torque.amplitude[2]`, `torque.width`, `torque.times[3]`, `torque.values[3][1]`).
     pub fn validate(&self) -> Result<(), SpecError> {
-        let check_amplitude = |amplitude: &[f64; 2]| {
-            check_finite("torque.amplitude[1]", amplitude[0])?;
-            check_finite("torque.amplitude[2]", amplitude[1])
+        let check_amplitude = |amplitude: &[f64]| {
+            if amplitude.is_empty() {
+                return Err(SpecError::invalid(
+                    "torque.amplitude",
+                    "must have one entry per motor",
+                    "an empty list",
+                ));
+            }
+            match amplitude.iter().position(|value| !value.is_finite()) {
+                Some(motor) => check_finite(
+                    &format!("torque.amplitude[{}]", motor + 1),
+                    amplitude[motor],
+                ),
+                None => Ok(()),
+            }
         };
         match self {
             Torque::BangBang { amplitude, width } => {
@@ -201,36 +239,30 @@ impl Torque {
         }
     }
 
-    /// The torque `[τ_1, τ_2]` at time `t` (s), N m, exactly as the variant defines it.
-    pub fn at(&self, t: f64) -> [f64; 2] {
-        match self {
-            Torque::BangBang { amplitude, width } => {
-                if t < 0.0 || t >= 2.0 * width {
-                    [0.0; 2]
-                } else if t < *width {
-                    *amplitude
-                } else {
-                    [-amplitude[0], -amplitude[1]]
-                }
-            }
-            Torque::Step { amplitude } => {
-                if t >= 0.0 {
-                    *amplitude
-                } else {
-                    [0.0; 2]
-                }
-            }
-            Torque::Zero => [0.0; 2],
-            Torque::Samples { times, values } => {
-                // Number of sample times ≤ t; the held sample is the last of them.
-                let held = times.partition_point(|&sample_time| sample_time <= t);
-                if held == 0 {
-                    [0.0; 2]
-                } else {
-                    values[held - 1]
-                }
+    /// The torque checked for an arm with `MOTORS` motors (one per link), ready to be read:
+    /// [`Torque::validate`]'s rules, and one value per motor.
+    ///
+    /// # Errors
+    /// [`Torque::validate`]'s, or [`SpecError::Count`] naming `torque.amplitude` or
+    /// `torque.values` when the torque has another number of values
+    /// (`torque.amplitude: 2 entries for 3 links; expected 3`, one motor per link).
+    pub fn for_motors<const MOTORS: usize>(&self) -> Result<MotorTorque<'_, MOTORS>, SpecError> {
+        self.validate()?;
+        if let Some(motors) = self.motors() {
+            if motors != MOTORS {
+                let field = match self {
+                    Torque::Samples { .. } => "torque.values",
+                    _ => "torque.amplitude",
+                };
+                return Err(SpecError::Count {
+                    field: field.to_string(),
+                    found: motors,
+                    links: MOTORS,
+                    expected: MOTORS,
+                });
             }
         }
+        Ok(MotorTorque { torque: self })
     }
 
     /// The `kind` name used in experiment files.
@@ -244,10 +276,77 @@ impl Torque {
     }
 }
 
+/// A [`Torque`] checked for `MOTORS` motors ([`Torque::for_motors`]): what a run reads.
+#[derive(Clone, Copy, Debug)]
+pub struct MotorTorque<'a, const MOTORS: usize> {
+    torque: &'a Torque,
+}
+
+impl<const MOTORS: usize> MotorTorque<'_, MOTORS> {
+    /// The torque `[τ_1, …, τ_MOTORS]` at time `t` (s), N m, exactly as the variant defines
+    /// it.
+    pub fn at(&self, t: f64) -> [f64; MOTORS] {
+        // Every list has `MOTORS` entries: `Torque::for_motors` checked them.
+        let values = |list: &[f64]| std::array::from_fn(|motor| list[motor]);
+        match self.torque {
+            Torque::BangBang { amplitude, width } => {
+                if t < 0.0 || t >= 2.0 * width {
+                    [0.0; MOTORS]
+                } else if t < *width {
+                    values(amplitude)
+                } else {
+                    values(amplitude).map(|value: f64| -value)
+                }
+            }
+            Torque::Step { amplitude } => {
+                if t >= 0.0 {
+                    values(amplitude)
+                } else {
+                    [0.0; MOTORS]
+                }
+            }
+            Torque::Zero => [0.0; MOTORS],
+            Torque::Samples {
+                times,
+                values: samples,
+            } => {
+                // Number of sample times ≤ t; the held sample is the last of them.
+                let held = times.partition_point(|&sample_time| sample_time <= t);
+                if held == 0 {
+                    [0.0; MOTORS]
+                } else {
+                    values(&samples[held - 1])
+                }
+            }
+        }
+    }
+
+    /// The torque input this reads.
+    pub fn torque(&self) -> &Torque {
+        self.torque
+    }
+}
+
+/// The header `t,tau1,…` of a torque CSV with `fields` fields.
+fn csv_header(fields: usize) -> String {
+    (0..fields.max(2))
+        .map(csv_field_name)
+        .collect::<Vec<_>>()
+        .join(",")
+}
+
+/// The name of field `position` (from 0) of a torque CSV line: `t`, `tau1`, `tau2`, ….
+fn csv_field_name(position: usize) -> String {
+    match position {
+        0 => "t".to_string(),
+        motor => format!("tau{motor}"),
+    }
+}
+
 /// The rules of a sampled record (see [`Torque::validate`]). A field's name is formatted only
 /// when it breaks a rule, so that a valid record is checked without allocating (a run
 /// validates its torque, and `validate/tests/simulate_allocations.rs` counts every allocation).
-fn validate_samples(times: &[f64], values: &[[f64; 2]]) -> Result<(), SpecError> {
+fn validate_samples(times: &[f64], values: &[Vec<f64>]) -> Result<(), SpecError> {
     if times.is_empty() {
         return Err(SpecError::invalid(
             "torque.times",
@@ -262,10 +361,18 @@ fn validate_samples(times: &[f64], values: &[[f64; 2]]) -> Result<(), SpecError>
             format!("{} entries", values.len()),
         ));
     }
+    let motors = values[0].len();
     for (index, (&time, value)) in times.iter().zip(values).enumerate() {
         let number = index + 1;
         if !time.is_finite() {
             return check_finite(&format!("torque.times[{number}]"), time);
+        }
+        if value.len() != motors || motors == 0 {
+            return Err(SpecError::invalid(
+                format!("torque.values[{number}]"),
+                format!("must have one entry per motor, as many as the first sample ({motors}, at least 1)"),
+                format!("{} entries", value.len()),
+            ));
         }
         for (motor, &component) in value.iter().enumerate() {
             if !component.is_finite() {
@@ -301,7 +408,7 @@ mod tests {
 
     fn paper_bang_bang() -> Torque {
         Torque::BangBang {
-            amplitude: [0.2, 0.2],
+            amplitude: vec![0.2, 0.2],
             width: 1.0,
         }
     }
@@ -309,40 +416,46 @@ mod tests {
     #[test]
     fn bang_bang_switches_sign_at_width_and_stops_at_twice_width() {
         let torque = paper_bang_bang();
-        assert_eq!(torque.at(-1e-12), [0.0, 0.0]);
-        assert_eq!(torque.at(0.0), [0.2, 0.2]);
-        assert_eq!(torque.at(0.999_999), [0.2, 0.2]);
-        assert_eq!(torque.at(1.0), [-0.2, -0.2]);
-        assert_eq!(torque.at(1.999_999), [-0.2, -0.2]);
-        assert_eq!(torque.at(2.0), [0.0, 0.0]);
-        assert_eq!(torque.at(4.0), [0.0, 0.0]);
+        let read = torque.for_motors::<2>().expect("two motors");
+        assert_eq!(read.at(-1e-12), [0.0, 0.0]);
+        assert_eq!(read.at(0.0), [0.2, 0.2]);
+        assert_eq!(read.at(0.999_999), [0.2, 0.2]);
+        assert_eq!(read.at(1.0), [-0.2, -0.2]);
+        assert_eq!(read.at(1.999_999), [-0.2, -0.2]);
+        assert_eq!(read.at(2.0), [0.0, 0.0]);
+        assert_eq!(read.at(4.0), [0.0, 0.0]);
     }
 
     #[test]
     fn step_is_zero_before_and_amplitude_after() {
         let torque = Torque::Step {
-            amplitude: [0.5, -0.25],
+            amplitude: vec![0.5, -0.25],
         };
-        assert_eq!(torque.at(-0.1), [0.0, 0.0]);
-        assert_eq!(torque.at(0.0), [0.5, -0.25]);
-        assert_eq!(torque.at(100.0), [0.5, -0.25]);
-        assert_eq!(Torque::Zero.at(3.0), [0.0, 0.0]);
+        let read = torque.for_motors::<2>().expect("two motors");
+        assert_eq!(read.at(-0.1), [0.0, 0.0]);
+        assert_eq!(read.at(0.0), [0.5, -0.25]);
+        assert_eq!(read.at(100.0), [0.5, -0.25]);
+        assert_eq!(
+            Torque::Zero.for_motors::<2>().expect("any motors").at(3.0),
+            [0.0, 0.0]
+        );
     }
 
     #[test]
     fn samples_are_held_from_their_time_until_the_next() {
         let torque = Torque::from_samples(
             vec![0.0, 0.5, 1.0],
-            vec![[1.0, 2.0], [3.0, 4.0], [0.0, 0.0]],
+            vec![vec![1.0, 2.0], vec![3.0, 4.0], vec![0.0, 0.0]],
         )
         .expect("valid samples");
-        assert_eq!(torque.at(-0.01), [0.0, 0.0]);
-        assert_eq!(torque.at(0.0), [1.0, 2.0]);
-        assert_eq!(torque.at(0.499), [1.0, 2.0]);
-        assert_eq!(torque.at(0.5), [3.0, 4.0]);
-        assert_eq!(torque.at(0.75), [3.0, 4.0]);
-        assert_eq!(torque.at(1.0), [0.0, 0.0]);
-        assert_eq!(torque.at(7.0), [0.0, 0.0]);
+        let read = torque.for_motors::<2>().expect("two motors");
+        assert_eq!(read.at(-0.01), [0.0, 0.0]);
+        assert_eq!(read.at(0.0), [1.0, 2.0]);
+        assert_eq!(read.at(0.499), [1.0, 2.0]);
+        assert_eq!(read.at(0.5), [3.0, 4.0]);
+        assert_eq!(read.at(0.75), [3.0, 4.0]);
+        assert_eq!(read.at(1.0), [0.0, 0.0]);
+        assert_eq!(read.at(7.0), [0.0, 0.0]);
     }
 
     #[test]
@@ -353,46 +466,38 @@ mod tests {
             torque,
             Torque::Samples {
                 times: vec![0.0, 1.0, 2.0],
-                values: vec![[0.2, 0.2], [-0.2, -0.2], [0.0, 0.0]],
+                values: vec![vec![0.2, 0.2], vec![-0.2, -0.2], vec![0.0, 0.0]],
             }
         );
         assert!(torque.validate().is_ok());
         let headerless = Torque::from_csv_str("0,1,2\n").expect("valid CSV");
-        assert_eq!(headerless.at(0.0), [1.0, 2.0]);
+        assert_eq!(
+            headerless.for_motors::<2>().expect("two motors").at(0.0),
+            [1.0, 2.0]
+        );
     }
 
     #[test]
     fn csv_errors_name_the_line_and_field() {
-        let wrong_count = Torque::from_csv_str("t,tau1,tau2\n0,1\n").unwrap_err();
-        assert!(matches!(
-            wrong_count,
-            TorqueError::FieldCount { line: 2, found: 2 }
-        ));
-        let not_number = Torque::from_csv_str("t,tau1,tau2\n0,1,2\n1,x,2\n").unwrap_err();
-        assert!(matches!(
-            not_number,
-            TorqueError::NotANumber {
-                line: 3,
-                field: "tau1",
-                ..
-            }
-        ));
+        let message = |text: &str| Torque::from_csv_str(text).unwrap_err().to_string();
         assert_eq!(
-            not_number.to_string(),
+            message("t,tau1,tau2\n0,1\n"),
+            "line 2: expected 3 fields `t,tau1,tau2`, found 2"
+        );
+        assert_eq!(
+            message("0.5\n"),
+            "line 1: expected 2 fields `t,tau1`, found 1"
+        );
+        assert_eq!(
+            message("t,tau1,tau2\n0,1,2\n1,x,2\n"),
             "line 3: field `tau1` is not a number: `x`"
         );
-        let infinite = Torque::from_csv_str("0,1,inf\n").unwrap_err();
+        assert_eq!(
+            message("0,1,inf\n"),
+            "line 1: `tau2` must be finite, got inf"
+        );
         assert!(matches!(
-            infinite,
-            TorqueError::NotFinite {
-                line: 1,
-                field: "tau2",
-                ..
-            }
-        ));
-        let backwards = Torque::from_csv_str("0,1,1\n1,1,1\n1,2,2\n").unwrap_err();
-        assert!(matches!(
-            backwards,
+            Torque::from_csv_str("0,1,1\n1,1,1\n1,2,2\n").unwrap_err(),
             TorqueError::TimesNotIncreasing { line: 3, .. }
         ));
         assert!(matches!(
@@ -400,14 +505,30 @@ mod tests {
             TorqueError::Empty
         ));
         // A header is only accepted as the first content line.
-        assert!(matches!(
-            Torque::from_csv_str("0,1,1\nt,tau1,tau2\n").unwrap_err(),
-            TorqueError::NotANumber {
-                line: 2,
-                field: "t",
-                ..
-            }
-        ));
+        assert_eq!(
+            message("0,1,1\nt,tau1,tau2\n"),
+            "line 2: field `t` is not a number: `t`"
+        );
+    }
+
+    #[test]
+    fn a_csv_of_three_motors_is_read_for_three_and_refused_for_two() {
+        let torque = Torque::from_csv_str("t,tau1,tau2,tau3\n0,1,2,3\n1,0,0,0\n").expect("CSV");
+        assert_eq!(torque.motors(), Some(3));
+        let read = torque.for_motors::<3>().expect("three motors");
+        assert_eq!(read.at(0.5), [1.0, 2.0, 3.0]);
+        assert_eq!(
+            torque.for_motors::<2>().unwrap_err().to_string(),
+            "torque.values: 3 entries for 2 links; expected 2"
+        );
+        let step = Torque::Step {
+            amplitude: vec![0.1],
+        };
+        assert_eq!(step.for_motors::<1>().expect("one motor").at(0.0), [0.1]);
+        assert_eq!(
+            step.for_motors::<3>().unwrap_err().to_string(),
+            "torque.amplitude: 1 entry for 3 links; expected 3"
+        );
     }
 
     #[test]
@@ -434,35 +555,35 @@ mod tests {
         let message = |torque: Torque| torque.validate().unwrap_err().to_string();
         assert_eq!(
             message(Torque::BangBang {
-                amplitude: [0.2, 0.2],
+                amplitude: vec![0.2, 0.2],
                 width: 0.0,
             }),
             "torque.width: must be > 0, got 0"
         );
         assert_eq!(
             message(Torque::Step {
-                amplitude: [f64::NAN, 0.0],
+                amplitude: vec![f64::NAN, 0.0],
             }),
             "torque.amplitude[1]: must be a finite number, got NaN"
         );
         assert_eq!(
             message(Torque::Samples {
                 times: vec![0.0, 1.0],
-                values: vec![[0.0, 0.0]],
+                values: vec![vec![0.0, 0.0]],
             }),
             "torque.values: must have one entry per time (2), got 1 entries"
         );
         assert_eq!(
             message(Torque::Samples {
                 times: vec![0.0, 1.0],
-                values: vec![[0.0, 0.0], [0.0, f64::INFINITY]],
+                values: vec![vec![0.0, 0.0], vec![0.0, f64::INFINITY]],
             }),
             "torque.values[2][2]: must be a finite number, got inf"
         );
         assert_eq!(
             message(Torque::Samples {
                 times: vec![0.0, 1.0, 1.0],
-                values: vec![[0.0, 0.0]; 3],
+                values: vec![vec![0.0, 0.0]; 3],
             }),
             "torque.times[3]: must exceed the previous time (1 s), got 1"
         );
@@ -472,6 +593,18 @@ mod tests {
                 values: vec![],
             }),
             "torque.times: must list at least one sample, got an empty list"
+        );
+        assert_eq!(
+            message(Torque::Samples {
+                times: vec![0.0, 1.0],
+                values: vec![vec![0.0, 0.0], vec![0.0]],
+            }),
+            "torque.values[2]: must have one entry per motor, as many as the first sample (2, \
+             at least 1), got 1 entries"
+        );
+        assert_eq!(
+            message(Torque::Step { amplitude: vec![] }),
+            "torque.amplitude: must have one entry per motor, got an empty list"
         );
     }
 }

@@ -358,7 +358,8 @@ fn experiment_rules_name_their_fields() {
         ("payloads_kg", "payloads_kg = [0.0, -0.02]", "payloads_kg[2]: must be >= 0, got -0.02"),
         ("width", "width = 0.0", "torque.width: must be > 0, got 0"),
         ("width", "", "torque.width: is required for kind \"bang_bang\", got nothing"),
-        ("amplitude", "amplitude = [0.2]", "torque.amplitude: must have 2 entries [motor 1, motor 2], got 1 entries"),
+        ("amplitude", "amplitude = []", "torque.amplitude: must have one entry per motor, 1 to 4, got 0 entries"),
+        ("amplitude", "amplitude = [0.2, 0.2, 0.2, 0.2, 0.2]", "torque.amplitude: must have one entry per motor, 1 to 4, got 5 entries"),
         ("amplitude", "amplitude = [0.2, nan]", "torque.amplitude[2]: must be a finite number, got NaN"),
         (
             "kind",
@@ -385,7 +386,7 @@ fn experiment_kinds_parse_and_reject_keys_they_do_not_use() {
             .unwrap()
             .torque,
         Torque::Step {
-            amplitude: [0.1, -0.1]
+            amplitude: vec![0.1, -0.1]
         }
     );
     assert_eq!(
@@ -405,7 +406,7 @@ fn experiment_kinds_parse_and_reject_keys_they_do_not_use() {
         samples.unwrap().torque,
         Torque::Samples {
             times: vec![0.0, 0.5],
-            values: vec![[0.1, -0.1], [0.0, 0.0]],
+            values: vec![vec![0.1, -0.1], vec![0.0, 0.0]],
         }
     );
     assert_eq!(
@@ -460,7 +461,7 @@ fn relative_sample_paths_are_relative_to_the_experiment_file() {
         experiment.unwrap().torque,
         Torque::Samples {
             times: vec![0.0, 1.0],
-            values: vec![[0.2, 0.2], [-0.2, -0.2]],
+            values: vec![vec![0.2, 0.2], vec![-0.2, -0.2]],
         }
     );
     assert_eq!(bad_line.field(), Some("torque.path"));

@@ -88,8 +88,6 @@ pub(crate) fn open_loop_torque(torque: Option<&Bound<'_, PyAny>>, step: f64) -> 
         ));
     };
     let times = (0..count).map(|k| k as f64 * step).collect();
-    let values = (0..count)
-        .map(|k| [samples.row(k)[0], samples.row(k)[1]])
-        .collect();
+    let values = (0..count).map(|k| samples.row(k)[..2].to_vec()).collect();
     Torque::from_samples(times, values).map_err(value_error)
 }

@@ -89,7 +89,7 @@ mod tests {
     #[test]
     fn the_metrics_of_a_bang_bang_run_are_its_last_sample_its_stepinfo_and_its_free_decay() {
         let torque = Torque::BangBang {
-            amplitude: [0.1, -0.05],
+            amplitude: vec![0.1, -0.05],
             width: 0.5,
         };
         let trajectory = run(&torque, Outputs::Full);
@@ -119,13 +119,13 @@ mod tests {
     #[test]
     fn a_torque_still_on_at_the_end_or_a_state_only_record_leaves_no_residual_vibration() {
         let step = Torque::Step {
-            amplitude: [0.05, 0.0],
+            amplitude: vec![0.05, 0.0],
         };
         let metrics = RunMetrics::of(&run(&step, Outputs::Full));
         assert_eq!(metrics.residual_start, None);
         assert_eq!(metrics.residual, [None, None]);
         let bang_bang = Torque::BangBang {
-            amplitude: [0.1, -0.05],
+            amplitude: vec![0.1, -0.05],
             width: 0.5,
         };
         let metrics = RunMetrics::of(&run(&bang_bang, Outputs::State));

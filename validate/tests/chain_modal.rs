@@ -97,10 +97,10 @@ fn a_chains_joint_angle_block_at_rest_is_the_rigid_arm_built_by_hand() {
     ] {
         let model = ModalModel::new(&spec).expect("modal model");
         let links = spec.links.len();
-        let block = validate::with_numeric_chain!(&model, DOF, |numeric| {
+        let block = validate::with_numeric_chain!(&model, DOF, LINKS, |arm| {
             let mut q = [0.0; DOF];
-            q[..links].copy_from_slice(&theta);
-            let mass = numeric.mass_matrix_in(&q);
+            q[..LINKS].copy_from_slice(&theta);
+            let mass = arm.dynamics.mass_matrix_in(&q);
             (0..links)
                 .map(|k| (0..links).map(|l| mass[k][l]).collect::<Vec<f64>>())
                 .collect::<Vec<_>>()
@@ -184,10 +184,13 @@ fn every_listed_chain_structure_has_its_numeric_model_and_no_other_does() {
         for modes in 1..=model_spec::MAX_MODES_PER_LINK {
             let spec = chain(links).with_modes_per_link(modes).unwrap();
             let model = ModalModel::new(&spec).expect("modal model");
-            let built =
-                validate::with_numeric_chain!(&model, DOF, |numeric| (numeric.link_count(), DOF));
+            let built = validate::with_numeric_chain!(&model, DOF, LINKS, |arm| (
+                arm.dynamics.link_count(),
+                DOF,
+                LINKS
+            ));
             if CHAIN_STRUCTURES.contains(&(links, modes)) {
-                assert_eq!(built.expect("listed"), (links, links * (1 + modes)));
+                assert_eq!(built.expect("listed"), (links, links * (1 + modes), links));
             } else {
                 assert_eq!(
                     built.unwrap_err(),

@@ -1,5 +1,5 @@
-//! `flexarm` with arms of one and three links: `exact`, `modes` and `modal` run for any
-//! number of links and say which joints they describe; the commands that run the two-link
+//! `flexarm` with arms of one and three links: `exact`, `modes`, `modal` and `simulate` run for
+//! any number of links and say which joints they describe; the commands that run the two-link
 //! closed form exit with 2 and a message naming the cause, never a panic.
 
 mod common;
@@ -61,7 +61,6 @@ fn modes_prints_every_link_of_a_chain() {
 fn commands_of_the_two_link_closed_form_refuse_other_link_counts_naming_the_cause() {
     for spec in [ONE_LINK, THREE_LINKS] {
         for command in [
-            vec!["simulate", "--duration", "0.01"],
             vec!["linearise"],
             vec!["eval", "--q", "0,0,0,0,0,0", "--qdot", "0,0,0,0,0,0"],
         ] {
@@ -71,7 +70,7 @@ fn commands_of_the_two_link_closed_form_refuse_other_link_counts_naming_the_caus
             let message = String::from_utf8_lossy(&output.stderr);
             assert_eq!(output.status.code(), Some(2), "{args:?}: {message}");
             assert!(
-                message.contains("the closed form and the simulation cover 2 links so far"),
+                message.contains("the closed form covers 2 links so far"),
                 "{args:?}: {message}"
             );
         }
@@ -154,5 +153,84 @@ fn modal_of_a_chain_refuses_bad_angles_unknown_structures_and_plots_naming_the_c
         let message = String::from_utf8_lossy(&output.stderr);
         assert_eq!(output.status.code(), Some(2), "{args:?}: {message}");
         assert!(message.contains(expected), "{args:?}: {message}");
+    }
+}
+
+#[test]
+fn simulate_runs_chains_with_a_column_per_joint_and_refuses_a_torque_for_other_motors() {
+    // One link under RK4, three links under DOPRI5: the header names every joint, mode,
+    // motor and link, and the first torque row is the experiment's amplitudes.
+    for (spec, experiment, integrator, header) in [
+        (
+            ONE_LINK,
+            "model_spec/experiments/one_link_bang_bang.toml",
+            "rk4",
+            "t,theta1,q11,q12,dtheta1,dq11,dq12,tau1,a1,energy",
+        ),
+        (
+            THREE_LINKS,
+            "model_spec/experiments/three_links_bang_bang.toml",
+            "dopri5",
+            "t,theta1,theta2,theta3,q11,q12,q21,q22,q31,q32,dtheta1,dtheta2,dtheta3,dq11,dq12,\
+             dq21,dq22,dq31,dq32,tau1,tau2,tau3,a1,a2,a3,energy",
+        ),
+    ] {
+        let output = flexarm(&[
+            "simulate",
+            "--spec",
+            spec,
+            "--experiment",
+            experiment,
+            "--duration",
+            "0.05",
+            "--integrator",
+            integrator,
+        ]);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(output.status.success(), "{spec}: {stderr}");
+        assert!(
+            stderr.contains("running on the numeric reference model"),
+            "{spec}: {stderr}"
+        );
+        let stdout = String::from_utf8_lossy(&output.stdout);
+        let mut lines = stdout.lines();
+        assert_eq!(lines.next(), Some(header));
+        let links = header.split(',').filter(|c| c.starts_with("tau")).count();
+        let first: Vec<f64> = lines
+            .next()
+            .expect("the sample at t = 0")
+            .split(',')
+            .map(|field| field.parse().expect("a number"))
+            .collect();
+        // t, Q, Q̇, τ, a, energy: 2 + 2 DOF + 2 links columns.
+        let dof = (first.len() - 2 - 2 * links) / 2;
+        let torques = &first[1 + 2 * dof..][..links];
+        assert!(torques.iter().all(|&tau| tau == 0.2), "{spec}: {first:?}");
+        assert_eq!(stdout.lines().count(), 1 + 51, "{spec}: 51 samples");
+    }
+    // The paper's experiment has two amplitudes: refused for three motors, naming the field.
+    let output = flexarm(&["simulate", "--spec", THREE_LINKS, "--duration", "0.01"]);
+    let message = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{message}");
+    assert!(
+        message.contains("torque.amplitude: 2 entries for 3 links; expected 3"),
+        "{message}"
+    );
+    // What covers two links only is refused naming it.
+    for extra in [vec!["--metrics"], vec!["--model", "linearised"]] {
+        let mut args = vec![
+            "simulate",
+            "--spec",
+            ONE_LINK,
+            "--experiment",
+            "model_spec/experiments/one_link_bang_bang.toml",
+            "--duration",
+            "0.01",
+        ];
+        args.extend(extra.iter().copied());
+        let output = flexarm(&args);
+        let message = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{args:?}: {message}");
+        assert!(message.contains("two links so far"), "{args:?}: {message}");
     }
 }

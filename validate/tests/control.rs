@@ -175,7 +175,9 @@ fn a_shaped_command_keeps_its_total_impulse() {
     // A pulse of (1, −2) N m for 0.4 s at h = 1 ms, shaped by a ZVD on two modes whose
     // impulses fall between steps: Σ s_k h = Σ τ_k h once the shaped command has ended.
     let h = 1e-3;
-    let command = Torque::from_samples(vec![0.0, 0.4], vec![[1.0, -2.0], [0.0, 0.0]]).unwrap();
+    let command =
+        Torque::from_samples(vec![0.0, 0.4], vec![vec![1.0, -2.0], vec![0.0, 0.0]]).unwrap();
+    let command = command.for_motors::<2>().unwrap();
     let shaper =
         Shaper::for_modes(ShaperKind::Zvd, &[mode(2.37, 0.03), mode(9.1, 0.01)], 0.05).unwrap();
     let samples = 2000;

@@ -384,10 +384,13 @@ fn the_two_link_closed_form_and_simulation_refuse_other_link_counts() {
         let numeric = validate::with_numeric_arm!(&model, DOF, |arm| arm.matrices.gear_ratio);
         assert_eq!(numeric.unwrap_err(), expected);
         // The numeric model itself covers the chain: `DOF = L (1 + n)`.
-        let chain =
-            validate::with_numeric_chain!(&model, DOF, |numeric| (numeric.link_count(), DOF))
-                .expect("numeric chain");
-        assert_eq!(chain, (links, links * (1 + model.modes_per_link())));
+        let chain = validate::with_numeric_chain!(&model, DOF, LINKS, |arm| (
+            arm.dynamics.link_count(),
+            DOF,
+            LINKS
+        ))
+        .expect("numeric chain");
+        assert_eq!(chain, (links, links * (1 + model.modes_per_link()), links));
         assert!(matches!(
             NumericModel::<5>::new(&model).unwrap_err(),
             BackendError::DofMismatch { dof: 5, .. }
@@ -395,7 +398,7 @@ fn the_two_link_closed_form_and_simulation_refuse_other_link_counts() {
         let message = expected.to_string();
         assert!(
             message.starts_with(&format!(
-                "{links} link{}: the closed form and the simulation cover 2 links so far",
+                "{links} link{}: the closed form covers 2 links so far",
                 if links == 1 { "" } else { "s" }
             )),
             "{message}"

@@ -59,7 +59,7 @@ fn options(integrator: Integrator, tol: f64, duration: f64) -> SimulationOptions
 /// The largest error of the state over the samples.
 fn largest_error(integrator: Integrator, tol: f64) -> f64 {
     let torque = Torque::Step {
-        amplitude: [0.3, 0.0],
+        amplitude: vec![0.3, 0.0],
     };
     let run = simulate(
         &hub_and_mode(),
@@ -110,7 +110,7 @@ fn torque_switches_end_steps_so_a_run_equals_rk4_with_steps_that_end_there() {
     // Edges at 0.37 s and 0.74 s: on the 10 ms sample grid, inside every step a tolerance
     // would choose. RK4 at 0.1 ms holds the same torque between the same edges.
     let torque = Torque::BangBang {
-        amplitude: [0.5, -0.2],
+        amplitude: vec![0.5, -0.2],
         width: 0.37,
     };
     let arm = hub_and_mode();
@@ -229,7 +229,7 @@ fn bad_tolerances_are_refused_naming_the_option() {
 fn runs_report_their_steps_and_evaluations() {
     let arm = hub_and_mode();
     let torque = Torque::Step {
-        amplitude: [0.3, 0.0],
+        amplitude: vec![0.3, 0.0],
     };
     let rk4 = simulate(
         &arm,

@@ -103,7 +103,7 @@ fn energy_never_increases_with_damping_and_no_torque() {
 /// whole seconds, at pair boundaries, so the integrand is smooth inside each pair).
 fn power_balance_residual(matrices: &ModelMatrices<DOF>, step: f64) -> f64 {
     let torque = Torque::BangBang {
-        amplitude: [0.2, 0.2],
+        amplitude: vec![0.2, 0.2],
         width: 1.0,
     };
     let t = run(matrices, &torque, [0.0; DOF], step, 3.0);
@@ -158,7 +158,7 @@ fn power_balance_holds_to_the_integrators_order() {
 fn joint_angles_converge_at_fourth_order() {
     let matrices = ModelMatrices::<DOF>::from_modal(&model()).unwrap();
     let torque = Torque::BangBang {
-        amplitude: [0.2, 0.2],
+        amplitude: vec![0.2, 0.2],
         width: 1.0,
     };
     let finals: Vec<[f64; 2]> = [1e-3, 0.5e-3, 0.25e-3]

@@ -75,12 +75,14 @@ fn matrices() -> ModelMatrices<4> {
 fn rk4_loop_allocates_nothing_per_step() {
     let arm = Arm::new(hub_with_modes(), matrices());
     let torque = Torque::BangBang {
-        amplitude: [0.2, 0.2],
+        amplitude: vec![0.2, 0.2],
         width: 1.0,
     };
-    let samples =
-        Torque::from_samples(vec![0.0, 0.5, 1.5], vec![[0.1, 0.0], [-0.1, 0.2], [0.0; 2]])
-            .expect("valid samples");
+    let samples = Torque::from_samples(
+        vec![0.0, 0.5, 1.5],
+        vec![vec![0.1, 0.0], vec![-0.1, 0.2], vec![0.0; 2]],
+    )
+    .expect("valid samples");
     for check_stability in [false, true] {
         for torque in [&torque, &samples] {
             let count = |duration: f64| {
@@ -117,7 +119,7 @@ fn rk4_loop_allocates_nothing_per_step() {
 fn adaptive_loops_allocate_nothing_per_step() {
     let arm = Arm::new(hub_with_modes(), matrices());
     let torque = Torque::BangBang {
-        amplitude: [0.2, 0.2],
+        amplitude: vec![0.2, 0.2],
         width: 1.0,
     };
     for integrator in Integrator::ALL.into_iter().filter(|i| i.is_adaptive()) {

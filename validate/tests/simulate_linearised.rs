@@ -69,6 +69,7 @@ fn the_linearised_run_is_an_lti_rk4_of_a_and_b() {
     let mut x = DVector::<f64>::zeros(2 * DOF);
     let mut worst = 0.0_f64;
     let mut scale = 0.0_f64;
+    let torque = experiment.torque.for_motors::<2>().expect("two motors");
     for (k, (q, qd)) in run.q.iter().zip(&run.qd).enumerate() {
         for i in 0..DOF {
             worst = worst
@@ -76,7 +77,7 @@ fn the_linearised_run_is_an_lti_rk4_of_a_and_b() {
                 .max((x[DOF + i] - qd[i]).abs());
             scale = scale.max(q[i].abs()).max(qd[i].abs());
         }
-        let tau = held_over_step(&experiment.torque, k as f64 * h, h);
+        let tau = held_over_step(&torque, k as f64 * h, h);
         let u = DVector::from_column_slice(&tau);
         let f = |x: &DVector<f64>| &a * x + &b * &u;
         let k1 = f(&x);

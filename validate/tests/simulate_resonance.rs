@@ -52,7 +52,7 @@ fn free_decay_spectrum_peaks_at_the_linearised_damped_frequency() {
     // coordinate itself, and `[0.2, 0.2]` N m happens to give that coordinate no acceleration
     // at all, `M⁻¹ [τ, τ] = [τ / J, 0]` for `J = c`: the mode would ring only with round-off.)
     let torque = Torque::BangBang {
-        amplitude: [0.2, 0.0],
+        amplitude: vec![0.2, 0.0],
         width: 1.0,
     };
     let run = simulate(

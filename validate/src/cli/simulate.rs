@@ -16,14 +16,15 @@ use std::path::{Path, PathBuf};
 use clap::{Args, ValueEnum};
 use model_spec::ModalModel;
 
-use super::{coordinate_names, load_experiment, CliResult, IntegratorArgs, ModelArgs};
+use super::{load_experiment, CliResult, IntegratorArgs, ModelArgs};
 use validate::control::metrics::RunMetrics;
 use validate::control::ControlPlan;
 use validate::figures::animation::{write_animation, AnimationOptions, AnimationSummary};
 use validate::figures::arm::{ArmGeometry, POINTS_PER_LINK};
+use validate::model::generated::MODEL_LINKS;
 use validate::model::lti::{LtiAtRest, ModelKind};
-use validate::model::{check_small_deflections, Arm, Dynamics};
-use validate::simulate::{IntegratorStats, SimulationOptions, Trajectory};
+use validate::model::{chain_coordinate_names, check_small_deflections, Arm, Dynamics};
+use validate::simulate::{simulate, IntegratorStats, SimulationOptions, Trajectory};
 
 /// Which implementation of the equations of motion runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -155,27 +156,30 @@ impl AnimateArgs {
     }
 }
 
-/// The CSV header for `modes` modes per link: `t`, the coordinates, their rates, the
-/// torques, the end-point accelerations and the energy.
-pub fn csv_header(modes: usize) -> String {
-    let names: Vec<String> = coordinate_names(modes)
+/// The CSV header of a run of a chain of `links` links with `modes` modes each: `t`,
+/// `theta1 … thetaL`, `q11 …`, their rates `d…`, the torques `tau1 … tauL`, the end-point
+/// accelerations `a1 … aL` and the energy (two links: the paper's arm).
+pub fn chain_csv_header(links: usize, modes: usize) -> String {
+    let names: Vec<String> = chain_coordinate_names(links, modes)
         .into_iter()
         .map(|name| name.replace('θ', "theta"))
         .collect();
     let mut columns = vec!["t".to_string()];
     columns.extend(names.iter().cloned());
     columns.extend(names.iter().map(|name| format!("d{name}")));
-    columns.extend(["tau1", "tau2", "a1", "a2", "energy"].map(String::from));
+    columns.extend((1..=links).map(|motor| format!("tau{motor}")));
+    columns.extend((1..=links).map(|link| format!("a{link}")));
+    columns.push("energy".to_string());
     columns.join(",")
 }
 
 /// Writes the run as CSV (see the module doc).
-pub fn write_csv<const DOF: usize>(
+pub fn write_csv<const DOF: usize, const LINKS: usize>(
     out: &mut impl Write,
-    trajectory: &Trajectory<DOF>,
+    trajectory: &Trajectory<DOF, LINKS>,
     modes: usize,
 ) -> std::io::Result<()> {
-    writeln!(out, "{}", csv_header(modes))?;
+    writeln!(out, "{}", chain_csv_header(LINKS, modes))?;
     let mut line = String::new();
     for k in 0..trajectory.len() {
         line.clear();
@@ -213,6 +217,9 @@ pub fn run(args: &SimulateArgs) -> CliResult {
         duration: args.duration.unwrap_or(experiment.duration),
         ..SimulationOptions::of_experiment(&experiment)
     };
+    if spec.links.len() != MODEL_LINKS {
+        return run_chain(args, &model, &experiment, &options);
+    }
     let backend = args.backend;
     let measured = args.metrics || args.json;
     let output = Output {
@@ -291,6 +298,96 @@ pub fn run(args: &SimulateArgs) -> CliResult {
         }
     }
     Ok(())
+}
+
+/// `flexarm simulate` for a chain of one, three or four links: the experiment's open-loop
+/// torque (one amplitude per motor) on the numeric reference model, which is the route of
+/// every structure without a generated module (decision 0017), written as CSV with one column
+/// per joint, motor and link ([`chain_csv_header`]). What is built for two links only (the
+/// LTI model, shaper and controller, the metrics, the animation) is refused naming it.
+fn run_chain(
+    args: &SimulateArgs,
+    model: &ModalModel,
+    experiment: &model_spec::Experiment,
+    options: &SimulationOptions,
+) -> CliResult {
+    let links = model.spec.links.len();
+    let refused = |what: &str| -> CliResult {
+        Err(format!(
+            "{what} cover{} two links so far; a chain of {links} link{} runs open loop and is \
+             written as CSV",
+            if what.contains(" and ") { "" } else { "s" },
+            if links == 1 { "" } else { "s" }
+        )
+        .into())
+    };
+    if args.animation.animate.is_some() {
+        return refused("--animate");
+    }
+    if args.metrics || args.json {
+        return refused("--metrics and --json");
+    }
+    if args.linearity == ModelKind::Linearised {
+        return refused("--model linearised");
+    }
+    if experiment.shaper.is_some() || experiment.controller.is_some() {
+        return refused("the experiment's [shaper] and [controller]");
+    }
+    if args.backend == BackendChoice::Generated {
+        eprintln!(
+            "no generated module covers {links} link{}: running on the numeric reference model \
+             (--backend numeric)",
+            if links == 1 { "" } else { "s" }
+        );
+    }
+    let modes = model.modes_per_link();
+    let written = validate::with_numeric_chain!(model, DOF, LINKS, |arm| {
+        run_chain_and_write(&arm, model, experiment, options, args.out.as_deref(), modes)
+    })??;
+    if let Some(path) = &args.out {
+        println!(
+            "wrote {written} samples ({links} link{}, {} tip loads, payload {} kg, {modes} modes \
+             per link, Numeric backend) to {}",
+            if links == 1 { "" } else { "s" },
+            model.spec.tip_loads,
+            model.spec.payload.mass,
+            path.display()
+        );
+    }
+    Ok(())
+}
+
+/// A chain's run from rest, written to `out` or standard output; the sample count.
+fn run_chain_and_write<const DOF: usize, const LINKS: usize, B: Dynamics<DOF, LINKS>>(
+    arm: &Arm<B, DOF, LINKS>,
+    model: &ModalModel,
+    experiment: &model_spec::Experiment,
+    options: &SimulationOptions,
+    out: Option<&Path>,
+    modes: usize,
+) -> Result<usize, Box<dyn std::error::Error + Send + Sync>> {
+    let trajectory = simulate(arm, &experiment.torque, [0.0; DOF], [0.0; DOF], options)?;
+    match out {
+        Some(path) => {
+            let file = std::fs::File::create(path)
+                .map_err(|error| format!("cannot create {}: {error}", path.display()))?;
+            let mut out = BufWriter::new(file);
+            write_csv(&mut out, &trajectory, modes)
+                .and_then(|()| out.flush())
+                .map_err(|error| format!("cannot write {}: {error}", path.display()))?;
+        }
+        None => {
+            let stdout = std::io::stdout();
+            let mut out = BufWriter::new(stdout.lock());
+            write_csv(&mut out, &trajectory, modes)?;
+            out.flush()?;
+        }
+    }
+    warn_of_large_deflections(model, &trajectory);
+    if options.integrator.is_adaptive() {
+        eprintln!("{}", integrator_summary(options, &trajectory.stats));
+    }
+    Ok(trajectory.len())
 }
 
 /// The metrics as lines a person reads.
@@ -414,7 +511,10 @@ pub fn integrator_summary(options: &SimulationOptions, stats: &IntegratorStats) 
 /// Warns on standard error at the first sample whose tip deflection passes the model's small
 /// deflections (`validate::model::SMALL_DEFLECTION_LIMIT`): the run is written, but its
 /// numbers beyond that sample are outside what the model describes.
-fn warn_of_large_deflections<const DOF: usize>(model: &ModalModel, trajectory: &Trajectory<DOF>) {
+fn warn_of_large_deflections<const DOF: usize, const LINKS: usize>(
+    model: &ModalModel,
+    trajectory: &Trajectory<DOF, LINKS>,
+) {
     let first = trajectory.q.iter().enumerate().find_map(|(k, q)| {
         check_small_deflections(model, q)
             .err()
@@ -432,7 +532,7 @@ mod tests {
     #[test]
     fn header_lists_every_column_for_two_modes() {
         assert_eq!(
-            csv_header(2),
+            chain_csv_header(2, 2),
             "t,theta1,theta2,q11,q12,q21,q22,dtheta1,dtheta2,dq11,dq12,dq21,dq22,tau1,tau2,a1,a2,energy"
         );
     }
@@ -440,9 +540,22 @@ mod tests {
     #[test]
     fn header_grows_with_the_modes() {
         assert_eq!(
-            csv_header(3),
+            chain_csv_header(2, 3),
             "t,theta1,theta2,q11,q12,q13,q21,q22,q23,dtheta1,dtheta2,dq11,dq12,dq13,dq21,dq22,dq23,\
              tau1,tau2,a1,a2,energy"
+        );
+    }
+
+    #[test]
+    fn a_chain_has_a_column_per_joint_motor_and_link() {
+        assert_eq!(
+            chain_csv_header(3, 1),
+            "t,theta1,theta2,theta3,q11,q21,q31,dtheta1,dtheta2,dtheta3,dq11,dq21,dq31,\
+             tau1,tau2,tau3,a1,a2,a3,energy"
+        );
+        assert_eq!(
+            chain_csv_header(1, 2),
+            "t,theta1,q11,q12,dtheta1,dq11,dq12,tau1,a1,energy"
         );
     }
 }

@@ -164,10 +164,15 @@ pub fn shaped_torque(
     step: f64,
     samples: usize,
 ) -> Result<Torque, ControlError> {
+    let command = command.for_motors::<2>()?;
     let held: Vec<[f64; 2]> = (0..samples)
-        .map(|k| held_over_step(command, k as f64 * step, step))
+        .map(|k| held_over_step(&command, k as f64 * step, step))
         .collect();
-    let values = shaper.shape_samples(&held, step)?;
+    let values = shaper
+        .shape_samples(&held, step)?
+        .into_iter()
+        .map(Vec::from)
+        .collect();
     let times = (0..samples).map(|k| k as f64 * step).collect();
     Ok(Torque::from_samples(times, values)?)
 }
@@ -295,16 +300,15 @@ impl ControlPlan {
         Ok(match &self.controller {
             None => simulate(arm, &self.torque, rest, rest, &self.options)?,
             Some(controller) => {
-                self.torque.validate()?;
+                let torque = self.torque.for_motors::<2>()?;
                 let mut held = [0.0; 2];
                 let per_period = controller.steps_per_period;
-                let torque = &self.torque;
                 let law = |t: f64, q: &[f64; DOF], qd: &[f64; DOF]| {
                     let k = (t / h).round() as usize;
                     if k.is_multiple_of(per_period) {
                         held = controller.torque(t, q, qd);
                     }
-                    let feed_forward = held_over_step(torque, t, h);
+                    let feed_forward = held_over_step(&torque, t, h);
                     Ok([held[0] + feed_forward[0], held[1] + feed_forward[1]])
                 };
                 simulate_with_feedback(arm, law, rest, rest, &self.options)?
@@ -343,10 +347,11 @@ impl ControlPlan {
         let move_time = match &self.controller {
             None => command_end(&trajectory.torque, h),
             Some(controller) => {
+                let torque = self.torque.for_motors::<2>()?;
                 let feed_forward: Vec<[f64; 2]> = trajectory
                     .time
                     .iter()
-                    .map(|&t| held_over_step(&self.torque, t, h))
+                    .map(|&t| held_over_step(&torque, t, h))
                     .collect();
                 let not_before = command_end(&feed_forward, h).unwrap_or(self.options.duration);
                 settling_time(trajectory, &controller.reference, not_before)

@@ -101,10 +101,11 @@ pub fn robustness(
         tolerance: options.tolerance,
     };
     // 1. The window: after the longest shaped command.
+    let command_torque = experiment.torque.for_motors::<2>()?;
     let held: Vec<[f64; 2]> = (0..=steps)
         .map(|k| {
             crate::simulate::torque::held_over_step(
-                &experiment.torque,
+                &command_torque,
                 k as f64 * experiment.step,
                 experiment.step,
             )

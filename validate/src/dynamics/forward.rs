@@ -34,8 +34,8 @@ pub struct Accelerations<const DOF: usize> {
 /// [`DynamicsError::NotFinite`] for a non-finite `M`, bias or `Q̈`,
 /// [`DynamicsError::MassNotPositiveDefinite`] if the factorisation fails.
 #[inline]
-pub fn forward_dynamics<const DOF: usize, B: Dynamics<DOF>>(
-    arm: &Arm<B, DOF>,
+pub fn forward_dynamics<const DOF: usize, const LINKS: usize, B: Dynamics<DOF, LINKS>>(
+    arm: &Arm<B, DOF, LINKS>,
     (q, qd): (&[f64; DOF], &[f64; DOF]),
     force: &[f64; DOF],
     time: f64,
@@ -54,8 +54,8 @@ pub fn forward_dynamics<const DOF: usize, B: Dynamics<DOF>>(
 /// # Errors
 /// As [`forward_dynamics`].
 #[inline]
-pub fn forward_dynamics_into<const DOF: usize, B: Dynamics<DOF>>(
-    arm: &Arm<B, DOF>,
+pub fn forward_dynamics_into<const DOF: usize, const LINKS: usize, B: Dynamics<DOF, LINKS>>(
+    arm: &Arm<B, DOF, LINKS>,
     (q, qd): (&[f64; DOF], &[f64; DOF]),
     force: &[f64; DOF],
     time: f64,
@@ -74,8 +74,8 @@ pub fn forward_dynamics_into<const DOF: usize, B: Dynamics<DOF>>(
 /// Inlined into every caller, so that the factor, when the caller drops it, is never
 /// stored.
 #[inline(always)]
-pub fn acceleration_from_terms<const DOF: usize>(
-    matrices: &ModelMatrices<DOF>,
+pub fn acceleration_from_terms<const DOF: usize, const LINKS: usize>(
+    matrices: &ModelMatrices<DOF, LINKS>,
     (mass, bias): (&[[f64; DOF]; DOF], &[f64; DOF]),
     (q, qd): (&[f64; DOF], &[f64; DOF]),
     force: &[f64; DOF],

@@ -204,7 +204,10 @@ pub struct ModalSystem<const DOF: usize> {
 impl<const DOF: usize> ModalSystem<DOF> {
     /// The arm linearised at configuration `q` (at rest: the bias is quadratic in `Q̇`, so
     /// it drops out of the linearisation), with [`HUB_COORDINATES`] rigid coordinates.
-    pub fn of_arm<B: Dynamics<DOF>>(arm: &Arm<B, DOF>, q: &[f64; DOF]) -> ModalSystem<DOF> {
+    pub fn of_arm<const LINKS: usize, B: Dynamics<DOF, LINKS>>(
+        arm: &Arm<B, DOF, LINKS>,
+        q: &[f64; DOF],
+    ) -> ModalSystem<DOF> {
         ModalSystem {
             mass: arm.dynamics.mass_matrix(q),
             stiffness: *arm.matrices.stiffness(),

@@ -16,7 +16,7 @@ use serde::Serialize;
 use crate::linear::exact::{ContinuousArm, ExactError};
 use crate::linear::modal::{HubCondition, ModalError, ModalSystem, HUB_COORDINATES};
 use crate::linear::rk4_region::{stability_limit_of, StabilityLimit};
-use crate::model::generated::{modal_stiffness_and_damping, BackendError};
+use crate::model::generated::BackendError;
 use crate::model::{Arm, Dynamics};
 use model_spec::ModalModel;
 
@@ -47,17 +47,15 @@ pub fn chain_modal(
 ) -> Result<ChainModalReport, ChainModalError> {
     // The angles checked as `flexarm exact` checks them: one per joint after the first.
     let configuration = ContinuousArm::at_joint_angles(&model.spec, joint_angles)?;
-    let links = model.spec.links.len();
     let modes = model.modes_per_link();
-    crate::with_numeric_chain!(model, DOF, |numeric| {
+    crate::with_numeric_chain!(model, DOF, LINKS, |arm| {
         let mut q = [0.0; DOF];
-        q[1..links].copy_from_slice(&configuration.joint_angles);
-        let (stiffness, damping) = modal_stiffness_and_damping::<DOF>(model, modes)?;
+        q[1..LINKS].copy_from_slice(&configuration.joint_angles);
         let system = ModalSystem {
-            mass: numeric.mass_matrix_in(&q),
-            stiffness,
-            damping,
-            rigid_coordinates: links,
+            mass: arm.dynamics.mass_matrix_in(&q),
+            stiffness: *arm.matrices.stiffness(),
+            damping: *arm.matrices.damping(),
+            rigid_coordinates: LINKS,
         };
         chain_modal_report(
             &system,

@@ -29,8 +29,14 @@ pub mod numeric;
 /// The coordinate names `θ1, θ2, q11, …, q1n, q21, …, q2n` of `Q` for `modes_per_link`
 /// modes per link, numbered from 1 as in the paper.
 pub fn coordinate_names(modes_per_link: usize) -> Vec<String> {
-    let mut names = vec!["θ1".to_string(), "θ2".to_string()];
-    for link in 1..=2 {
+    chain_coordinate_names(2, modes_per_link)
+}
+
+/// The coordinate names `θ1 … θL, q11 … q1n, …, qL1 … qLn` of `Q` for a chain of `links`
+/// links with `modes_per_link` modes each (decision 0017), numbered from 1.
+pub fn chain_coordinate_names(links: usize, modes_per_link: usize) -> Vec<String> {
+    let mut names: Vec<String> = (1..=links).map(|joint| format!("θ{joint}")).collect();
+    for link in 1..=links {
         for mode in 1..=modes_per_link {
             names.push(format!("q{link}{mode}"));
         }
@@ -44,18 +50,23 @@ pub fn coordinate_names(modes_per_link: usize) -> Vec<String> {
 /// errors are no longer small, so results past this limit are refused or flagged.
 pub const SMALL_DEFLECTION_LIMIT: f64 = 0.1;
 
-/// The transverse tip deflections `v_i(l_i) = Σ_j φ_ij(l_i) q_ij` of both links at `Q`, m.
+/// The transverse tip deflections `v_i(l_i) = Σ_j φ_ij(l_i) q_ij` of both links of a
+/// two-link arm at `Q`, m.
 pub fn tip_deflections(model: &model_spec::ModalModel, q: &[f64]) -> [f64; 2] {
+    std::array::from_fn(|link| tip_deflection(model, q, link))
+}
+
+/// The transverse tip deflection `v_i(l_i) = Σ_j φ_ij(l_i) q_ij` of link `link` (from 0) of
+/// the model's chain at `Q = [θ1 … θL, q11 …]`, m.
+pub fn tip_deflection(model: &model_spec::ModalModel, q: &[f64], link: usize) -> f64 {
     let modes = model.modes_per_link();
-    std::array::from_fn(|link| {
-        let start = 2 + link * modes;
-        model.constants[link]
-            .phi_tip
-            .iter()
-            .zip(&q[start..start + modes])
-            .map(|(phi, q)| phi * q)
-            .sum()
-    })
+    let start = model.constants.len() + link * modes;
+    model.constants[link]
+        .phi_tip
+        .iter()
+        .zip(&q[start..start + modes])
+        .map(|(phi, q)| phi * q)
+        .sum()
 }
 
 /// A tip deflection beyond [`SMALL_DEFLECTION_LIMIT`].
@@ -83,7 +94,8 @@ pub fn check_small_deflections(
     model: &model_spec::ModalModel,
     q: &[f64],
 ) -> Result<(), LargeDeflection> {
-    for (link, deflection) in tip_deflections(model, q).into_iter().enumerate() {
+    for link in 0..model.constants.len() {
+        let deflection = tip_deflection(model, q, link);
         let length = model.spec.links[link].length;
         if deflection.abs() > SMALL_DEFLECTION_LIMIT * length {
             return Err(LargeDeflection {
@@ -128,16 +140,16 @@ pub fn coordinate_name(index: usize, dof: usize) -> String {
 /// constant matrices `K`, `D` and the gear ratios that go with it. Everything that runs or
 /// analyses the arm (forward dynamics, simulation, linearisation, modal analysis) takes one.
 #[derive(Clone, Debug)]
-pub struct Arm<B, const DOF: usize> {
+pub struct Arm<B, const DOF: usize, const LINKS: usize = 2> {
     /// `M`, the bias, energies and tip kinematics.
     pub dynamics: B,
     /// `K`, `D`, `B`.
-    pub matrices: ModelMatrices<DOF>,
+    pub matrices: ModelMatrices<DOF, LINKS>,
 }
 
-impl<B, const DOF: usize> Arm<B, DOF> {
+impl<B, const DOF: usize, const LINKS: usize> Arm<B, DOF, LINKS> {
     /// The backend `dynamics` with its constant matrices.
-    pub fn new(dynamics: B, matrices: ModelMatrices<DOF>) -> Self {
+    pub fn new(dynamics: B, matrices: ModelMatrices<DOF, LINKS>) -> Self {
         Arm { dynamics, matrices }
     }
 }
@@ -145,7 +157,10 @@ impl<B, const DOF: usize> Arm<B, DOF> {
 /// A backend of the closed-form model: the generated code or the numeric energy-based
 /// reference. Constant matrices (`K`, `D`, `B`) are not here: they come from
 /// [`ModelMatrices`], which both backends share.
-pub trait Dynamics<const DOF: usize>: Sync {
+///
+/// `LINKS` is the number of links `n` (decision 0017): one torque, one joint origin or tip
+/// and one normal per link; two, the paper's arm, unless a chain names another.
+pub trait Dynamics<const DOF: usize, const LINKS: usize = 2>: Sync {
     /// Mass matrix `M(Q)`, symmetric positive definite, SI units (kg, kg m, kg m²).
     fn mass_matrix(&self, q: &[f64; DOF]) -> [[f64; DOF]; DOF];
     /// The rigid terms and the coupling terms `(f, g)` of the bias `h = Ṁ Q̇ − ∂T/∂Q = f + g`:
@@ -206,13 +221,19 @@ pub trait Dynamics<const DOF: usize>: Sync {
     /// curvature strain `U_κ` with foreshortening) plus the gravity potential `U_g(Q)` (zero
     /// for a horizontal arm), J.
     fn potential_energy(&self, q: &[f64; DOF]) -> f64;
-    /// Inertial positions of the joint-2 origin `p_2` and of the tip `p_3`, m.
-    fn tip_positions(&self, q: &[f64; DOF]) -> [[f64; 2]; 2];
-    /// Inertial accelerations `p̈_2`, `p̈_3 = J Q̈ + J̇ Q̇`, m/s².
-    fn tip_accelerations(&self, q: &[f64; DOF], qd: &[f64; DOF], qdd: &[f64; DOF])
-        -> [[f64; 2]; 2];
-    /// Unit normals `n_i = T_i e_y / |T_i e_y|` of link 1 and link 2 (MODEL.md, Table III).
-    fn link_normals(&self, q: &[f64; DOF]) -> [[f64; 2]; 2];
+    /// Inertial positions of each link's end, m: the joint origins `p_2 … p_n` and the tip
+    /// `p_{n+1}` (two links: `p_2`, `p_3`).
+    fn tip_positions(&self, q: &[f64; DOF]) -> [[f64; 2]; LINKS];
+    /// Inertial accelerations `p̈_{i+1} = J Q̈ + J̇ Q̇` of the points of
+    /// [`Dynamics::tip_positions`], m/s².
+    fn tip_accelerations(
+        &self,
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        qdd: &[f64; DOF],
+    ) -> [[f64; 2]; LINKS];
+    /// Unit normals `n_i = T_i e_y / |T_i e_y|` of each link (MODEL.md, Table III).
+    fn link_normals(&self, q: &[f64; DOF]) -> [[f64; 2]; LINKS];
     /// What a run records per sample besides the state, at `(Q, Q̇)` with accelerations
     /// `Q̈` solved with the mass matrix `mass = M(Q)`: the values of
     /// [`Dynamics::tip_accelerations`] and [`Dynamics::link_normals`], and `T + U` with
@@ -225,7 +246,7 @@ pub trait Dynamics<const DOF: usize>: Sync {
         qd: &[f64; DOF],
         qdd: &[f64; DOF],
         mass: &[[f64; DOF]; DOF],
-    ) -> SampleOutputs {
+    ) -> SampleOutputs<LINKS> {
         SampleOutputs {
             tip_accelerations: self.tip_accelerations(q, qd, qdd),
             link_normals: self.link_normals(q),
@@ -262,11 +283,11 @@ pub fn half_quadratic_form<const DOF: usize>(matrix: &[[f64; DOF]; DOF], x: &[f6
 
 /// The per-sample outputs of [`Dynamics::sample_outputs`].
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SampleOutputs {
-    /// `p̈_2`, `p̈_3`, m/s².
-    pub tip_accelerations: [[f64; 2]; 2],
-    /// `n_1`, `n_2`.
-    pub link_normals: [[f64; 2]; 2],
+pub struct SampleOutputs<const LINKS: usize = 2> {
+    /// `p̈_2 … p̈_{n+1}`, m/s².
+    pub tip_accelerations: [[f64; 2]; LINKS],
+    /// `n_1 … n_n`.
+    pub link_normals: [[f64; 2]; LINKS],
     /// Total energy `T + U`, J.
     pub energy: f64,
 }
@@ -278,25 +299,25 @@ pub struct SampleOutputs {
 /// therefore read-only ([`ModelMatrices::stiffness`], [`ModelMatrices::damping`]): a new pair
 /// is a new `ModelMatrices` ([`ModelMatrices::new`]).
 #[derive(Clone, Debug, PartialEq)]
-pub struct ModelMatrices<const DOF: usize> {
+pub struct ModelMatrices<const DOF: usize, const LINKS: usize = 2> {
     /// `K`, N/m in the modal block.
     stiffness: [[f64; DOF]; DOF],
     /// `D`, N s/m in the modal block.
     damping: [[f64; DOF]; DOF],
-    /// Gear ratios `G_1`, `G_2`: the generalised force is `[G_1 τ_1, G_2 τ_2, 0, …]`.
-    pub gear_ratio: [f64; 2],
+    /// Gear ratios `G_1 … G_n`: the generalised force is `[G_1 τ_1, …, G_n τ_n, 0, …]`.
+    pub gear_ratio: [f64; LINKS],
     /// The number of leading coordinates whose rows and columns of `K` and `D` are all zero
-    /// (2 for the arm: the joint angles).
+    /// (`n` for the arm: the joint angles).
     free_coordinates: usize,
 }
 
-impl<const DOF: usize> ModelMatrices<DOF> {
+impl<const DOF: usize, const LINKS: usize> ModelMatrices<DOF, LINKS> {
     /// `K`, `D` and the gear ratios, with the leading coordinates that neither `K` nor `D`
     /// touches found from their entries (exact zeros).
     pub fn new(
         stiffness: [[f64; DOF]; DOF],
         damping: [[f64; DOF]; DOF],
-        gear_ratio: [f64; 2],
+        gear_ratio: [f64; LINKS],
     ) -> Self {
         let untouched = |k: usize| {
             (0..DOF).all(|j| {
@@ -329,16 +350,16 @@ impl<const DOF: usize> ModelMatrices<DOF> {
         &self.damping
     }
 
-    /// The generalised force of the motor torques `[τ_1, τ_2]` (N m),
-    /// `B τ = [G_1 τ_1, G_2 τ_2, 0, …]` (eq. 27), in any scalar type `S`: each motor drives its
-    /// own joint angle through its gear, and no torque acts on a modal coordinate directly.
-    /// The one place where the motor torques enter the equations of motion.
-    pub fn generalised_force<S>(&self, torque: [S; 2]) -> [S; DOF]
+    /// The generalised force of the motor torques `[τ_1, …, τ_n]` (N m),
+    /// `B τ = [G_1 τ_1, …, G_n τ_n, 0, …]` (eq. 27), in any scalar type `S`: each motor drives
+    /// its own joint angle through its gear, and no torque acts on a modal coordinate
+    /// directly. The one place where the motor torques enter the equations of motion.
+    pub fn generalised_force<S>(&self, torque: [S; LINKS]) -> [S; DOF]
     where
         S: Copy + From<f64> + Mul<f64, Output = S>,
     {
         std::array::from_fn(|k| {
-            if k < 2 {
+            if k < LINKS {
                 torque[k] * self.gear_ratio[k]
             } else {
                 S::from(0.0)
@@ -396,7 +417,7 @@ impl<const DOF: usize> ModelMatrices<DOF> {
 /// linearisation of `crate::linear::state_space`. The generated backends supply them in closed
 /// form: codegen differentiates `M w + h` symbolically; the small tip kinematics are
 /// differentiated by forward-mode AD through the modules' scalar-generic functions.
-pub trait Linearisable<const DOF: usize>: Dynamics<DOF> {
+pub trait Linearisable<const DOF: usize, const LINKS: usize = 2>: Dynamics<DOF, LINKS> {
     /// `(∂(M(Q) w + h + G + ∂U_κ/∂Q)/∂Q, ∂h/∂Q̇)` at `(Q, Q̇)`, indexed `[row][k]`: with
     /// `w = Q̈` the Jacobians of eq. 27 less the constant `K Q` and `D Q̇`; at `Q̇ = 0`, `w = 0`
     /// the first is the gravity stiffness `∂G/∂Q` plus the curvature stiffness (zero at
@@ -407,17 +428,18 @@ pub trait Linearisable<const DOF: usize>: Dynamics<DOF> {
         qd: &[f64; DOF],
         w: &[f64; DOF],
     ) -> ([[f64; DOF]; DOF], [[f64; DOF]; DOF]);
-    /// `J_i = ∂p_i/∂Q` of `p_2`, `p_3`: `[point][axis][k]`, m/rad or m/m.
-    fn tip_jacobians(&self, q: &[f64; DOF]) -> [[[f64; DOF]; 2]; 2];
+    /// `J_i = ∂p_i/∂Q` of the points of [`Dynamics::tip_positions`] (`p_2`, `p_3` for two
+    /// links): `[point][axis][k]`, m/rad or m/m.
+    fn tip_jacobians(&self, q: &[f64; DOF]) -> [[[f64; DOF]; 2]; LINKS];
     /// The transverse end-point accelerations `a_i = n_iᵀ (J_i w + J̇_i Q̇)` (`n_i` the unit
-    /// normal of link `i`; `p_2` for link 1 and `p_3` for link 2) and their partial
-    /// derivatives, with `w` (the accelerations `Q̈`) held as an independent argument.
+    /// normal of link `i`, `p_{i+1}` its end) and their partial derivatives, with `w` (the
+    /// accelerations `Q̈`) held as an independent argument.
     fn transverse_acceleration_jacobians(
         &self,
         q: &[f64; DOF],
         qd: &[f64; DOF],
         w: &[f64; DOF],
-    ) -> [TransverseAccelerationJacobian<DOF>; 2];
+    ) -> [TransverseAccelerationJacobian<DOF>; LINKS];
 }
 
 /// A transverse end-point acceleration `a(Q, Q̇, w) = nᵀ(J w + J̇ Q̇)` and its partial

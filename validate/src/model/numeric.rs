@@ -91,7 +91,7 @@ struct ArmPose<S> {
 /// (1 to [`MAX_LINKS`]) with `n` modes each: `DOF = L (1 + n)` generalised coordinates
 /// `[θ1 … θL, q11 … q1n, …, qL1 … qLn]` (two links: `DOF = 2 + 2 n`, the paper's layout).
 #[derive(Clone, Debug)]
-pub struct NumericModel<const DOF: usize> {
+pub struct NumericModel<const DOF: usize, const LINKS: usize = 2> {
     /// The links at their quadrature nodes, base to tip.
     links: Vec<LinkSamples>,
     /// Hub inertias `J_h1 … J_hL`, kg m².
@@ -138,11 +138,12 @@ impl ForeshorteningParts {
     };
 }
 
-impl<const DOF: usize> NumericModel<DOF> {
+impl<const DOF: usize, const LINKS: usize> NumericModel<DOF, LINKS> {
     /// The reference model of `model` with [`DEFAULT_QUADRATURE_POINTS`] points per link.
     ///
     /// # Errors
-    /// [`BackendError::DofMismatch`] if `DOF ≠ 2 + 2 · modes_per_link`,
+    /// [`BackendError::DofMismatch`] if `DOF ≠ L (1 + modes_per_link)` for the spec's `L`
+    /// links, [`BackendError::LinksMismatch`] if `L ≠ LINKS`,
     /// [`BackendError::ModeCountMismatch`] if a link does not carry `modes_per_link` shapes.
     pub fn new(model: &ModalModel) -> Result<Self, BackendError> {
         Self::with_quadrature_points(model, DEFAULT_QUADRATURE_POINTS)
@@ -154,7 +155,7 @@ impl<const DOF: usize> NumericModel<DOF> {
     ///
     /// # Errors
     /// As [`NumericModel::new`] and [`ModelMatrices::from_modal`].
-    pub fn arm(model: &ModalModel) -> Result<Arm<Self, DOF>, BackendError> {
+    pub fn arm(model: &ModalModel) -> Result<Arm<Self, DOF, LINKS>, BackendError> {
         Ok(Arm::new(
             Self::new(model)?,
             ModelMatrices::from_modal(model)?,
@@ -174,6 +175,12 @@ impl<const DOF: usize> NumericModel<DOF> {
                 modes_per_link,
                 expected,
                 dof: DOF,
+            });
+        }
+        if link_count != LINKS {
+            return Err(BackendError::LinksMismatch {
+                links: link_count,
+                expected: LINKS,
             });
         }
         if points == 0 {
@@ -596,10 +603,10 @@ impl<const DOF: usize> NumericModel<DOF> {
     /// nalgebra's Cholesky factorisation in `S`. `None` if `M` is not positive definite.
     pub fn acceleration_in<S: DualNum<f64> + Copy + nalgebra::RealField>(
         &self,
-        matrices: &ModelMatrices<DOF>,
+        matrices: &ModelMatrices<DOF, LINKS>,
         q: &[S; DOF],
         qd: &[S; DOF],
-        tau: &[S; 2],
+        tau: &[S; LINKS],
     ) -> Option<[S; DOF]> {
         let mass = self.mass_matrix_in(q);
         let velocity_terms = self.bias_in(q, qd);
@@ -618,18 +625,18 @@ impl<const DOF: usize> NumericModel<DOF> {
         Some(std::array::from_fn(|i| solution[i]))
     }
 
-    /// `[∂Q̈/∂Q | ∂Q̈/∂Q̇ | ∂Q̈/∂τ]` (`DOF × (2 DOF + 2)`) of this model by forward-mode AD: one
+    /// `[∂Q̈/∂Q | ∂Q̈/∂Q̇ | ∂Q̈/∂τ]` (`DOF × (2 DOF + LINKS)`) of this model by forward-mode AD: one
     /// `Dual64` direction per column through [`NumericModel::acceleration_in`]. The independent
     /// reference for the closed-form linearisation. `None` if `M` is not positive definite.
     pub fn acceleration_jacobian_by_ad(
         &self,
-        matrices: &ModelMatrices<DOF>,
+        matrices: &ModelMatrices<DOF, LINKS>,
         q: &[f64; DOF],
         qd: &[f64; DOF],
-        tau: &[f64; 2],
+        tau: &[f64; LINKS],
     ) -> Option<nalgebra::DMatrix<f64>> {
-        let mut jacobian = nalgebra::DMatrix::zeros(DOF, 2 * DOF + 2);
-        for column in 0..2 * DOF + 2 {
+        let mut jacobian = nalgebra::DMatrix::zeros(DOF, 2 * DOF + LINKS);
+        for column in 0..2 * DOF + LINKS {
             let seed = |index: usize, value: f64| {
                 if index == column {
                     Dual64::new(value, 1.0)
@@ -639,7 +646,7 @@ impl<const DOF: usize> NumericModel<DOF> {
             };
             let q: [Dual64; DOF] = std::array::from_fn(|k| seed(k, q[k]));
             let qd: [Dual64; DOF] = std::array::from_fn(|k| seed(DOF + k, qd[k]));
-            let tau: [Dual64; 2] = std::array::from_fn(|k| seed(2 * DOF + k, tau[k]));
+            let tau: [Dual64; LINKS] = std::array::from_fn(|k| seed(2 * DOF + k, tau[k]));
             let qdd = self.acceleration_in(matrices, &q, &qd, &tau)?;
             for (i, value) in qdd.iter().enumerate() {
                 jacobian[(i, column)] = value.eps;
@@ -656,7 +663,7 @@ impl<const DOF: usize> NumericModel<DOF> {
     }
 }
 
-impl<const DOF: usize> Dynamics<DOF> for NumericModel<DOF> {
+impl<const DOF: usize, const LINKS: usize> Dynamics<DOF, LINKS> for NumericModel<DOF, LINKS> {
     /// `M_ab = ∂²T/∂Q̇_a∂Q̇_b`, the Hessian of `T` in `Q̇` (exact: `T` is quadratic in `Q̇`).
     fn mass_matrix(&self, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
         self.mass_matrix_in(q)
@@ -745,10 +752,11 @@ impl<const DOF: usize> Dynamics<DOF> for NumericModel<DOF> {
         strain + curvature + self.gravity_potential_in(q)
     }
 
-    /// The last link's origin and tip (two links: `p_2`, `p_3`).
-    fn tip_positions(&self, q: &[f64; DOF]) -> [[f64; 2]; 2] {
+    /// Each link's end: the next link's origin, the tip for the last (two links: `p_2`,
+    /// `p_3`).
+    fn tip_positions(&self, q: &[f64; DOF]) -> [[f64; 2]; LINKS] {
         let pose = self.pose(q);
-        [pose.origins[self.links.len() - 1], pose.tip]
+        link_ends(&pose.origins, pose.tip)
     }
 
     /// Second derivative in `t` of the positions along `Q + Q̇ t + ½ Q̈ t²` at `t = 0`
@@ -758,29 +766,37 @@ impl<const DOF: usize> Dynamics<DOF> for NumericModel<DOF> {
         q: &[f64; DOF],
         qd: &[f64; DOF],
         qdd: &[f64; DOF],
-    ) -> [[f64; 2]; 2] {
+    ) -> [[f64; 2]; LINKS] {
         let path: [Dual2<f64, f64>; DOF] = std::array::from_fn(|k| Dual2::new(q[k], qd[k], qdd[k]));
         let pose = self.pose(&path);
-        let origin = &pose.origins[self.links.len() - 1];
-        [
-            [origin[0].v2, origin[1].v2],
-            [pose.tip[0].v2, pose.tip[1].v2],
-        ]
+        link_ends(&pose.origins, pose.tip).map(|end| end.map(|coordinate| coordinate.v2))
     }
 
     /// `n_i = T_i e_y / |T_i e_y|`: the second column of a link frame, normalised (`E_i` is
-    /// not orthogonal, so `T_{i+1} e_y` is not a unit vector), of the last two links (two
-    /// links: `n_1`, `n_2`; one link: `n_1` twice).
-    fn link_normals(&self, q: &[f64; DOF]) -> [[f64; 2]; 2] {
+    /// not orthogonal, so `T_{i+1} e_y` is not a unit vector), of each link.
+    fn link_normals(&self, q: &[f64; DOF]) -> [[f64; 2]; LINKS] {
         let pose = self.pose(q);
-        let last = self.links.len() - 1;
-        [last.saturating_sub(1), last].map(|link| {
+        std::array::from_fn(|link| {
             let frame = &pose.frames[link];
             let column = [frame[0][1], frame[1][1]];
             let norm = column[0].hypot(column[1]);
             [column[0] / norm, column[1] / norm]
         })
     }
+}
+
+/// The end of each of `LINKS` links: the origin of the next, the tip for the last.
+fn link_ends<S: Copy, const LINKS: usize>(
+    origins: &[[S; 2]; MAX_LINKS],
+    tip: [S; 2],
+) -> [[S; 2]; LINKS] {
+    std::array::from_fn(|link| {
+        if link + 1 < LINKS {
+            origins[link + 1]
+        } else {
+            tip
+        }
+    })
 }
 
 /// `A(θ) = [[cos θ, −sin θ], [sin θ, cos θ]]`.
@@ -883,37 +899,40 @@ pub fn chain_structures_text() -> String {
     parts.join(", ")
 }
 
-/// `with_numeric_chain!(model, DOF, |numeric| body)`: the [`NumericModel`] of a chain of
-/// [`CHAIN_STRUCTURES`] (one, three or four links; `DOF = L (1 + n)`) bound to `numeric`,
-/// `body` compiled once per structure; evaluates to `Result<body, BackendError>`. What a chain
-/// runs on until the closed form and the simulation cover it (decision 0017): its mass matrix,
-/// energies and forces, not an [`Arm`] (whose matrices and torques are two-link).
+/// `with_numeric_chain!(model, DOF, LINKS, |arm| body)`: the [`Arm`] of [`NumericModel`]
+/// for a chain of [`CHAIN_STRUCTURES`] (one, three or four links; `DOF = L (1 + n)`,
+/// `LINKS = L`) with the model's matrices, bound to `arm`, `body` compiled once per
+/// structure; evaluates to `Result<body, BackendError>`. What a chain runs on until the closed
+/// form covers it (decision 0017): modal analysis, simulation, linearisation and equilibria
+/// at the reference model's cost.
 #[macro_export]
 macro_rules! with_numeric_chain {
-    (@dof $n:literal, $model:ident, $dof:ident, $numeric:ident, $body:expr) => {{
+    (@arm $links:literal, $n:literal, $model:ident, $dof:ident, $links_name:ident, $arm:ident, $body:expr) => {{
         #[allow(non_upper_case_globals, reason = "the caller names the constant")]
         const $dof: usize = $n;
-        match $crate::model::numeric::NumericModel::<$dof>::new($model) {
-            ::core::result::Result::Ok($numeric) => ::core::result::Result::Ok($body),
+        #[allow(non_upper_case_globals, reason = "the caller names the constant")]
+        const $links_name: usize = $links;
+        match $crate::model::numeric::NumericModel::<$dof, $links_name>::arm($model) {
+            ::core::result::Result::Ok($arm) => ::core::result::Result::Ok($body),
             ::core::result::Result::Err(error) => ::core::result::Result::Err(error),
         }
     }};
-    ($model:expr, $dof:ident, |$numeric:ident| $body:expr) => {{
+    ($model:expr, $dof:ident, $links_name:ident, |$arm:ident| $body:expr) => {{
         let chain_model: &::model_spec::ModalModel = $model;
         match $crate::model::generated::chain_modes(&chain_model.spec) {
             ::core::result::Result::Err(error) => ::core::result::Result::Err(error),
             ::core::result::Result::Ok(modes) => match (chain_model.spec.links.len(), modes) {
-                (1, 1) => $crate::with_numeric_chain!(@dof 2, chain_model, $dof, $numeric, $body),
-                (1, 2) => $crate::with_numeric_chain!(@dof 3, chain_model, $dof, $numeric, $body),
-                (1, 3) => $crate::with_numeric_chain!(@dof 4, chain_model, $dof, $numeric, $body),
-                (1, 4) => $crate::with_numeric_chain!(@dof 5, chain_model, $dof, $numeric, $body),
-                (1, 5) => $crate::with_numeric_chain!(@dof 6, chain_model, $dof, $numeric, $body),
-                (1, 6) => $crate::with_numeric_chain!(@dof 7, chain_model, $dof, $numeric, $body),
-                (3, 1) => $crate::with_numeric_chain!(@dof 6, chain_model, $dof, $numeric, $body),
-                (3, 2) => $crate::with_numeric_chain!(@dof 9, chain_model, $dof, $numeric, $body),
-                (3, 3) => $crate::with_numeric_chain!(@dof 12, chain_model, $dof, $numeric, $body),
-                (4, 1) => $crate::with_numeric_chain!(@dof 8, chain_model, $dof, $numeric, $body),
-                (4, 2) => $crate::with_numeric_chain!(@dof 12, chain_model, $dof, $numeric, $body),
+                (1, 1) => $crate::with_numeric_chain!(@arm 1, 2, chain_model, $dof, $links_name, $arm, $body),
+                (1, 2) => $crate::with_numeric_chain!(@arm 1, 3, chain_model, $dof, $links_name, $arm, $body),
+                (1, 3) => $crate::with_numeric_chain!(@arm 1, 4, chain_model, $dof, $links_name, $arm, $body),
+                (1, 4) => $crate::with_numeric_chain!(@arm 1, 5, chain_model, $dof, $links_name, $arm, $body),
+                (1, 5) => $crate::with_numeric_chain!(@arm 1, 6, chain_model, $dof, $links_name, $arm, $body),
+                (1, 6) => $crate::with_numeric_chain!(@arm 1, 7, chain_model, $dof, $links_name, $arm, $body),
+                (3, 1) => $crate::with_numeric_chain!(@arm 3, 6, chain_model, $dof, $links_name, $arm, $body),
+                (3, 2) => $crate::with_numeric_chain!(@arm 3, 9, chain_model, $dof, $links_name, $arm, $body),
+                (3, 3) => $crate::with_numeric_chain!(@arm 3, 12, chain_model, $dof, $links_name, $arm, $body),
+                (4, 1) => $crate::with_numeric_chain!(@arm 4, 8, chain_model, $dof, $links_name, $arm, $body),
+                (4, 2) => $crate::with_numeric_chain!(@arm 4, 12, chain_model, $dof, $links_name, $arm, $body),
                 (links, modes_per_link) => ::core::result::Result::Err(
                     $crate::model::generated::BackendError::UnsupportedChain {
                         links,

@@ -49,14 +49,14 @@ const MAX_STEPS: usize = 100_000_000;
 const STRETCH: f64 = 0.01;
 
 /// `Q̈` with the segment's generalised force held, counting its evaluations.
-struct Rhs<'a, const DOF: usize, B: Dynamics<DOF>> {
-    arm: &'a Arm<B, DOF>,
+struct Rhs<'a, const DOF: usize, const LINKS: usize, B: Dynamics<DOF, LINKS>> {
+    arm: &'a Arm<B, DOF, LINKS>,
     force: [f64; DOF],
     evaluations: u64,
     mass: [[f64; DOF]; DOF],
 }
 
-impl<const DOF: usize, B: Dynamics<DOF>> Rhs<'_, DOF, B> {
+impl<const DOF: usize, const LINKS: usize, B: Dynamics<DOF, LINKS>> Rhs<'_, DOF, LINKS, B> {
     /// `x' = (Q̇, Q̈)` at `x`; `t` only labels an error. Leaves `M(Q)` in `self.mass`.
     fn rate(&mut self, x: &Phase<DOF>, t: f64) -> Result<Phase<DOF>, DynamicsError> {
         self.evaluations += 1;
@@ -139,9 +139,9 @@ trait Stepper<const DOF: usize> {
         1.0 / f64::from(self.estimate_order() + 1)
     }
     /// Try a step of `h` from `x` at `t` with `f0 = f(x)`.
-    fn attempt<B: Dynamics<DOF>>(
+    fn attempt<const LINKS: usize, B: Dynamics<DOF, LINKS>>(
         &mut self,
-        rhs: &mut Rhs<'_, DOF, B>,
+        rhs: &mut Rhs<'_, DOF, LINKS, B>,
         t: f64,
         x: &Phase<DOF>,
         f0: &Phase<DOF>,
@@ -151,15 +151,15 @@ trait Stepper<const DOF: usize> {
     /// The new state of the last attempt.
     fn new_state(&self) -> &Phase<DOF>;
     /// Keep the last attempt: returns `f(x_new)`.
-    fn accept<B: Dynamics<DOF>>(
+    fn accept<const LINKS: usize, B: Dynamics<DOF, LINKS>>(
         &mut self,
-        rhs: &mut Rhs<'_, DOF, B>,
+        rhs: &mut Rhs<'_, DOF, LINKS, B>,
         t_new: f64,
     ) -> Result<Phase<DOF>, DynamicsError>;
     /// The state at `t + θ h` within the kept step, `0 ≤ θ ≤ 1`.
-    fn interpolate<B: Dynamics<DOF>>(
+    fn interpolate<const LINKS: usize, B: Dynamics<DOF, LINKS>>(
         &mut self,
-        rhs: &mut Rhs<'_, DOF, B>,
+        rhs: &mut Rhs<'_, DOF, LINKS, B>,
         theta: f64,
     ) -> Result<Phase<DOF>, DynamicsError>;
     /// The segment's force changed: forget what depended on it.
@@ -183,9 +183,9 @@ impl<const DOF: usize> Stepper<DOF> for Dopri5<DOF> {
         4
     }
 
-    fn attempt<B: Dynamics<DOF>>(
+    fn attempt<const LINKS: usize, B: Dynamics<DOF, LINKS>>(
         &mut self,
-        rhs: &mut Rhs<'_, DOF, B>,
+        rhs: &mut Rhs<'_, DOF, LINKS, B>,
         t: f64,
         x: &Phase<DOF>,
         f0: &Phase<DOF>,
@@ -211,17 +211,17 @@ impl<const DOF: usize> Stepper<DOF> for Dopri5<DOF> {
         &self.x_new
     }
 
-    fn accept<B: Dynamics<DOF>>(
+    fn accept<const LINKS: usize, B: Dynamics<DOF, LINKS>>(
         &mut self,
-        _: &mut Rhs<'_, DOF, B>,
+        _: &mut Rhs<'_, DOF, LINKS, B>,
         _: f64,
     ) -> Result<Phase<DOF>, DynamicsError> {
         Ok(self.stages[6])
     }
 
-    fn interpolate<B: Dynamics<DOF>>(
+    fn interpolate<const LINKS: usize, B: Dynamics<DOF, LINKS>>(
         &mut self,
-        _: &mut Rhs<'_, DOF, B>,
+        _: &mut Rhs<'_, DOF, LINKS, B>,
         theta: f64,
     ) -> Result<Phase<DOF>, DynamicsError> {
         let powers = [theta, theta * theta, theta.powi(3), theta.powi(4)];
@@ -267,9 +267,9 @@ impl<const DOF: usize> Dop853<DOF> {
     }
 
     /// The dense output's `F_0 … F_6` (Hairer's `dop853.f`, `CONT`): three more stages.
-    fn dense_coefficients<B: Dynamics<DOF>>(
+    fn dense_coefficients<const LINKS: usize, B: Dynamics<DOF, LINKS>>(
         &mut self,
-        rhs: &mut Rhs<'_, DOF, B>,
+        rhs: &mut Rhs<'_, DOF, LINKS, B>,
     ) -> Result<[Phase<DOF>; 7], DynamicsError> {
         for s in 13..16 {
             let stage = combine(&self.x, self.h, &self.stages[..s], &DOP853_A[s][..s]);
@@ -298,9 +298,9 @@ impl<const DOF: usize> Stepper<DOF> for Dop853<DOF> {
         7
     }
 
-    fn attempt<B: Dynamics<DOF>>(
+    fn attempt<const LINKS: usize, B: Dynamics<DOF, LINKS>>(
         &mut self,
-        rhs: &mut Rhs<'_, DOF, B>,
+        rhs: &mut Rhs<'_, DOF, LINKS, B>,
         t: f64,
         x: &Phase<DOF>,
         f0: &Phase<DOF>,
@@ -337,18 +337,18 @@ impl<const DOF: usize> Stepper<DOF> for Dop853<DOF> {
         &self.x_new
     }
 
-    fn accept<B: Dynamics<DOF>>(
+    fn accept<const LINKS: usize, B: Dynamics<DOF, LINKS>>(
         &mut self,
-        rhs: &mut Rhs<'_, DOF, B>,
+        rhs: &mut Rhs<'_, DOF, LINKS, B>,
         t_new: f64,
     ) -> Result<Phase<DOF>, DynamicsError> {
         self.stages[12] = rhs.rate(&self.x_new, t_new)?;
         Ok(self.stages[12])
     }
 
-    fn interpolate<B: Dynamics<DOF>>(
+    fn interpolate<const LINKS: usize, B: Dynamics<DOF, LINKS>>(
         &mut self,
-        rhs: &mut Rhs<'_, DOF, B>,
+        rhs: &mut Rhs<'_, DOF, LINKS, B>,
         theta: f64,
     ) -> Result<Phase<DOF>, DynamicsError> {
         let dense = match self.dense {
@@ -410,9 +410,9 @@ impl<const DOF: usize> StepMatrix<DOF> {
 
     /// The Jacobian at `x` if there is none, and the factor for `hγ` if it was formed for
     /// another; `Err` with the retry of the step when either cannot be formed.
-    fn prepare<B: Dynamics<DOF>>(
+    fn prepare<const LINKS: usize, B: Dynamics<DOF, LINKS>>(
         &mut self,
-        rhs: &mut Rhs<'_, DOF, B>,
+        rhs: &mut Rhs<'_, DOF, LINKS, B>,
         (x, f0): (&Phase<DOF>, &Phase<DOF>),
         t: f64,
         hg: f64,
@@ -441,9 +441,9 @@ impl<const DOF: usize> StepMatrix<DOF> {
     /// backend's closed form (`−M⁻¹(∂(M w + h + G)/∂Q + K)`, `−M⁻¹(∂h/∂Q̇ + D)` at `w = Q̈`, as
     /// `linear::state_space` forms them, with `M(Q)` factored again but no new `Q̈`), or
     /// forward differences of `Q̈` for a backend without one.
-    fn evaluate_jacobian<B: Dynamics<DOF>>(
+    fn evaluate_jacobian<const LINKS: usize, B: Dynamics<DOF, LINKS>>(
         &mut self,
-        rhs: &mut Rhs<'_, DOF, B>,
+        rhs: &mut Rhs<'_, DOF, LINKS, B>,
         (x, qdd): (&Phase<DOF>, &[f64; DOF]),
         t: f64,
     ) -> Result<(), DynamicsError> {
@@ -544,9 +544,9 @@ impl<const DOF: usize> Stepper<DOF> for Sdirk4<DOF> {
         3
     }
 
-    fn attempt<B: Dynamics<DOF>>(
+    fn attempt<const LINKS: usize, B: Dynamics<DOF, LINKS>>(
         &mut self,
-        rhs: &mut Rhs<'_, DOF, B>,
+        rhs: &mut Rhs<'_, DOF, LINKS, B>,
         t: f64,
         x: &Phase<DOF>,
         f0: &Phase<DOF>,
@@ -616,18 +616,18 @@ impl<const DOF: usize> Stepper<DOF> for Sdirk4<DOF> {
         &self.x_new
     }
 
-    fn accept<B: Dynamics<DOF>>(
+    fn accept<const LINKS: usize, B: Dynamics<DOF, LINKS>>(
         &mut self,
-        _: &mut Rhs<'_, DOF, B>,
+        _: &mut Rhs<'_, DOF, LINKS, B>,
         _: f64,
     ) -> Result<Phase<DOF>, DynamicsError> {
         self.matrix.jacobian = None;
         Ok(self.rates[4])
     }
 
-    fn interpolate<B: Dynamics<DOF>>(
+    fn interpolate<const LINKS: usize, B: Dynamics<DOF, LINKS>>(
         &mut self,
-        _: &mut Rhs<'_, DOF, B>,
+        _: &mut Rhs<'_, DOF, LINKS, B>,
         theta: f64,
     ) -> Result<Phase<DOF>, DynamicsError> {
         Ok(quintic_hermite(
@@ -698,9 +698,9 @@ impl<const DOF: usize, const S: usize> Stepper<DOF> for Rosenbrock<DOF, S> {
         self.tableau.estimate_order
     }
 
-    fn attempt<B: Dynamics<DOF>>(
+    fn attempt<const LINKS: usize, B: Dynamics<DOF, LINKS>>(
         &mut self,
-        rhs: &mut Rhs<'_, DOF, B>,
+        rhs: &mut Rhs<'_, DOF, LINKS, B>,
         t: f64,
         x: &Phase<DOF>,
         f0: &Phase<DOF>,
@@ -741,9 +741,9 @@ impl<const DOF: usize, const S: usize> Stepper<DOF> for Rosenbrock<DOF, S> {
         &self.x_new
     }
 
-    fn accept<B: Dynamics<DOF>>(
+    fn accept<const LINKS: usize, B: Dynamics<DOF, LINKS>>(
         &mut self,
-        rhs: &mut Rhs<'_, DOF, B>,
+        rhs: &mut Rhs<'_, DOF, LINKS, B>,
         t_new: f64,
     ) -> Result<Phase<DOF>, DynamicsError> {
         self.matrix.jacobian = None;
@@ -751,9 +751,9 @@ impl<const DOF: usize, const S: usize> Stepper<DOF> for Rosenbrock<DOF, S> {
         Ok(self.rate_new)
     }
 
-    fn interpolate<B: Dynamics<DOF>>(
+    fn interpolate<const LINKS: usize, B: Dynamics<DOF, LINKS>>(
         &mut self,
-        _: &mut Rhs<'_, DOF, B>,
+        _: &mut Rhs<'_, DOF, LINKS, B>,
         theta: f64,
     ) -> Result<Phase<DOF>, DynamicsError> {
         Ok(quintic_hermite(
@@ -873,8 +873,8 @@ pub(crate) fn quintic_hermite<const DOF: usize>(
 
 /// Hairer's initial step (Solving ODEs I, II.4): from `‖x₀‖`, `‖f(x₀)‖` and the change of
 /// `f` over one small Euler step, the step whose leading error term is about `0.01`.
-fn initial_step<const DOF: usize, B: Dynamics<DOF>>(
-    rhs: &mut Rhs<'_, DOF, B>,
+fn initial_step<const DOF: usize, const LINKS: usize, B: Dynamics<DOF, LINKS>>(
+    rhs: &mut Rhs<'_, DOF, LINKS, B>,
     (x, f0): (&Phase<DOF>, &Phase<DOF>),
     t: f64,
     order: i32,
@@ -906,17 +906,17 @@ fn initial_step<const DOF: usize, B: Dynamics<DOF>>(
 
 /// An adaptive run (see the module doc): `feedback` gives the held torque at each sample;
 /// `open_loop` says that it ignores the state, so that the segments can be looked ahead.
-pub(super) fn simulate_adaptive<const DOF: usize, B, F>(
-    arm: &Arm<B, DOF>,
+pub(super) fn simulate_adaptive<const DOF: usize, const LINKS: usize, B, F>(
+    arm: &Arm<B, DOF, LINKS>,
     feedback: F,
     open_loop: bool,
     (q0, qd0): ([f64; DOF], [f64; DOF]),
     options: &SimulationOptions,
     steps: usize,
-) -> Result<Trajectory<DOF>, SimulationError>
+) -> Result<Trajectory<DOF, LINKS>, SimulationError>
 where
-    B: Dynamics<DOF>,
-    F: FnMut(f64, &[f64; DOF], &[f64; DOF]) -> Result<[f64; 2], String>,
+    B: Dynamics<DOF, LINKS>,
+    F: FnMut(f64, &[f64; DOF], &[f64; DOF]) -> Result<[f64; LINKS], String>,
 {
     let run = Run {
         arm,
@@ -935,14 +935,14 @@ where
 }
 
 /// What a run needs beside its method and its input.
-struct Run<'a, const DOF: usize, B: Dynamics<DOF>> {
-    arm: &'a Arm<B, DOF>,
+struct Run<'a, const DOF: usize, const LINKS: usize, B: Dynamics<DOF, LINKS>> {
+    arm: &'a Arm<B, DOF, LINKS>,
     options: &'a SimulationOptions,
     steps: usize,
     open_loop: bool,
 }
 
-impl<const DOF: usize, B: Dynamics<DOF>> Run<'_, DOF, B> {
+impl<const DOF: usize, const LINKS: usize, B: Dynamics<DOF, LINKS>> Run<'_, DOF, LINKS, B> {
     /// The run, segment by segment:
     /// 1. the held torque at the segment's first sample `k_a`, and its end `k_b`;
     /// 2. the sample `k_a` from the state there (the first stage's `Q̈` for its outputs);
@@ -953,9 +953,9 @@ impl<const DOF: usize, B: Dynamics<DOF>> Run<'_, DOF, B> {
         mut stepper: S,
         mut feedback: F,
         mut x: Phase<DOF>,
-    ) -> Result<Trajectory<DOF>, SimulationError>
+    ) -> Result<Trajectory<DOF, LINKS>, SimulationError>
     where
-        F: FnMut(f64, &[f64; DOF], &[f64; DOF]) -> Result<[f64; 2], String>,
+        F: FnMut(f64, &[f64; DOF], &[f64; DOF]) -> Result<[f64; LINKS], String>,
     {
         let (options, steps) = (self.options, self.steps);
         let hs = options.step;
@@ -973,7 +973,7 @@ impl<const DOF: usize, B: Dynamics<DOF>> Run<'_, DOF, B> {
             energy: Vec::with_capacity(output_samples),
             stats: IntegratorStats::default(),
         };
-        let mut torque_at = |t: f64, x: &Phase<DOF>| -> Result<[f64; 2], SimulationError> {
+        let mut torque_at = |t: f64, x: &Phase<DOF>| -> Result<[f64; LINKS], SimulationError> {
             let torque = feedback(t, &x[0], &x[1])
                 .map_err(|message| SimulationError::TorqueInput { time: t, message })?;
             if let Some(motor) = torque.iter().position(|v| !v.is_finite()) {
@@ -994,7 +994,7 @@ impl<const DOF: usize, B: Dynamics<DOF>> Run<'_, DOF, B> {
         let tol = &options.tolerances;
         let mut stats = IntegratorStats::default();
         let mut h = 0.0;
-        let mut pending: Option<[f64; 2]> = None;
+        let mut pending: Option<[f64; LINKS]> = None;
         let mut ka = 0;
         loop {
             // 1. The held torque and the segment's end.
@@ -1131,10 +1131,10 @@ impl<const DOF: usize, B: Dynamics<DOF>> Run<'_, DOF, B> {
     /// Appends the sample at `t` with the state `x`, the held torque, and its `Q̈`, `M`.
     fn record(
         &self,
-        trajectory: &mut Trajectory<DOF>,
+        trajectory: &mut Trajectory<DOF, LINKS>,
         t: f64,
         x: &Phase<DOF>,
-        torque: [f64; 2],
+        torque: [f64; LINKS],
         qdd: &[f64; DOF],
         mass: &[[f64; DOF]; DOF],
     ) {

@@ -14,9 +14,9 @@ use model_spec::Torque;
 
 /// One run of a batch: the arguments of [`simulate`].
 #[derive(Debug)]
-pub struct BatchRun<'a, const DOF: usize, B> {
+pub struct BatchRun<'a, const DOF: usize, B, const LINKS: usize = 2> {
     /// The arm: its backend and constant matrices.
-    pub arm: &'a Arm<B, DOF>,
+    pub arm: &'a Arm<B, DOF, LINKS>,
     /// The torque input.
     pub torque: &'a Torque,
     /// `Q(0)`.
@@ -27,20 +27,20 @@ pub struct BatchRun<'a, const DOF: usize, B> {
     pub options: SimulationOptions,
 }
 
-impl<const DOF: usize, B> Clone for BatchRun<'_, DOF, B> {
+impl<const DOF: usize, B, const LINKS: usize> Clone for BatchRun<'_, DOF, B, LINKS> {
     fn clone(&self) -> Self {
         *self
     }
 }
 
-impl<const DOF: usize, B> Copy for BatchRun<'_, DOF, B> {}
+impl<const DOF: usize, B, const LINKS: usize> Copy for BatchRun<'_, DOF, B, LINKS> {}
 
-impl<const DOF: usize, B: Dynamics<DOF>> BatchRun<'_, DOF, B> {
+impl<const DOF: usize, const LINKS: usize, B: Dynamics<DOF, LINKS>> BatchRun<'_, DOF, B, LINKS> {
     /// This run alone: [`simulate`] with its arguments.
     ///
     /// # Errors
     /// Those of [`simulate`].
-    pub fn run(&self) -> Result<Trajectory<DOF>, SimulationError> {
+    pub fn run(&self) -> Result<Trajectory<DOF, LINKS>, SimulationError> {
         simulate(self.arm, self.torque, self.q0, self.qd0, &self.options)
     }
 }
@@ -48,17 +48,22 @@ impl<const DOF: usize, B: Dynamics<DOF>> BatchRun<'_, DOF, B> {
 /// Every run of `runs` on rayon's threads (the global pool, or the pool the caller
 /// `install`s), each result at the index of its run. A failing run does not stop the
 /// others: its entry is its [`SimulationError`].
-pub fn simulate_batch<const DOF: usize, B: Dynamics<DOF>>(
-    runs: &[BatchRun<'_, DOF, B>],
-) -> Vec<Result<Trajectory<DOF>, SimulationError>> {
+pub fn simulate_batch<const DOF: usize, const LINKS: usize, B: Dynamics<DOF, LINKS>>(
+    runs: &[BatchRun<'_, DOF, B, LINKS>],
+) -> Vec<Result<Trajectory<DOF, LINKS>, SimulationError>> {
     simulate_batch_with(runs, |result| result)
 }
 
 /// [`simulate_batch`] with each result passed through `reduce` on the thread that ran it, as
 /// soon as its run ends: the entries are `reduce` of the lone runs, in the order of `runs`.
-pub fn simulate_batch_with<const DOF: usize, B: Dynamics<DOF>, T: Send>(
-    runs: &[BatchRun<'_, DOF, B>],
-    reduce: impl Fn(Result<Trajectory<DOF>, SimulationError>) -> T + Sync + Send,
+pub fn simulate_batch_with<
+    const DOF: usize,
+    const LINKS: usize,
+    B: Dynamics<DOF, LINKS>,
+    T: Send,
+>(
+    runs: &[BatchRun<'_, DOF, B, LINKS>],
+    reduce: impl Fn(Result<Trajectory<DOF, LINKS>, SimulationError>) -> T + Sync + Send,
 ) -> Vec<T> {
     runs.par_iter().map(|run| reduce(run.run())).collect()
 }
@@ -89,7 +94,7 @@ mod tests {
         let torques: Vec<Torque> = [0.1, 0.2, -0.3]
             .iter()
             .map(|&amplitude| Torque::BangBang {
-                amplitude: [amplitude, -amplitude],
+                amplitude: vec![amplitude, -amplitude],
                 width: 0.25,
             })
             .collect();
@@ -151,7 +156,7 @@ mod tests {
             .expect("mode shapes");
         let arm = GeneratedModes1::arm(&model).expect("1 mode per link");
         let torque = Torque::BangBang {
-            amplitude: [0.1, -0.1],
+            amplitude: vec![0.1, -0.1],
             width: 0.25,
         };
         // Runs of different lengths, so that the threads finish them out of order.

@@ -43,17 +43,17 @@ use model_spec::Torque;
 use torque::held_over_step;
 
 /// Integrate the arm from `Q(0) = q0`, `Q̇(0) = qd0` under `torque` (see the module doc).
-pub fn simulate<const DOF: usize, B: Dynamics<DOF>>(
-    arm: &Arm<B, DOF>,
+pub fn simulate<const DOF: usize, const LINKS: usize, B: Dynamics<DOF, LINKS>>(
+    arm: &Arm<B, DOF, LINKS>,
     torque: &Torque,
     q0: [f64; DOF],
     qd0: [f64; DOF],
     options: &SimulationOptions,
-) -> Result<Trajectory<DOF>, SimulationError> {
+) -> Result<Trajectory<DOF, LINKS>, SimulationError> {
     let steps = options.step_count()?;
-    torque.validate()?;
+    let torque = torque.for_motors::<LINKS>()?;
     let open_loop =
-        |t: f64, _: &[f64; DOF], _: &[f64; DOF]| Ok(held_over_step(torque, t, options.step));
+        |t: f64, _: &[f64; DOF], _: &[f64; DOF]| Ok(held_over_step(&torque, t, options.step));
     if options.integrator.is_adaptive() {
         check_initial_state(&q0, &qd0)?;
         return adaptive::simulate_adaptive(arm, open_loop, true, (q0, qd0), options, steps);
@@ -63,21 +63,21 @@ pub fn simulate<const DOF: usize, B: Dynamics<DOF>>(
 
 /// Integrate the arm from `Q(0) = q0`, `Q̇(0) = qd0` under a state-feedback torque: at the
 /// start `t_k` of every step, `feedback(t_k, Q(t_k), Q̇(t_k))` gives the motor torques
-/// `[τ_1, τ_2]` (N m) held over the step, as [`simulate`] holds an open-loop torque. A
+/// `[τ_1, …, τ_n]` (N m) held over the step, as [`simulate`] holds an open-loop torque. A
 /// controller written against the sampled state (PD, LQR) is thus simulated exactly as it
 /// would run at the sample rate `1 / h`. `Err(message)` from `feedback` stops the run with
 /// [`SimulationError::TorqueInput`]; a torque that is not finite with
 /// [`SimulationError::TorqueNotFinite`].
-pub fn simulate_with_feedback<const DOF: usize, B, F>(
-    arm: &Arm<B, DOF>,
+pub fn simulate_with_feedback<const DOF: usize, const LINKS: usize, B, F>(
+    arm: &Arm<B, DOF, LINKS>,
     mut feedback: F,
     q0: [f64; DOF],
     qd0: [f64; DOF],
     options: &SimulationOptions,
-) -> Result<Trajectory<DOF>, SimulationError>
+) -> Result<Trajectory<DOF, LINKS>, SimulationError>
 where
-    B: Dynamics<DOF>,
-    F: FnMut(f64, &[f64; DOF], &[f64; DOF]) -> Result<[f64; 2], String>,
+    B: Dynamics<DOF, LINKS>,
+    F: FnMut(f64, &[f64; DOF], &[f64; DOF]) -> Result<[f64; LINKS], String>,
 {
     let steps = options.step_count()?;
     check_initial_state(&q0, &qd0)?;
@@ -212,10 +212,10 @@ fn dynamics_failure<const DOF: usize>(
     }
 }
 
-/// `[n_1ᵀ p̈_2, n_2ᵀ p̈_3]`.
-fn transverse_components(outputs: &SampleOutputs) -> [f64; 2] {
+/// `[n_1ᵀ p̈_2, …, n_nᵀ p̈_{n+1}]`.
+fn transverse_components<const LINKS: usize>(outputs: &SampleOutputs<LINKS>) -> [f64; LINKS] {
     let (accelerations, normals) = (&outputs.tip_accelerations, &outputs.link_normals);
-    [0, 1].map(|link| {
+    std::array::from_fn(|link| {
         normals[link][0] * accelerations[link][0] + normals[link][1] * accelerations[link][1]
     })
 }
@@ -396,7 +396,7 @@ mod tests {
         let (hub_inertia, mass, stiffness, damping) = (0.5, 0.2, 20.0, 0.2);
         let arm = hub_and_mode(hub_inertia, mass, stiffness, damping);
         let torque = Torque::Step {
-            amplitude: [0.3, 0.0],
+            amplitude: vec![0.3, 0.0],
         };
         let duration = 2.0;
         // Exact: θ = G τ t² / (2J); q = e^{−ζωt} (cos ω_d t + ζω/ω_d sin ω_d t) from q = 1.
@@ -480,7 +480,7 @@ mod tests {
     fn stored_tip_accelerations_match_second_differences_of_tip_positions() {
         let arm = CoupledArm::<4>::new([[0.02, -0.01], [0.015, 0.01]], 40.0).with_damping(0.1);
         let torque = Torque::BangBang {
-            amplitude: [0.2, 0.2],
+            amplitude: vec![0.2, 0.2],
             width: 0.5,
         };
         let step = 1e-4;
@@ -527,7 +527,7 @@ mod tests {
     fn samples_include_time_zero_and_the_held_torque() {
         let arm = hub_and_mode(1.0, 1.0, 1.0, 0.0);
         let torque = Torque::BangBang {
-            amplitude: [0.2, -0.1],
+            amplitude: vec![0.2, -0.1],
             width: 1.0,
         };
         let run = simulate(
@@ -558,7 +558,7 @@ mod tests {
     fn state_only_outputs_give_the_same_states_and_skip_energy_and_tip_accelerations() {
         let arm = CoupledArm::<4>::new([[0.02, -0.01], [0.015, 0.01]], 40.0).with_damping(0.1);
         let torque = Torque::BangBang {
-            amplitude: [0.2, -0.1],
+            amplitude: vec![0.2, -0.1],
             width: 0.5,
         };
         let options = SimulationOptions::new(1e-3, 1.0);
@@ -587,10 +587,11 @@ mod tests {
     fn torque_changing_inside_a_step_takes_effect_at_the_next_step_start() {
         let arm = hub_and_mode(1.0, 1.0, 1.0, 0.0);
         let options = SimulationOptions::new(0.01, 0.05);
-        let mid_step = Torque::from_samples(vec![0.0, 0.0105], vec![[1.0, 0.0], [-1.0, 0.0]])
+        let mid_step =
+            Torque::from_samples(vec![0.0, 0.0105], vec![vec![1.0, 0.0], vec![-1.0, 0.0]])
+                .expect("samples");
+        let at_step = Torque::from_samples(vec![0.0, 0.02], vec![vec![1.0, 0.0], vec![-1.0, 0.0]])
             .expect("samples");
-        let at_step =
-            Torque::from_samples(vec![0.0, 0.02], vec![[1.0, 0.0], [-1.0, 0.0]]).expect("samples");
         let run =
             |torque: &Torque| simulate(&arm, torque, [0.0; 2], [0.0; 2], &options).expect("run");
         let (held, reference) = (run(&mid_step), run(&at_step));
@@ -743,7 +744,7 @@ mod tests {
                 arm.matrices.clone(),
             ),
             &Torque::Step {
-                amplitude: [1.0, 0.0],
+                amplitude: vec![1.0, 0.0],
             },
             [0.0; 2],
             [0.0; 2],
@@ -863,7 +864,7 @@ mod tests {
             })
         ));
         let bad_torque = Torque::BangBang {
-            amplitude: [0.2, 0.2],
+            amplitude: vec![0.2, 0.2],
             width: -1.0,
         };
         assert!(matches!(

@@ -16,8 +16,8 @@ use crate::model::{Arm, Dynamics};
 /// `qdd = Q̈(q, qd)` (which the caller has already evaluated for its output) and the held
 /// generalised force `force`. Stage times only label errors.
 #[inline]
-pub fn rk4_step<const DOF: usize, B: Dynamics<DOF>>(
-    arm: &Arm<B, DOF>,
+pub fn rk4_step<const DOF: usize, const LINKS: usize, B: Dynamics<DOF, LINKS>>(
+    arm: &Arm<B, DOF, LINKS>,
     state: (&[f64; DOF], &[f64; DOF]),
     qdd: &[f64; DOF],
     force: &[f64; DOF],

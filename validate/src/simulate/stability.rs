@@ -9,8 +9,8 @@ use crate::model::{Arm, Dynamics};
 /// `[[0, I], [−M⁻¹K, −M⁻¹D]]` with `M = M(0)` (the bias is quadratic in `Q̇` and drops
 /// out). Away from `Q = 0`, `M(Q)` and hence the eigenvalues change somewhat, so a step
 /// close to the limit may still misbehave; the divergence check catches that.
-pub fn max_stable_step<const DOF: usize, B: Dynamics<DOF>>(
-    arm: &Arm<B, DOF>,
+pub fn max_stable_step<const DOF: usize, const LINKS: usize, B: Dynamics<DOF, LINKS>>(
+    arm: &Arm<B, DOF, LINKS>,
 ) -> Result<StabilityLimit, ModalError> {
     let linearised = ModalSystem::of_arm(arm, &[0.0; DOF]);
     let eigenvalues = linearised.state_matrix_eigenvalues()?;

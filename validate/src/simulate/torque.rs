@@ -2,7 +2,7 @@
 //! and held over the step (a zero-order hold; MODEL.md, "The paper's experiment"). The
 //! inputs themselves, `τ(t)` exactly as defined, are [`model_spec::Torque`].
 
-use model_spec::Torque;
+use model_spec::MotorTorque;
 
 /// Fraction of a step by which [`held_over_step`] looks past the step start.
 ///
@@ -13,16 +13,21 @@ use model_spec::Torque;
 /// edge that is really inside a step.
 pub const SWITCH_TOLERANCE: f64 = 1e-9;
 
-/// The torque `[τ_1, τ_2]` (N m) held over the integration step `[t_start, t_start + step)`:
+/// The torque `[τ_1, …, τ_n]` (N m) held over the integration step `[t_start, t_start + step)`:
 /// the value at the step start, where a switching instant within
 /// [`SWITCH_TOLERANCE`]` · step` after the start counts as at the start (see there for why).
-pub fn held_over_step(torque: &Torque, t_start: f64, step: f64) -> [f64; 2] {
+pub fn held_over_step<const MOTORS: usize>(
+    torque: &MotorTorque<'_, MOTORS>,
+    t_start: f64,
+    step: f64,
+) -> [f64; MOTORS] {
     torque.at(t_start + SWITCH_TOLERANCE * step)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use model_spec::Torque;
 
     #[test]
     fn held_torque_is_not_shifted_by_round_off_in_step_start_times() {
@@ -37,9 +42,10 @@ mod tests {
             let edge = f64::from(3 * k) / 10.0;
             if start < edge {
                 let torque = Torque::BangBang {
-                    amplitude: [1.0, -1.0],
+                    amplitude: vec![1.0, -1.0],
                     width: edge,
                 };
+                let torque = torque.for_motors::<2>().expect("two motors");
                 assert_eq!(torque.at(start), [1.0, -1.0], "k = {k}: at() is exact");
                 assert_eq!(
                     held_over_step(&torque, start, step),

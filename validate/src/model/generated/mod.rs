@@ -51,9 +51,9 @@ pub const MODEL_LINKS: usize = 2;
 pub enum BackendError {
     /// The spec's arm has another number of links than the model covers.
     #[error(
-        "{links} link{}: the closed form and the simulation cover {MODEL_LINKS} links so far \
-         (the exact frequencies of `flexarm exact`, the mode shapes of `flexarm modes` and the \
-         modal analysis of `flexarm modal` cover 1 to {} links)",
+        "{links} link{}: the closed form covers {MODEL_LINKS} links so far (the exact \
+         frequencies of `flexarm exact`, the mode shapes of `flexarm modes`, the modal analysis \
+         of `flexarm modal` and the runs of `flexarm simulate` cover 1 to {} links)",
         if *.links == 1 { "" } else { "s" },
         ::model_spec::MAX_LINKS
     )]
@@ -82,6 +82,14 @@ pub enum BackendError {
     UnequalModesPerLink {
         /// The spec's counts.
         modes_per_link: ModesPerLink,
+    },
+    /// The backend was instantiated for another number of links than the spec's.
+    #[error("the spec has {links} links but the backend was instantiated for {expected}")]
+    LinksMismatch {
+        /// The spec's number of links.
+        links: usize,
+        /// The backend's `LINKS`.
+        expected: usize,
     },
     /// The backend's number of coordinates does not match the model's modes per link.
     #[error(
@@ -228,19 +236,45 @@ pub(crate) fn check_dof(modes_per_link: usize, dof: usize) -> Result<(), Backend
     }
 }
 
-impl<const DOF: usize> ModelMatrices<DOF> {
+impl<const DOF: usize, const LINKS: usize> ModelMatrices<DOF, LINKS> {
     /// `K` (`K_i,jk = ∫EI_i φ_ij'' φ_ik''`, the modal constants of `model_spec`), `D`
-    /// (`diag d_ij`) in the modal block and the gear ratios `G_1`, `G_2` of the spec.
+    /// (`diag d_ij`) in the modal block and the gear ratios `G_1 … G_n` of the spec, for a
+    /// chain of `LINKS` links (two: the checks of [`two_link_modes`]).
     ///
     /// # Errors
     /// [`BackendError::DofMismatch`] if `DOF ≠ 2 + 2 · modes_per_link`,
     /// [`BackendError::ModeCountMismatch`] if a link's constants have another size.
     pub fn from_modal(model: &ModalModel) -> Result<Self, BackendError> {
-        let modes = two_link_modes(&model.spec)?;
-        check_dof(modes, DOF)?;
+        let spec = &model.spec;
+        let modes = if LINKS == MODEL_LINKS {
+            two_link_modes(spec)?
+        } else if spec.links.len() != LINKS {
+            return Err(BackendError::LinksMismatch {
+                links: spec.links.len(),
+                expected: LINKS,
+            });
+        } else {
+            chain_modes(spec)?
+        };
+        let expected = LINKS * (1 + modes);
+        if DOF != expected {
+            return Err(BackendError::DofMismatch {
+                modes_per_link: modes,
+                expected,
+                dof: DOF,
+            });
+        }
         let (stiffness, damping) = modal_stiffness_and_damping::<DOF>(model, modes)?;
-        let gear = &model.spec.hub.gear_ratio;
-        Ok(Self::new(stiffness, damping, [gear[0], gear[1]]))
+        // The spec has one gear ratio per link (`Spec::validate`); a list of another length
+        // is refused like the other hub lists.
+        let gear_ratio =
+            <[f64; LINKS]>::try_from(spec.hub.gear_ratio.as_slice()).map_err(|_| {
+                BackendError::LinksMismatch {
+                    links: spec.hub.gear_ratio.len(),
+                    expected: LINKS,
+                }
+            })?;
+        Ok(Self::new(stiffness, damping, gear_ratio))
     }
 }
 
