@@ -339,7 +339,7 @@ impl Instance {
             })
             .collect::<Result<_, _>>()?;
         // Each unknown as (is a row of [A B], row index) or (a row of [C D], row index).
-        let outputs = Output::all(modes);
+        let outputs = Output::all(2, modes);
         let output_row = |output: Output| {
             outputs
                 .iter()

@@ -89,7 +89,7 @@ impl<B: Linearisable<DOF> + Send, const DOF: usize> Plant for ArmPlant<B, DOF> {
             qd: array(qd),
             tau,
         };
-        let outputs = Output::all(self.model.modes_per_link());
+        let outputs = Output::all(2, self.model.modes_per_link());
         linearise(&self.arm, &self.model, &point, &outputs)
     }
 

@@ -1,7 +1,9 @@
 //! One generated module (`generated::modes1/2/3`) and its constant matrices behind an
 //! object-safe interface over slices, so that one Python class holds a model of any mode
-//! count: `validate::with_arm!` picks the module once, when the model is built, and every
-//! call afterwards is a virtual call into code compiled for that module's `DOF`.
+//! count and any number of links: `validate::with_arm!` picks the module once, when the model
+//! is built (a chain of one, three or four links: `validate::with_numeric_chain!`, the numeric
+//! reference model), and every call afterwards is a virtual call into code compiled for that
+//! structure's `DOF` and `LINKS`.
 //!
 //! Every method takes slices of exactly [`AnyArm::dof`] entries (the bindings check the shapes
 //! first) and calls the same `validate` function the `flexarm` command calls.
@@ -9,20 +11,20 @@
 use model_spec::{ModalModel, Torque};
 use validate::dynamics::{forward_dynamics, DynamicsError};
 use validate::linear::modal::{HubCondition, ModalError, ModalSystem};
-use validate::linear::modal_report::{linear_summary, ModalReport};
+use validate::linear::modal_report::{chain_modal_report, linear_summary};
 use validate::linear::state_space::{
     linearise, LinearisationError, OperatingPoint, Output, StateSpace,
 };
-use validate::model::generated::BackendError;
+use validate::model::generated::{BackendError, MODEL_LINKS};
 use validate::model::{Arm, Linearisable};
 use validate::simulate::{
     simulate, simulate_with_feedback, IntegratorStats, SimulationError, SimulationOptions,
     Trajectory,
 };
 
-/// A state-feedback torque over slices: `(t, Q, Q̇) → [τ_1, τ_2]`, as
+/// A state-feedback torque over slices: `(t, Q, Q̇) → [τ_1, …, τ_n]` (one per motor), as
 /// [`simulate_with_feedback`] takes it.
-pub type Feedback<'a> = dyn FnMut(f64, &[f64], &[f64]) -> Result<[f64; 2], String> + 'a;
+pub type Feedback<'a> = dyn FnMut(f64, &[f64], &[f64]) -> Result<Vec<f64>, String> + 'a;
 
 /// A simulated run with its columns flattened row-major (the CSV of `flexarm simulate`).
 pub struct Run {
@@ -32,9 +34,9 @@ pub struct Run {
     pub q: Vec<f64>,
     /// `Q̇(t_k)`, `N × DOF`.
     pub qd: Vec<f64>,
-    /// The held torques `[τ_1, τ_2]`, `N × 2`.
+    /// The held torques `[τ_1, …, τ_n]`, `N × n` for `n` links.
     pub torque: Vec<f64>,
-    /// End-point transverse accelerations `[a_1, a_2]`, `N × 2`.
+    /// End-point transverse accelerations `[a_1, …, a_n]`, `N × n`.
     pub tip_acceleration: Vec<f64>,
     /// `T + U`, J; `N` samples.
     pub energy: Vec<f64>,
@@ -42,8 +44,8 @@ pub struct Run {
     pub stats: IntegratorStats,
 }
 
-impl<const DOF: usize> From<Trajectory<DOF>> for Run {
-    fn from(trajectory: Trajectory<DOF>) -> Run {
+impl<const DOF: usize, const LINKS: usize> From<Trajectory<DOF, LINKS>> for Run {
+    fn from(trajectory: Trajectory<DOF, LINKS>) -> Run {
         Run {
             q: trajectory.q.concat(),
             qd: trajectory.qd.concat(),
@@ -59,8 +61,8 @@ impl<const DOF: usize> From<Trajectory<DOF>> for Run {
 /// The linearised modal analysis at rest at one configuration: the report of
 /// `flexarm modal --json` and the undamped mode shapes behind its frequencies.
 pub struct Modal {
-    /// As `flexarm modal --json` prints it.
-    pub report: ModalReport,
+    /// As `flexarm modal --json` prints it (a chain's report for a chain).
+    pub report: serde_json::Value,
     /// Hubs-free mode shapes in all `DOF` coordinates, one row per entry of
     /// `report.hubs_free.undamped_hz`, mass-normalised (`φᵀ M φ = 1`).
     pub hubs_free_shapes: Vec<Vec<f64>>,
@@ -71,8 +73,10 @@ pub struct Modal {
 
 /// The model of one generated module, over slices (see the module doc).
 pub trait AnyArm: Send + Sync {
-    /// Number of generalised coordinates, `2 + 2 n`.
+    /// Number of generalised coordinates, `L (1 + n)` (two links: `2 + 2 n`).
     fn dof(&self) -> usize;
+    /// Number of links `L`, of motors and of joint angles.
+    fn links(&self) -> usize;
     /// `M(Q)`, row-major into `mass` (`DOF²` entries).
     fn mass_matrix(&self, q: &[f64], mass: &mut [f64]);
     /// `f(θ, θ̇)` and `g(Q, Q̇)`.
@@ -85,15 +89,15 @@ pub trait AnyArm: Send + Sync {
         &self,
         q: &[f64],
         qd: &[f64],
-        torque: [f64; 2],
+        torque: &[f64],
         qdd: &mut [f64],
     ) -> Result<(), DynamicsError>;
     /// `T(Q, Q̇)`, J.
     fn kinetic_energy(&self, q: &[f64], qd: &[f64]) -> f64;
     /// `U(q)`, J.
     fn potential_energy(&self, q: &[f64]) -> f64;
-    /// `[p_2, p_3]`, m.
-    fn tip_positions(&self, q: &[f64]) -> [[f64; 2]; 2];
+    /// Each link's end `[p_2, …, p_{L+1}]`, m.
+    fn tip_positions(&self, q: &[f64]) -> Vec<[f64; 2]>;
     /// `K`, row-major.
     fn stiffness(&self) -> Vec<f64>;
     /// `D`, row-major.
@@ -114,47 +118,99 @@ pub trait AnyArm: Send + Sync {
         qd0: &[f64],
         options: &SimulationOptions,
     ) -> Result<Run, SimulationError>;
-    /// The modal analysis at rest at `θ1 = 0`, `θ2 = theta2`, `q = 0`.
-    fn modal(&self, theta2: f64, modes_per_link: usize) -> Result<Modal, ModalError>;
+    /// The modal analysis at rest at `θ1 = 0`, `θ2 … θL = joint_angles`, `q = 0`.
+    fn modal(&self, joint_angles: &[f64]) -> Result<Modal, ModalError>;
     /// The exact linearisation at `(Q, Q̇, τ)` with the named outputs
     /// (`validate::linear::state_space::linearise`).
     fn linearise(
         &self,
         q: &[f64],
         qd: &[f64],
-        tau: [f64; 2],
+        tau: &[f64],
         outputs: &[Output],
     ) -> Result<StateSpace, LinearisationError>;
 }
 
-/// The model of `modal_model` in its generated module.
+/// The model of `modal_model` in its generated module, or a chain of one, three or four
+/// links on the numeric reference model.
 ///
 /// # Errors
-/// [`BackendError::UnsupportedModesPerLink`] if no module has its modes per link.
+/// [`BackendError::UnsupportedModesPerLink`] if no module has its modes per link,
+/// [`BackendError::UnsupportedChain`] for a chain the numeric model is not instantiated for.
 pub fn arm_of(modal_model: &ModalModel) -> Result<Box<dyn AnyArm>, BackendError> {
-    validate::with_arm!(modal_model, DOF, |arm| {
-        Box::new(Module::<DOF, _> {
-            arm,
-            model: modal_model.clone(),
-        }) as Box<dyn AnyArm>
-    })
+    if modal_model.spec.links.len() == MODEL_LINKS {
+        validate::with_arm!(modal_model, DOF, |arm| {
+            Box::new(Module::<DOF, 2, _> {
+                arm,
+                model: modal_model.clone(),
+                modal: two_link_modal::<DOF, _>,
+            }) as Box<dyn AnyArm>
+        })
+    } else {
+        validate::with_numeric_chain!(modal_model, DOF, LINKS, |arm| {
+            Box::new(Module::<DOF, LINKS, _> {
+                arm,
+                model: modal_model.clone(),
+                modal: chain_modal::<DOF, LINKS, _>,
+            }) as Box<dyn AnyArm>
+        })
+    }
 }
 
-/// The arm of `DOF` coordinates: a backend and its constant matrices.
-struct Module<const DOF: usize, B> {
-    arm: Arm<B, DOF>,
+/// How a structure's modal analysis is reported: the two-link summary of `flexarm modal`,
+/// or a chain's.
+type ModalOf<const DOF: usize, const LINKS: usize, B> =
+    fn(&Arm<B, DOF, LINKS>, &ModalModel, &[f64; DOF]) -> Result<serde_json::Value, ModalError>;
+
+/// The arm of `DOF` coordinates and `LINKS` links: a backend and its constant matrices.
+struct Module<const DOF: usize, const LINKS: usize, B> {
+    arm: Arm<B, DOF, LINKS>,
     /// The modes and modal constants (the tip deflections of the linearised outputs).
     model: ModalModel,
+    /// The report of its modal analysis.
+    modal: ModalOf<DOF, LINKS, B>,
 }
 
-/// The first `DOF` entries of `values` (the bindings pass exactly `DOF`).
-fn state<const DOF: usize>(values: &[f64]) -> [f64; DOF] {
+/// `flexarm modal --json` of a two-link arm at `q`.
+fn two_link_modal<const DOF: usize, B: Linearisable<DOF>>(
+    arm: &Arm<B, DOF>,
+    model: &ModalModel,
+    q: &[f64; DOF],
+) -> Result<serde_json::Value, ModalError> {
+    let summary = linear_summary(arm, q, model.modes_per_link())?;
+    Ok(serde_json::to_value(summary.report()).unwrap_or_default())
+}
+
+/// `flexarm modal --json` of a chain at `q`.
+fn chain_modal<const DOF: usize, const LINKS: usize, B: Linearisable<DOF, LINKS>>(
+    arm: &Arm<B, DOF, LINKS>,
+    model: &ModalModel,
+    q: &[f64; DOF],
+) -> Result<serde_json::Value, ModalError> {
+    let report = chain_modal_report(
+        &ModalSystem::of_arm(arm, q),
+        model.modes_per_link(),
+        q[1..LINKS].to_vec(),
+        model.spec.payload.mass,
+    )?;
+    Ok(serde_json::to_value(report).unwrap_or_default())
+}
+
+/// The first `N` entries of `values` (the bindings pass exactly `N`: `DOF` coordinates,
+/// `LINKS` torques).
+fn state<const N: usize>(values: &[f64]) -> [f64; N] {
     std::array::from_fn(|i| values[i])
 }
 
-impl<const DOF: usize, B: Linearisable<DOF> + Send + 'static> AnyArm for Module<DOF, B> {
+impl<const DOF: usize, const LINKS: usize, B: Linearisable<DOF, LINKS> + Send + 'static> AnyArm
+    for Module<DOF, LINKS, B>
+{
     fn dof(&self) -> usize {
         DOF
+    }
+
+    fn links(&self) -> usize {
+        LINKS
     }
 
     fn mass_matrix(&self, q: &[f64], mass: &mut [f64]) {
@@ -183,10 +239,10 @@ impl<const DOF: usize, B: Linearisable<DOF> + Send + 'static> AnyArm for Module<
         &self,
         q: &[f64],
         qd: &[f64],
-        torque: [f64; 2],
+        torque: &[f64],
         qdd: &mut [f64],
     ) -> Result<(), DynamicsError> {
-        let force = self.arm.matrices.generalised_force(torque);
+        let force = self.arm.matrices.generalised_force(state(torque));
         // `time` only labels errors; a single evaluation has no time of its own.
         let solved = forward_dynamics(&self.arm, (&state(q), &state(qd)), &force, 0.0)?;
         qdd.copy_from_slice(&solved.qdd);
@@ -201,8 +257,8 @@ impl<const DOF: usize, B: Linearisable<DOF> + Send + 'static> AnyArm for Module<
         self.arm.dynamics.potential_energy(&state(q))
     }
 
-    fn tip_positions(&self, q: &[f64]) -> [[f64; 2]; 2] {
-        self.arm.dynamics.tip_positions(&state(q))
+    fn tip_positions(&self, q: &[f64]) -> Vec<[f64; 2]> {
+        self.arm.dynamics.tip_positions(&state(q)).to_vec()
     }
 
     fn stiffness(&self) -> Vec<f64> {
@@ -230,14 +286,17 @@ impl<const DOF: usize, B: Linearisable<DOF> + Send + 'static> AnyArm for Module<
         qd0: &[f64],
         options: &SimulationOptions,
     ) -> Result<Run, SimulationError> {
-        let feedback = |t: f64, q: &[f64; DOF], qd: &[f64; DOF]| feedback(t, q, qd);
+        // The callable's result has one entry per motor (the bindings check its shape).
+        let feedback = |t: f64, q: &[f64; DOF], qd: &[f64; DOF]| {
+            feedback(t, q, qd).map(|torque| state::<LINKS>(&torque))
+        };
         simulate_with_feedback(&self.arm, feedback, state(q0), state(qd0), options).map(Run::from)
     }
 
-    fn modal(&self, theta2: f64, modes_per_link: usize) -> Result<Modal, ModalError> {
+    fn modal(&self, joint_angles: &[f64]) -> Result<Modal, ModalError> {
         let mut q = [0.0; DOF];
-        q[1] = theta2;
-        let summary = linear_summary(&self.arm, &q, modes_per_link)?;
+        q[1..LINKS].copy_from_slice(joint_angles);
+        let report = (self.modal)(&self.arm, &self.model, &q)?;
         let linearised = ModalSystem::of_arm(&self.arm, &q);
         let shapes = |hubs| -> Result<Vec<Vec<f64>>, ModalError> {
             Ok(linearised
@@ -247,7 +306,7 @@ impl<const DOF: usize, B: Linearisable<DOF> + Send + 'static> AnyArm for Module<
                 .collect())
         };
         Ok(Modal {
-            report: summary.report(),
+            report,
             hubs_free_shapes: shapes(HubCondition::Free)?,
             hubs_clamped_shapes: shapes(HubCondition::Clamped)?,
         })
@@ -257,13 +316,13 @@ impl<const DOF: usize, B: Linearisable<DOF> + Send + 'static> AnyArm for Module<
         &self,
         q: &[f64],
         qd: &[f64],
-        tau: [f64; 2],
+        tau: &[f64],
         outputs: &[Output],
     ) -> Result<StateSpace, LinearisationError> {
         let point = OperatingPoint {
             q: state(q),
             qd: state(qd),
-            tau,
+            tau: state(tau),
         };
         linearise(&self.arm, &self.model, &point, outputs)
     }

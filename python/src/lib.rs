@@ -29,7 +29,8 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use validate::linear::state_space::Output;
-use validate::model::coordinate_names;
+use validate::model::chain_coordinate_names;
+use validate::model::generated::MODEL_LINKS;
 use validate::simulate::{Integrator, IntegratorStats, SimulationOptions, Tolerances};
 
 use arm::{arm_of, AnyArm, Run};
@@ -40,17 +41,16 @@ use reproduction::reproduce;
 use sweep::{simulate_many, RunError};
 use torque_input::open_loop_torque;
 
-/// The names of the two motor torques.
-const TORQUE_NAMES: [&str; 2] = ["tau1", "tau2"];
-
 /// The arm model of a spec: Table I of the paper unless another spec is given.
 ///
 /// ``Model(spec=None, payload_kg=None, modes_per_link=None, tip_loads=None, foreshortening=None)``
 ///
 /// - ``spec``: ``None`` (the paper's Table I, ``model_spec/specs/paper.toml``), the path of a
 ///   spec file (TOML), or a dict with the spec file's keys (``name``, ``modes_per_link``,
-///   ``tip_loads``, ``link`` (a list of two dicts ``rho``, ``ei``, ``length``), ``hub``,
-///   ``payload``, ``damping``).
+///   ``tip_loads``, ``link`` (a list of one to four dicts ``rho``, ``ei``, ``length``, base to
+///   tip), ``hub``, ``payload``, ``damping``). Two links run on the generated closed form; a
+///   chain of one, three or four links on the numeric reference model (about a thousand
+///   times slower per evaluation), with one torque per motor.
 /// - ``payload_kg``, ``modes_per_link`` (1, 2 or 3), ``tip_loads`` (``"physical"``,
 ///   ``"as_printed"`` or ``"hinged"``) replace the spec's values, as ``--payload-kg``, ``--modes`` and
 ///   ``--tip-loads`` do for the ``flexarm`` command. ``None`` keeps the spec's: for the
@@ -60,7 +60,8 @@ const TORQUE_NAMES: [&str; 2] = ["tau1", "tau2"];
 ///   spec's (``False`` for the paper's).
 ///
 /// Coordinates ``Q = [θ1, θ2, q11, …, q1n, q21, …, q2n]`` (rad, rad, modal units), ``dof =
-/// 2 + 2 n`` of them; SI units throughout. Every method that takes a state accepts one state,
+/// 2 + 2 n`` of them (a chain of ``L`` links: ``[θ1, …, θL, q11, …]``, ``dof = L (1 + n)``),
+/// torques ``[τ1, τ2]`` (``[τ1, …, τL]``); SI units throughout. Every method that takes a state accepts one state,
 /// shape ``(dof,)``, or a batch, shape ``(k, dof)``, and returns one result or a batch of
 /// ``k`` (the loop runs in Rust); a single state broadcasts against a batch.
 ///
@@ -76,6 +77,8 @@ struct Model {
     coordinates: Vec<String>,
     /// `dθ1, dθ2, dq11, …`.
     rates: Vec<String>,
+    /// `tau1, tau2` (one per motor).
+    torques: Vec<String>,
 }
 
 /// The spec named by the `spec` argument.
@@ -145,26 +148,31 @@ fn spec_with_overrides(
     if let Some(foreshortening) = foreshortening {
         spec = spec.with_foreshortening(foreshortening);
     }
-    // The closed form covers two links with one mode count.
-    validate::model::generated::two_link_modes(&spec).map_err(value_error)?;
+    // The closed form covers two links with one mode count; the numeric model the chains of
+    // its list.
+    if spec.links.len() == MODEL_LINKS {
+        validate::model::generated::two_link_modes(&spec).map_err(value_error)?;
+    } else {
+        validate::model::numeric::chain_dof(&spec).map_err(value_error)?;
+    }
     Ok(spec)
 }
 
-/// The number of modes per link of a spec [`spec_with_overrides`] accepted (two links, one
-/// count for both).
+/// The number of modes per link of a spec [`spec_with_overrides`] accepted (one count for
+/// every link).
 fn modes_of(spec: &Spec) -> usize {
     spec.modes_per_link.uniform().unwrap_or(0)
 }
 
-/// The columns of a run of `dof` coordinates as a dict of arrays.
-fn run_dict(py: Python<'_>, run: Run, dof: usize) -> PyResult<Bound<'_, PyDict>> {
+/// The columns of a run of `dof` coordinates and `links` links as a dict of arrays.
+fn run_dict(py: Python<'_>, run: Run, dof: usize, links: usize) -> PyResult<Bound<'_, PyDict>> {
     let samples = run.time.len();
     let dict = PyDict::new(py);
     dict.set_item("t", PyArray1::from_vec(py, run.time))?;
     dict.set_item("q", array(py, run.q, Some(samples), &[dof])?)?;
     dict.set_item("qd", array(py, run.qd, Some(samples), &[dof])?)?;
-    dict.set_item("tau", array(py, run.torque, Some(samples), &[2])?)?;
-    dict.set_item("a", array(py, run.tip_acceleration, Some(samples), &[2])?)?;
+    dict.set_item("tau", array(py, run.torque, Some(samples), &[links])?)?;
+    dict.set_item("a", array(py, run.tip_acceleration, Some(samples), &[links])?)?;
     dict.set_item("energy", PyArray1::from_vec(py, run.energy))?;
     Ok(dict)
 }
@@ -241,7 +249,7 @@ impl Model {
 
     /// The columns of a run as a dict of arrays.
     fn run_dict<'py>(&self, py: Python<'py>, run: Run) -> PyResult<Bound<'py, PyDict>> {
-        run_dict(py, run, self.arm.dof())
+        run_dict(py, run, self.arm.dof(), self.arm.links())
     }
 }
 
@@ -265,20 +273,30 @@ impl Model {
         )?;
         let modal_model = ModalModel::new(&spec).map_err(value_error)?;
         let arm = arm_of(&modal_model).map_err(value_error)?;
-        let coordinates = coordinate_names(modes_of(&spec));
+        let links = spec.links.len();
+        let coordinates = chain_coordinate_names(links, modes_of(&spec));
         let rates = coordinates.iter().map(|name| format!("d{name}")).collect();
+        let torques = (1..=links).map(|motor| format!("tau{motor}")).collect();
         Ok(Model {
             arm,
             spec,
             coordinates,
             rates,
+            torques,
         })
     }
 
-    /// Number of generalised coordinates, ``2 + 2 n`` for ``n`` modes per link.
+    /// Number of generalised coordinates, ``2 + 2 n`` for ``n`` modes per link (``L (1 + n)``
+    /// for ``L`` links).
     #[getter]
     fn dof(&self) -> usize {
         self.arm.dof()
+    }
+
+    /// Number of links ``L`` (and of motors and joint angles).
+    #[getter]
+    fn links(&self) -> usize {
+        self.arm.links()
     }
 
     /// Assumed modes per link ``n``.
@@ -287,7 +305,8 @@ impl Model {
         modes_of(&self.spec)
     }
 
-    /// The coordinate names ``["θ1", "θ2", "q11", …, "q2n"]``, in the order of ``Q``.
+    /// The coordinate names ``["θ1", "θ2", "q11", …, "q2n"]`` (``["θ1", …, "θL", "q11", …]``),
+    /// in the order of ``Q``.
     #[getter]
     fn coordinates(&self) -> Vec<String> {
         self.coordinates.clone()
@@ -371,7 +390,8 @@ impl Model {
 
     /// Forward dynamics ``Q̈ = M⁻¹ (B τ − h − D Q̇ − K Q)`` with ``B τ = [G1 τ1, G2 τ2, 0,
     /// …]``, exactly as each RK4 stage of ``simulate`` evaluates it: ``tau`` (motor torques,
-    /// N m) of shape ``(2,)`` or ``(k, 2)``; returns shape ``(dof,)`` or ``(k, dof)``.
+    /// N m) of shape ``(L,)`` or ``(k, L)`` for ``L`` links; returns shape ``(dof,)`` or
+    /// ``(k, dof)``.
     fn acceleration<'py>(
         &self,
         py: Python<'py>,
@@ -380,20 +400,18 @@ impl Model {
         tau: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (q, qd) = (self.read_q(q)?, self.read_qd(qd)?);
-        let names = TORQUE_NAMES.map(String::from);
         let tau = Batch::read(
             tau,
             &Layout {
                 name: "tau",
-                entries: &names,
+                entries: &self.torques,
                 modes_per_link: None,
             },
         )?;
         let batches = [("q", &q), ("qd", &qd), ("tau", &tau)];
         Self::map_states(py, &batches, &[self.arm.dof()], |k, out| {
-            let torque = [tau.row(k)[0], tau.row(k)[1]];
             self.arm
-                .acceleration(q.row(k), qd.row(k), torque, out)
+                .acceleration(q.row(k), qd.row(k), tau.row(k), out)
                 .map_err(value_error)
         })
     }
@@ -429,14 +447,15 @@ impl Model {
     }
 
     /// Inertial positions ``[p2, p3]`` of the joint-2 origin and of the tip, m: shape
-    /// ``(2, 2)`` (rows p2, p3; columns x, y) or ``(k, 2, 2)``.
+    /// ``(2, 2)`` (rows p2, p3; columns x, y) or ``(k, 2, 2)``; for ``L`` links the end of
+    /// each, ``[p2, …, p(L+1)]``, shape ``(L, 2)`` or ``(k, L, 2)``.
     fn tip_positions<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let q = self.read_q(q)?;
-        Self::map_states(py, &[("q", &q)], &[2, 2], |k, out| {
+        Self::map_states(py, &[("q", &q)], &[self.arm.links(), 2], |k, out| {
             out.copy_from_slice(self.arm.tip_positions(q.row(k)).as_flattened());
             Ok(())
         })
@@ -451,9 +470,10 @@ impl Model {
     ///
     /// - ``"paper"``: the paper's bang-bang profile (the experiment
     ///   ``model_spec/experiments/paper_payload_sweep.toml``);
-    /// - an array of shape ``(n, 2)``: sample ``k`` is held over ``[k step, (k+1) step)``,
+    /// - an array of shape ``(n, 2)`` (``(n, L)``, one column per motor): sample ``k`` is held
+    ///   over ``[k step, (k+1) step)``,
     ///   the last one to the end (so ``simulate(torque=run["tau"])`` repeats a run);
-    /// - a callable ``(t, q, qd) -> (2,)``: called at the start of every step with the time
+    /// - a callable ``(t, q, qd) -> (2,)`` (``(L,)``): called at the start of every step with the time
     ///   and the state there (arrays of shape ``(dof,)``, copies); its result is held over
     ///   the step, so a feedback controller runs as it would at the sample rate
     ///   ``1 / step``. An exception it raises stops the run and propagates.
@@ -461,7 +481,8 @@ impl Model {
     /// Returns a dict of arrays, the columns of ``flexarm simulate``'s CSV, one row per
     /// sample ``t_k = k step`` including ``t = 0``: ``t`` ``(N,)``, ``q`` and ``qd``
     /// ``(N, dof)``, ``tau`` ``(N, 2)`` (the held torques), ``a`` ``(N, 2)`` (the end-point
-    /// transverse accelerations ``a1``, ``a2``, m/s²), ``energy`` ``(N,)`` (``T + U``, J).
+    /// transverse accelerations ``a1``, ``a2``, m/s²), ``energy`` ``(N,)`` (``T + U``, J);
+    /// ``(N, L)`` for ``tau`` and ``a`` of a chain of ``L`` links.
     ///
     /// ``integrator`` (``"rk4"``, ``"dopri5"``, ``"dop853"``, ``"sdirk4"``, ``"rodas4"`` or
     /// ``"rodas5p"``) with ``rtol``, ``atol`` integrates to a tolerance instead, as
@@ -498,7 +519,7 @@ impl Model {
                 self.simulate_with_callable(py, callable, &q0, &qd0, &options)?
             }
             _ => {
-                let torque = open_loop_torque(torque, step)?;
+                let torque = open_loop_torque(torque, step, &self.torques)?;
                 py.detach(|| self.arm.simulate(&torque, &q0, &qd0, &options))
                     .map_err(value_error)?
             }
@@ -521,19 +542,43 @@ impl Model {
     /// - ``hubs_clamped``: ``undamped_hz``, ``damped_hz``, ``damping_ratio``,
     ///   ``mode_shapes`` (rigid entries zero);
     /// - ``max_stable_step_s``: the largest stable RK4 step, s (``None`` if unlimited).
-    #[pyo3(signature = (theta2=0.0))]
-    fn modal<'py>(&self, py: Python<'py>, theta2: f64) -> PyResult<Bound<'py, PyAny>> {
-        if !theta2.is_finite() {
+    ///
+    /// A chain of ``L`` links is analysed at ``θ2 = theta2`` and the later joints straight, or
+    /// at ``joint_angles = [θ2, …, θL]``; its report is ``flexarm modal --json``'s for a chain
+    /// (``joint_angles``, ``payload_kg``, ``hubs_free`` with ``link`` and
+    /// ``strain_energy_share`` per mode, ``hubs_clamped``, ``max_stable_step_s``), with the
+    /// same ``mode_shapes``.
+    #[pyo3(signature = (theta2=0.0, joint_angles=None))]
+    fn modal<'py>(
+        &self,
+        py: Python<'py>,
+        theta2: f64,
+        joint_angles: Option<Vec<f64>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let links = self.arm.links();
+        let angles = match joint_angles {
+            Some(angles) if angles.len() + 1 == links => angles,
+            Some(angles) => {
+                return Err(value_error(format!(
+                    "joint_angles: expected {} angles θ2 … θ{links} for {links} links, got {}",
+                    links.saturating_sub(1),
+                    angles.len()
+                )))
+            }
+            None if links == 1 && theta2 != 0.0 => {
+                return Err(value_error("theta2: a single link has no joint 2"))
+            }
+            None => (0..links.saturating_sub(1))
+                .map(|joint| if joint == 0 { theta2 } else { 0.0 })
+                .collect(),
+        };
+        if let Some(angle) = angles.iter().find(|angle| !angle.is_finite()) {
             return Err(value_error(format!(
-                "theta2 must be a finite angle in rad, got {theta2}"
+                "theta2 and joint_angles must be finite angles in rad, got {angle}"
             )));
         }
-        let modal = self
-            .arm
-            .modal(theta2, modes_of(&self.spec))
-            .map_err(value_error)?;
-        let report = serde_json::to_value(&modal.report).map_err(value_error)?;
-        let result = json_to_py(py, &report)?;
+        let modal = self.arm.modal(&angles).map_err(value_error)?;
+        let result = json_to_py(py, &modal.report)?;
         let dof = self.arm.dof();
         for (key, shapes) in [
             ("hubs_free", modal.hubs_free_shapes),
@@ -556,7 +601,10 @@ impl Model {
     /// ``q``, ``qd``: shape ``(dof,)``; ``tau``: shape ``(2,)``, N m; ``outputs``: output
     /// names (default ``["theta1", "theta2", "a1", "a2"]``; also ``q11``…, ``v1``, ``v2``,
     /// ``p2x``, ``p2y``, ``p3x``, ``p3y``). Returns ``(A, B, C, D)`` of shapes ``(2 dof, 2
-    /// dof)``, ``(2 dof, 2)``, ``(m, 2 dof)``, ``(m, 2)`` for ``m`` outputs.
+    /// dof)``, ``(2 dof, 2)``, ``(m, 2 dof)``, ``(m, 2)`` for ``m`` outputs. A chain of ``L``
+    /// links (derivatives of the numeric model by automatic differentiation): ``tau`` of shape
+    /// ``(L,)``, outputs ``theta1…thetaL``, ``v1…vL``, ``p2x…p(L+1)y``, ``a1…aL`` (default
+    /// every joint angle and end-point acceleration), ``B`` and ``D`` with ``L`` columns.
     #[pyo3(signature = (q=None, qd=None, tau=None, outputs=None))]
     fn linearise<'py>(
         &self,
@@ -567,32 +615,38 @@ impl Model {
         outputs: Option<Vec<String>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (q, qd) = (self.read_single("q", q)?, self.read_single("qd", qd)?);
+        let links = self.arm.links();
         let torque = match tau {
-            None => [0.0; 2],
+            None => vec![0.0; links],
             Some(tau) => {
-                let names = TORQUE_NAMES.map(String::from);
                 let layout = Layout {
                     name: "tau",
-                    entries: &names,
+                    entries: &self.torques,
                     modes_per_link: None,
                 };
                 let batch = Batch::read(tau, &layout)?;
                 if common_rows(&[("tau", &batch)])?.is_some() {
-                    return Err(value_error("tau: expected shape (2,), got a batch"));
+                    return Err(value_error(format!(
+                        "tau: expected shape ({links},), got a batch"
+                    )));
                 }
-                [batch.row(0)[0], batch.row(0)[1]]
+                batch.row(0).to_vec()
             }
         };
-        let names =
-            outputs.unwrap_or_else(|| ["theta1", "theta2", "a1", "a2"].map(String::from).to_vec());
+        let names = outputs.unwrap_or_else(|| {
+            let angles = (1..=links).map(|joint| format!("theta{joint}"));
+            angles
+                .chain((1..=links).map(|link| format!("a{link}")))
+                .collect()
+        });
         let outputs = names
             .iter()
-            .map(|name| Output::parse(name, modes_of(&self.spec)))
+            .map(|name| Output::parse(name, links, modes_of(&self.spec)))
             .collect::<Result<Vec<_>, _>>()
             .map_err(|error| value_error(format!("outputs: {error}")))?;
         let system = self
             .arm
-            .linearise(&q, &qd, torque, &outputs)
+            .linearise(&q, &qd, &torque, &outputs)
             .map_err(value_error)?;
         let matrix = |m: &nalgebra::DMatrix<f64>| -> PyResult<Bound<'py, PyAny>> {
             let rows: Vec<f64> = (0..m.nrows())

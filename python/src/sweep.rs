@@ -19,6 +19,7 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use rayon::prelude::*;
+use validate::model::generated::MODEL_LINKS;
 use validate::model::{coordinate_names, Arm};
 use validate::paper::StepSummary;
 use validate::simulate::{simulate_batch_with, BatchRun, SimulationOptions};
@@ -183,7 +184,7 @@ pub fn simulate_many<'py>(
             Ok(Outcome::Full(run)) => {
                 let dof = run.q.len() / run.time.len().max(1);
                 let stats = adaptive[index].then_some(run.stats);
-                let dict = run_dict(py, run, dof)?;
+                let dict = run_dict(py, run, dof, MODEL_LINKS)?;
                 add_stats(&dict, stats)?;
                 results.append(dict)?;
             }
@@ -254,9 +255,17 @@ fn read_request(run: &Bound<'_, PyDict>) -> PyResult<Request> {
         tip_loads.as_deref(),
         optional(run, "foreshortening")?,
     )?;
+    let links = spec.links.len();
+    if links != MODEL_LINKS {
+        return Err(value_error(format!(
+            "spec: simulate_many runs two links so far, got {links}; a chain runs with \
+             Model(spec).simulate"
+        )));
+    }
     let duration = optional(run, "duration")?.unwrap_or(5.0);
     let step = optional(run, "step")?.unwrap_or(1e-3);
-    let torque = open_loop_torque(given("torque")?.as_ref(), step)?;
+    let motors = ["tau1", "tau2"].map(String::from);
+    let torque = open_loop_torque(given("torque")?.as_ref(), step, &motors)?;
     let coordinates = coordinate_names(modes_of(&spec));
     let rates: Vec<String> = coordinates.iter().map(|name| format!("d{name}")).collect();
     let names = (coordinates.as_slice(), rates.as_slice());

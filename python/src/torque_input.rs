@@ -9,7 +9,7 @@ use validate::simulate::{SimulationError, SimulationOptions};
 
 use crate::arm::Run;
 use crate::convert::{common_rows, value_error, Batch, Layout};
-use crate::{Model, TORQUE_NAMES};
+use crate::Model;
 
 impl Model {
     /// A run under a Python controller (see `simulate`).
@@ -21,15 +21,14 @@ impl Model {
         qd0: &[f64],
         options: &SimulationOptions,
     ) -> PyResult<Run> {
-        let names = TORQUE_NAMES.map(String::from);
         let layout = Layout {
             name: "the torque callable's result",
-            entries: &names,
+            entries: &self.torques,
             modes_per_link: None,
         };
         // The controller's own exception, re-raised as it is once the run has stopped.
         let mut raised: Option<PyErr> = None;
-        let mut feedback = |t: f64, q: &[f64], qd: &[f64]| -> Result<[f64; 2], String> {
+        let mut feedback = |t: f64, q: &[f64], qd: &[f64]| -> Result<Vec<f64>, String> {
             let result = callable
                 .call1((t, PyArray1::from_slice(py, q), PyArray1::from_slice(py, qd)))
                 .map_err(|error| {
@@ -44,9 +43,13 @@ impl Model {
                 .map_err(message)?
                 .is_some()
             {
-                return Err(format!("{}: expected shape (2,), got a batch", layout.name));
+                return Err(format!(
+                    "{}: expected shape ({},), got a batch",
+                    layout.name,
+                    self.torques.len()
+                ));
             }
-            Ok([torque.row(0)[0], torque.row(0)[1]])
+            Ok(torque.row(0).to_vec())
         };
         let run = self
             .arm
@@ -58,8 +61,13 @@ impl Model {
     }
 }
 
-/// The open-loop torque named by `simulate`'s `torque` argument (`None` is `"paper"`).
-pub(crate) fn open_loop_torque(torque: Option<&Bound<'_, PyAny>>, step: f64) -> PyResult<Torque> {
+/// The open-loop torque named by `simulate`'s `torque` argument (`None` is `"paper"`) for the
+/// motors named `torques`.
+pub(crate) fn open_loop_torque(
+    torque: Option<&Bound<'_, PyAny>>,
+    step: f64,
+    torques: &[String],
+) -> PyResult<Torque> {
     let paper = || Ok(Experiment::paper().torque);
     let Some(torque) = torque else {
         return paper();
@@ -68,26 +76,28 @@ pub(crate) fn open_loop_torque(torque: Option<&Bound<'_, PyAny>>, step: f64) -> 
         return match name.to_cow()?.as_ref() {
             "paper" => paper(),
             other => Err(value_error(format!(
-                "torque: expected \"paper\", an array of shape (n, 2) or a callable \
-                 (t, q, qd) -> (2,), got {other:?}"
+                "torque: expected \"paper\", an array of shape (n, {motors}) or a callable \
+                 (t, q, qd) -> ({motors},), got {other:?}",
+                motors = torques.len()
             ))),
         };
     }
-    let names = TORQUE_NAMES.map(String::from);
     let samples = Batch::read(
         torque,
         &Layout {
             name: "torque",
-            entries: &names,
+            entries: torques,
             modes_per_link: None,
         },
     )?;
     let Some(count) = common_rows(&[("torque", &samples)])? else {
-        return Err(value_error(
-            "torque: expected samples of shape (n, 2), got one pair of shape (2,)",
-        ));
+        return Err(value_error(format!(
+            "torque: expected samples of shape (n, {motors}), got one sample of shape \
+             ({motors},)",
+            motors = torques.len()
+        )));
     };
     let times = (0..count).map(|k| k as f64 * step).collect();
-    let values = (0..count).map(|k| samples.row(k)[..2].to_vec()).collect();
+    let values = (0..count).map(|k| samples.row(k).to_vec()).collect();
     Torque::from_samples(times, values).map_err(value_error)
 }

@@ -1,6 +1,7 @@
-//! `flexarm` with arms of one and three links: `exact`, `modes`, `modal` and `simulate` run for
-//! any number of links and say which joints they describe; the commands that run the two-link
-//! closed form exit with 2 and a message naming the cause, never a panic.
+//! `flexarm` with arms of one and three links: `exact`, `modes`, `modal`, `simulate`,
+//! `linearise` and `equilibrium` run for any number of links and say which joints they
+//! describe; the commands that run the two-link closed form only exit with 2 and a message
+//! naming the cause, never a panic.
 
 mod common;
 use common::{flexarm, json, numbers, sorted_keys};
@@ -61,8 +62,9 @@ fn modes_prints_every_link_of_a_chain() {
 fn commands_of_the_two_link_closed_form_refuse_other_link_counts_naming_the_cause() {
     for spec in [ONE_LINK, THREE_LINKS] {
         for command in [
-            vec!["linearise"],
             vec!["eval", "--q", "0,0,0,0,0,0", "--qdot", "0,0,0,0,0,0"],
+            vec!["convergence"],
+            vec!["robustness"],
         ] {
             let mut args = command.clone();
             args.extend(["--spec", spec]);
@@ -233,4 +235,73 @@ fn simulate_runs_chains_with_a_column_per_joint_and_refuses_a_torque_for_other_m
         assert_eq!(output.status.code(), Some(2), "{args:?}: {message}");
         assert!(message.contains("two links so far"), "{args:?}: {message}");
     }
+}
+
+#[test]
+fn linearise_and_equilibrium_run_chains_with_one_input_and_angle_per_joint() {
+    // Three links at rest: 18 states, 3 inputs, the default outputs every joint angle and
+    // end-point acceleration; A's flexible eigenvalues are those of `flexarm modal`.
+    let document = json(&["linearise", "--spec", THREE_LINKS, "--json"]);
+    let names = |key: &str| -> Vec<String> {
+        document[key]
+            .as_array()
+            .expect(key)
+            .iter()
+            .map(|name| name.as_str().expect("a name").to_string())
+            .collect()
+    };
+    assert_eq!(names("inputs"), ["tau1", "tau2", "tau3"]);
+    assert_eq!(
+        names("outputs"),
+        ["theta1", "theta2", "theta3", "a1", "a2", "a3"]
+    );
+    assert_eq!(names("state").len(), 18);
+    assert_eq!(names("state")[..4], ["theta1", "theta2", "theta3", "q11"]);
+    let modal = json(&["modal", "--spec", THREE_LINKS, "--json"]);
+    let lowest = modal["hubs_free"]["damped_hz"][0]
+        .as_f64()
+        .expect("a frequency");
+    let from_a = document["eigenvalues"]
+        .as_array()
+        .expect("eigenvalues")
+        .iter()
+        .map(|pair| pair[1].as_f64().expect("Im λ") / (2.0 * std::f64::consts::PI))
+        .filter(|hz| *hz > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        (from_a - lowest).abs() < 1e-8 * lowest,
+        "{from_a} against {lowest}"
+    );
+    // A torque per motor, and a count that does not fit is refused naming the option.
+    let output = flexarm(&["linearise", "--spec", ONE_LINK, "--tau", "0.1,0.2"]);
+    let message = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{message}");
+    assert!(
+        message.contains("--tau: expected 1 comma-separated values (tau1), got 2"),
+        "{message}"
+    );
+
+    // Equilibrium of one link under gravity: one holding torque, one tip deflection, the tip
+    // position; two angles for one link are refused naming the option.
+    let document = json(&[
+        "equilibrium",
+        "--spec",
+        ONE_LINK,
+        "--theta",
+        "1.2",
+        "--gravity",
+        "0.5",
+        "--json",
+    ]);
+    for key in ["holding_torque", "tip_deflection_m", "tip_positions"] {
+        assert_eq!(document[key].as_array().map(Vec::len), Some(1), "{key}");
+    }
+    assert!(document["holding_torque"][0].as_f64().expect("τ1") > 0.0);
+    let output = flexarm(&["equilibrium", "--spec", ONE_LINK, "--theta", "0.1,0.2"]);
+    let message = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{message}");
+    assert!(
+        message.contains("--theta: expected 1 comma-separated values (theta1), got 2"),
+        "{message}"
+    );
 }

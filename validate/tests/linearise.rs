@@ -152,7 +152,7 @@ fn nonlinear_outputs<const DOF: usize, B: Dynamics<DOF>>(
     let accelerations = arm.dynamics.tip_accelerations(&point.q, &point.qd, &qdd);
     let normals = arm.dynamics.link_normals(&point.q);
     let n = model.modes_per_link();
-    Output::all(n)
+    Output::all(2, n)
         .iter()
         .map(|output| match *output {
             Output::JointAngle { joint } => point.q[joint],
@@ -183,7 +183,7 @@ fn a_b_c_d_equal_central_differences_of_the_generated_closed_form() {
                 let (mut worst_ab, mut worst_cd) = (0.0_f64, 0.0_f64);
                 for _ in 0..STATES {
                     let point = random_point::<DOF>(&mut rng);
-                    let system = linearise(&generated, &model, &point, &Output::all(modes))
+                    let system = linearise(&generated, &model, &point, &Output::all(2, modes))
                         .expect("regular point");
                     let outputs =
                         |x: &[f64]| nonlinear_outputs(&generated, &model, &split::<DOF>(x));
@@ -397,12 +397,106 @@ fn bad_points_and_steps_give_errors_naming_them() {
         assert_eq!(error.to_string(), "Q̇ entry 3 is not finite (NaN)");
     })
     .expect("1 mode has generated code");
-    let error = Output::parse("a3", 2).expect_err("no a3");
+    let error = Output::parse("a3", 2, 2).expect_err("no a3");
     assert!(error
         .to_string()
         .starts_with("unknown output `a3` (known: theta1, theta2, q11"));
     let system = bare(DMatrix::zeros(1, 1), DMatrix::zeros(1, 1));
     for step in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
         assert!(system.discretise(step).is_err(), "step {step}");
+    }
+}
+
+#[test]
+fn the_numeric_models_linearisation_by_automatic_differentiation_equals_the_closed_forms() {
+    // Every output row, at seeded states, with gravity (whose stiffness both routes carry):
+    // the route of the chains without a generated module, checked where both exist.
+    const STATES: usize = 20;
+    for modes in 1..=3 {
+        let spec = Spec::paper()
+            .with_modes_per_link(modes)
+            .expect("1–3 modes")
+            .with_gravity(model_spec::GravitySpec {
+                acceleration: 9.81,
+                direction: [0.3, -1.0],
+            })
+            .expect("gravity");
+        let model = ModalModel::new(&spec).expect("modal model");
+        let worst = with_arm!(&model, DOF, |generated| {
+            let numeric = NumericModel::<DOF>::arm(&model).expect("DOF fits the model");
+            let outputs = Output::all(2, modes);
+            let mut rng = SplitMix64(0x00ad_0000 + modes as u64);
+            let mut worst = 0.0_f64;
+            for _ in 0..STATES {
+                let point = random_point::<DOF>(&mut rng);
+                let exact = linearise(&generated, &model, &point, &outputs).expect("regular");
+                let by_ad = linearise(&numeric, &model, &point, &outputs).expect("regular");
+                assert_eq!((&by_ad.state, &by_ad.inputs), (&exact.state, &exact.inputs));
+                for (ad, closed) in [
+                    (&by_ad.a, &exact.a),
+                    (&by_ad.b, &exact.b),
+                    (&by_ad.c, &exact.c),
+                    (&by_ad.d, &exact.d),
+                ] {
+                    worst = worst.max(relative(ad, closed));
+                }
+            }
+            worst
+        })
+        .expect("1–3 modes have generated code");
+        println!("{modes} mode(s): worst relative difference {worst:.2e}");
+        assert!(worst <= 1e-9, "{modes} mode(s): {worst:e}");
+    }
+}
+
+#[test]
+fn a_chains_linearisation_at_rest_has_the_frequencies_of_its_modal_analysis() {
+    // One, three and four links: the eigenvalues of A (hubs free, the rigid zeros deflated)
+    // against the chain's modal analysis, two routes from the numeric model's M at rest.
+    let one = Spec::from_toml_str(include_str!("../../model_spec/specs/one_link.toml")).unwrap();
+    let three =
+        Spec::from_toml_str(include_str!("../../model_spec/specs/three_links.toml")).unwrap();
+    let mut four = Spec::paper().with_modes_per_link(1).unwrap();
+    four.links = [0, 1, 0, 1].map(|link| four.links[link]).to_vec();
+    four.hub.inertia = vec![0.02, 0.003, 0.01, 0.002];
+    four.hub.gear_ratio = vec![1.0; 4];
+    four.hub.motor_mass = vec![0.5, 0.4, 0.3];
+    four.validate().expect("four links");
+    for spec in [one, three, four] {
+        let links = spec.links.len();
+        let model = ModalModel::new(&spec).expect("modal model");
+        let modal = validate::linear::modal_report::chain_modal(&model, &vec![0.0; links - 1])
+            .expect("modal analysis");
+        let eigenvalues = validate::with_numeric_chain!(&model, DOF, LINKS, |arm| {
+            let outputs = Output::all(LINKS, model.modes_per_link());
+            let system = linearise(
+                &arm,
+                &model,
+                &OperatingPoint::<DOF, LINKS>::rest(),
+                &outputs,
+            )
+            .expect("regular");
+            assert_eq!(system.b.ncols(), LINKS);
+            assert_eq!(system.inputs.last(), Some(&format!("tau{LINKS}")));
+            system.eigenvalues().expect("eigenvalues")
+        })
+        .expect("a listed chain");
+        let mut damped_hz: Vec<f64> = eigenvalues
+            .iter()
+            .filter(|lambda| lambda.im > 0.0)
+            .map(|lambda| lambda.im / (2.0 * std::f64::consts::PI))
+            .collect();
+        damped_hz.sort_by(f64::total_cmp);
+        assert_eq!(
+            damped_hz.len(),
+            modal.hubs_free.damped_hz.len(),
+            "{links} links"
+        );
+        for (state_space, analysed) in damped_hz.iter().zip(&modal.hubs_free.damped_hz) {
+            assert!(
+                (state_space - analysed).abs() <= 1e-8 * analysed,
+                "{links} links: {state_space} Hz from A, {analysed} Hz from the modal analysis"
+            );
+        }
     }
 }

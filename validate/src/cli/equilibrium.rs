@@ -10,10 +10,13 @@ use clap::Args;
 use model_spec::{GravitySpec, ModalModel, Spec};
 use serde::Serialize;
 
-use super::{coordinate_names, parse_values, CliResult, ModelArgs};
+use super::{parse_values, CliResult, ModelArgs};
 use validate::linear::equilibrium::static_equilibrium;
-use validate::linear::modal::{HubCondition, ModalSystem, HUB_COORDINATES};
-use validate::model::{check_small_deflections, tip_deflections, Dynamics};
+use validate::linear::modal::{HubCondition, ModalSystem};
+use validate::model::generated::MODEL_LINKS;
+use validate::model::{
+    chain_coordinate_names, check_small_deflections, tip_deflection, Arm, Linearisable,
+};
 
 /// Options of `flexarm equilibrium`.
 #[derive(Debug, Args)]
@@ -21,7 +24,8 @@ pub struct EquilibriumArgs {
     #[command(flatten)]
     pub model: ModelArgs,
     /// Joint angles `θ1,θ2` at which the arm is held, rad (θ1 = 0 points along the base x
-    /// axis; θ2 from the tangent at link 1's tip).
+    /// axis; θ2 from the tangent at link 1's tip); one per joint for a chain of one, three or
+    /// four links (on the numeric reference model).
     #[arg(long, value_name = "RAD,RAD", allow_hyphen_values = true)]
     pub theta: String,
     /// Gravitational acceleration in m/s², replacing the spec's `gravity.acceleration` (the
@@ -29,7 +33,8 @@ pub struct EquilibriumArgs {
     #[arg(long, value_name = "M_PER_S2", allow_negative_numbers = true)]
     pub gravity: Option<f64>,
     /// Print JSON: {"q": [q11, …, q1n, q21, …, q2n] (m), "holding_torque": [τ1, τ2], "tip_deflection_m":
-    /// [v1(l1), v2(l2)], "tip_positions": [[x, y] of joint 2, [x, y] of the tip]}.
+    /// [v1(l1), v2(l2)], "tip_positions": [[x, y] of joint 2, [x, y] of the tip]} (a chain: one
+    /// entry per link in each list).
     #[arg(long)]
     pub json: bool,
 }
@@ -38,9 +43,9 @@ pub struct EquilibriumArgs {
 #[derive(Debug, Serialize)]
 struct EquilibriumJson {
     q: Vec<f64>,
-    holding_torque: [f64; 2],
-    tip_deflection_m: [f64; 2],
-    tip_positions: [[f64; 2]; 2],
+    holding_torque: Vec<f64>,
+    tip_deflection_m: Vec<f64>,
+    tip_positions: Vec<[f64; 2]>,
 }
 
 /// The natural frequencies about the equilibrium, Hz, or why there are none.
@@ -48,7 +53,7 @@ type Frequencies = Result<Vec<f64>, String>;
 
 /// What the command found.
 struct Report {
-    theta: [f64; 2],
+    theta: Vec<f64>,
     document: EquilibriumJson,
     iterations: usize,
     residual: f64,
@@ -78,32 +83,21 @@ fn frequencies<const DOF: usize>(model: &ModalSystem<DOF>, hubs: HubCondition) -
 
 /// Runs `flexarm equilibrium`.
 pub fn run(args: &EquilibriumArgs) -> CliResult {
-    let theta = parse_values("theta", &args.theta, &["theta1", "theta2"])?;
     let spec = spec_of(args)?;
+    let links = spec.links.len();
+    let names: Vec<String> = (1..=links).map(|joint| format!("theta{joint}")).collect();
+    let names: Vec<&str> = names.iter().map(String::as_str).collect();
+    let theta = parse_values("theta", &args.theta, &names)?;
     let model = ModalModel::new(&spec)?;
-    let report = validate::with_arm!(&model, DOF, |arm| {
-        let equilibrium = static_equilibrium(&arm, [theta[0], theta[1]])?;
-        let q = equilibrium.q;
-        check_small_deflections(&model, &q)?;
-        let tip_deflection_m = tip_deflections(&model, &q);
-        let mut linearised = ModalSystem::about_equilibrium(&arm, &q);
-        let hubs_free = frequencies(&linearised, HubCondition::Free);
-        linearised.rigid_coordinates = HUB_COORDINATES;
-        let hubs_clamped = frequencies(&linearised, HubCondition::Clamped);
-        Report {
-            theta: [theta[0], theta[1]],
-            document: EquilibriumJson {
-                q: q[HUB_COORDINATES..].to_vec(),
-                holding_torque: equilibrium.holding_torque,
-                tip_deflection_m,
-                tip_positions: arm.dynamics.tip_positions(&q),
-            },
-            iterations: equilibrium.iterations,
-            residual: equilibrium.residual,
-            hubs_free,
-            hubs_clamped,
-        }
-    })?;
+    let report = if links == MODEL_LINKS {
+        validate::with_arm!(&model, DOF, |arm| report(&arm, &model, &theta))??
+    } else {
+        eprintln!(
+            "no generated module covers {links} link{}: solving on the numeric reference model",
+            if links == 1 { "" } else { "s" }
+        );
+        validate::with_numeric_chain!(&model, DOF, LINKS, |arm| report(&arm, &model, &theta))??
+    };
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     if args.json {
@@ -115,15 +109,55 @@ pub fn run(args: &EquilibriumArgs) -> CliResult {
     Ok(())
 }
 
+/// The equilibrium of `arm` at the joint angles `theta` (one per link) and the small
+/// oscillations about it.
+fn report<const DOF: usize, const LINKS: usize, B: Linearisable<DOF, LINKS>>(
+    arm: &Arm<B, DOF, LINKS>,
+    model: &ModalModel,
+    theta: &[f64],
+) -> Result<Report, Box<dyn std::error::Error + Send + Sync>> {
+    let equilibrium = static_equilibrium(arm, std::array::from_fn(|joint| theta[joint]))?;
+    let q = equilibrium.q;
+    check_small_deflections(model, &q)?;
+    let mut linearised = ModalSystem::about_equilibrium(arm, &q);
+    let hubs_free = frequencies(&linearised, HubCondition::Free);
+    linearised.rigid_coordinates = LINKS;
+    let hubs_clamped = frequencies(&linearised, HubCondition::Clamped);
+    Ok(Report {
+        theta: theta.to_vec(),
+        document: EquilibriumJson {
+            q: q[LINKS..].to_vec(),
+            holding_torque: equilibrium.holding_torque.to_vec(),
+            tip_deflection_m: (0..LINKS)
+                .map(|link| tip_deflection(model, &q, link))
+                .collect(),
+            tip_positions: arm.dynamics.tip_positions(&q).to_vec(),
+        },
+        iterations: equilibrium.iterations,
+        residual: equilibrium.residual,
+        hubs_free,
+        hubs_clamped,
+    })
+}
+
 fn write_text(out: &mut impl Write, spec: &Spec, report: &Report) -> std::io::Result<()> {
     let document = &report.document;
     let [gx, gy] = spec.gravity.vector();
     writeln!(out, "{}", spec.name)?;
+    let angles: Vec<String> = report
+        .theta
+        .iter()
+        .enumerate()
+        .map(|(joint, angle)| format!("θ{} = {angle} rad", joint + 1))
+        .collect();
     writeln!(
         out,
-        "static equilibrium at θ1 = {} rad, θ2 = {} rad under g = ({gx}, {gy}) m/s²; tip loads \
-         {}, payload M_p = {} kg, {} modes per link",
-        report.theta[0], report.theta[1], spec.tip_loads, spec.payload.mass, spec.modes_per_link
+        "static equilibrium at {} under g = ({gx}, {gy}) m/s²; tip loads {}, payload M_p = {} \
+         kg, {} modes per link",
+        angles.join(", "),
+        spec.tip_loads,
+        spec.payload.mass,
+        spec.modes_per_link
     )?;
     writeln!(
         out,
@@ -131,9 +165,10 @@ fn write_text(out: &mut impl Write, spec: &Spec, report: &Report) -> std::io::Re
         report.iterations, report.residual
     )?;
     writeln!(out)?;
-    for (name, value) in coordinate_names(document.q.len() / 2)
+    let links = report.theta.len();
+    for (name, value) in chain_coordinate_names(links, document.q.len() / links)
         .iter()
-        .skip(HUB_COORDINATES)
+        .skip(links)
         .zip(&document.q)
     {
         writeln!(out, "{name:>6} = {value:>16.9e} m")?;
@@ -149,7 +184,12 @@ fn write_text(out: &mut impl Write, spec: &Spec, report: &Report) -> std::io::Re
             "tip deflection v{number}(l{number}) = {deflection:.9e} m"
         )?;
     }
-    for (name, [x, y]) in ["joint 2", "tip"].iter().zip(document.tip_positions) {
+    for (link, [x, y]) in document.tip_positions.iter().enumerate() {
+        let name = if link + 1 == links {
+            "tip".to_string()
+        } else {
+            format!("joint {}", link + 2)
+        };
         writeln!(out, "{name:>7} at ({x:.9}, {y:.9}) m")?;
     }
     writeln!(out)?;

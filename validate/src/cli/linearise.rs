@@ -10,29 +10,33 @@ use model_spec::ModalModel;
 use nalgebra::DMatrix;
 use serde::Serialize;
 
-use super::{parse_state, parse_values, CliResult, ModelArgs};
+use super::{parse_chain_state, parse_values, CliResult, ModelArgs};
 use validate::linear::modal::ComplexEigenvalue;
 use validate::linear::state_space::{linearise, OperatingPoint, Output, StateSpace};
+use validate::model::generated::MODEL_LINKS;
+use validate::model::numeric::chain_dof;
 
 /// Options of `flexarm linearise`.
 #[derive(Debug, Args)]
 pub struct LineariseArgs {
     #[command(flatten)]
     pub model: ModelArgs,
-    /// Generalised coordinates `θ1,θ2,q11,…,q1n,q21,…,q2n` (rad, modal units),
-    /// comma-separated [default: all 0].
+    /// Generalised coordinates `θ1,θ2,q11,…,q1n,q21,…,q2n` (rad, modal units; a chain of
+    /// L links: `θ1,…,θL,q11,…`), comma-separated [default: all 0].
     #[arg(long = "q", value_name = "VALUES", allow_hyphen_values = true)]
     pub q: Option<String>,
     /// Velocities `θ̇1,θ̇2,q̇11,…`, comma-separated [default: all 0].
     #[arg(long = "qdot", value_name = "VALUES", allow_hyphen_values = true)]
     pub qdot: Option<String>,
-    /// Motor torques `τ1,τ2`, N m [default: 0,0].
+    /// Motor torques `τ1,τ2` (`τ1,…,τn` for n links), N m [default: all 0].
     #[arg(long = "tau", value_name = "VALUES", allow_hyphen_values = true)]
     pub tau: Option<String>,
     /// Outputs, comma-separated: theta1, theta2, q11…, v1, v2 (tip deflections), p2x, p2y,
-    /// p3x, p3y (end-point positions), a1, a2 (transverse end-point accelerations).
-    #[arg(long, value_name = "LIST", default_value = "theta1,theta2,a1,a2")]
-    pub outputs: String,
+    /// p3x, p3y (end-point positions), a1, a2 (transverse end-point accelerations); for a chain
+    /// of n links theta1…thetan, v1…vn, p2x…p(n+1)y, a1…an [default: every joint angle and
+    /// end-point acceleration, theta1,theta2,a1,a2 for two links].
+    #[arg(long, value_name = "LIST")]
+    pub outputs: Option<String>,
     /// Also discretise by zero-order hold at this step, s.
     #[arg(long, value_name = "STEP", allow_negative_numbers = true)]
     pub discrete: Option<f64>,
@@ -40,6 +44,14 @@ pub struct LineariseArgs {
     /// …], "discrete": null | {"step", "A", "B"}}.
     #[arg(long)]
     pub json: bool,
+}
+
+/// The outputs without `--outputs`: every joint angle, then every transverse end-point
+/// acceleration (`theta1,theta2,a1,a2` for two links).
+fn default_outputs(links: usize) -> String {
+    let angles = (1..=links).map(|joint| format!("theta{joint}"));
+    let accelerations = (1..=links).map(|link| format!("a{link}"));
+    angles.chain(accelerations).collect::<Vec<_>>().join(",")
 }
 
 /// `discrete` in the JSON.
@@ -83,25 +95,39 @@ pub fn run(args: &LineariseArgs) -> CliResult {
     let spec = args.model.spec()?;
     let model = ModalModel::new(&spec)?;
     let modes = model.modes_per_link();
-    // Check the mode count before the vectors, so that an unsupported count is named as such.
-    let dof = validate::model::generated::generated_dof(modes)?;
+    let links = spec.links.len();
+    let chain = links != MODEL_LINKS;
+    // Check the structure before the vectors, so that an unsupported one is named as such.
+    let dof = if chain {
+        chain_dof(&spec)?
+    } else {
+        validate::model::generated::generated_dof(modes)?
+    };
     let zeros = |n: usize| vec![0.0; n];
     let q = match &args.q {
-        Some(text) => parse_state("q", text, modes)?,
+        Some(text) => parse_chain_state("q", text, links, modes)?,
         None => zeros(dof),
     };
     let qd = match &args.qdot {
-        Some(text) => parse_state("qdot", text, modes)?,
+        Some(text) => parse_chain_state("qdot", text, links, modes)?,
         None => zeros(dof),
     };
+    let torque_names: Vec<String> = (1..=links).map(|motor| format!("tau{motor}")).collect();
     let tau = match &args.tau {
-        Some(text) => parse_values("tau", text, &["tau1", "tau2"])?,
-        None => zeros(2),
+        Some(text) => parse_values(
+            "tau",
+            text,
+            &torque_names.iter().map(String::as_str).collect::<Vec<_>>(),
+        )?,
+        None => zeros(links),
     };
-    let outputs = args
-        .outputs
+    let outputs = match &args.outputs {
+        Some(list) => list.clone(),
+        None => default_outputs(links),
+    };
+    let outputs = outputs
         .split(',')
-        .map(|name| Output::parse(name.trim(), modes))
+        .map(|name| Output::parse(name.trim(), links, modes))
         .collect::<Result<Vec<_>, _>>()
         .map_err(|error| format!("--outputs: {error}"))?;
     if let Some(step) = args.discrete {
@@ -109,14 +135,30 @@ pub fn run(args: &LineariseArgs) -> CliResult {
             return Err(format!("--discrete must be a positive step in s, got {step}").into());
         }
     }
-    let system = validate::with_arm!(&model, DOF, |arm| {
-        let point = OperatingPoint::<DOF> {
-            q: std::array::from_fn(|k| q[k]),
-            qd: std::array::from_fn(|k| qd[k]),
-            tau: [tau[0], tau[1]],
-        };
-        linearise(&arm, &model, &point, &outputs)
-    })??;
+    let system = if chain {
+        eprintln!(
+            "no generated module covers {links} link{}: linearising the numeric reference \
+             model (its derivatives by automatic differentiation)",
+            if links == 1 { "" } else { "s" }
+        );
+        validate::with_numeric_chain!(&model, DOF, LINKS, |arm| {
+            let point = OperatingPoint::<DOF, LINKS> {
+                q: std::array::from_fn(|k| q[k]),
+                qd: std::array::from_fn(|k| qd[k]),
+                tau: std::array::from_fn(|k| tau[k]),
+            };
+            linearise(&arm, &model, &point, &outputs)
+        })??
+    } else {
+        validate::with_arm!(&model, DOF, |arm| {
+            let point = OperatingPoint::<DOF> {
+                q: std::array::from_fn(|k| q[k]),
+                qd: std::array::from_fn(|k| qd[k]),
+                tau: [tau[0], tau[1]],
+            };
+            linearise(&arm, &model, &point, &outputs)
+        })??
+    };
     let eigenvalues = system.eigenvalues()?;
     let discrete = args
         .discrete

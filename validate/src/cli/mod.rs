@@ -275,7 +275,18 @@ pub fn parse_angle(text: &str) -> Result<f64, String> {
 }
 /// Parses `text` as exactly `2 + 2 · modes` finite comma-separated numbers.
 pub fn parse_state(option: &'static str, text: &str, modes: usize) -> Result<Vec<f64>, StateError> {
-    let names = coordinate_names(modes);
+    parse_chain_state(option, text, 2, modes)
+}
+
+/// Parses `text` as the `links (1 + modes)` finite comma-separated coordinates (or rates) of a
+/// chain of `links` links.
+pub fn parse_chain_state(
+    option: &'static str,
+    text: &str,
+    links: usize,
+    modes: usize,
+) -> Result<Vec<f64>, StateError> {
+    let names = validate::model::chain_coordinate_names(links, modes);
     let fields = split_list(text);
     if fields.len() != names.len() {
         let listed = if option == "qdot" {

@@ -13,7 +13,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::linear::modal::{ModalSystem, HUB_COORDINATES};
+use crate::linear::modal::ModalSystem;
 use crate::model::{Arm, Linearisable};
 
 /// Newton iterations before [`EquilibriumError::NoConvergence`]. The residual is nearly
@@ -54,12 +54,12 @@ pub enum EquilibriumError {
 
 /// A static equilibrium at fixed joint angles.
 #[derive(Clone, Debug, PartialEq)]
-pub struct StaticEquilibrium<const DOF: usize> {
-    /// `Q* = [θ1, θ2, q*]`.
+pub struct StaticEquilibrium<const DOF: usize, const LINKS: usize = 2> {
+    /// `Q* = [θ1, …, θn, q*]`.
     pub q: [f64; DOF],
     /// The motor torques `τ_i = G_θi(Q*) / G_i` that hold the joints at `θ` (gear ratio
     /// `G_i`), N m.
-    pub holding_torque: [f64; 2],
+    pub holding_torque: [f64; LINKS],
     /// Largest modal force `|K_ff q + G_f|` left at `Q*`, N.
     pub residual: f64,
     /// Newton iterations taken.
@@ -69,7 +69,7 @@ pub struct StaticEquilibrium<const DOF: usize> {
 /// The gravity stiffness `K_g = ∂G/∂Q` at `q` (symmetrised: it is the Hessian of `U_g`):
 /// the generated `∂(M w + h + G)/∂Q` at `Q̇ = 0`, `w = 0`, where `∂h/∂Q` vanishes (`h` is
 /// quadratic in the rates).
-pub fn gravity_stiffness<const DOF: usize, B: Linearisable<DOF>>(
+pub fn gravity_stiffness<const DOF: usize, const LINKS: usize, B: Linearisable<DOF, LINKS>>(
     backend: &B,
     q: &[f64; DOF],
 ) -> [[f64; DOF]; DOF] {
@@ -80,30 +80,30 @@ pub fn gravity_stiffness<const DOF: usize, B: Linearisable<DOF>>(
 
 /// The forces of eq. 27 at rest besides `K Q`: the bias at `Q̇ = 0`, that is `G(Q)`, plus
 /// the curvature force `∂U_κ/∂Q` with foreshortening (`h` vanishes with the rates).
-fn static_forces<const DOF: usize, B: Linearisable<DOF>>(
-    arm: &Arm<B, DOF>,
+fn static_forces<const DOF: usize, const LINKS: usize, B: Linearisable<DOF, LINKS>>(
+    arm: &Arm<B, DOF, LINKS>,
     q: &[f64; DOF],
 ) -> [f64; DOF] {
     arm.dynamics.mass_matrix_and_bias(q, &[0.0; DOF]).1
 }
 
 /// The modal forces `K_ff q + G_f(Q)` and the Newton matrix `K_ff + K_g,ff` at `Q`.
-fn residual_and_jacobian<const DOF: usize, B: Linearisable<DOF>>(
-    arm: &Arm<B, DOF>,
+fn residual_and_jacobian<const DOF: usize, const LINKS: usize, B: Linearisable<DOF, LINKS>>(
+    arm: &Arm<B, DOF, LINKS>,
     q: &[f64; DOF],
 ) -> (DVector<f64>, DMatrix<f64>) {
-    let n = DOF - HUB_COORDINATES;
+    let n = DOF - LINKS;
     let gravity = static_forces(arm, q);
     let stiffness = gravity_stiffness(&arm.dynamics, q);
     let residual = DVector::from_fn(n, |i, _| {
-        let row = HUB_COORDINATES + i;
+        let row = LINKS + i;
         let elastic: f64 = (0..DOF)
             .map(|k| arm.matrices.stiffness()[row][k] * q[k])
             .sum();
         elastic + gravity[row]
     });
     let jacobian = DMatrix::from_fn(n, n, |i, j| {
-        let (row, col) = (HUB_COORDINATES + i, HUB_COORDINATES + j);
+        let (row, col) = (LINKS + i, LINKS + j);
         arm.matrices.stiffness()[row][col] + stiffness[row][col]
     });
     (residual, jacobian)
@@ -115,12 +115,12 @@ fn residual_and_jacobian<const DOF: usize, B: Linearisable<DOF>>(
 ///
 /// # Errors
 /// [`EquilibriumError::SingularStiffness`] or [`EquilibriumError::NoConvergence`].
-pub fn static_equilibrium<const DOF: usize, B: Linearisable<DOF>>(
-    arm: &Arm<B, DOF>,
-    theta: [f64; 2],
-) -> Result<StaticEquilibrium<DOF>, EquilibriumError> {
+pub fn static_equilibrium<const DOF: usize, const LINKS: usize, B: Linearisable<DOF, LINKS>>(
+    arm: &Arm<B, DOF, LINKS>,
+    theta: [f64; LINKS],
+) -> Result<StaticEquilibrium<DOF, LINKS>, EquilibriumError> {
     let mut q = [0.0; DOF];
-    q[..HUB_COORDINATES].copy_from_slice(&theta);
+    q[..LINKS].copy_from_slice(&theta);
     let largest = |v: &DVector<f64>| v.iter().fold(0.0_f64, |a, b| a.max(b.abs()));
     let mut step_size = f64::INFINITY;
     for iteration in 1..=MAX_NEWTON_ITERATIONS {
@@ -131,13 +131,10 @@ pub fn static_equilibrium<const DOF: usize, B: Linearisable<DOF>>(
             .filter(|step| step.iter().all(|v| v.is_finite()))
             .ok_or(EquilibriumError::SingularStiffness { iteration })?;
         for (i, delta) in step.iter().enumerate() {
-            q[HUB_COORDINATES + i] -= delta;
+            q[LINKS + i] -= delta;
         }
         step_size = largest(&step);
-        let scale = 1.0
-            + q[HUB_COORDINATES..]
-                .iter()
-                .fold(0.0_f64, |a, b| a.max(b.abs()));
+        let scale = 1.0 + q[LINKS..].iter().fold(0.0_f64, |a, b| a.max(b.abs()));
         if step_size <= STEP_TOLERANCE * scale {
             let (residual, _) = residual_and_jacobian(arm, &q);
             let gravity = static_forces(arm, &q);
@@ -163,10 +160,10 @@ impl<const DOF: usize> ModalSystem<DOF> {
     /// `K_g = ∂G/∂Q` at `q`. Under gravity the hub angles have a stiffness of their own (the
     /// pendulum), so no coordinate is rigid (`rigid_coordinates = 0`: "hubs free" analyses
     /// every coordinate together, and its lowest modes are the pendulum's); set
-    /// `rigid_coordinates` to [`HUB_COORDINATES`] for the hubs clamped. Without gravity
-    /// `K_g = 0` and this is [`ModalSystem::of_arm`].
-    pub fn about_equilibrium<B: Linearisable<DOF>>(
-        arm: &Arm<B, DOF>,
+    /// `rigid_coordinates` to the link count (the joint angles) for the hubs clamped. Without
+    /// gravity `K_g = 0` and this is [`ModalSystem::of_arm`].
+    pub fn about_equilibrium<const LINKS: usize, B: Linearisable<DOF, LINKS>>(
+        arm: &Arm<B, DOF, LINKS>,
         q: &[f64; DOF],
     ) -> ModalSystem<DOF> {
         let mut model = ModalSystem::of_arm(arm, q);
@@ -176,7 +173,7 @@ impl<const DOF: usize> ModalSystem<DOF> {
                 *k += g;
             }
         }
-        let hubs_loaded = (0..HUB_COORDINATES).any(|r| {
+        let hubs_loaded = (0..LINKS).any(|r| {
             (0..DOF).any(|k| model.stiffness[r][k] != 0.0 || model.stiffness[k][r] != 0.0)
         });
         if hubs_loaded {

@@ -196,14 +196,15 @@ pub struct ModalSystem<const DOF: usize> {
     pub stiffness: [[f64; DOF]; DOF],
     /// Damping `D` (zero rigid rows and columns).
     pub damping: [[f64; DOF]; DOF],
-    /// Number of leading rigid coordinates (no stiffness, no damping); the arm has
-    /// [`HUB_COORDINATES`].
+    /// Number of leading rigid coordinates (no stiffness, no damping): the joint angles, one
+    /// per link ([`HUB_COORDINATES`] for the paper's arm).
     pub rigid_coordinates: usize,
 }
 
 impl<const DOF: usize> ModalSystem<DOF> {
     /// The arm linearised at configuration `q` (at rest: the bias is quadratic in `Q̇`, so
-    /// it drops out of the linearisation), with [`HUB_COORDINATES`] rigid coordinates.
+    /// it drops out of the linearisation), with its joint angles, one per link, as the rigid
+    /// coordinates.
     pub fn of_arm<const LINKS: usize, B: Dynamics<DOF, LINKS>>(
         arm: &Arm<B, DOF, LINKS>,
         q: &[f64; DOF],
@@ -212,7 +213,7 @@ impl<const DOF: usize> ModalSystem<DOF> {
             mass: arm.dynamics.mass_matrix(q),
             stiffness: *arm.matrices.stiffness(),
             damping: *arm.matrices.damping(),
-            rigid_coordinates: HUB_COORDINATES,
+            rigid_coordinates: LINKS,
         }
     }
 

@@ -41,22 +41,22 @@ use crate::model::{Arm, Linearisable};
 
 /// An operating point `(Q, Q̇, τ)` of the arm.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct OperatingPoint<const DOF: usize> {
-    /// Generalised coordinates `Q = [θ1, θ2, q11, …]`, rad and modal units.
+pub struct OperatingPoint<const DOF: usize, const LINKS: usize = 2> {
+    /// Generalised coordinates `Q = [θ1, …, θn, q11, …]`, rad and modal units.
     pub q: [f64; DOF],
     /// Their rates `Q̇`.
     pub qd: [f64; DOF],
-    /// Motor torques `τ_1`, `τ_2`, N m.
-    pub tau: [f64; 2],
+    /// Motor torques `τ_1 … τ_n`, N m.
+    pub tau: [f64; LINKS],
 }
 
-impl<const DOF: usize> OperatingPoint<DOF> {
+impl<const DOF: usize, const LINKS: usize> OperatingPoint<DOF, LINKS> {
     /// Rest at `Q = 0` with no torque.
     pub fn rest() -> Self {
         Self {
             q: [0.0; DOF],
             qd: [0.0; DOF],
-            tau: [0.0; 2],
+            tau: [0.0; LINKS],
         }
     }
 }
@@ -64,7 +64,7 @@ impl<const DOF: usize> OperatingPoint<DOF> {
 /// A named output of the linearised model.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Output {
-    /// `θ_joint` (`theta1`, `theta2`), rad.
+    /// `θ_joint` (`theta1`, `theta2`, …), rad.
     JointAngle {
         /// 0-based joint.
         joint: usize,
@@ -76,20 +76,20 @@ pub enum Output {
         /// 0-based mode.
         mode: usize,
     },
-    /// Link-tip deflection `v_i(l_i)` (`v1`, `v2`), m.
+    /// Link-tip deflection `v_i(l_i)` (`v1`, `v2`, …), m.
     TipDeflection {
         /// 0-based link.
         link: usize,
     },
-    /// Inertial end-point position (`p2x`, `p2y`, `p3x`, `p3y`), m.
+    /// Inertial end-point position of a link (`p2x`, `p2y`, `p3x`, `p3y` for two links), m.
     EndPoint {
-        /// 0 for `p_2` (joint 2), 1 for `p_3` (link 2's tip).
+        /// The link whose end `p_{point+2}` it is: 0 for `p_2` (joint 2), 1 for `p_3`.
         point: usize,
         /// 0 for x, 1 for y.
         axis: usize,
     },
     /// Transverse end-point acceleration of Table III (`a1` at `p_2` along `n_1`, `a2` at
-    /// `p_3` along `n_2`), m/s².
+    /// `p_3` along `n_2`; `a_i` at link `i`'s end along `n_i` for a chain), m/s².
     TransverseAcceleration {
         /// 0-based link.
         link: usize,
@@ -105,24 +105,24 @@ impl Output {
         Output::TransverseAcceleration { link: 1 },
     ];
 
-    /// Every output of a model with `modes_per_link` modes per link, in a fixed order.
-    pub fn all(modes_per_link: usize) -> Vec<Output> {
-        let mut outputs = vec![
-            Output::JointAngle { joint: 0 },
-            Output::JointAngle { joint: 1 },
-        ];
-        for link in 0..2 {
+    /// Every output of a chain of `links` links with `modes_per_link` modes each, in a fixed
+    /// order.
+    pub fn all(links: usize, modes_per_link: usize) -> Vec<Output> {
+        let mut outputs: Vec<Output> = (0..links)
+            .map(|joint| Output::JointAngle { joint })
+            .collect();
+        for link in 0..links {
             for mode in 0..modes_per_link {
                 outputs.push(Output::ModalCoordinate { link, mode });
             }
         }
-        outputs.extend((0..2).map(|link| Output::TipDeflection { link }));
-        for point in 0..2 {
+        outputs.extend((0..links).map(|link| Output::TipDeflection { link }));
+        for point in 0..links {
             for axis in 0..2 {
                 outputs.push(Output::EndPoint { point, axis });
             }
         }
-        outputs.extend((0..2).map(|link| Output::TransverseAcceleration { link }));
+        outputs.extend((0..links).map(|link| Output::TransverseAcceleration { link }));
         outputs
     }
 
@@ -139,12 +139,16 @@ impl Output {
         }
     }
 
-    /// The output called `name` in a model with `modes_per_link` modes per link.
+    /// The output called `name` in a chain of `links` links with `modes_per_link` modes each.
     ///
     /// # Errors
     /// [`LinearisationError::UnknownOutput`] naming it and listing the known names.
-    pub fn parse(name: &str, modes_per_link: usize) -> Result<Output, LinearisationError> {
-        let all = Output::all(modes_per_link);
+    pub fn parse(
+        name: &str,
+        links: usize,
+        modes_per_link: usize,
+    ) -> Result<Output, LinearisationError> {
+        let all = Output::all(links, modes_per_link);
         all.iter()
             .copied()
             .find(|output| output.name() == name)
@@ -200,7 +204,7 @@ pub enum LinearisationError {
 /// The acceleration `Q̈` at an operating point and its exact derivatives: the lower blocks of
 /// `A` (`∂Q̈/∂Q`, `∂Q̈/∂Q̇`) and of `B` (`∂Q̈/∂τ`).
 #[derive(Clone, Debug, PartialEq)]
-pub struct AccelerationJacobians<const DOF: usize> {
+pub struct AccelerationJacobians<const DOF: usize, const LINKS: usize = 2> {
     /// `Q̈`, rad/s² and modal units per s².
     pub qdd: [f64; DOF],
     /// `∂Q̈/∂Q = −M⁻¹ (∂(M a)/∂Q |_(a = Q̈) + ∂h/∂Q + ∂G/∂Q + K)` (with gravity `G`).
@@ -208,7 +212,7 @@ pub struct AccelerationJacobians<const DOF: usize> {
     /// `∂Q̈/∂Q̇ = −M⁻¹ (∂h/∂Q̇ + D)`.
     pub by_qd: SMatrix<f64, DOF, DOF>,
     /// `∂Q̈/∂τ = M⁻¹ B_τ`.
-    pub by_tau: SMatrix<f64, DOF, 2>,
+    pub by_tau: SMatrix<f64, DOF, LINKS>,
 }
 
 /// `Q̈` and its derivatives at `point` (see the module doc):
@@ -216,17 +220,17 @@ pub struct AccelerationJacobians<const DOF: usize> {
 /// 2. `Q̈` by the forward dynamics of `simulate` (the same evaluation of `M`, `h` and the same
 ///    `L D Lᵀ` factor as every RK4 stage), keeping the factor of `M`;
 /// 3. the closed-form `∂(M a + h + G)/∂Q` at `a = Q̈` and `∂h/∂Q̇`, plus `K` and `D`;
-/// 4. that factor solves for all `2 DOF + 2` columns; the columns of `B_τ` are the
+/// 4. that factor solves for all `2 DOF + n` columns; the columns of `B_τ` are the
 ///    generalised forces of unit torques.
 ///
 /// # Errors
 /// [`LinearisationError::NotFinite`] for a NaN or infinite entry of the point,
 /// [`LinearisationError::Dynamics`] if `Q̈` cannot be computed,
 /// [`LinearisationError::NotFiniteDerivative`] if a derivative overflows.
-pub fn acceleration_jacobians<const DOF: usize, B: Linearisable<DOF>>(
-    arm: &Arm<B, DOF>,
-    point: &OperatingPoint<DOF>,
-) -> Result<AccelerationJacobians<DOF>, LinearisationError> {
+pub fn acceleration_jacobians<const DOF: usize, const LINKS: usize, B: Linearisable<DOF, LINKS>>(
+    arm: &Arm<B, DOF, LINKS>,
+    point: &OperatingPoint<DOF, LINKS>,
+) -> Result<AccelerationJacobians<DOF, LINKS>, LinearisationError> {
     check_point(point)?;
     let force = arm.matrices.generalised_force(point.tau);
     let solved = forward_dynamics(arm, (&point.q, &point.qd), &force, 0.0)?;
@@ -240,17 +244,18 @@ pub fn acceleration_jacobians<const DOF: usize, B: Linearisable<DOF>>(
             by_qd[i][j] = -(by_qd[i][j] + arm.matrices.damping()[i][j]);
         }
     }
-    let unit_torques = [[1.0, 0.0], [0.0, 1.0]];
-    let input_columns: [[f64; DOF]; 2] =
-        unit_torques.map(|torque| arm.matrices.generalised_force(torque));
-    let mut by_tau: [[f64; 2]; DOF] =
-        std::array::from_fn(|i| [input_columns[0][i], input_columns[1][i]]);
+    let input_columns: [[f64; DOF]; LINKS] = std::array::from_fn(|motor| {
+        let unit_torque = std::array::from_fn(|j| if j == motor { 1.0 } else { 0.0 });
+        arm.matrices.generalised_force(unit_torque)
+    });
+    let mut by_tau: [[f64; LINKS]; DOF] =
+        std::array::from_fn(|i| std::array::from_fn(|motor| input_columns[motor][i]));
     solved.mass_factor.solve_columns_in_place(&mut by_q);
     solved.mass_factor.solve_columns_in_place(&mut by_qd);
     solved.mass_factor.solve_columns_in_place(&mut by_tau);
     let by_q = SMatrix::<f64, DOF, DOF>::from_fn(|i, j| by_q[i][j]);
     let by_qd = SMatrix::<f64, DOF, DOF>::from_fn(|i, j| by_qd[i][j]);
-    let by_tau = SMatrix::<f64, DOF, 2>::from_fn(|i, j| by_tau[i][j]);
+    let by_tau = SMatrix::<f64, DOF, LINKS>::from_fn(|i, j| by_tau[i][j]);
     let finite = |m: &[f64]| m.iter().all(|v| v.is_finite());
     if !(finite(by_q.as_slice()) && finite(by_qd.as_slice()) && finite(by_tau.as_slice())) {
         return Err(LinearisationError::NotFiniteDerivative {
@@ -265,29 +270,29 @@ pub fn acceleration_jacobians<const DOF: usize, B: Linearisable<DOF>>(
     })
 }
 
-/// `A` (`2 DOF × 2 DOF`) and `B` (`2 DOF × 2`) at `point`, from [`acceleration_jacobians`].
+/// `A` (`2 DOF × 2 DOF`) and `B` (`2 DOF × n`) at `point`, from [`acceleration_jacobians`].
 ///
 /// # Errors
 /// As [`acceleration_jacobians`].
-pub fn state_matrices<const DOF: usize, B: Linearisable<DOF>>(
-    arm: &Arm<B, DOF>,
-    point: &OperatingPoint<DOF>,
+pub fn state_matrices<const DOF: usize, const LINKS: usize, B: Linearisable<DOF, LINKS>>(
+    arm: &Arm<B, DOF, LINKS>,
+    point: &OperatingPoint<DOF, LINKS>,
 ) -> Result<(DMatrix<f64>, DMatrix<f64>), LinearisationError> {
     let mut a = DMatrix::zeros(2 * DOF, 2 * DOF);
-    let mut b = DMatrix::zeros(2 * DOF, 2);
+    let mut b = DMatrix::zeros(2 * DOF, LINKS);
     state_matrices_into(arm, point, (&mut a, &mut b))?;
     Ok((a, b))
 }
 
 /// [`state_matrices`] written into the caller's `A` and `B` (resized to `2 DOF × 2 DOF` and
-/// `2 DOF × 2` if they have another shape, then every entry overwritten), so that a loop
+/// `2 DOF × n` if they have another shape, then every entry overwritten), so that a loop
 /// that linearises at many points (an optimiser, a gain schedule) allocates nothing.
 ///
 /// # Errors
 /// As [`acceleration_jacobians`]; `A` and `B` are then unchanged.
-pub fn state_matrices_into<const DOF: usize, B: Linearisable<DOF>>(
-    arm: &Arm<B, DOF>,
-    point: &OperatingPoint<DOF>,
+pub fn state_matrices_into<const DOF: usize, const LINKS: usize, B: Linearisable<DOF, LINKS>>(
+    arm: &Arm<B, DOF, LINKS>,
+    point: &OperatingPoint<DOF, LINKS>,
     (a, b): (&mut DMatrix<f64>, &mut DMatrix<f64>),
 ) -> Result<(), LinearisationError> {
     let jacobians = acceleration_jacobians(arm, point)?;
@@ -296,24 +301,25 @@ pub fn state_matrices_into<const DOF: usize, B: Linearisable<DOF>>(
 }
 
 /// `A = [[0, I], [∂Q̈/∂Q, ∂Q̈/∂Q̇]]`, `B = [[0], [∂Q̈/∂τ]]`.
-fn assemble_state_matrices<const DOF: usize>(
-    jacobians: &AccelerationJacobians<DOF>,
+fn assemble_state_matrices<const DOF: usize, const LINKS: usize>(
+    jacobians: &AccelerationJacobians<DOF, LINKS>,
     a: &mut DMatrix<f64>,
     b: &mut DMatrix<f64>,
 ) {
     if a.shape() != (2 * DOF, 2 * DOF) {
         *a = DMatrix::zeros(2 * DOF, 2 * DOF);
     }
-    if b.shape() != (2 * DOF, 2) {
-        *b = DMatrix::zeros(2 * DOF, 2);
+    if b.shape() != (2 * DOF, LINKS) {
+        *b = DMatrix::zeros(2 * DOF, LINKS);
     }
     a.view_mut((0, 0), (DOF, DOF)).fill(0.0);
     a.view_mut((0, DOF), (DOF, DOF)).fill_with_identity();
     a.view_mut((DOF, 0), (DOF, DOF)).copy_from(&jacobians.by_q);
     a.view_mut((DOF, DOF), (DOF, DOF))
         .copy_from(&jacobians.by_qd);
-    b.view_mut((0, 0), (DOF, 2)).fill(0.0);
-    b.view_mut((DOF, 0), (DOF, 2)).copy_from(&jacobians.by_tau);
+    b.view_mut((0, 0), (DOF, LINKS)).fill(0.0);
+    b.view_mut((DOF, 0), (DOF, LINKS))
+        .copy_from(&jacobians.by_tau);
 }
 
 /// A continuous-time linear model `δẋ = A δx + B δu`, `δy = C δx + D δu` with named
@@ -322,17 +328,17 @@ fn assemble_state_matrices<const DOF: usize>(
 pub struct StateSpace {
     /// State names: `theta1, theta2, q11, …, dtheta1, dtheta2, dq11, …`.
     pub state: Vec<String>,
-    /// Input names: `tau1, tau2`.
+    /// Input names: `tau1, tau2` (`tau1 … taun` for a chain).
     pub inputs: Vec<String>,
     /// Output names (see [`Output::name`]).
     pub outputs: Vec<String>,
     /// `A`, `2 DOF × 2 DOF`.
     pub a: DMatrix<f64>,
-    /// `B`, `2 DOF × 2`.
+    /// `B`, `2 DOF × n`.
     pub b: DMatrix<f64>,
     /// `C`, outputs × `2 DOF`.
     pub c: DMatrix<f64>,
-    /// `D` (the feedthrough), outputs × 2.
+    /// `D` (the feedthrough), outputs × n.
     pub d: DMatrix<f64>,
 }
 
@@ -347,11 +353,12 @@ pub struct DiscreteStateSpace {
     pub b: DMatrix<f64>,
 }
 
-/// The state names `theta1, theta2, q11, …, dtheta1, …` for `modes_per_link` modes.
-pub fn state_names(modes_per_link: usize) -> Vec<String> {
-    let coordinates: Vec<String> = (0..2)
+/// The state names `theta1, theta2, q11, …, dtheta1, …` of a chain of `links` links with
+/// `modes_per_link` modes each.
+pub fn state_names(links: usize, modes_per_link: usize) -> Vec<String> {
+    let coordinates: Vec<String> = (0..links)
         .map(|joint| Output::JointAngle { joint }.name())
-        .chain((0..2).flat_map(|link| {
+        .chain((0..links).flat_map(|link| {
             (0..modes_per_link).map(move |mode| Output::ModalCoordinate { link, mode }.name())
         }))
         .collect();
@@ -368,29 +375,32 @@ pub fn state_names(modes_per_link: usize) -> Vec<String> {
 /// # Errors
 /// As [`acceleration_jacobians`]; [`LinearisationError::NotFiniteDerivative`] if an output
 /// row is not finite.
-pub fn linearise<const DOF: usize, B: Linearisable<DOF>>(
-    arm: &Arm<B, DOF>,
+pub fn linearise<const DOF: usize, const LINKS: usize, B: Linearisable<DOF, LINKS>>(
+    arm: &Arm<B, DOF, LINKS>,
     model: &ModalModel,
-    point: &OperatingPoint<DOF>,
+    point: &OperatingPoint<DOF, LINKS>,
     outputs: &[Output],
 ) -> Result<StateSpace, LinearisationError> {
     let modes = model.modes_per_link();
     let jacobians = acceleration_jacobians(arm, point)?;
-    let (mut a, mut b) = (DMatrix::zeros(2 * DOF, 2 * DOF), DMatrix::zeros(2 * DOF, 2));
+    let (mut a, mut b) = (
+        DMatrix::zeros(2 * DOF, 2 * DOF),
+        DMatrix::zeros(2 * DOF, LINKS),
+    );
     assemble_state_matrices(&jacobians, &mut a, &mut b);
     let tips = arm.dynamics.tip_jacobians(&point.q);
     let accelerations =
         arm.dynamics
             .transverse_acceleration_jacobians(&point.q, &point.qd, &jacobians.qdd);
     let mut c = DMatrix::zeros(outputs.len(), 2 * DOF);
-    let mut d = DMatrix::zeros(outputs.len(), 2);
+    let mut d = DMatrix::zeros(outputs.len(), LINKS);
     for (row, output) in outputs.iter().enumerate() {
         match *output {
             Output::JointAngle { joint } => c[(row, joint)] = 1.0,
-            Output::ModalCoordinate { link, mode } => c[(row, 2 + link * modes + mode)] = 1.0,
+            Output::ModalCoordinate { link, mode } => c[(row, LINKS + link * modes + mode)] = 1.0,
             Output::TipDeflection { link } => {
                 for (mode, &tip) in model.constants[link].phi_tip.iter().enumerate() {
-                    c[(row, 2 + link * modes + mode)] = tip;
+                    c[(row, LINKS + link * modes + mode)] = tip;
                 }
             }
             Output::EndPoint { point, axis } => {
@@ -409,7 +419,7 @@ pub fn linearise<const DOF: usize, B: Linearisable<DOF>>(
                     c[(row, k)] = partial.by_q[k] + by_q[k];
                     c[(row, DOF + k)] = partial.by_qd[k] + by_qd[k];
                 }
-                for j in 0..2 {
+                for j in 0..LINKS {
                     d[(row, j)] = by_tau[j];
                 }
             }
@@ -421,8 +431,8 @@ pub fn linearise<const DOF: usize, B: Linearisable<DOF>>(
         });
     }
     Ok(StateSpace {
-        state: state_names(modes),
-        inputs: vec!["tau1".into(), "tau2".into()],
+        state: state_names(LINKS, modes),
+        inputs: (1..=LINKS).map(|motor| format!("tau{motor}")).collect(),
         outputs: outputs.iter().map(Output::name).collect(),
         a,
         b,
@@ -506,7 +516,9 @@ fn deflate_zero_columns(a: &DMatrix<f64>) -> (DMatrix<f64>, usize) {
 }
 
 /// Rejects a NaN or infinite entry of the point, naming it.
-fn check_point<const DOF: usize>(point: &OperatingPoint<DOF>) -> Result<(), LinearisationError> {
+fn check_point<const DOF: usize, const LINKS: usize>(
+    point: &OperatingPoint<DOF, LINKS>,
+) -> Result<(), LinearisationError> {
     for (quantity, values) in [
         ("Q", &point.q[..]),
         ("Q̇", &point.qd[..]),

@@ -28,7 +28,7 @@ use nalgebra::SVector;
 use num_dual::{gradient, hessian, Dual, Dual2, Dual64, DualNum, DualVec};
 
 use crate::model::generated::{chain_modes, BackendError};
-use crate::model::{Arm, Dynamics, ModelMatrices};
+use crate::model::{Arm, Dynamics, Linearisable, ModelMatrices, TransverseAccelerationJacobian};
 
 /// Gauss–Legendre points per link used by [`NumericModel::new`]. The link integrands are
 /// products of two mode shapes (or of a mode shape and `x`, `x²`), entire functions that
@@ -785,6 +785,118 @@ impl<const DOF: usize, const LINKS: usize> Dynamics<DOF, LINKS> for NumericModel
     }
 }
 
+/// The first derivatives by forward-mode AD, one `Dual64` direction per coordinate, rate or
+/// acceleration, through the same energies and kinematics as [`Dynamics`]: the route of the
+/// chains without a generated module to the linearisation and the equilibria, and for two
+/// links an independent check of the generated closed-form derivatives.
+impl<const DOF: usize, const LINKS: usize> Linearisable<DOF, LINKS> for NumericModel<DOF, LINKS> {
+    /// `∂(M(Q) w + h + G + ∂U_κ/∂Q)/∂Q_k` with `Q_k` carrying the direction, and `∂h/∂Q̇_k`.
+    fn acceleration_jacobian_terms(
+        &self,
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        w: &[f64; DOF],
+    ) -> ([[f64; DOF]; DOF], [[f64; DOF]; DOF]) {
+        let mut by_q = [[0.0; DOF]; DOF];
+        let mut by_qd = [[0.0; DOF]; DOF];
+        let (q_re, qd_re) = (q.map(Dual64::from_re), qd.map(Dual64::from_re));
+        for k in 0..DOF {
+            let q_k = seeded(q, k);
+            let mass = self.mass_matrix_in(&q_k);
+            let mut terms = self.bias_in(&q_k, &qd_re);
+            if self.gravity != [0.0; 2] {
+                for (term, gravity) in terms.iter_mut().zip(self.gravity_terms_in(&q_k)) {
+                    *term += gravity;
+                }
+            }
+            if self.curvature_strain {
+                for (term, force) in terms.iter_mut().zip(self.curvature_terms_in(&q_k)) {
+                    *term += force;
+                }
+            }
+            for (i, term) in terms.iter().enumerate() {
+                let inertial =
+                    (0..DOF).fold(Dual64::from_re(0.0), |sum, j| sum + mass[i][j] * w[j]);
+                by_q[i][k] = (inertial + *term).eps;
+            }
+            let bias = self.bias_in(&q_re, &seeded(qd, k));
+            for (i, term) in bias.iter().enumerate() {
+                by_qd[i][k] = term.eps;
+            }
+        }
+        (by_q, by_qd)
+    }
+
+    /// `∂p/∂Q_k` of each link's end, the pose with `Q_k` carrying the direction.
+    fn tip_jacobians(&self, q: &[f64; DOF]) -> [[[f64; DOF]; 2]; LINKS] {
+        let columns: [[[f64; 2]; LINKS]; DOF] = std::array::from_fn(|k| {
+            let pose = self.pose(&seeded(q, k));
+            link_ends::<_, LINKS>(&pose.origins, pose.tip).map(|end| end.map(|x| x.eps))
+        });
+        std::array::from_fn(|link| std::array::from_fn(|axis| columns.map(|c| c[link][axis])))
+    }
+
+    /// `a_i = n_iᵀ p̈_{i+1}` along the path `Q + Q̇ t + ½ w t²` (a `Dual2` in `t`), each of `Q`,
+    /// `Q̇`, `w` in turn carrying a `Dual64` direction.
+    fn transverse_acceleration_jacobians(
+        &self,
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        w: &[f64; DOF],
+    ) -> [TransverseAccelerationJacobian<DOF>; LINKS] {
+        let mut jacobians = [TransverseAccelerationJacobian {
+            value: 0.0,
+            by_q: [0.0; DOF],
+            by_qd: [0.0; DOF],
+            by_qdd: [0.0; DOF],
+        }; LINKS];
+        let (q_re, qd_re, w_re) = (
+            q.map(Dual64::from_re),
+            qd.map(Dual64::from_re),
+            w.map(Dual64::from_re),
+        );
+        for part in 0..3 {
+            for k in 0..DOF {
+                let (position, rate, acceleration) = match part {
+                    0 => (seeded(q, k), qd_re, w_re),
+                    1 => (q_re, seeded(qd, k), w_re),
+                    _ => (q_re, qd_re, seeded(w, k)),
+                };
+                let path: [Dual2<Dual64, f64>; DOF] =
+                    std::array::from_fn(|j| Dual2::new(position[j], rate[j], acceleration[j]));
+                let pose = self.pose(&path);
+                let ends = link_ends::<_, LINKS>(&pose.origins, pose.tip);
+                for (link, jacobian) in jacobians.iter_mut().enumerate() {
+                    let frame = &pose.frames[link];
+                    let column = [frame[0][1].re, frame[1][1].re];
+                    let norm = (column[0] * column[0] + column[1] * column[1]).sqrt();
+                    let transverse =
+                        (column[0] * ends[link][0].v2 + column[1] * ends[link][1].v2) / norm;
+                    jacobian.value = transverse.re;
+                    let derivatives = match part {
+                        0 => &mut jacobian.by_q,
+                        1 => &mut jacobian.by_qd,
+                        _ => &mut jacobian.by_qdd,
+                    };
+                    derivatives[k] = transverse.eps;
+                }
+            }
+        }
+        jacobians
+    }
+}
+
+/// `values` as `Dual64`s with a unit derivative on entry `k`.
+fn seeded<const N: usize>(values: &[f64; N], k: usize) -> [Dual64; N] {
+    std::array::from_fn(|j| {
+        if j == k {
+            Dual64::new(values[j], 1.0)
+        } else {
+            Dual64::from_re(values[j])
+        }
+    })
+}
+
 /// The end of each of `LINKS` links: the origin of the next, the tip for the last.
 fn link_ends<S: Copy, const LINKS: usize>(
     origins: &[[S; 2]; MAX_LINKS],
@@ -880,6 +992,24 @@ pub const CHAIN_STRUCTURES: [(usize, usize); 11] = [
     (4, 1),
     (4, 2),
 ];
+
+/// `DOF = L (1 + n)` of the spec's chain of `L` links with `n` modes each, if
+/// [`CHAIN_STRUCTURES`] lists it.
+///
+/// # Errors
+/// [`BackendError::UnequalModesPerLink`] for unequal counts, [`BackendError::UnsupportedChain`]
+/// for a structure the list does not hold.
+pub fn chain_dof(spec: &model_spec::Spec) -> Result<usize, BackendError> {
+    let (links, modes_per_link) = (spec.links.len(), chain_modes(spec)?);
+    if CHAIN_STRUCTURES.contains(&(links, modes_per_link)) {
+        Ok(links * (1 + modes_per_link))
+    } else {
+        Err(BackendError::UnsupportedChain {
+            links,
+            modes_per_link,
+        })
+    }
+}
 
 /// [`CHAIN_STRUCTURES`] as a person reads it: `1 link with 1 to 6 modes, 3 links with 1 to 3,
 /// 4 links with 1 to 2`.

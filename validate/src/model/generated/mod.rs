@@ -51,9 +51,9 @@ pub const MODEL_LINKS: usize = 2;
 pub enum BackendError {
     /// The spec's arm has another number of links than the model covers.
     #[error(
-        "{links} link{}: the closed form covers {MODEL_LINKS} links so far (the exact \
-         frequencies of `flexarm exact`, the mode shapes of `flexarm modes`, the modal analysis \
-         of `flexarm modal` and the runs of `flexarm simulate` cover 1 to {} links)",
+        "{links} link{}: the closed form covers {MODEL_LINKS} links so far (`flexarm exact`, \
+         `modes` and `modal`, and on the numeric reference model `simulate`, `linearise` and \
+         `equilibrium` cover 1 to {} links)",
         if *.links == 1 { "" } else { "s" },
         ::model_spec::MAX_LINKS
     )]
