@@ -172,7 +172,10 @@ fn run_dict(py: Python<'_>, run: Run, dof: usize, links: usize) -> PyResult<Boun
     dict.set_item("q", array(py, run.q, Some(samples), &[dof])?)?;
     dict.set_item("qd", array(py, run.qd, Some(samples), &[dof])?)?;
     dict.set_item("tau", array(py, run.torque, Some(samples), &[links])?)?;
-    dict.set_item("a", array(py, run.tip_acceleration, Some(samples), &[links])?)?;
+    dict.set_item(
+        "a",
+        array(py, run.tip_acceleration, Some(samples), &[links])?,
+    )?;
     dict.set_item("energy", PyArray1::from_vec(py, run.energy))?;
     Ok(dict)
 }
@@ -555,6 +558,11 @@ impl Model {
         theta2: f64,
         joint_angles: Option<Vec<f64>>,
     ) -> PyResult<Bound<'py, PyAny>> {
+        if !theta2.is_finite() {
+            return Err(value_error(format!(
+                "theta2 must be a finite angle in rad, got {theta2}"
+            )));
+        }
         let links = self.arm.links();
         let angles = match joint_angles {
             Some(angles) if angles.len() + 1 == links => angles,
@@ -574,7 +582,7 @@ impl Model {
         };
         if let Some(angle) = angles.iter().find(|angle| !angle.is_finite()) {
             return Err(value_error(format!(
-                "theta2 and joint_angles must be finite angles in rad, got {angle}"
+                "joint_angles must be finite angles in rad, got {angle}"
             )));
         }
         let modal = self.arm.modal(&angles).map_err(value_error)?;

@@ -90,5 +90,6 @@ def test_the_paper_torque_and_sweeps_of_a_chain_are_refused_naming_the_cause():
     model = flexarm.Model(spec=str(THREE_LINKS))
     with pytest.raises(ValueError, match=r"torque.amplitude: 2 entries for 3 links; expected 3"):
         model.simulate(duration=0.01)
-    with pytest.raises(ValueError, match="simulate_many runs two links so far"):
-        flexarm.simulate_many([{"spec": str(THREE_LINKS), "duration": 0.01}])
+    (result,) = flexarm.simulate_many([{"spec": str(THREE_LINKS), "duration": 0.01}])
+    assert isinstance(result, flexarm.RunError)
+    assert "simulate_many runs two links so far" in str(result)
