@@ -42,11 +42,14 @@ pub struct Run {
     pub energy: Vec<f64>,
     /// The run's steps and evaluations of `Q̈`.
     pub stats: IntegratorStats,
+    /// The arm's links `n`, the width of `torque` and `tip_acceleration`.
+    pub links: usize,
 }
 
 impl<const DOF: usize, const LINKS: usize> From<Trajectory<DOF, LINKS>> for Run {
     fn from(trajectory: Trajectory<DOF, LINKS>) -> Run {
         Run {
+            links: LINKS,
             q: trajectory.q.concat(),
             qd: trajectory.qd.concat(),
             torque: trajectory.torque.concat(),

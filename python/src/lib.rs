@@ -164,9 +164,9 @@ fn modes_of(spec: &Spec) -> usize {
     spec.modes_per_link.uniform().unwrap_or(0)
 }
 
-/// The columns of a run of `dof` coordinates and `links` links as a dict of arrays.
-fn run_dict(py: Python<'_>, run: Run, dof: usize, links: usize) -> PyResult<Bound<'_, PyDict>> {
-    let samples = run.time.len();
+/// The columns of a run of `dof` coordinates as a dict of arrays.
+fn run_dict(py: Python<'_>, run: Run, dof: usize) -> PyResult<Bound<'_, PyDict>> {
+    let (samples, links) = (run.time.len(), run.links);
     let dict = PyDict::new(py);
     dict.set_item("t", PyArray1::from_vec(py, run.time))?;
     dict.set_item("q", array(py, run.q, Some(samples), &[dof])?)?;
@@ -252,7 +252,7 @@ impl Model {
 
     /// The columns of a run as a dict of arrays.
     fn run_dict<'py>(&self, py: Python<'py>, run: Run) -> PyResult<Bound<'py, PyDict>> {
-        run_dict(py, run, self.arm.dof(), self.arm.links())
+        run_dict(py, run, self.arm.dof())
     }
 }
 

@@ -4,7 +4,8 @@
 //!
 //! The steps: read every run's dict under the GIL (a malformed call raises at once; a bad
 //! value becomes that run's error); then, without the GIL and in the pool, build one modal
-//! model per distinct spec, group the runs by generated module, run each group as one batch, each run
+//! model per distinct spec, group the runs by structure (links, modes and kinematics: a
+//! generated module, or the numeric model of a chain), run each group as one batch, each run
 //! reduced to what the caller keeps on the thread that ran it (the whole record or
 //! `validate::sweep::RunMetrics`); last, under the GIL again, the results as Python objects
 //! in the order of the runs. Every run is computed by the code of a lone `Model.simulate`,
@@ -20,7 +21,8 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use rayon::prelude::*;
 use validate::model::generated::MODEL_LINKS;
-use validate::model::{coordinate_names, Arm};
+use validate::model::numeric::NumericModel;
+use validate::model::{chain_coordinate_names, Arm, Dynamics};
 use validate::paper::StepSummary;
 use validate::simulate::{simulate_batch_with, BatchRun, SimulationOptions};
 use validate::sweep::RunMetrics;
@@ -92,7 +94,9 @@ enum Outcome {
 ///   ``Model.simulate``'s (``duration``, ``step``, ``torque`` as ``"paper"`` or an array of
 ///   shape ``(n, 2)``, ``q0``, ``qd0``, ``integrator``, ``rtol``, ``atol``); a missing key or
 ///   ``None`` takes the default. A torque callable needs the GIL at every step: run it with
-///   ``Model.simulate``.
+///   ``Model.simulate``. A chain of one, three or four links runs on the numeric reference
+///   model, with one torque column per motor, ``(n, L)``, and one entry per joint and link in
+///   the metrics below, shape ``(L,)``.
 /// - ``outputs``: ``"full"`` for the dict ``Model.simulate`` returns (with ``stats`` for an
 ///   adaptive integrator), ``"metrics"`` for the
 ///   numbers a sweep keeps (the run's record is dropped as soon as they are computed):
@@ -184,7 +188,7 @@ pub fn simulate_many<'py>(
             Ok(Outcome::Full(run)) => {
                 let dof = run.q.len() / run.time.len().max(1);
                 let stats = adaptive[index].then_some(run.stats);
-                let dict = run_dict(py, run, dof, MODEL_LINKS)?;
+                let dict = run_dict(py, run, dof)?;
                 add_stats(&dict, stats)?;
                 results.append(dict)?;
             }
@@ -256,17 +260,11 @@ fn read_request(run: &Bound<'_, PyDict>) -> PyResult<Request> {
         optional(run, "foreshortening")?,
     )?;
     let links = spec.links.len();
-    if links != MODEL_LINKS {
-        return Err(value_error(format!(
-            "spec: simulate_many runs two links so far, got {links}; a chain runs with \
-             Model(spec).simulate"
-        )));
-    }
     let duration = optional(run, "duration")?.unwrap_or(5.0);
     let step = optional(run, "step")?.unwrap_or(1e-3);
-    let motors = ["tau1", "tau2"].map(String::from);
+    let motors: Vec<String> = (1..=links).map(|motor| format!("tau{motor}")).collect();
     let torque = open_loop_torque(given("torque")?.as_ref(), step, &motors)?;
-    let coordinates = coordinate_names(modes_of(&spec));
+    let coordinates = chain_coordinate_names(links, modes_of(&spec));
     let rates: Vec<String> = coordinates.iter().map(|name| format!("d{name}")).collect();
     let names = (coordinates.as_slice(), rates.as_slice());
     let q0 = single_state("q0", given("q0")?.as_ref(), names, modes_of(&spec))?;
@@ -315,54 +313,54 @@ fn run_all(requests: Vec<Result<Request, String>>, keep: Keep) -> Vec<Result<Out
             _ => Err("not run".to_string()),
         })
         .collect();
-    // 3. The models and the runs of each generated module (mode count and kinematics).
-    let mut groups: BTreeMap<(usize, bool), (Vec<usize>, Vec<usize>)> = BTreeMap::new();
+    // 3. The models and the runs of each structure (links, mode count and kinematics).
+    type Structure = (usize, usize, bool);
+    let structure = |model: &ModalModel| {
+        (
+            model.spec.links.len(),
+            model.modes_per_link(),
+            model.spec.foreshortening,
+        )
+    };
+    let mut groups: BTreeMap<Structure, (Vec<usize>, Vec<usize>)> = BTreeMap::new();
     for (id, model) in models.iter().enumerate() {
         if let Ok(model) = model {
-            let module = (model.modes_per_link(), model.spec.foreshortening);
-            groups.entry(module).or_default().0.push(id);
+            groups.entry(structure(model)).or_default().0.push(id);
         }
     }
     for (index, id) in spec_of_run.iter().enumerate() {
         if let Some(Ok(model)) = id.map(|id| &models[id]) {
-            let module = (model.modes_per_link(), model.spec.foreshortening);
-            groups.entry(module).or_default().1.push(index);
+            groups.entry(structure(model)).or_default().1.push(index);
         }
     }
-    // 4. One batch per module, each run reduced on the thread that ran it.
-    for (model_ids, run_indices) in groups.values() {
+    // 4. One batch per structure, each run reduced on the thread that ran it.
+    for (&(links, _, _), (model_ids, run_indices)) in &groups {
         let model = |id: usize| models[id].as_ref().expect("grouped models are built");
-        let batch = validate::with_generated!(model(model_ids[0]), |Backend, DOF| {
-            let arms: Result<Vec<Arm<Backend, DOF>>, _> = model_ids
-                .iter()
-                .map(|&id| Backend::arm(model(id)))
-                .collect();
-            arms.map(|arms| {
-                let arm_of_spec: HashMap<usize, &Arm<Backend, DOF>> =
-                    model_ids.iter().copied().zip(&arms).collect();
-                let runs: Vec<BatchRun<'_, DOF, Backend>> = run_indices
+        let group = Group {
+            model_ids,
+            run_indices,
+            requests: &requests,
+            spec_of_run: &spec_of_run,
+            keep,
+        };
+        let batch = if links == MODEL_LINKS {
+            validate::with_generated!(model(model_ids[0]), |Backend, DOF| {
+                let arms: Result<Vec<Arm<Backend, DOF>>, _> = model_ids
                     .iter()
-                    .map(|&index| {
-                        let request = requests[index].as_ref().expect("grouped runs are read");
-                        let spec = spec_of_run[index].expect("grouped runs have specs");
-                        BatchRun {
-                            arm: arm_of_spec[&spec],
-                            torque: &request.torque,
-                            q0: std::array::from_fn(|i| request.q0[i]),
-                            qd0: std::array::from_fn(|i| request.qd0[i]),
-                            options: request.options,
-                        }
-                    })
+                    .map(|&id| Backend::arm(model(id)))
                     .collect();
-                simulate_batch_with(&runs, |result| {
-                    let trajectory = result.map_err(|error| error.to_string())?;
-                    Ok(match keep {
-                        Keep::Full => Outcome::Full(Run::from(trajectory)),
-                        Keep::Metrics => Outcome::Metrics(RunMetrics::of(&trajectory)),
-                    })
-                })
+                arms.map(|arms| group.run(&arms))
             })
-        });
+        } else {
+            validate::with_numeric_chain!(model(model_ids[0]), DOF, LINKS, |_first| {
+                let arms: Result<Vec<Arm<NumericModel<DOF, LINKS>, DOF, LINKS>>, _> = model_ids
+                    .iter()
+                    .map(|&id| NumericModel::<DOF, LINKS>::arm(model(id)))
+                    .collect();
+                arms.map(|arms| group.run(&arms))
+            })
+            .and_then(|batch| batch)
+        };
         match batch {
             Ok(results) => {
                 for (&index, result) in run_indices.iter().zip(results) {
@@ -377,6 +375,55 @@ fn run_all(requests: Vec<Result<Request, String>>, keep: Keep) -> Vec<Result<Out
         }
     }
     outcomes
+}
+
+/// The runs of one structure and the models they run on.
+struct Group<'a> {
+    /// The models of the group (indices into the sweep's models), one arm each.
+    model_ids: &'a [usize],
+    /// The group's runs (indices into `requests`).
+    run_indices: &'a [usize],
+    requests: &'a [Result<Request, String>],
+    /// Each run's model.
+    spec_of_run: &'a [Option<usize>],
+    keep: Keep,
+}
+
+impl Group<'_> {
+    /// Every run of the group on `arms` (one per entry of `model_ids`) as one batch, each
+    /// reduced on the thread that ran it.
+    fn run<const DOF: usize, const LINKS: usize, B: Dynamics<DOF, LINKS>>(
+        &self,
+        arms: &[Arm<B, DOF, LINKS>],
+    ) -> Vec<Result<Outcome, String>> {
+        let arm_of_spec: HashMap<usize, &Arm<B, DOF, LINKS>> =
+            self.model_ids.iter().copied().zip(arms).collect();
+        let runs: Vec<BatchRun<'_, DOF, B, LINKS>> = self
+            .run_indices
+            .iter()
+            .map(|&index| {
+                let request = self.requests[index]
+                    .as_ref()
+                    .expect("grouped runs are read");
+                let spec = self.spec_of_run[index].expect("grouped runs have specs");
+                BatchRun {
+                    arm: arm_of_spec[&spec],
+                    torque: &request.torque,
+                    q0: std::array::from_fn(|i| request.q0[i]),
+                    qd0: std::array::from_fn(|i| request.qd0[i]),
+                    options: request.options,
+                }
+            })
+            .collect();
+        let keep = self.keep;
+        simulate_batch_with(&runs, |result| {
+            let trajectory = result.map_err(|error| error.to_string())?;
+            Ok(match keep {
+                Keep::Full => Outcome::Full(Run::from(trajectory)),
+                Keep::Metrics => Outcome::Metrics(RunMetrics::of(&trajectory)),
+            })
+        })
+    }
 }
 
 /// A run's metrics as the dict `simulate_many(..., outputs="metrics")` returns (see there).

@@ -86,10 +86,28 @@ def test_modal_and_linearise_of_a_chain_agree_with_the_command(cli):
         flexarm.Model(spec=str(ONE_LINK)).modal(theta2=0.3)
 
 
-def test_the_paper_torque_and_sweeps_of_a_chain_are_refused_naming_the_cause():
+def test_the_paper_torque_is_refused_for_a_chain_naming_the_field():
     model = flexarm.Model(spec=str(THREE_LINKS))
     with pytest.raises(ValueError, match=r"torque.amplitude: 2 entries for 3 links; expected 3"):
         model.simulate(duration=0.01)
-    (result,) = flexarm.simulate_many([{"spec": str(THREE_LINKS), "duration": 0.01}])
-    assert isinstance(result, flexarm.RunError)
-    assert "simulate_many runs two links so far" in str(result)
+
+
+def test_simulate_many_runs_chains_beside_two_links_as_model_simulate_does():
+    # A sweep over payloads of one and three links, with a two-link run among them: each run
+    # has the bits of its lone `Model.simulate`, and the metrics one entry per joint and link.
+    torque = {1: np.full((30, 1), 0.2), 3: np.full((30, 3), 0.1), 2: np.full((30, 2), 0.2)}
+    specs = {1: str(ONE_LINK), 3: str(THREE_LINKS), 2: None}
+    runs = [
+        {"spec": specs[links], "payload_kg": payload, "duration": 0.03, "torque": torque[links]}
+        for links, payload in [(1, 0.0), (3, 0.05), (2, 0.0), (1, 0.1)]
+    ]
+    results = flexarm.simulate_many(runs, threads=2)
+    for run, result in zip(runs, results):
+        model = flexarm.Model(spec=run["spec"], payload_kg=run["payload_kg"])
+        alone = model.simulate(duration=0.03, torque=run["torque"])
+        for column in ("q", "qd", "tau", "a", "energy"):
+            assert np.array_equal(result[column], alone[column]), column
+    metrics = flexarm.simulate_many(runs, outputs="metrics", threads=2)
+    assert metrics[1]["final_angle_rad"].shape == (3,)
+    assert metrics[0]["residual_rms_m_s2"].shape == (1,)
+    assert metrics[2]["final_angle_rad"].shape == (2,)

@@ -1,12 +1,12 @@
 //! What a sweep keeps of each run: instead of the whole record (about 0.7 MB for a 5 s run
-//! at 1 ms with 2 modes per link), the final state, Table II's step metrics of both joint
-//! angles ([`step_summary`], MATLAB's `stepinfo` with `y_f = θ_i(end)`) and the residual
-//! vibration of both end-point accelerations after the torques end
+//! at 1 ms with 2 modes per link), the final state, Table II's step metrics of every joint
+//! angle ([`step_summary`], MATLAB's `stepinfo` with `y_f = θ_i(end)`) and the residual
+//! vibration of every end-point acceleration after the torques end
 //! ([`crate::analysis::residual_vibration`]). [`simulate_batch_with`](crate::simulate::simulate_batch_with)
 //! reduces each run to its [`RunMetrics`] on the thread that ran it.
 
 use crate::analysis::residual_vibration::{residual_vibration, torque_end, ResidualVibration};
-use crate::paper::{step_summary, StepSummary, LINKS};
+use crate::paper::{step_summary, StepSummary};
 use crate::simulate::Trajectory;
 
 /// The metrics of one run.
@@ -18,22 +18,24 @@ pub struct RunMetrics {
     pub final_q: Vec<f64>,
     /// `Q̇` at the last sample.
     pub final_qd: Vec<f64>,
-    /// Table II of `θ_1(t)` and `θ_2(t)`.
-    pub steps: [StepSummary; LINKS],
+    /// Table II of `θ_1(t)`, `θ_2(t)`, …: one per joint.
+    pub steps: Vec<StepSummary>,
     /// The time of the first sample after the torques end, s (`None`: the torque is still on
     /// at the last sample).
     pub residual_start: Option<f64>,
-    /// The residual vibration of `a_1` and `a_2`, m/s² (`None` without a residual window or
-    /// without recorded accelerations, `Outputs::State`).
-    pub residual: [Option<ResidualVibration>; LINKS],
+    /// The residual vibration of `a_1`, `a_2`, …, one per link, m/s² (`None` without a
+    /// residual window or without recorded accelerations, `Outputs::State`).
+    pub residual: Vec<Option<ResidualVibration>>,
 }
 
 impl RunMetrics {
     /// The metrics of a finished run (see the module doc).
-    pub fn of<const DOF: usize>(trajectory: &Trajectory<DOF>) -> RunMetrics {
+    pub fn of<const DOF: usize, const LINKS: usize>(
+        trajectory: &Trajectory<DOF, LINKS>,
+    ) -> RunMetrics {
         let last = trajectory.len().saturating_sub(1);
         let start = torque_end(&trajectory.torque);
-        let residual = std::array::from_fn(|link| {
+        let residual = (0..LINKS).map(|link| {
             let start = start?;
             let window: Vec<f64> = trajectory
                 .tip_acceleration
@@ -55,12 +57,14 @@ impl RunMetrics {
                 .get(last)
                 .map(|q| q.to_vec())
                 .unwrap_or_default(),
-            steps: std::array::from_fn(|link| {
-                let angle: Vec<f64> = trajectory.q.iter().map(|q| q[link]).collect();
-                step_summary(&trajectory.time, &angle)
-            }),
+            steps: (0..LINKS)
+                .map(|joint| {
+                    let angle: Vec<f64> = trajectory.q.iter().map(|q| q[joint]).collect();
+                    step_summary(&trajectory.time, &angle)
+                })
+                .collect(),
             residual_start: start.and_then(|k| trajectory.time.get(k).copied()),
-            residual,
+            residual: residual.collect(),
         }
     }
 }
@@ -105,7 +109,7 @@ mod tests {
         // The torques end at 2w = 1 s: the window is samples 1000..=2000, where the arm
         // vibrates freely; its RMS lies between zero and the peak.
         assert_eq!(metrics.residual_start, Some(1.0));
-        for link in 0..LINKS {
+        for link in 0..2 {
             let residual = metrics.residual[link].expect("a residual window");
             let free: Vec<f64> = trajectory.tip_acceleration[1000..]
                 .iter()

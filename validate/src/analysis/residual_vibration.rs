@@ -19,7 +19,7 @@ pub struct ResidualVibration {
 
 /// The first sample `k_e` from which every held torque is zero to the end of the record, or
 /// `None` if the torque is still on at the last sample (or there is no sample).
-pub fn torque_end(torque: &[[f64; 2]]) -> Option<usize> {
+pub fn torque_end<const MOTORS: usize>(torque: &[[f64; MOTORS]]) -> Option<usize> {
     let last_on = torque
         .iter()
         .rposition(|pair| pair.iter().any(|&t| t != 0.0));
@@ -61,7 +61,7 @@ mod tests {
         assert_eq!(torque_end(&[off, [-0.0, 0.0]]), Some(0));
         // Still on at the end (a step): no residual window.
         assert_eq!(torque_end(&[off, on]), None);
-        assert_eq!(torque_end(&[]), None);
+        assert_eq!(torque_end::<2>(&[]), None);
     }
 
     #[test]
