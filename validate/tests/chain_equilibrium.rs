@@ -5,6 +5,8 @@
 //! `g Σ m (x_m − x_k)` (uniform rods at their centres, the motors at their joints, the payload
 //! at the tip).
 
+mod common;
+use common::four_links;
 use model_spec::{GravitySpec, ModalModel, Spec};
 use validate::linear::equilibrium::static_equilibrium;
 use validate::model::Dynamics;
@@ -12,21 +14,6 @@ use validate::model::Dynamics;
 const ONE_LINK: &str = include_str!("../../model_spec/specs/one_link.toml");
 const THREE_LINKS: &str = include_str!("../../model_spec/specs/three_links.toml");
 const G: f64 = 9.81;
-
-/// A four-link chain: Table I's links 1 and 2, each twice, with payload, one mode per link.
-fn four_links() -> Spec {
-    let mut spec = Spec::paper()
-        .with_payload_mass(0.05)
-        .expect("payload")
-        .with_modes_per_link(1)
-        .expect("one mode");
-    spec.links = [0, 1, 0, 1].map(|link| spec.links[link]).to_vec();
-    spec.hub.inertia = vec![0.02, 0.003, 0.01, 0.002];
-    spec.hub.gear_ratio = vec![2.0, 1.0, 1.5, 1.0];
-    spec.hub.motor_mass = vec![0.5, 0.4, 0.3];
-    spec.validate().expect("four links");
-    spec
-}
 
 /// The holding torques of the rigid chain at joint angles `theta` under `g⃗ = (0, −G)`.
 fn rigid_holding_torques(spec: &Spec, theta: &[f64]) -> Vec<f64> {
@@ -64,7 +51,7 @@ fn stiff_chains_are_held_by_the_moments_of_their_weight() {
             Spec::from_toml_str(THREE_LINKS).expect("three links"),
             vec![0.4, -0.3, 0.6],
         ),
-        (four_links(), vec![-0.2, 0.5, 0.3, -0.7]),
+        (four_links([2.0, 1.0, 1.5, 1.0]), vec![-0.2, 0.5, 0.3, -0.7]),
     ] {
         let links = spec.links.len();
         let mut stiff = spec.clone();

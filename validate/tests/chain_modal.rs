@@ -4,6 +4,8 @@
 //! frequencies lie above the exact frequencies of the continuous chain (Rayleigh–Ritz) and
 //! close to them.
 
+mod common;
+use common::four_links;
 use model_spec::{ModalModel, Spec, TipLoadPreset};
 use validate::linear::exact::exact_frequencies_at;
 use validate::linear::modal_report::chain_modal;
@@ -11,24 +13,6 @@ use validate::model::numeric::CHAIN_STRUCTURES;
 
 const ONE_LINK: &str = include_str!("../../model_spec/specs/one_link.toml");
 const THREE_LINKS: &str = include_str!("../../model_spec/specs/three_links.toml");
-
-/// A four-link chain: Table I's links 1 and 2, each twice, with payload.
-fn four_links() -> Spec {
-    let paper = Spec::paper().with_payload_mass(0.05).expect("payload");
-    let mut spec = paper.clone();
-    spec.links = vec![
-        paper.links[0],
-        paper.links[1],
-        paper.links[0],
-        paper.links[1],
-    ];
-    spec.hub.inertia = vec![0.02, 0.003, 0.01, 0.002];
-    spec.hub.gear_ratio = vec![1.0; 4];
-    spec.hub.motor_mass = vec![0.5, 0.4, 0.3];
-    spec.modes_per_link = model_spec::ModesPerLink::Every(1);
-    spec.validate().expect("four links");
-    spec
-}
 
 /// `M_kl` of the rigid chain at joint angles `θ` by hand: a point at `s` along link `i` has
 /// `∂p/∂θ_k = Σ_{k ≤ j < i} l_j e⊥(φ_j) + s e⊥(φ_i)` for `k ≤ i` (`φ_i = Σ_{j ≤ i} θ_j`,
@@ -93,7 +77,7 @@ fn a_chains_joint_angle_block_at_rest_is_the_rigid_arm_built_by_hand() {
     for (spec, theta) in [
         (Spec::from_toml_str(ONE_LINK).unwrap(), vec![0.0]),
         (three, vec![0.0, 0.4, -1.1]),
-        (four_links(), vec![0.0, 0.3, -0.7, 1.2]),
+        (four_links([1.0; 4]), vec![0.0, 0.3, -0.7, 1.2]),
     ] {
         let model = ModalModel::new(&spec).expect("modal model");
         let links = spec.links.len();
@@ -135,8 +119,8 @@ fn each_assumed_modes_frequency_of_a_chain_lies_above_the_exact_one_and_close_to
         ),
         (three.clone(), vec![0.4, -1.1], 2),
         (three, vec![0.0, 0.0], 3),
-        (four_links(), vec![0.3, -0.7, 1.2], 1),
-        (four_links(), vec![0.0, 0.0, 0.0], 2),
+        (four_links([1.0; 4]), vec![0.3, -0.7, 1.2], 1),
+        (four_links([1.0; 4]), vec![0.0, 0.0, 0.0], 2),
     ];
     for (base, angles, modes) in cases {
         for preset in [TipLoadPreset::Physical, TipLoadPreset::Hinged] {
@@ -178,7 +162,7 @@ fn every_listed_chain_structure_has_its_numeric_model_and_no_other_does() {
     let chain = |links: usize| match links {
         1 => Spec::from_toml_str(ONE_LINK).unwrap(),
         3 => Spec::from_toml_str(THREE_LINKS).unwrap(),
-        _ => four_links(),
+        _ => four_links([1.0; 4]),
     };
     for links in [1, 3, 4] {
         for modes in 1..=model_spec::MAX_MODES_PER_LINK {

@@ -5,30 +5,14 @@
 //! RK4 keeps either only to its truncation error, so each check runs at two steps and asks
 //! that the departure fall as `h⁴` (16× for a halved step; at least 12×) down to round-off.
 
+mod common;
+use common::four_links;
 use model_spec::{DampingSpec, ModalModel, Spec, Torque};
 use validate::model::Dynamics;
 use validate::simulate::{simulate, Outputs, SimulationOptions};
 
 const ONE_LINK: &str = include_str!("../../model_spec/specs/one_link.toml");
 const THREE_LINKS: &str = include_str!("../../model_spec/specs/three_links.toml");
-
-/// A four-link chain: Table I's links 1 and 2, each twice, with payload, one mode per link.
-fn four_links() -> Spec {
-    let paper = Spec::paper().with_payload_mass(0.05).expect("payload");
-    let mut spec = paper.clone();
-    spec.links = vec![
-        paper.links[0],
-        paper.links[1],
-        paper.links[0],
-        paper.links[1],
-    ];
-    spec.hub.inertia = vec![0.02, 0.003, 0.01, 0.002];
-    spec.hub.gear_ratio = vec![1.5, 1.0, 1.0, 1.0];
-    spec.hub.motor_mass = vec![0.5, 0.4, 0.3];
-    spec.modes_per_link = model_spec::ModesPerLink::Every(1);
-    spec.validate().expect("four links");
-    spec
-}
 
 /// Whether the departures `coarse` at a step `h` and `fine` at `h / 2` fall as RK4's `h⁴`
 /// (by at least 12×, of the 16× of `h⁴`), or `fine` is at round-off, `floor`.
@@ -44,7 +28,10 @@ fn chains() -> Vec<(Spec, Vec<f64>)> {
             Spec::from_toml_str(THREE_LINKS).expect("three links"),
             vec![0.2, -0.1, 0.05],
         ),
-        (four_links(), vec![0.3, 0.1, -0.05, 0.02]),
+        (
+            four_links([1.5, 1.0, 1.0, 1.0]),
+            vec![0.3, 0.1, -0.05, 0.02],
+        ),
     ]
 }
 

@@ -456,13 +456,7 @@ fn a_chains_linearisation_at_rest_has_the_frequencies_of_its_modal_analysis() {
     let one = Spec::from_toml_str(include_str!("../../model_spec/specs/one_link.toml")).unwrap();
     let three =
         Spec::from_toml_str(include_str!("../../model_spec/specs/three_links.toml")).unwrap();
-    let mut four = Spec::paper().with_modes_per_link(1).unwrap();
-    four.links = [0, 1, 0, 1].map(|link| four.links[link]).to_vec();
-    four.hub.inertia = vec![0.02, 0.003, 0.01, 0.002];
-    four.hub.gear_ratio = vec![1.0; 4];
-    four.hub.motor_mass = vec![0.5, 0.4, 0.3];
-    four.validate().expect("four links");
-    for spec in [one, three, four] {
+    for spec in [one, three, common::four_links([1.0; 4])] {
         let links = spec.links.len();
         let model = ModalModel::new(&spec).expect("modal model");
         let modal = validate::linear::modal_report::chain_modal(&model, &vec![0.0; links - 1])

@@ -82,3 +82,19 @@ impl SplitMix64 {
         (q, qd)
     }
 }
+
+/// A chain of four links for the chain tests: Table I's links 1 and 2, each twice, hubs and
+/// motors of its own, a 50 g payload, one mode per link, the gear ratios `gear_ratio`.
+pub fn four_links(gear_ratio: [f64; 4]) -> model_spec::Spec {
+    let mut spec = model_spec::Spec::paper()
+        .with_payload_mass(0.05)
+        .expect("payload")
+        .with_modes_per_link(1)
+        .expect("one mode");
+    spec.links = [0, 1, 0, 1].map(|link| spec.links[link]).to_vec();
+    spec.hub.inertia = vec![0.02, 0.003, 0.01, 0.002];
+    spec.hub.gear_ratio = gear_ratio.to_vec();
+    spec.hub.motor_mass = vec![0.5, 0.4, 0.3];
+    spec.validate().expect("four links");
+    spec
+}
