@@ -641,17 +641,14 @@ impl Model {
                 batch.row(0).to_vec()
             }
         };
-        let names = outputs.unwrap_or_else(|| {
-            let angles = (1..=links).map(|joint| format!("theta{joint}"));
-            angles
-                .chain((1..=links).map(|link| format!("a{link}")))
-                .collect()
-        });
-        let outputs = names
-            .iter()
-            .map(|name| Output::parse(name, links, modes_of(&self.spec)))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(|error| value_error(format!("outputs: {error}")))?;
+        let outputs = match outputs {
+            Some(names) => names
+                .iter()
+                .map(|name| Output::parse(name, links, modes_of(&self.spec)))
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(|error| value_error(format!("outputs: {error}")))?,
+            None => Output::defaults(links),
+        };
         let system = self
             .arm
             .linearise(&q, &qd, &torque, &outputs)

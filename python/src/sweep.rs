@@ -352,11 +352,13 @@ fn run_all(requests: Vec<Result<Request, String>>, keep: Keep) -> Vec<Result<Out
                 arms.map(|arms| group.run(&arms))
             })
         } else {
-            validate::with_numeric_chain!(model(model_ids[0]), DOF, LINKS, |_first| {
-                let arms: Result<Vec<Arm<NumericModel<DOF, LINKS>, DOF, LINKS>>, _> = model_ids
+            // The macro builds the first model's arm; the others of the group are built beside it.
+            validate::with_numeric_chain!(model(model_ids[0]), DOF, LINKS, |first| {
+                let others = model_ids[1..]
                     .iter()
-                    .map(|&id| NumericModel::<DOF, LINKS>::arm(model(id)))
-                    .collect();
+                    .map(|&id| NumericModel::<DOF, LINKS>::arm(model(id)));
+                let arms: Result<Vec<Arm<NumericModel<DOF, LINKS>, DOF, LINKS>>, _> =
+                    std::iter::once(Ok(first)).chain(others).collect();
                 arms.map(|arms| group.run(&arms))
             })
             .and_then(|batch| batch)

@@ -397,6 +397,7 @@ fn bad_points_and_steps_give_errors_naming_them() {
         assert_eq!(error.to_string(), "Q̇ entry 3 is not finite (NaN)");
     })
     .expect("1 mode has generated code");
+    assert_eq!(Output::defaults(2), Output::DEFAULT);
     let error = Output::parse("a3", 2, 2).expect_err("no a3");
     assert!(error
         .to_string()

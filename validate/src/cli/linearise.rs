@@ -46,14 +46,6 @@ pub struct LineariseArgs {
     pub json: bool,
 }
 
-/// The outputs without `--outputs`: every joint angle, then every transverse end-point
-/// acceleration (`theta1,theta2,a1,a2` for two links).
-fn default_outputs(links: usize) -> String {
-    let angles = (1..=links).map(|joint| format!("theta{joint}"));
-    let accelerations = (1..=links).map(|link| format!("a{link}"));
-    angles.chain(accelerations).collect::<Vec<_>>().join(",")
-}
-
 /// `discrete` in the JSON.
 #[derive(Debug, Serialize)]
 struct DiscreteJson {
@@ -122,14 +114,13 @@ pub fn run(args: &LineariseArgs) -> CliResult {
         None => zeros(links),
     };
     let outputs = match &args.outputs {
-        Some(list) => list.clone(),
-        None => default_outputs(links),
+        Some(list) => list
+            .split(',')
+            .map(|name| Output::parse(name.trim(), links, modes))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|error| format!("--outputs: {error}"))?,
+        None => Output::defaults(links),
     };
-    let outputs = outputs
-        .split(',')
-        .map(|name| Output::parse(name.trim(), links, modes))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(|error| format!("--outputs: {error}"))?;
     if let Some(step) = args.discrete {
         if !(step.is_finite() && step > 0.0) {
             return Err(format!("--discrete must be a positive step in s, got {step}").into());

@@ -199,6 +199,31 @@ pub fn write_csv<const DOF: usize, const LINKS: usize>(
     Ok(())
 }
 
+/// [`write_csv`] into the file `path`, errors naming it.
+fn write_csv_file<const DOF: usize, const LINKS: usize>(
+    path: &Path,
+    trajectory: &Trajectory<DOF, LINKS>,
+    modes: usize,
+) -> Result<(), String> {
+    let file = std::fs::File::create(path)
+        .map_err(|error| format!("cannot create {}: {error}", path.display()))?;
+    let mut out = BufWriter::new(file);
+    write_csv(&mut out, trajectory, modes)
+        .and_then(|()| out.flush())
+        .map_err(|error| format!("cannot write {}: {error}", path.display()))
+}
+
+/// [`write_csv`] to standard output.
+fn write_csv_stdout<const DOF: usize, const LINKS: usize>(
+    trajectory: &Trajectory<DOF, LINKS>,
+    modes: usize,
+) -> std::io::Result<()> {
+    let stdout = std::io::stdout();
+    let mut out = BufWriter::new(stdout.lock());
+    write_csv(&mut out, trajectory, modes)?;
+    out.flush()
+}
+
 /// Runs `flexarm simulate`.
 pub fn run(args: &SimulateArgs) -> CliResult {
     let animation = args.animation.checked()?;
@@ -368,20 +393,8 @@ fn run_chain_and_write<const DOF: usize, const LINKS: usize, B: Dynamics<DOF, LI
 ) -> Result<usize, Box<dyn std::error::Error + Send + Sync>> {
     let trajectory = simulate(arm, &experiment.torque, [0.0; DOF], [0.0; DOF], options)?;
     match out {
-        Some(path) => {
-            let file = std::fs::File::create(path)
-                .map_err(|error| format!("cannot create {}: {error}", path.display()))?;
-            let mut out = BufWriter::new(file);
-            write_csv(&mut out, &trajectory, modes)
-                .and_then(|()| out.flush())
-                .map_err(|error| format!("cannot write {}: {error}", path.display()))?;
-        }
-        None => {
-            let stdout = std::io::stdout();
-            let mut out = BufWriter::new(stdout.lock());
-            write_csv(&mut out, &trajectory, modes)?;
-            out.flush()?;
-        }
+        Some(path) => write_csv_file(path, &trajectory, modes)?,
+        None => write_csv_stdout(&trajectory, modes)?,
     }
     warn_of_large_deflections(model, &trajectory);
     if options.integrator.is_adaptive() {
@@ -457,18 +470,10 @@ fn run_and_write<const DOF: usize, B: Dynamics<DOF>>(
 ) -> Result<Written, Box<dyn std::error::Error + Send + Sync>> {
     let trajectory = plan.simulate(arm)?;
     if let Some(path) = output.csv {
-        let file = std::fs::File::create(path)
-            .map_err(|error| format!("cannot create {}: {error}", path.display()))?;
-        let mut out = BufWriter::new(file);
-        write_csv(&mut out, &trajectory, output.modes)
-            .and_then(|()| out.flush())
-            .map_err(|error| format!("cannot write {}: {error}", path.display()))?;
+        write_csv_file(path, &trajectory, output.modes)?;
     }
     if output.csv_to_stdout {
-        let stdout = std::io::stdout();
-        let mut out = BufWriter::new(stdout.lock());
-        write_csv(&mut out, &trajectory, output.modes)?;
-        out.flush()?;
+        write_csv_stdout(&trajectory, output.modes)?;
     }
     let animated = match &output.animation {
         Some(animation) => Some(write_animation(

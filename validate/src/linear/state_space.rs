@@ -105,6 +105,16 @@ impl Output {
         Output::TransverseAcceleration { link: 1 },
     ];
 
+    /// The outputs of `flexarm linearise` and Python's `linearise` when none are named: every
+    /// joint angle, then every transverse end-point acceleration ([`Output::DEFAULT`] for two
+    /// links).
+    pub fn defaults(links: usize) -> Vec<Output> {
+        let angles = (0..links).map(|joint| Output::JointAngle { joint });
+        angles
+            .chain((0..links).map(|link| Output::TransverseAcceleration { link }))
+            .collect()
+    }
+
     /// Every output of a chain of `links` links with `modes_per_link` modes each, in a fixed
     /// order.
     pub fn all(links: usize, modes_per_link: usize) -> Vec<Output> {
